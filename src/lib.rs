@@ -1,0 +1,12 @@
+//! # cylstereo
+//!
+//! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
+//! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`export`], with [`io`]
+//! for atomic outputs and memory budgets and [`cli`] for the command line.
+//!
+//! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
+//! [`camera`].
+
+pub mod camera;
+pub mod io;
+pub mod pano;
