@@ -8,5 +8,7 @@
 //! [`camera`].
 
 pub mod camera;
+pub mod cli;
 pub mod io;
+pub mod mesh;
 pub mod pano;

@@ -1,0 +1,70 @@
+//! Arguments and helpers shared by several commands.
+
+use crate::camera::ProjectionKind;
+use crate::io::MemoryBudget;
+use crate::pano::ReadOptions;
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Projection names accepted by `--projection`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ProjectionArg {
+    /// Equirectangular (longitude/latitude, 2:1).
+    Equirect,
+    /// Cylindrical (full 360° around, `h ∈ [−h_max, h_max]`).
+    Cylinder,
+}
+
+/// How to interpret input panoramas.
+#[derive(Debug, Clone, Args)]
+pub struct InputArgs {
+    /// Projection of the input image; inferred from a 2:1 aspect ratio (equirectangular) if omitted.
+    #[arg(long, value_enum)]
+    pub projection: Option<ProjectionArg>,
+    /// tan of the half vertical field of view of a cylindrical input (1 = ±45°).
+    #[arg(long, default_value_t = 1.0)]
+    pub h_max: f64,
+    /// Refuse inputs whose processing would need more memory than this (MiB).
+    #[arg(long, default_value_t = 4096)]
+    pub memory_budget_mib: u64,
+}
+
+impl InputArgs {
+    /// The projection the user chose, if any.
+    pub fn projection_kind(&self) -> Option<ProjectionKind> {
+        self.projection.map(|p| match p {
+            ProjectionArg::Equirect => ProjectionKind::Equirect,
+            ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: self.h_max },
+        })
+    }
+
+    /// The memory budget.
+    pub fn budget(&self) -> MemoryBudget {
+        MemoryBudget::from_mib(self.memory_budget_mib)
+    }
+
+    /// Options for [`crate::pano::read_panorama`].
+    pub fn read_options(&self) -> ReadOptions {
+        ReadOptions { projection: self.projection_kind(), budget: self.budget() }
+    }
+}
+
+/// Output policy.
+#[derive(Debug, Clone, Args)]
+pub struct OutputArgs {
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// A progress bar on stderr for `len` steps of `what` (hidden when stderr is not a terminal).
+pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_owned());
+    bar
+}

@@ -1,0 +1,33 @@
+//! The command line: one file per subcommand, each with an `Args` struct and a `run` function.
+//! `main.rs` only calls [`run`].
+
+mod common;
+mod info;
+
+pub use common::{InputArgs, OutputArgs, progress_bar};
+
+use clap::{Parser, Subcommand};
+
+/// cylstereo: one 360° photo in, stereo VR content out.
+#[derive(Debug, Parser)]
+#[command(name = "cylstereo", version, about, long_about = None)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// All subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Show what the tool makes of an input file.
+    Info(info::InfoArgs),
+}
+
+/// Parses the command line and runs the chosen command.
+pub fn run() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Info(a) => info::run(a),
+    }
+}

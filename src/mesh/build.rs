@@ -1,0 +1,221 @@
+//! Building the per-pixel mesh.
+
+use super::{CutOptions, Mesh};
+use crate::pano::{DepthError, DepthMap, Panorama, srgb_to_linear};
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// How the mesh carries colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ColorMode {
+    /// One linear-RGB colour per vertex (COLOR_0 in glTF).
+    #[default]
+    Vertex,
+    /// UVs into the panorama embedded as a texture (TEXCOORD_0 + base-colour texture). The seam
+    /// column is duplicated with `u > 1` so the texture repeats across it.
+    Texture,
+}
+
+/// Options for [`build_mesh`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshOptions {
+    /// Use every `step`-th pixel in both directions (1 = every pixel). The last row is always
+    /// included so the mesh spans the whole band.
+    pub step: u32,
+    /// Which triangles to drop at depth edges.
+    pub cut: CutOptions,
+    /// Close the top and bottom with a fan to a vertex on the axis.
+    pub caps: bool,
+    /// Vertex colours or texture.
+    pub color: ColorMode,
+}
+
+impl Default for MeshOptions {
+    fn default() -> Self {
+        Self { step: 1, cut: CutOptions::default(), caps: false, color: ColorMode::Vertex }
+    }
+}
+
+/// Why a mesh could not be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MeshError {
+    /// Depth and image disagree, or the depth holds unusable values.
+    #[error(transparent)]
+    Depth(#[from] DepthError),
+    /// `step` must be at least 1.
+    #[error("mesh step must be at least 1 (got {0})")]
+    Step(u32),
+}
+
+/// Grid vertex: position, axis distance and whether it carries valid depth.
+#[derive(Clone, Copy)]
+struct GridVertex {
+    p: Vec3,
+    d: f32,
+    valid: bool,
+}
+
+/// Builds the mesh of `pano` with per-pixel depth `depth` (same size; NaN = no vertex).
+///
+/// ```
+/// use cylstereo::camera::{PanoCamera, ProjectionKind};
+/// use cylstereo::mesh::{CutOptions, MeshOptions, build_mesh};
+/// use cylstereo::pano::{DepthMap, Panorama};
+/// let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 16, 4).unwrap();
+/// let pano = Panorama::from_srgb(cam, image::Rgb32FImage::new(16, 4));
+/// let depth = DepthMap::filled(16, 4, 2.0);
+/// let opts = MeshOptions { cut: CutOptions::NONE, ..Default::default() };
+/// let mesh = build_mesh(&pano, &depth, &opts).unwrap();
+/// assert_eq!(mesh.triangle_count(), 2 * 16 * 3); // 2·W·(H−1): the seam is closed
+/// ```
+pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Result<Mesh, MeshError> {
+    let (w, h) = pano.size();
+    depth.check_size(&pano.source, w, h)?;
+    depth.validate(&pano.source)?;
+    if opts.step == 0 {
+        return Err(MeshError::Step(0));
+    }
+    let xs: Vec<u32> = (0..w).step_by(opts.step as usize).collect();
+    let mut ys: Vec<u32> = (0..h).step_by(opts.step as usize).collect();
+    if *ys.last().expect("h > 0") != h - 1 {
+        ys.push(h - 1);
+    }
+    let textured = opts.color == ColorMode::Texture;
+    // Texture mode appends a copy of column 0 at u > 1 so the seam quad does not span the image.
+    let nc = xs.len() + usize::from(textured);
+    let col = |i: usize| xs[i % xs.len()];
+
+    let grid: Vec<GridVertex> = ys
+        .par_iter()
+        .flat_map_iter(|&y| {
+            (0..nc).map(move |i| {
+                let x = col(i);
+                let (theta, hh) = pano.camera.pixel_to_theta_h(f64::from(x), f64::from(y));
+                let d = depth.get(x, y);
+                let valid = d.is_finite() && d > 0.0 && hh.is_finite();
+                let (s, c) = (theta as f32).sin_cos();
+                let p = if valid { Vec3::new(s, hh as f32, c) * d } else { Vec3::ZERO };
+                GridVertex { p, d, valid }
+            })
+        })
+        .collect();
+
+    // Compact: only valid vertices are emitted.
+    let mut remap = vec![u32::MAX; grid.len()];
+    let mut next = 0u32;
+    for (r, g) in remap.iter_mut().zip(&grid) {
+        if g.valid {
+            *r = next;
+            next += 1;
+        }
+    }
+
+    let mut positions = Vec::with_capacity(next as usize);
+    let mut colors = (!textured).then(|| Vec::with_capacity(next as usize));
+    let mut uvs = textured.then(|| Vec::with_capacity(next as usize));
+    for (j, &y) in ys.iter().enumerate() {
+        for i in 0..nc {
+            let g = &grid[j * nc + i];
+            if !g.valid {
+                continue;
+            }
+            positions.push(g.p.to_array());
+            let x = col(i);
+            if let Some(c) = colors.as_mut() {
+                let px = pano.image.get_pixel(x, y).0;
+                c.push(px.map(srgb_to_linear));
+            }
+            if let Some(t) = uvs.as_mut() {
+                // The duplicated seam column sits one full turn to the right.
+                let xf = if i >= xs.len() { f64::from(w) } else { f64::from(x) };
+                t.push([
+                    ((xf + 0.5) / f64::from(w)) as f32,
+                    ((f64::from(y) + 0.5) / f64::from(h)) as f32,
+                ]);
+            }
+        }
+    }
+
+    // Texture mode's extra column closes the seam itself; vertex mode wraps to column 0.
+    let quads_per_row = xs.len();
+    let right = |i: usize| if textured { i + 1 } else { (i + 1) % xs.len() };
+    let cut = opts.cut;
+    let mut indices: Vec<u32> = (0..ys.len().saturating_sub(1))
+        .into_par_iter()
+        .flat_map_iter(|j| {
+            let grid = &grid;
+            let remap = &remap;
+            (0..quads_per_row).flat_map(move |i| {
+                let a = j * nc + i;
+                let b = j * nc + right(i);
+                let c = (j + 1) * nc + i;
+                let d = (j + 1) * nc + right(i);
+                let tri = move |t: [usize; 3]| {
+                    let [p, q, r] = t.map(|k| grid[k]);
+                    (p.valid && q.valid && r.valid && cut.keep(p.p, q.p, r.p, [p.d, q.d, r.d]))
+                        .then(|| t.map(|k| remap[k]))
+                };
+                // Wound so the normal faces the origin (see `Mesh`).
+                [tri([a, c, b]), tri([b, c, d])].into_iter().flatten().flatten()
+            })
+        })
+        .collect();
+
+    if opts.caps {
+        add_cap(&grid, &remap, 0, nc, false, &mut positions, &mut colors, &mut uvs, &mut indices);
+        add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
+    }
+
+    let texture = textured.then(|| {
+        image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8()
+    });
+    Ok(Mesh { positions, colors, uvs, texture, indices })
+}
+
+/// Fans grid row `row` to a new vertex on the axis at the row's mean height. `bottom` flips the
+/// winding so the cap faces the origin.
+#[allow(clippy::too_many_arguments)]
+fn add_cap(
+    grid: &[GridVertex],
+    remap: &[u32],
+    row: usize,
+    nc: usize,
+    bottom: bool,
+    positions: &mut Vec<[f32; 3]>,
+    colors: &mut Option<Vec<[f32; 3]>>,
+    uvs: &mut Option<Vec<[f32; 2]>>,
+    indices: &mut Vec<u32>,
+) {
+    let ring = &grid[row * nc..(row + 1) * nc];
+    let valid: Vec<usize> = (0..nc).filter(|&i| ring[i].valid).collect();
+    if valid.is_empty() {
+        return;
+    }
+    let mean_y = valid.iter().map(|&i| ring[i].p.y).sum::<f32>() / valid.len() as f32;
+    let centre = positions.len() as u32;
+    positions.push([0.0, mean_y, 0.0]);
+    if let Some(c) = colors.as_mut() {
+        let ids: Vec<u32> = valid.iter().map(|&i| remap[row * nc + i]).collect();
+        let mut mean = [0.0f32; 3];
+        for &k in &ids {
+            for ch in 0..3 {
+                mean[ch] += c[k as usize][ch] / ids.len() as f32;
+            }
+        }
+        c.push(mean);
+    }
+    if let Some(t) = uvs.as_mut() {
+        let v = t[remap[row * nc + valid[0]] as usize][1];
+        t.push([0.5, v]);
+    }
+    // Vertex mode's ring closes by wrapping to column 0; texture mode's by its duplicate column.
+    let closes_by_wrap = colors.is_some();
+    let segments = if closes_by_wrap { nc } else { nc - 1 };
+    for i in 0..segments {
+        let (p, q) = (row * nc + i, row * nc + (i + 1) % nc);
+        if grid[p].valid && grid[q].valid {
+            let (p, q) = (remap[p], remap[q]);
+            indices.extend_from_slice(&if bottom { [centre, q, p] } else { [centre, p, q] });
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! Per-pixel meshes of a panorama with depth.
+//!
+//! Vertex `(x, y)` sits at `d(x, y)·(sin θ, h, cos θ)` in the camera frame (X right, Y down,
+//! Z forward). Neighbouring pixels are joined by two triangles; the last column joins the first
+//! (the seam is closed). Triangles that span a depth discontinuity are cut (see [`CutOptions`]).
+
+mod build;
+mod cut;
+
+pub use build::{ColorMode, MeshError, MeshOptions, build_mesh};
+pub use cut::CutOptions;
+
+/// A triangle mesh in the camera frame.
+///
+/// Triangles are wound counter-clockwise as seen from the origin (the viewer inside the
+/// panorama): for `(a, b, c)`, `(b − a) × (c − a)` points towards the origin.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    /// Positions in the camera frame (X right, Y down, Z forward), scene units.
+    pub positions: Vec<[f32; 3]>,
+    /// Linear-RGB vertex colours in `[0, 1]`, one per position, if the mesh is vertex-coloured.
+    pub colors: Option<Vec<[f32; 3]>>,
+    /// Texture coordinates (u right, v down, as glTF), one per position, if textured.
+    pub uvs: Option<Vec<[f32; 2]>>,
+    /// The sRGB texture that `uvs` index, sampled with horizontal repeat.
+    pub texture: Option<image::RgbImage>,
+    /// Triangle vertex indices, three per triangle.
+    pub indices: Vec<u32>,
+}
+
+impl Mesh {
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Axis-aligned bounds `(min, max)` of the positions; `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
+        let first = *self.positions.first()?;
+        Some(self.positions.iter().fold((first, first), |(mut lo, mut hi), p| {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+            (lo, hi)
+        }))
+    }
+}
