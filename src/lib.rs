@@ -9,6 +9,7 @@
 
 pub mod camera;
 pub mod cli;
+pub mod export;
 pub mod io;
 pub mod mesh;
 pub mod pano;

@@ -2,9 +2,11 @@
 //! `main.rs` only calls [`run`].
 
 mod common;
+mod convert;
 mod info;
+mod mesh;
 
-pub use common::{InputArgs, OutputArgs, progress_bar};
+pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
 
 use clap::{Parser, Subcommand};
 
@@ -20,6 +22,10 @@ pub struct Cli {
 /// All subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Build a mesh (GLB or OBJ) from a panorama and its depth map.
+    Mesh(mesh::MeshArgs),
+    /// Reproject a panorama or depth map between equirectangular and cylindrical.
+    Convert(convert::ConvertArgs),
     /// Show what the tool makes of an input file.
     Info(info::InfoArgs),
 }
@@ -28,6 +34,8 @@ pub enum Command {
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Mesh(a) => mesh::run(a),
+        Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
     }
 }

@@ -1,13 +1,14 @@
 //! Depth map files.
 //!
 //! * **EXR**: float32, one channel named `Z` holding `d` (distance from the vertical axis, scene
-//!   units), `NaN` where unknown. Readers also accept a single channel of any name, or `Y`/`R`.
+//!   units), `NaN` where unknown. Readers also accept a single channel of any name.
 //! * **16-bit PNG**: `value = round(d · 256)` (the KITTI convention), `0` = unknown; depths above
 //!   `65535/256 ≈ 256` units saturate.
 //! * **Preview PNG**: 8-bit RGB, inverse depth mapped through the Turbo colour map between its
 //!   2nd and 98th percentiles (near = red, far = blue), unknown pixels black.
 
 use super::DepthMap;
+use super::write_png;
 use crate::io::{MemoryBudget, OutputError, write_atomic};
 use exr::prelude::traits::*;
 use exr::prelude::{
@@ -70,7 +71,6 @@ pub fn read_depth_exr(path: &Path, budget: MemoryBudget) -> Result<DepthMap, Dep
         .iter()
         .find(|c| c.name.eq("Z"))
         .or_else(|| if list.len() == 1 { list.first() } else { None })
-        .or_else(|| list.iter().find(|c| c.name.eq("Y") || c.name.eq("R")))
         .ok_or_else(|| decode_err(path, "no depth channel (expected one named Z, or a single channel)"))?;
     let (w, h) = (image.layer_data.size.0, image.layer_data.size.1);
     let data: Vec<f32> = channel.sample_data.values_as_f32().collect();
@@ -132,18 +132,6 @@ pub fn write_depth_png16(path: &Path, depth: &DepthMap, force: bool) -> Result<(
 pub fn write_depth_preview(path: &Path, depth: &DepthMap, force: bool) -> Result<(), OutputError> {
     let img = depth_preview(depth);
     write_png(path, force, &image::DynamicImage::ImageRgb8(img))
-}
-
-pub(crate) fn write_png(
-    path: &Path,
-    force: bool,
-    img: &image::DynamicImage,
-) -> Result<(), OutputError> {
-    write_atomic(path, force, |w| {
-        let mut buf = std::io::Cursor::new(Vec::new());
-        img.write_to(&mut buf, image::ImageFormat::Png).map_err(|e| e.to_string())?;
-        w.write_all(buf.get_ref()).map_err(|e| e.to_string())
-    })
 }
 
 /// The preview image: Turbo colour map of `1/d` normalised between its 2nd and 98th percentiles.

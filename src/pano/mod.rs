@@ -10,6 +10,7 @@ mod read;
 mod resample;
 mod sample;
 mod tonemap;
+mod write;
 
 pub use depth::{DepthError, DepthMap};
 pub use depth_io::{
@@ -19,6 +20,7 @@ pub use depth_io::{
 pub use read::{PanoError, ReadOptions, detect_projection, read_panorama};
 pub use resample::{Interp, resample_depth, resample_rgb};
 pub use sample::{sample_bilinear, sample_nearest};
+pub use write::{srgb8, write_image, write_png, write_srgb_png};
 pub use tonemap::{linear_to_srgb, reinhard_tonemap, srgb_to_linear};
 
 use crate::camera::PanoCamera;
