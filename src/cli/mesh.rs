@@ -40,6 +40,9 @@ pub struct MeshArgs {
     /// Close the top and bottom of the cylinder with caps.
     #[arg(long)]
     pub caps: bool,
+    /// Accept scattered NaN depth values as "no depth here" (whole NaN rows always are).
+    #[arg(long)]
+    pub allow_missing: bool,
     /// Embed the panorama as a texture with UVs instead of per-vertex colours.
     #[arg(long)]
     pub texture: bool,
@@ -68,7 +71,7 @@ pub fn run(args: MeshArgs) -> Result<()> {
     bar.inc(1);
     let depth = read_depth(&args.depth, args.input.budget())?;
     depth.check_size(&args.depth, pano.size().0, pano.size().1)?;
-    depth.validate(&args.depth)?;
+    depth.validate_with(&args.depth, args.allow_missing)?;
     bar.inc(1);
     let (w, h) = pano.size();
     args.input.budget().check(
@@ -89,6 +92,7 @@ pub fn run(args: MeshArgs) -> Result<()> {
         },
         caps: args.caps,
         color: if args.texture { ColorMode::Texture } else { ColorMode::Vertex },
+        allow_missing: args.allow_missing,
     };
     let mesh = build_mesh(&pano, &depth, &opts)?;
     bar.inc(1);

@@ -28,11 +28,19 @@ pub struct MeshOptions {
     pub caps: bool,
     /// Vertex colours or texture.
     pub color: ColorMode,
+    /// Accept scattered NaN depth (no vertex there); whole NaN rows are always accepted.
+    pub allow_missing: bool,
 }
 
 impl Default for MeshOptions {
     fn default() -> Self {
-        Self { step: 1, cut: CutOptions::default(), caps: false, color: ColorMode::Vertex }
+        Self {
+            step: 1,
+            cut: CutOptions::default(),
+            caps: false,
+            color: ColorMode::Vertex,
+            allow_missing: false,
+        }
     }
 }
 
@@ -71,7 +79,7 @@ struct GridVertex {
 pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Result<Mesh, MeshError> {
     let (w, h) = pano.size();
     depth.check_size(&pano.source, w, h)?;
-    depth.validate(&pano.source)?;
+    depth.validate_with(&pano.source, opts.allow_missing)?;
     if opts.step == 0 {
         return Err(MeshError::Step(0));
     }

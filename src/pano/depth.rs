@@ -25,7 +25,8 @@ pub enum DepthError {
     },
     /// A value is ±∞ or ≤ 0 (NaN is allowed and means "no depth").
     #[error(
-        "{}: depth at pixel ({x}, {y}) is {value}; depth must be finite and > 0 (NaN marks missing depth)",
+        "{}: depth at pixel ({x}, {y}) is {value}; depth must be finite and > 0 (whole NaN rows \
+         mark rows without depth; pass --allow-missing to accept scattered NaN)",
         path.display()
     )]
     BadValue {
@@ -79,24 +80,35 @@ impl DepthMap {
         self.data[y as usize * self.width as usize + x as usize]
     }
 
-    /// Checks every value is NaN or finite and > 0, and that at least one is valid;
-    /// `path` names the map in the error.
+    /// Checks every value is finite and > 0, except that whole rows may be NaN (the rows of an
+    /// equirectangular map outside the cylinder's band), and that at least one value is valid.
+    /// A NaN among valid values in a row is reported as a bad value unless `allow_missing`.
     pub fn validate(&self, path: &Path) -> Result<(), DepthError> {
+        self.validate_with(path, false)
+    }
+
+    /// [`validate`](Self::validate), optionally accepting scattered NaN as "no depth here".
+    pub fn validate_with(&self, path: &Path, allow_missing: bool) -> Result<(), DepthError> {
+        let bad = |i: usize, value: f32| {
+            let w = self.width as usize;
+            Err(DepthError::BadValue { path: path.to_owned(), x: (i % w) as u32, y: (i / w) as u32, value })
+        };
         let mut any = false;
-        for (i, &v) in self.data.iter().enumerate() {
-            if v.is_nan() {
-                continue;
+        for (r, row) in self.data.chunks_exact(self.width.max(1) as usize).enumerate() {
+            let base = r * self.width as usize;
+            let nan_row = row.iter().all(|v| v.is_nan());
+            for (i, &v) in row.iter().enumerate() {
+                if v.is_nan() {
+                    if nan_row || allow_missing {
+                        continue;
+                    }
+                    return bad(base + i, v);
+                }
+                if !(v.is_finite() && v > 0.0) {
+                    return bad(base + i, v);
+                }
+                any = true;
             }
-            if !(v.is_finite() && v > 0.0) {
-                let w = self.width as usize;
-                return Err(DepthError::BadValue {
-                    path: path.to_owned(),
-                    x: (i % w) as u32,
-                    y: (i / w) as u32,
-                    value: v,
-                });
-            }
-            any = true;
         }
         if any { Ok(()) } else { Err(DepthError::Empty { path: path.to_owned() }) }
     }
@@ -139,7 +151,11 @@ mod tests {
         d.data[4] = f32::INFINITY;
         assert!(d.validate(Path::new("d.exr")).is_err());
         d.data[4] = f32::NAN;
-        assert!(d.validate(Path::new("d.exr")).is_ok());
+        assert!(d.validate(Path::new("d.exr")).is_err());
+        assert!(d.validate_with(Path::new("d.exr"), true).is_ok());
+        d.data[3] = f32::NAN;
+        d.data[5] = f32::NAN;
+        assert!(d.validate(Path::new("d.exr")).is_ok(), "a whole NaN row is allowed");
         assert!(DepthMap::filled(2, 2, f32::NAN).validate(Path::new("d")).is_err());
     }
 }
