@@ -87,7 +87,9 @@ mod tests {
         }
         let t = reinhard_tonemap(&img);
         let g: Vec<f32> = t.pixels().map(|p| p[1]).collect();
-        assert!(g.windows(2).all(|w| w[0] < w[1]), "{g:?}");
+        // Monotonic; strictly below the white point, which the brightest pixels reach.
+        assert!(g.windows(2).all(|w| w[0] <= w[1]) && g[0] < g[1] && g[1] < g[2], "{g:?}");
+        assert!((g[3] - 1.0).abs() < 1e-5, "above white saturates: {g:?}");
         assert!(g.iter().all(|&v| (0.0..=1.0).contains(&v)));
     }
 
