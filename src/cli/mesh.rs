@@ -60,10 +60,10 @@ pub fn run(args: MeshArgs) -> Result<()> {
         bail!("{}: unknown mesh format (use .glb or .obj)", args.output.display());
     };
     check_output(&args.output, args.out.force)?;
-    if !(args.max_depth_ratio > 1.0) {
+    if args.max_depth_ratio.is_nan() || args.max_depth_ratio <= 1.0 {
         bail!("--max-depth-ratio must be > 1 (got {})", args.max_depth_ratio);
     }
-    if !(args.max_grazing_deg > 0.0 && args.max_grazing_deg <= 90.0) {
+    if !(0.0..=90.0).contains(&args.max_grazing_deg) || args.max_grazing_deg == 0.0 {
         bail!("--max-grazing-deg must be in (0, 90] (got {})", args.max_grazing_deg);
     }
     let bar = progress_bar(4, "mesh");

@@ -19,7 +19,7 @@ const CAMERA_YFOV_DEG: f32 = 75.0;
 const CAMERA_ZNEAR: f32 = 0.01;
 
 fn align4(buf: &mut Vec<u8>) {
-    while buf.len() % 4 != 0 {
+    while !buf.len().is_multiple_of(4) {
         buf.push(0);
     }
 }
@@ -177,7 +177,6 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         },
         extensions: Some(json::extensions::material::Material {
             unlit: Some(json::extensions::material::Unlit {}),
-            ..Default::default()
         }),
         ..Default::default()
     });
