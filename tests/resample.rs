@@ -34,7 +34,7 @@ fn equirect_to_cylinder_and_back_keeps_35_db_inside_the_band() {
 
 #[test]
 fn cylinder_sizes_and_h_max_are_free() {
-    let pano = read_panorama(&common::sample("park.exr"), &ReadOptions::default()).unwrap();
+    let pano = read_panorama(&common::sample("venice.exr"), &ReadOptions::default()).unwrap();
     for (w, h, h_max) in [(7, 3, 0.2), (1000, 17, 3.0), (64, 64, 1.0)] {
         let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max }, w, h).unwrap();
         let out = resample_rgb(&pano.image, &pano.camera, &cyl, Interp::Bilinear);

@@ -14,6 +14,9 @@ const KEY: f32 = 0.18;
 const LOG_DELTA: f32 = 1e-4;
 /// Percentile taken as white, so isolated highlights do not set the white point.
 const WHITE_PERCENTILE: f64 = 0.995;
+/// Radiance above this is clipped: the largest half-float, the sample type of most HDR files,
+/// where `+∞` means a light source (the sun) overflowed and must stay the brightest thing.
+const MAX_RADIANCE: f32 = 65504.0;
 
 /// Rec. 709 luminance of linear RGB.
 fn luminance(p: &[f32]) -> f32 {
@@ -33,9 +36,9 @@ pub fn srgb_to_linear(v: f32) -> f32 {
 }
 
 /// Tone-maps scene-linear radiance to sRGB-encoded `[0, 1]` with the operator above.
-/// Non-finite and negative radiance is treated as black.
+/// NaN and negative radiance is treated as black, `+∞` as [`MAX_RADIANCE`].
 pub fn reinhard_tonemap(linear: &Rgb32FImage) -> Rgb32FImage {
-    let clean = |v: f32| if v.is_finite() && v > 0.0 { v } else { 0.0 };
+    let clean = |v: f32| if v > 0.0 { v.min(MAX_RADIANCE) } else { 0.0 };
     let lums: Vec<f32> = linear
         .as_raw()
         .chunks_exact(3)
@@ -94,11 +97,14 @@ mod tests {
     }
 
     #[test]
-    fn nan_is_black() {
-        let mut img = Rgb32FImage::new(2, 1);
-        img.put_pixel(0, 0, image::Rgb([f32::NAN, f32::INFINITY, -1.0]));
+    fn nan_is_black_and_infinity_is_bright() {
+        let mut img = Rgb32FImage::new(3, 1);
+        img.put_pixel(0, 0, image::Rgb([f32::NAN, -1.0, f32::NAN]));
         img.put_pixel(1, 0, image::Rgb([1.0, 1.0, 1.0]));
+        img.put_pixel(2, 0, image::Rgb([f32::INFINITY, f32::INFINITY, 5.0]));
         let t = reinhard_tonemap(&img);
         assert_eq!(t.get_pixel(0, 0).0, [0.0, 0.0, 0.0]);
+        let sun = t.get_pixel(2, 0).0;
+        assert!(sun[0] > 0.9 && sun[1] > 0.9, "an overflowed sun stays bright: {sun:?}");
     }
 }
