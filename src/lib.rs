@@ -12,3 +12,4 @@ pub mod cli;
 pub mod io;
 pub mod mesh;
 pub mod pano;
+pub mod render;

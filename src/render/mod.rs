@@ -1,0 +1,80 @@
+//! Off-screen wgpu rendering of meshes: novel pinhole views, panoramas from a moved centre,
+//! and omnidirectional stereo (ODS) pairs.
+//!
+//! One device per process ([`GpuContext::shared`], lavapipe when there is no GPU) and one set
+//! of pipelines ([`Renderer::shared`]); a [`Scene`] uploads a mesh once and any number of views
+//! are rendered from it. Every view returns a [`Frame`] (sRGB RGBA8, alpha = coverage); the
+//! [`background`] module fills what no triangle covered from the source panorama at infinity.
+//!
+//! Two ODS methods, which agree to ≥ 35 dB PSNR on the test scenes:
+//! * [`ods_fast`] (default): one pass per eye, each vertex projected to its exact ODS pixel;
+//! * [`ods_columns`]: the paper's construction, one slit camera per output column, with
+//!   triangles sorted into angular sectors so each column draws only what can reach it.
+
+pub mod background;
+mod gpu;
+mod gpu_mesh;
+pub mod ods_columns;
+pub mod ods_fast;
+mod pipeline;
+mod seam;
+mod target;
+pub mod view;
+
+pub use gpu::GpuContext;
+pub use gpu_mesh::GpuMesh;
+pub use pipeline::Renderer;
+pub use target::Frame;
+
+use crate::mesh::Mesh;
+
+/// What the renderer can fail with.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No usable adapter (no GPU and no software Vulkan).
+    #[error(
+        "no GPU adapter: {0}. Install a Vulkan driver; without a GPU, Mesa's software renderer \
+         works: `apt-get install mesa-vulkan-drivers libvulkan1`"
+    )]
+    NoAdapter(String),
+    /// The device reported a failure while rendering or reading back.
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    /// The mesh cannot be drawn.
+    #[error("mesh cannot be rendered: {0}")]
+    BadMesh(String),
+    /// The output is empty or larger than the device's textures.
+    #[error("output size {width}x{height} is empty or exceeds the device limit of {max} pixels")]
+    Size {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// The device's largest texture side.
+        max: u32,
+    },
+}
+
+/// A mesh ready to render: the CPU copy (views sort its triangles) and its GPU buffers.
+#[derive(Debug)]
+pub struct Scene<'a> {
+    /// The mesh in the camera frame.
+    pub mesh: &'a Mesh,
+    /// Its uploaded buffers.
+    pub gpu: GpuMesh,
+    /// The shared renderer.
+    pub renderer: &'static Renderer,
+}
+
+impl<'a> Scene<'a> {
+    /// Uploads `mesh` with the shared renderer (created on first use).
+    pub fn new(mesh: &'a Mesh) -> Result<Self, RenderError> {
+        let renderer = Renderer::shared()?;
+        Ok(Self { mesh, gpu: GpuMesh::upload(renderer, mesh)?, renderer })
+    }
+}
+
+/// Nearest distance drawn (scene units). Depth is stored as `NEAR / distance` in f32, whose
+/// relative precision is the same at every distance, so a tiny near plane costs nothing; it
+/// only drops geometry within 0.1 mm of the eye for metric scenes.
+pub(crate) const NEAR: f32 = 1e-4;
