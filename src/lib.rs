@@ -1,8 +1,9 @@
 //! # cylstereo
 //!
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
-//! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`export`], with [`io`]
-//! for atomic outputs and memory budgets and [`cli`] for the command line.
+//! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`render`] →
+//! [`export`], with [`io`] for atomic outputs and memory budgets and [`cli`] for the command
+//! line.
 //!
 //! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
 //! [`camera`].
@@ -12,3 +13,4 @@ pub mod cli;
 pub mod io;
 pub mod mesh;
 pub mod pano;
+pub mod render;

@@ -1,0 +1,8 @@
+//! Rendering novel views and stereo output.
+//!
+//! * [`over_under`], [`side_by_side`], [`anaglyph`], [`psnr`]: eye layouts, red–cyan
+//!   anaglyphs and image comparison.
+
+mod compose;
+
+pub use compose::{AnaglyphMode, ComposeError, anaglyph, over_under, psnr, side_by_side};
