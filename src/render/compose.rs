@@ -10,15 +10,15 @@ use image::RgbImage;
 /// (E. Dubois, "A projection method to create anaglyph stereo images", ICASSP 2001; values as
 /// published on his anaglyph page for red–cyan filters).
 const DUBOIS_LEFT: [[f32; 3]; 3] = [
-    [0.456_100, 0.500_484, 0.176_381],
+    [0.456_1, 0.500_484, 0.176_381],
     [-0.040_082_2, -0.037_824_6, -0.015_758_9],
     [-0.015_216_1, -0.020_597_1, -0.005_468_56],
 ];
 /// Dubois' least-squares red–cyan matrix for the right eye (same source).
 const DUBOIS_RIGHT: [[f32; 3]; 3] = [
     [-0.043_470_6, -0.087_938_8, -0.001_555_29],
-    [0.378_476, 0.733_640, -0.018_450_3],
-    [-0.072_152_7, -0.112_961, 1.226_400],
+    [0.378_476, 0.733_64, -0.018_450_3],
+    [-0.072_152_7, -0.112_961, 1.226_4],
 ];
 
 /// Largest 8-bit value, the peak signal of PSNR.
