@@ -10,8 +10,12 @@
 //! * [`ods_fast`] (default): one pass per eye, each vertex projected to its exact ODS pixel;
 //! * [`ods_columns`]: the paper's construction, one slit camera per output column, with
 //!   triangles sorted into angular sectors so each column draws only what can reach it.
+//!
+//! [`over_under`], [`side_by_side`], [`anaglyph`], [`psnr`]: eye layouts, red–cyan anaglyphs
+//! and image comparison.
 
 pub mod background;
+mod compose;
 mod gpu;
 mod gpu_mesh;
 pub mod ods_columns;
@@ -21,6 +25,7 @@ mod seam;
 mod target;
 pub mod view;
 
+pub use compose::{AnaglyphMode, ComposeError, anaglyph, over_under, psnr, side_by_side};
 pub use gpu::GpuContext;
 pub use gpu_mesh::GpuMesh;
 pub use pipeline::Renderer;
