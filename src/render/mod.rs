@@ -22,6 +22,7 @@ pub mod ods_columns;
 pub mod ods_fast;
 mod pipeline;
 mod seam;
+pub mod stereo;
 mod target;
 pub mod view;
 
