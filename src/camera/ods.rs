@@ -55,7 +55,9 @@ pub enum OdsError {
     #[error(transparent)]
     Camera(#[from] CameraError),
     /// IPD must be finite and ≥ 0.
-    #[error("interpupillary distance {0} must be finite and ≥ 0 (scene units, metres for metric depth)")]
+    #[error(
+        "interpupillary distance {0} must be finite and ≥ 0 (scene units, metres for metric depth)"
+    )]
     BadIpd(f64),
     /// The merge elevations must satisfy `0 ≤ from < to ≤ 90`.
     #[error("pole merge {from}°→{to}° must satisfy 0 ≤ from < to ≤ 90")]
