@@ -12,7 +12,8 @@
 //!   triangles sorted into angular sectors so each column draws only what can reach it.
 //!
 //! [`over_under`], [`side_by_side`], [`anaglyph`], [`psnr`]: eye layouts, red–cyan anaglyphs
-//! and image comparison.
+//! and image comparison. [`raycast`]: exact CPU ray casting of analytic scenes, the ground
+//! truth for tests.
 
 pub mod background;
 mod compose;
@@ -24,6 +25,7 @@ mod pipeline;
 mod seam;
 pub mod stereo;
 mod target;
+pub mod raycast;
 pub mod view;
 
 pub use compose::{AnaglyphMode, ComposeError, anaglyph, over_under, psnr, side_by_side};
