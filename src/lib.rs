@@ -2,13 +2,17 @@
 //!
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
 //! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`export`], with [`io`]
-//! for atomic outputs and memory budgets and [`cli`] for the command line.
+//! for atomic outputs and memory budgets and [`cli`] for the command line. [`synth`] renders
+//! synthetic panoramic driving video with ground truth and [`eval`] scores depth and pose
+//! predictions against it.
 //!
 //! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
 //! [`camera`].
 
 pub mod camera;
 pub mod cli;
+pub mod eval;
 pub mod io;
 pub mod mesh;
 pub mod pano;
+pub mod synth;

@@ -19,12 +19,14 @@ mod equirect;
 mod pinhole;
 mod pose;
 mod projection;
+mod trajectory;
 
 pub use cylinder::{Cylinder, cyl_to_point, point_to_cyl};
 pub use equirect::Equirect;
 pub use pinhole::Pinhole;
 pub use pose::Pose;
 pub use projection::{PanoCamera, ProjectionKind};
+pub use trajectory::{StampedPose, TrajectoryError, format_tum, parse_tum, read_tum, write_tum};
 
 use std::f64::consts::PI;
 

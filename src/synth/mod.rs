@@ -1,0 +1,36 @@
+//! Synthetic panoramic driving video with exact ground truth (the paper's CARLA/SYNTHIA role).
+//!
+//! # World frame
+//! Metres; **X east, Y down, Z north** (right-handed; a level camera with identity rotation
+//! looks north with the camera frame's X right / Y down / Z forward aligned with the world's).
+//! The ground is the plane `Y = 0`, so heights above it are negative `Y`; the origin is the
+//! town's south-west corner. Camera poses are camera-to-world ([`crate::camera::Pose`]).
+//!
+//! # Pipeline
+//! [`town`] generates a town from a seed (streets, [`material`]-textured buildings, furniture,
+//! [`actor`]s), [`scene`] puts it in a [`grid`] for tracing, [`drive`] simulates the camera's
+//! trip along a [`route`], [`render`] ray-traces each frame through [`crate::camera::Cylinder`]
+//! with ground-truth depth, and [`dataset`] writes everything in the training layout. All
+//! randomness comes from [`rng`], so a seed gives byte-identical output on any thread count.
+
+pub mod actor;
+pub mod dataset;
+pub mod drive;
+pub mod grid;
+pub mod light;
+pub mod material;
+pub mod pattern;
+pub mod primitive;
+pub mod render;
+pub mod rng;
+pub mod road;
+pub mod route;
+pub mod scene;
+pub mod town;
+
+pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset};
+pub use drive::{DriveConfig, DriveSample, Rig, simulate};
+pub use render::{Frame, RenderOptions, render};
+pub use rng::Rng;
+pub use scene::{Scene, Snapshot};
+pub use town::{Town, TownConfig};
