@@ -20,6 +20,7 @@ mod ods;
 mod pinhole;
 mod pose;
 mod projection;
+mod trajectory;
 
 pub use cylinder::{Cylinder, cyl_to_point, point_to_cyl};
 pub use equirect::Equirect;
@@ -27,6 +28,7 @@ pub use ods::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, Eye, 
 pub use pinhole::Pinhole;
 pub use pose::Pose;
 pub use projection::{PanoCamera, ProjectionKind};
+pub use trajectory::{StampedPose, TrajectoryError, format_tum, parse_tum, read_tum, write_tum};
 
 use std::f64::consts::PI;
 
