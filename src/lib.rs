@@ -3,7 +3,7 @@
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
 //! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`render`] →
 //! [`export`], with [`io`] for atomic outputs and memory budgets and [`cli`] for the command
-//! line. [`synth`] renders synthetic panoramic driving video with ground truth.
+//! line.
 //!
 //! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
 //! [`camera`].
@@ -15,4 +15,3 @@ pub mod io;
 pub mod mesh;
 pub mod pano;
 pub mod render;
-pub mod synth;

@@ -5,6 +5,9 @@ mod common;
 mod convert;
 mod info;
 mod mesh;
+mod render;
+mod scene;
+mod stereo;
 
 pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
 
@@ -28,6 +31,10 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// Show what the tool makes of an input file.
     Info(info::InfoArgs),
+    /// Render an omnidirectional stereo pair (left/right, over-under, anaglyph) of a scene.
+    Stereo(stereo::StereoArgs),
+    /// Render a novel view (pinhole or panorama) of a scene from any pose.
+    Render(render::RenderArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -37,5 +44,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Mesh(a) => mesh::run(a),
         Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
+        Command::Stereo(a) => stereo::run(a),
+        Command::Render(a) => render::run(a),
     }
 }

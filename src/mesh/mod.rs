@@ -6,9 +6,13 @@
 
 mod build;
 mod cut;
+mod load;
+mod scale;
 
 pub use build::{ColorMode, MeshError, MeshOptions, build_mesh};
 pub use cut::CutOptions;
+pub use load::{LoadError, load_mesh};
+pub use scale::{MAX_GROUND_TILT_DEG, Scale, ScaleOptions, ScaleSource, estimate_scale};
 
 /// A triangle mesh in the camera frame.
 ///
@@ -32,6 +36,13 @@ impl Mesh {
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
+    }
+
+    /// Multiplies every position by `s` (e.g. metres per depth unit).
+    pub fn scale(&mut self, s: f32) {
+        for p in &mut self.positions {
+            *p = p.map(|v| v * s);
+        }
     }
 
     /// Axis-aligned bounds `(min, max)` of the positions; `None` for an empty mesh.
