@@ -105,6 +105,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         bail!("{}: exists and is not a folder", dir.display());
     }
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
     for p in &paths {
         check_output(p, args.out.force)?;
     }
@@ -156,7 +157,6 @@ pub fn run(args: StereoArgs) -> Result<()> {
     let sbs = args.side_by_side.then(|| side_by_side(&left, &right)).transpose()?;
     lap("composite", &bar);
 
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))?;
     let write = |name: &str, img: &RgbImage| write_png(&dir.join(name), args.out.force, &DynamicImage::ImageRgb8(img.clone()));
     write(LEFT, &left)?;
     write(RIGHT, &right)?;

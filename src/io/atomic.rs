@@ -13,7 +13,7 @@ pub enum OutputError {
         path: PathBuf,
     },
     /// The target's folder is missing or not writable, or writing failed.
-    #[error("{}: cannot write output: {source}", path.display())]
+    #[error("{}: cannot write output", path.display())]
     Io {
         /// The target path.
         path: PathBuf,
@@ -58,9 +58,12 @@ where
 {
     check_output(path, force)?;
     let io_err = |source| OutputError::Io { path: path.to_owned(), source };
-    let tmp = tempfile::Builder::new()
-        .prefix(".cylstereo-")
-        .suffix(".partial")
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".cylstereo-").suffix(".partial");
+    // Temporary files are owner-only by default; outputs get the usual 0666 minus the umask.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let tmp = builder
         .tempfile_in(parent_dir(path))
         .map_err(io_err)?;
     {
@@ -117,6 +120,17 @@ mod tests {
         ));
         write_atomic(&out, true, |w| w.write_all(b"b").map_err(|e| e.to_string())).unwrap();
         assert_eq!(std::fs::read(&out).unwrap(), b"b");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn outputs_are_readable_by_others() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("x.bin");
+        write_atomic(&out, false, |w| w.write_all(b"a").map_err(|e| e.to_string())).unwrap();
+        // Group and others can read unless the umask forbids it (CI umasks are 022 or 002).
+        assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o044, 0o044);
     }
 
     #[test]

@@ -87,7 +87,8 @@ pub fn write_depth_exr(path: &Path, depth: &DepthMap, force: bool) -> Result<(),
         let layer = Layer::new(
             (depth.width as usize, depth.height as usize),
             LayerAttributes::named("depth"),
-            Encoding::FAST_LOSSLESS,
+            // ZIP: float depth barely compresses with RLE (measured 8.4 MB → see README).
+            Encoding::SMALL_LOSSLESS,
             AnyChannels::sort(SmallVec::from_vec(vec![channel])),
         );
         let mut buf = std::io::Cursor::new(Vec::new());

@@ -21,7 +21,7 @@ const DECODE_BYTES_PER_PIXEL: u64 = 40;
 #[derive(Debug, thiserror::Error)]
 pub enum PanoError {
     /// The file could not be opened.
-    #[error("{}: cannot open: {source}", path.display())]
+    #[error("{}: cannot open", path.display())]
     Open {
         /// The file.
         path: PathBuf,
@@ -58,7 +58,7 @@ pub enum PanoError {
     #[error(transparent)]
     Budget(#[from] BudgetError),
     /// The projection parameters are impossible.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Camera {
         /// The file.
         path: PathBuf,

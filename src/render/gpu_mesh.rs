@@ -93,7 +93,7 @@ pub(crate) fn index_buffer(renderer: &Renderer, indices: &[u32], label: &str) ->
 fn check_mesh(mesh: &Mesh) -> Result<(), RenderError> {
     let n = mesh.positions.len();
     let bad = |why: String| Err(RenderError::BadMesh(why));
-    if mesh.indices.is_empty() || mesh.indices.len() % 3 != 0 {
+    if mesh.indices.is_empty() || !mesh.indices.len().is_multiple_of(3) {
         return bad(format!("{} indices is not a positive multiple of 3", mesh.indices.len()));
     }
     if let Some(&i) = mesh.indices.iter().find(|&&i| i as usize >= n) {

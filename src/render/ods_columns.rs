@@ -33,9 +33,10 @@ pub struct ColumnOptions {
 }
 
 impl Default for ColumnOptions {
-    /// 8 columns per sector: the fastest setting measured by `benches/ods.rs` on lavapipe.
+    /// 4 columns per sector: the fastest of 2, 4 and 8 measured by `benches/ods.rs` on
+    /// 2-core lavapipe (8.2 s per pair against 11.8 s for 8).
     fn default() -> Self {
-        Self { sector_width: 8 }
+        Self { sector_width: 4 }
     }
 }
 

@@ -1,0 +1,236 @@
+//! `cylstereo stereo` and `cylstereo render` from the outside: real files in, real files out.
+
+mod common;
+
+use common::run;
+use cylstereo::camera::{Cylinder, Equirect, PanoCamera};
+use cylstereo::export::{write_glb, write_obj};
+use cylstereo::mesh::Mesh;
+use cylstereo::pano::{srgb8, write_depth_exr, write_png};
+use cylstereo::render::psnr;
+use cylstereo::render::raycast::AnalyticScene;
+use image::RgbImage;
+use std::path::{Path, PathBuf};
+
+/// Ray-casts the open analytic scene into `dir` as `pano.png` + `depth.exr` (sky NaN).
+fn write_scene(dir: &Path, camera: PanoCamera) -> (PathBuf, PathBuf) {
+    let (img, depth) = AnalyticScene::floor_and_objects().render_panorama(&camera);
+    let (p, d) = (dir.join("pano.png"), dir.join("depth.exr"));
+    write_png(&p, false, &srgb8(&img)).unwrap();
+    write_depth_exr(&d, &depth, false).unwrap();
+    (p, d)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = run(args);
+    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = run(args);
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    err
+}
+
+fn load(p: &Path) -> RgbImage {
+    image::open(p).unwrap().to_rgb8()
+}
+
+#[test]
+fn stereo_writes_every_output_with_the_left_eye_on_top() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
+    let out = dir.path().join("out");
+    let stdout = ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--side-by-side"]);
+    // The scene's floor is 1.6 m below the camera, and the default camera height is 1.6 m.
+    assert!(stdout.contains("ground plane"), "{stdout}");
+    let (l, r) = (load(&out.join("left.png")), load(&out.join("right.png")));
+    assert_eq!(l.dimensions(), (256, 128));
+    let ou = load(&out.join("stereo_over_under.png"));
+    assert_eq!(ou.dimensions(), (256, 256));
+    assert_eq!(image::imageops::crop_imm(&ou, 0, 0, 256, 128).to_image(), l);
+    assert_eq!(image::imageops::crop_imm(&ou, 0, 128, 256, 128).to_image(), r);
+    let sbs = load(&out.join("stereo_side_by_side.png"));
+    assert_eq!(image::imageops::crop_imm(&sbs, 0, 0, 256, 128).to_image(), l);
+    assert_eq!(load(&out.join("anaglyph.png")).dimensions(), (256, 128));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let scale = report["scale_m_per_unit"].as_f64().unwrap();
+    assert!((scale - 1.0).abs() < 0.02, "ground-plane scale {scale}");
+    assert!(report["timings_s"]["render"].as_f64().unwrap() > 0.0);
+    // Eyes differ (there is parallax) but little: the same scene from 64 mm apart.
+    assert_ne!(l, r);
+    let db = psnr(&l, &r, None).unwrap();
+    assert!(db > 15.0, "eyes differ too much: {db:.1} dB");
+
+    // Existing outputs are kept without --force, and nothing is rewritten.
+    let before = std::fs::read(out.join("left.png")).unwrap();
+    let err = fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1"]);
+    assert!(err.contains("already exists") && err.contains("--force"), "{err}");
+    assert_eq!(std::fs::read(out.join("left.png")).unwrap(), before);
+    ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1", "--force"]);
+    assert_ne!(std::fs::read(out.join("left.png")).unwrap(), before);
+}
+
+/// A far grey wall (a cylinder of radius 20) and a red 20 cm square 0.5 m straight ahead.
+fn marker_mesh() -> Mesh {
+    let (w, h) = (64u32, 16u32);
+    let mut m = Mesh { colors: Some(Vec::new()), ..Default::default() };
+    for y in 0..h {
+        for x in 0..w {
+            let cyl = Cylinder::new(w, h, 1.0).unwrap();
+            let p = cyl.unproject(f64::from(x), f64::from(y), 20.0);
+            m.positions.push([p.x as f32, p.y as f32, p.z as f32]);
+            m.colors.as_mut().unwrap().push([0.2; 3]);
+        }
+    }
+    for y in 0..h - 1 {
+        for x in 0..w {
+            let (a, b) = (y * w + x, y * w + (x + 1) % w);
+            m.indices.extend([a, a + w, b, b, a + w, b + w]);
+        }
+    }
+    let base = m.positions.len() as u32;
+    m.positions.extend([[-0.1, -0.1, 0.5], [0.1, -0.1, 0.5], [-0.1, 0.1, 0.5], [0.1, 0.1, 0.5]]);
+    m.colors.as_mut().unwrap().extend([[1.0, 0.0, 0.0]; 4]);
+    m.indices.extend([base, base + 2, base + 1, base + 1, base + 2, base + 3]);
+    m
+}
+
+/// Mean column of the red marker's pixels in `img`.
+fn red_x(img: &RgbImage) -> f64 {
+    let xs: Vec<f64> = img.enumerate_pixels().filter(|(_, _, p)| p.0[0] > 200 && p.0[1] < 60).map(|(x, _, _)| f64::from(x)).collect();
+    assert!(!xs.is_empty(), "marker not visible");
+    xs.iter().sum::<f64>() / xs.len() as f64
+}
+
+#[test]
+fn any_mesh_file_is_a_scene_and_the_eyes_are_not_swapped() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("marker.glb");
+    write_glb(&glb, &marker_mesh(), false).unwrap();
+    for method in ["fast", "columns"] {
+        let out = dir.path().join(format!("out-{method}"));
+        let stdout = ok(&["stereo", "--mesh", s(&glb), "-o", s(&out), "--size", "512x256", "--method", method]);
+        assert!(stdout.contains("given"), "mesh units are metres: {stdout}");
+        let ou = load(&out.join("stereo_over_under.png"));
+        let top = image::imageops::crop_imm(&ou, 0, 0, 512, 256).to_image();
+        let bottom = image::imageops::crop_imm(&ou, 0, 256, 512, 256).to_image();
+        // The left eye (top) sits left of centre, so the near marker appears further right.
+        let (xl, xr) = (red_x(&top), red_x(&bottom));
+        assert!(xl > xr + 3.0, "{method}: left-eye marker at {xl:.1}, right-eye at {xr:.1}");
+        // The marker is straight ahead: centred between the eyes.
+        assert!(((xl + xr) / 2.0 - 255.5).abs() < 1.0, "{method}: marker centre {:.1}", (xl + xr) / 2.0);
+    }
+}
+
+#[test]
+fn glb_and_obj_of_one_mesh_render_the_same_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = marker_mesh();
+    let (glb, obj) = (dir.path().join("m.glb"), dir.path().join("m.obj"));
+    write_glb(&glb, &mesh, false).unwrap();
+    write_obj(&obj, &mesh, false).unwrap();
+    let mut views = Vec::new();
+    for file in [&glb, &obj] {
+        let png = dir.path().join(format!("{}.png", file.extension().unwrap().to_str().unwrap()));
+        ok(&["render", "--mesh", s(file), "--pose", "0.05,0,0,10,5,0", "--fov", "60", "--size", "160x120", "-o", s(&png)]);
+        views.push(load(&png));
+    }
+    let db = psnr(&views[0], &views[1], None).unwrap();
+    assert!(db > 40.0, "GLB and OBJ views differ: {db:.1} dB");
+    // Turned 10° right and moved 5 cm right, the marker ahead sits left of the image centre.
+    assert!(red_x(&views[0]) < 79.5, "marker at {:.1}", red_x(&views[0]));
+}
+
+#[test]
+fn render_from_the_centre_reproduces_the_panorama() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
+    let out = dir.path().join("same.png");
+    ok(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--view", "equirect", "--size", "256x128", "-o", s(&out)]);
+    let db = psnr(&load(&out), &load(&pano), None).unwrap();
+    assert!(db >= 35.0, "re-rendered panorama {db:.1} dB");
+    // A moved centre changes the view.
+    let moved = dir.path().join("moved.png");
+    ok(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--view", "equirect", "--size", "256x128", "--pose", "0.3,0,0.3", "-o", s(&moved)]);
+    assert!(psnr(&load(&moved), &load(&pano), None).unwrap() < db - 5.0);
+}
+
+#[test]
+fn cylinder_band_edges_are_filled_unless_black_is_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Cylinder(Cylinder::new(256, 82, 1.0).unwrap()));
+    let top_row = |img: &RgbImage| (0..img.width()).map(|x| img.get_pixel(x, 2).0.iter().map(|&c| u32::from(c)).sum::<u32>()).sum::<u32>();
+    for (fill, expect_black) in [("backdrop", false), ("black", true)] {
+        let out = dir.path().join(fill);
+        ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--projection", "cylinder", "--fill", fill, "--size", "256x128", "-o", s(&out)]);
+        let l = load(&out.join("left.png"));
+        // Row 2 looks 86° up, far above the ±45° band.
+        assert_eq!(top_row(&l) == 0, expect_black, "{fill}");
+    }
+}
+
+#[test]
+fn bad_render_inputs_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(64, 32).unwrap()));
+    let out = dir.path().join("o");
+    // A scene file that is not one.
+    let bad = dir.path().join("bad.glb");
+    std::fs::write(&bad, b"glTF garbage").unwrap();
+    let err = fails(&["stereo", "--mesh", s(&bad), "-o", s(&out)]);
+    assert!(err.contains("bad.glb") && err.contains("glTF"), "{err}");
+    let err = fails(&["render", "--mesh", s(&dir.path().join("missing.obj")), "-o", s(&dir.path().join("v.png"))]);
+    assert!(err.contains("missing.obj"), "{err}");
+    // --image without --depth, and both a mesh and an image.
+    fails(&["stereo", "--image", s(&pano), "-o", s(&out)]);
+    fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--mesh", s(&bad), "-o", s(&out)]);
+    // Output folder that is a file.
+    let err = fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&pano)]);
+    assert!(err.contains("not a folder"), "{err}");
+    // Impossible parameters.
+    for (flag, value) in [("--ipd", "-1"), ("--merge-from", "80"), ("--scale", "0"), ("--camera-height", "nan")] {
+        let mut a = vec!["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out)];
+        let arg = format!("{flag}={value}");
+        a.push(&arg);
+        let err = fails(&a);
+        assert!(err.contains(flag), "{flag}={value}: {err}");
+    }
+    let err = fails(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--pose", "1,2", "-o", s(&dir.path().join("v.png"))]);
+    assert!(err.contains("X,Y,Z"), "{err}");
+    // Nothing was left behind by the failures.
+    assert!(!dir.path().join("v.png").exists());
+    assert!(std::fs::read_dir(&out).map_or(true, |mut d| d.next().is_none()));
+}
+
+#[test]
+fn our_own_textured_and_coloured_glbs_render_like_the_panorama() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
+    let direct = dir.path().join("direct.png");
+    let view = ["--view", "equirect", "--size", "256x128", "--pose", "0.2,0,0.1", "--black"];
+    let mut a = vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--scale", "1", "-o", s(&direct)];
+    a.extend(view);
+    ok(&a);
+    for texture in [false, true] {
+        let glb = dir.path().join(format!("m{texture}.glb"));
+        let mut m = vec!["mesh", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&glb)];
+        if texture {
+            m.push("--texture");
+        }
+        ok(&m);
+        let png = dir.path().join(format!("m{texture}.png"));
+        let mut a = vec!["render", "--mesh", s(&glb), "-o", s(&png)];
+        a.extend(view);
+        ok(&a);
+        let db = psnr(&load(&png), &load(&direct), None).unwrap();
+        assert!(db >= 30.0, "texture={texture}: GLB render vs direct render {db:.1} dB");
+    }
+}
