@@ -234,3 +234,20 @@ fn our_own_textured_and_coloured_glbs_render_like_the_panorama() {
         assert!(db >= 30.0, "texture={texture}: GLB render vs direct render {db:.1} dB");
     }
 }
+
+#[test]
+fn no_adapter_says_how_to_get_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("m.glb");
+    write_glb(&glb, &marker_mesh(), false).unwrap();
+    // Only a backend that does not exist on Linux: no adapter at all.
+    let out = std::process::Command::new(common::bin())
+        .args(["stereo", "--mesh", s(&glb), "-o", s(&dir.path().join("o"))])
+        .env("WGPU_BACKEND", "dx12")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("no GPU adapter") && err.contains("apt-get install mesa-vulkan-drivers libvulkan1"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
