@@ -3,13 +3,15 @@
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
 //! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`render`] →
 //! [`export`], with [`io`] for atomic outputs and memory budgets and [`cli`] for the command
-//! line. [`synth`] renders synthetic panoramic driving video with ground truth.
+//! line. [`depth`] is the learned depth network (a cylindrical DispNet). [`synth`] renders
+//! synthetic panoramic driving video with ground truth.
 //!
 //! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
 //! [`camera`].
 
 pub mod camera;
 pub mod cli;
+pub mod depth;
 pub mod export;
 pub mod io;
 pub mod mesh;

@@ -3,7 +3,9 @@
 
 mod common;
 mod convert;
+mod depth;
 mod info;
+mod init_weights;
 mod mesh;
 
 pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
@@ -28,6 +30,10 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// Show what the tool makes of an input file.
     Info(info::InfoArgs),
+    /// Estimate relative depth of a panorama with the cylindrical DispNet.
+    Depth(depth::DepthArgs),
+    /// Write a randomly initialised (untrained) depth network's weights.
+    InitWeights(init_weights::InitWeightsArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -37,5 +43,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Mesh(a) => mesh::run(a),
         Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
+        Command::Depth(a) => depth::run(a),
+        Command::InitWeights(a) => init_weights::run(a),
     }
 }

@@ -1,0 +1,99 @@
+//! `cylstereo depth`: relative depth of a panorama with the cylindrical DispNet.
+
+use super::{InputArgs, OutputArgs, parse_size, progress_bar};
+use crate::depth::{DeviceChoice, InferOptions, OutputCamera, WeightsSource, estimate_depth};
+use crate::io::check_output;
+use crate::pano::{read_panorama, write_depth_exr, write_depth_preview};
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+/// `--device` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum DeviceArg {
+    /// burn's flex CPU backend.
+    #[default]
+    Cpu,
+    /// burn's wgpu backend (needs a build with `--features gpu`).
+    Gpu,
+}
+
+/// Arguments of `depth`.
+#[derive(Debug, Args)]
+pub struct DepthArgs {
+    /// Input panorama (JPEG/PNG/EXR/HDR), equirectangular or cylindrical.
+    pub input: PathBuf,
+    /// Output depth map (.exr, one float channel): relative depth = 1/disparity, no metric
+    /// scale; NaN where the view is outside the network cylinder's band.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Also write an 8-bit colour preview of the depth (.png).
+    #[arg(long)]
+    pub preview: Option<PathBuf>,
+    /// Network weights (.safetensors from training or `cylstereo init-weights`). Required until
+    /// a trained model is bundled with the binary.
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
+    /// Where the network runs.
+    #[arg(long, value_enum, default_value_t)]
+    pub device: DeviceArg,
+    /// Network cylinder size WxH (width a multiple of 128); default: the size the weights were
+    /// trained at.
+    #[arg(long, value_parser = parse_size)]
+    pub net_size: Option<(u32, u32)>,
+    /// Write depth on the network's cylinder (its h_max and aspect, at the input's width)
+    /// instead of the input's own projection and size.
+    #[arg(long)]
+    pub cylinder: bool,
+    /// Input interpretation.
+    #[command(flatten)]
+    pub input_args: InputArgs,
+    /// Output policy.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// Runs `depth`.
+pub fn run(args: DepthArgs) -> Result<()> {
+    if args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("exr") {
+        bail!("{}: depth is written as .exr", args.output.display());
+    }
+    check_output(&args.output, args.out.force)?;
+    if let Some(p) = &args.preview {
+        check_output(p, args.out.force)?;
+    }
+    let source = WeightsSource::resolve(args.weights.clone())?;
+    let device = match args.device {
+        DeviceArg::Cpu => DeviceChoice::Cpu,
+        DeviceArg::Gpu => DeviceChoice::Gpu,
+    }
+    .device()?;
+    let bar = progress_bar(4, "depth");
+    let (model, info) = source.load(&device)?;
+    bar.inc(1);
+    let pano = read_panorama(&args.input, &args.input_args.read_options())?;
+    bar.inc(1);
+    let options = InferOptions {
+        net_size: args.net_size,
+        output: if args.cylinder { OutputCamera::Cylinder } else { OutputCamera::Input },
+        ..InferOptions::default()
+    };
+    let est = estimate_depth(&model, &info, &pano, &options, &device)?;
+    bar.inc(1);
+    write_depth_exr(&args.output, &est.depth, args.out.force)?;
+    if let Some(p) = &args.preview {
+        write_depth_preview(p, &est.depth, args.out.force)?;
+    }
+    bar.finish_and_clear();
+    println!(
+        "{}: relative depth {}x{} ({}), network {}x{} at h_max {}",
+        args.output.display(),
+        est.depth.width,
+        est.depth.height,
+        est.camera.kind(),
+        est.net.width,
+        est.net.height,
+        est.net.h_max
+    );
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! Depth from one panorama of any projection.
+//!
+//! 1. The panorama is reprojected (bilinear, supersampled) to the network's cylinder: the
+//!    weights' `h_max` and input size, or an explicit size.
+//! 2. The network predicts disparity there (finest scale).
+//! 3. The disparity is brought back by [joint bilateral upsampling](super::guided) guided by the
+//!    panorama at full resolution, to the **input's own camera** (same projection and size,
+//!    pixel-aligned) or, with [`OutputCamera::Cylinder`], to the network's cylinder at the
+//!    input's width and the network's aspect ratio.
+//! 4. Depth = 1 / disparity. **Units are relative**: the network is trained self-supervised,
+//!    so depth is known only up to one global scale per image (no metric scale).
+//!
+//! Pixels whose viewing direction lies outside the cylinder's band `|h| > h_max` (the rows near
+//! the poles of an equirectangular image) are **NaN**: the network never saw them.
+
+use super::guided::{GuidedConfig, guided_upsample};
+use super::model::{DispNet, check_input_size};
+use super::weights::WeightsInfo;
+use crate::camera::{CameraError, Cylinder, PanoCamera};
+use crate::pano::{DepthMap, Panorama};
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// Which camera the depth map is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutputCamera {
+    /// The input panorama's own projection and size.
+    #[default]
+    Input,
+    /// The network's cylinder (its `h_max` and aspect) at the input's width.
+    Cylinder,
+}
+
+/// Inference options.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InferOptions {
+    /// Network cylinder size `(W, H)`; `None` = the size in the weights' metadata.
+    pub net_size: Option<(u32, u32)>,
+    /// Output camera.
+    pub output: OutputCamera,
+    /// Upsampler parameters.
+    pub guided: GuidedConfig,
+}
+
+/// Inference errors.
+#[derive(Debug, thiserror::Error)]
+pub enum InferError {
+    /// The requested network size does not suit the network.
+    #[error("--net-size: {0}")]
+    NetSize(String),
+    /// A camera could not be built.
+    #[error(transparent)]
+    Camera(#[from] CameraError),
+}
+
+/// A depth map and the camera it is in.
+#[derive(Debug, Clone)]
+pub struct DepthEstimate {
+    /// Relative depth (1/disparity), NaN outside the cylinder's band.
+    pub depth: DepthMap,
+    /// The camera of `depth`.
+    pub camera: PanoCamera,
+    /// The network cylinder it was computed on.
+    pub net: Cylinder,
+}
+
+/// `[1, 3, H, W]` tensor of an sRGB image (planar, `[0, 1]`).
+pub fn image_to_tensor(img: &image::Rgb32FImage, device: &Device) -> Tensor<4> {
+    let (w, h) = img.dimensions();
+    let n = w as usize * h as usize;
+    let mut planar = vec![0.0f32; 3 * n];
+    for (i, px) in img.pixels().enumerate() {
+        for c in 0..3 {
+            planar[c * n + i] = px[c];
+        }
+    }
+    Tensor::from_data(TensorData::new(planar, [1, 3, h as usize, w as usize]), device)
+}
+
+/// Runs `model` on `pano` and returns depth in the camera `options.output` asks for.
+pub fn estimate_depth(
+    model: &DispNet,
+    info: &WeightsInfo,
+    pano: &Panorama,
+    options: &InferOptions,
+    device: &Device,
+) -> Result<DepthEstimate, InferError> {
+    let (nw, nh) = options.net_size.unwrap_or(info.input_size);
+    check_input_size(nw as usize, nh as usize).map_err(InferError::NetSize)?;
+    let net = Cylinder::new(nw, nh, info.h_max)?;
+    let net_view = pano.reprojected(PanoCamera::Cylinder(net));
+    let disp = model.forward(image_to_tensor(&net_view.image, device));
+    let disp = disp.finest().clone().into_data().try_into_vec::<f32>().expect("f32 disparity");
+    let camera = match options.output {
+        OutputCamera::Input => pano.camera,
+        OutputCamera::Cylinder => {
+            let w = pano.size().0;
+            let h = ((u64::from(w) * u64::from(nh)).div_ceil(u64::from(nw)) as u32).max(1);
+            PanoCamera::Cylinder(Cylinder::new(w, h, info.h_max)?)
+        }
+    };
+    let guide = if camera == pano.camera { pano.image.clone() } else { pano.reprojected(camera).image };
+    let mut depth = guided_upsample(&disp, &net, &net_view.image, &guide, &camera, &options.guided);
+    depth.data.iter_mut().for_each(|d| *d = d.recip());
+    Ok(DepthEstimate { depth, camera, net })
+}

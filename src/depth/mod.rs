@@ -1,0 +1,33 @@
+//! The depth network: a cylindrical DispNet with wrap padding.
+//!
+//! - [`wrap`]: horizontal wrap padding and [`WrapConv2d`];
+//! - [`upconv`]: wrap-aware 2× transposed convolution [`WrapUpConv2d`];
+//! - [`upsample`]: wrap-aware 2× bilinear upsampling of disparities;
+//! - [`model`]: the network ([`DispNet`], [`DispNetConfig`]);
+//! - [`weights`]: safetensors weight files with metadata;
+//! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
+//! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
+//! - [`source`]: weights from a file or compiled into the binary.
+
+pub mod device;
+pub mod guided;
+pub mod infer;
+pub mod model;
+pub mod source;
+pub mod upconv;
+pub mod upsample;
+pub mod weights;
+pub mod wrap;
+
+pub use device::{DeviceChoice, NoGpuSupport};
+pub use guided::{GuidedConfig, guided_upsample};
+pub use infer::{DepthEstimate, InferError, InferOptions, OutputCamera, estimate_depth, image_to_tensor};
+pub use model::{ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size};
+pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
+pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
+pub use upsample::upsample2x;
+pub use weights::{
+    FORMAT_VERSION, WeightsError, WeightsInfo, load_weights, load_weights_bytes, read_weights_info, save_weights,
+    weights_to_bytes,
+};
+pub use wrap::{WrapConv2d, WrapConv2dConfig, wrap_pad_w, wrap_padding};
