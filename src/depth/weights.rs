@@ -288,6 +288,7 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
         serde_json::from_slice(header).map_err(|e| corrupt(format!("header is not JSON: {e}")))?;
     let data_len = bytes.len() - header_end;
     let mut metadata = BTreeMap::new();
+    let mut ranges = Vec::with_capacity(header.len());
     for (name, entry) in &header {
         if name == "__metadata__" {
             let Value::Object(map) = entry else {
@@ -301,14 +302,26 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
             }
             continue;
         }
-        let end = entry
-            .get("data_offsets")
-            .and_then(|o| o.get(1))
-            .and_then(Value::as_u64)
-            .ok_or_else(|| corrupt(format!("tensor `{name}` has no data_offsets")))?;
-        if end > data_len as u64 {
-            return Err(truncated(format!("tensor `{name}` ends at data byte {end}, file has {data_len}")));
+        let offset = |i| entry.get("data_offsets").and_then(|o| o.get(i)).and_then(Value::as_u64);
+        let (Some(start), Some(end)) = (offset(0), offset(1)) else {
+            return Err(corrupt(format!("tensor `{name}` has no data_offsets")));
+        };
+        ranges.push((start, end, name));
+    }
+    // Safetensors tensors tile the data section exactly, in offset order.
+    ranges.sort_unstable();
+    let mut at = 0;
+    for (start, end, name) in ranges {
+        if start != at || end < start {
+            return Err(corrupt(format!("tensor `{name}` has bytes {start}..{end}, expected to start at {at}")));
         }
+        at = end;
+    }
+    if at > data_len as u64 {
+        return Err(truncated(format!("tensor data needs {at} bytes, file has {data_len}")));
+    }
+    if at < data_len as u64 {
+        return Err(corrupt(format!("{} bytes after the last tensor", data_len as u64 - at)));
     }
     WeightsInfo::from_metadata(path, &metadata)
 }
