@@ -7,12 +7,14 @@
 //! - [`weights`]: safetensors weight files with metadata;
 //! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
 //! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
-//! - [`source`]: weights from a file or compiled into the binary.
+//! - [`source`]: weights from a file or compiled into the binary;
+//! - [`profile`]: per-operation time of a forward pass (benchmarks).
 
 pub mod device;
 pub mod guided;
 pub mod infer;
 pub mod model;
+pub mod profile;
 pub mod source;
 pub mod upconv;
 pub mod upsample;
@@ -23,6 +25,7 @@ pub use device::{DeviceChoice, NoGpuSupport};
 pub use guided::{GuidedConfig, guided_upsample};
 pub use infer::{DepthEstimate, InferError, InferOptions, OutputCamera, estimate_depth, image_to_tensor};
 pub use model::{ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size};
+pub use profile::{OPS, Op, OpProfile};
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
 pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 pub use upsample::upsample2x;

@@ -14,6 +14,7 @@
 //! sees an even width and the wrap maths of [`super::wrap`] holds; any height ≥ 1 works (the
 //! decoder crops rows to the skip connection, as SfMLearner's `crop_like`).
 
+use super::profile::{Op, OpProfile};
 use super::upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 use super::upsample::upsample2x;
 use super::wrap::{WrapConv2d, WrapConv2dConfig};
@@ -129,12 +130,6 @@ pub struct EncoderStage {
     pub conv: WrapConv2d,
 }
 
-impl EncoderStage {
-    fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        relu(self.conv.forward(relu(self.down.forward(x))))
-    }
-}
-
 /// One decoder stage: up-convolution (ReLU), concatenation, 3×3 convolution (ReLU).
 #[derive(Module, Debug)]
 pub struct DecoderStage {
@@ -177,29 +172,41 @@ impl DispNet {
     /// If the input does not have 3 channels or its width is not a positive multiple of
     /// [`TOTAL_STRIDE`] (check with [`check_input_size`] first).
     pub fn forward(&self, image: Tensor<4>) -> Disparities {
+        self.forward_profiled(image, &mut OpProfile::disabled())
+    }
+
+    /// [`Self::forward`], charging each operation's time to `profile`.
+    pub fn forward_profiled(&self, image: Tensor<4>, profile: &mut OpProfile) -> Disparities {
         let [_, c, h, w] = image.dims();
         assert_eq!(c, 3, "DispNet takes RGB input");
         assert!(check_input_size(w, h).is_ok(), "DispNet input width {w} is not a multiple of {TOTAL_STRIDE}");
-        let mut x = image * 2.0 - 1.0;
+        let mut x = profile.time(Op::Pointwise, || image * 2.0 - 1.0);
         let mut skips = Vec::with_capacity(self.encoder.len());
         for stage in &self.encoder {
-            x = stage.forward(x);
+            let y = stage.down.forward_profiled(x, profile);
+            let y = profile.time(Op::Pointwise, || relu(y));
+            let y = stage.conv.forward_profiled(y, profile);
+            x = profile.time(Op::Pointwise, || relu(y));
             skips.push(x.clone());
         }
-        let mut disps = Vec::with_capacity(SCALES.len());
+        let mut disps: Vec<Tensor<4>> = Vec::with_capacity(SCALES.len());
         for (d, stage) in self.decoder.iter().enumerate() {
             let rows = if d < 6 { skips[5 - d].dims()[2] } else { h };
-            let mut parts = vec![relu(stage.up.forward(x)).narrow(2, 0, rows)];
+            let up = stage.up.forward_profiled(x, profile);
+            let mut parts = vec![profile.time(Op::Pointwise, || relu(up)).narrow(2, 0, rows)];
             if d < 6 {
                 parts.push(skips[5 - d].clone());
             }
             if let Some(coarser) = disps.last() {
-                parts.push(upsample2x(Tensor::clone(coarser), self.wrap).narrow(2, 0, rows));
+                let u = profile.time(Op::Upsample, || upsample2x(coarser.clone(), self.wrap));
+                parts.push(u.narrow(2, 0, rows));
             }
-            x = relu(stage.iconv.forward(Tensor::cat(parts, 1)));
+            let cat = profile.time(Op::Concat, || Tensor::cat(parts, 1));
+            let y = stage.iconv.forward_profiled(cat, profile);
+            x = profile.time(Op::Pointwise, || relu(y));
             if d >= FIRST_HEAD_STAGE {
-                let head = &self.heads[d - FIRST_HEAD_STAGE];
-                disps.push(sigmoid(head.forward(x.clone())) * ALPHA + BETA);
+                let logits = self.heads[d - FIRST_HEAD_STAGE].forward_profiled(x.clone(), profile);
+                disps.push(profile.time(Op::Pointwise, || sigmoid(logits) * ALPHA + BETA));
             }
         }
         let [d8, d4, d2, d1]: [Tensor<4>; 4] = disps.try_into().expect("four disparity heads");

@@ -15,6 +15,7 @@
 //! `2W` would duplicate column 0. Vertically it is the ordinary `padding 1, output padding 1`
 //! (`H → 2H`, zeros beyond the edges). Rolling the input by `r` rolls the output by `2r`.
 
+use super::profile::{Op, OpProfile};
 use super::wrap::wrap_pad_w;
 use burn::module::Module;
 use burn::nn::conv::{ConvTranspose2d, ConvTranspose2dConfig};
@@ -58,15 +59,21 @@ pub struct WrapUpConv2d {
 impl WrapUpConv2d {
     /// Applies the up-convolution.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        self.forward_profiled(x, &mut OpProfile::disabled())
+    }
+
+    /// [`Self::forward`], charging padding and convolution time to `profile`.
+    pub fn forward_profiled(&self, x: Tensor<4>, profile: &mut OpProfile) -> Tensor<4> {
         let w = x.dims()[3];
         let weight = self.conv.weight.val();
         let bias = self.conv.bias.as_ref().map(|b| b.val());
         if self.wrap {
+            let x = profile.time(Op::Pad, || wrap_pad_w(x, 0, 1));
             let options = ConvTransposeOptions::new([2, 2], [1, 1], [1, 0], [1, 1], 1);
-            conv_transpose2d(wrap_pad_w(x, 0, 1), weight, bias, options).narrow(3, 0, 2 * w)
+            profile.time(Op::UpConv, || conv_transpose2d(x, weight, bias, options).narrow(3, 0, 2 * w))
         } else {
             let options = ConvTransposeOptions::new([2, 2], [1, 1], [1, 1], [1, 1], 1);
-            conv_transpose2d(x, weight, bias, options)
+            profile.time(Op::UpConv, || conv_transpose2d(x, weight, bias, options))
         }
     }
 }

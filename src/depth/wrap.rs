@@ -26,6 +26,7 @@
 //! rolls each output at scale `1/σ` by exactly `k/σ` columns. With zero padding (`wrap = false`,
 //! the `--no-wrap` ablation) this only holds away from the seam.
 
+use super::profile::{Op, OpProfile};
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -120,17 +121,23 @@ pub struct WrapConv2d {
 impl WrapConv2d {
     /// Applies the convolution to `[N, C, H, W]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        self.forward_profiled(x, &mut OpProfile::disabled())
+    }
+
+    /// [`Self::forward`], charging padding and convolution time to `profile`.
+    pub fn forward_profiled(&self, x: Tensor<4>, profile: &mut OpProfile) -> Tensor<4> {
         let k = self.conv.kernel_size[0];
         let s = self.conv.stride[0];
         let p = (k - 1) / 2;
         let (x, horizontal) = if self.wrap {
             let (l, r) = wrap_padding(k, s);
-            (wrap_pad_w(x, l, r), (0, 0))
+            (profile.time(Op::Pad, || wrap_pad_w(x, l, r)), (0, 0))
         } else {
             (x, (p, p))
         };
         let options = ConvOptions::new_with_padding([s, s], [(p, p), horizontal], [1, 1], 1);
-        conv2d(x, self.conv.weight.val(), self.conv.bias.as_ref().map(|b| b.val()), options)
+        let bias = self.conv.bias.as_ref().map(|b| b.val());
+        profile.time(Op::Conv, || conv2d(x, self.conv.weight.val(), bias, options))
     }
 }
 
