@@ -3,7 +3,9 @@
 
 mod common;
 mod convert;
+mod depth;
 mod info;
+mod init_weights;
 mod mesh;
 mod render;
 mod scene;
@@ -35,6 +37,10 @@ pub enum Command {
     Stereo(stereo::StereoArgs),
     /// Render a novel view (pinhole or panorama) of a scene from any pose.
     Render(render::RenderArgs),
+    /// Estimate relative depth of a panorama with the cylindrical DispNet.
+    Depth(depth::DepthArgs),
+    /// Write a randomly initialised (untrained) depth network's weights.
+    InitWeights(init_weights::InitWeightsArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -46,5 +52,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Info(a) => info::run(a),
         Command::Stereo(a) => stereo::run(a),
         Command::Render(a) => render::run(a),
+        Command::Depth(a) => depth::run(a),
+        Command::InitWeights(a) => init_weights::run(a),
     }
 }
