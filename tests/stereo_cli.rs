@@ -251,3 +251,33 @@ fn no_adapter_says_how_to_get_one() {
     assert!(err.contains("no GPU adapter") && err.contains("apt-get install mesa-vulkan-drivers libvulkan1"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn a_photo_alone_runs_depth_mesh_and_stereo() {
+    let dir = tempfile::tempdir().unwrap();
+    let weights = dir.path().join("w.safetensors");
+    // Untrained weights: this checks the pipeline and its outputs, not the depth's quality.
+    ok(&["init-weights", "-o", s(&weights), "--width", "0.125", "--size", "256x64"]);
+    let out = dir.path().join("out");
+    let photo = common::sample("venice.exr");
+    ok(&["stereo", s(&photo), "--weights", s(&weights), "-o", s(&out)]);
+    for name in ["left.png", "right.png", "stereo_over_under.png", "anaglyph.png", "depth.exr", "depth_preview.png", "mesh.glb", "report.json"] {
+        assert!(out.join(name).is_file(), "{name} missing");
+    }
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["depth"], "estimated by the depth network");
+    for stage in ["read", "depth", "mesh", "render", "composite", "write"] {
+        assert!(report["timings_s"][stage].as_f64().is_some(), "stage {stage} not timed: {report}");
+    }
+    // The depth map is the photo's own projection and size, in metres, NaN outside the band.
+    let depth = cylstereo::pano::read_depth(&out.join("depth.exr"), Default::default()).unwrap();
+    assert_eq!((depth.width, depth.height), (512, 256));
+    assert!(depth.get(0, 0).is_nan() && depth.get(256, 128).is_finite());
+    let (errors, warnings, report) = common::validate_gltf(&out.join("mesh.glb"));
+    assert_eq!((errors, warnings), (0, 0), "{report}");
+    // Without weights, and none bundled, the error says what to pass.
+    if cylstereo::depth::BUNDLED.is_none() {
+        let err = fails(&["stereo", s(&photo), "-o", s(&dir.path().join("o2"))]);
+        assert!(err.contains("--weights"), "{err}");
+    }
+}

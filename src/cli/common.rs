@@ -69,6 +69,50 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     bar
 }
 
+/// One progress bar across the stages of a job, and the wall time of each stage.
+#[derive(Debug)]
+pub struct Stages {
+    bar: ProgressBar,
+    started: std::time::Instant,
+    /// `(stage, seconds)` in the order they finished.
+    pub timings: Vec<(String, f64)>,
+}
+
+impl Stages {
+    /// A bar for `count` stages of `what`.
+    pub fn new(count: u64, what: &str) -> Self {
+        Self { bar: progress_bar(count, what), started: std::time::Instant::now(), timings: Vec::new() }
+    }
+
+    /// Shows `name` as the stage now running.
+    pub fn start(&self, name: &str) {
+        self.bar.set_message(name.to_owned());
+    }
+
+    /// Ends the running stage as `name`, recording its time since the previous stage ended.
+    pub fn done(&mut self, name: &str) {
+        let now = std::time::Instant::now();
+        self.timings.push((name.to_owned(), (now - self.started).as_secs_f64()));
+        self.started = now;
+        self.bar.inc(1);
+    }
+
+    /// Prints a line above the bar.
+    pub fn println(&self, line: String) {
+        self.bar.println(line);
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+
+    /// The timings as a JSON object `{stage: seconds}`.
+    pub fn timings_json(&self) -> serde_json::Value {
+        self.timings.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>().into()
+    }
+}
+
 /// Parses `WxH` (e.g. `2048x1024`) into a non-empty size.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s

@@ -18,6 +18,16 @@ pub enum DeviceArg {
     Gpu,
 }
 
+impl DeviceArg {
+    /// The device this names.
+    pub fn choice(self) -> DeviceChoice {
+        match self {
+            Self::Cpu => DeviceChoice::Cpu,
+            Self::Gpu => DeviceChoice::Gpu,
+        }
+    }
+}
+
 /// Arguments of `depth`.
 #[derive(Debug, Args)]
 pub struct DepthArgs {
@@ -63,11 +73,7 @@ pub fn run(args: DepthArgs) -> Result<()> {
         check_output(p, args.out.force)?;
     }
     let source = WeightsSource::resolve(args.weights.clone())?;
-    let device = match args.device {
-        DeviceArg::Cpu => DeviceChoice::Cpu,
-        DeviceArg::Gpu => DeviceChoice::Gpu,
-    }
-    .device()?;
+    let device = args.device.choice().device()?;
     let bar = progress_bar(4, "depth");
     let (model, info) = source.load(&device)?;
     bar.inc(1);

@@ -11,7 +11,7 @@ mod render;
 mod scene;
 mod stereo;
 
-pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
+pub use common::{InputArgs, OutputArgs, Stages, parse_size, progress_bar};
 
 use clap::{Parser, Subcommand};
 

@@ -2,7 +2,7 @@
 //! panorama (equirectangular or cylindrical) from a moved centre.
 
 use super::scene::SceneArgs;
-use super::{OutputArgs, parse_size, progress_bar};
+use super::{OutputArgs, Stages, parse_size};
 use crate::camera::{Cylinder, Equirect, PanoCamera, Pinhole, Pose};
 use crate::io::check_output;
 use crate::pano::write_png;
@@ -98,10 +98,13 @@ pub fn run(args: RenderArgs) -> Result<()> {
     if !(args.fov > 0.0 && args.fov < 180.0) {
         bail!("--fov must be in (0, 180) degrees (got {})", args.fov);
     }
-    let bar = progress_bar(3, "render");
-    let loaded = args.scene.load()?;
-    bar.println(format!("scale: {}", loaded.scale));
-    bar.inc(1);
+    // read, [depth,] [mesh,] render, write.
+    let from_photo = args.scene.mesh.is_none();
+    let estimating = from_photo && args.scene.depth.is_none();
+    let mut stages = Stages::new(3 + u64::from(from_photo) + u64::from(estimating), "render");
+    let loaded = args.scene.load(&mut stages)?;
+    stages.println(format!("scale: {}", loaded.scale));
+    stages.start("render");
     let pose = args.pose.pose();
     let scene = Scene::new(&loaded.mesh)?;
     let (frame, direction): (Frame, Box<dyn Fn(u32, u32) -> DVec3 + Sync>) = match args.view {
@@ -125,14 +128,16 @@ pub fn run(args: RenderArgs) -> Result<()> {
             (f, Box::new(move |x, y| pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))))
         }
     };
-    bar.inc(1);
+    stages.done("render");
+    stages.start("write");
     let fill = if args.black { Fill::Black } else { Fill::Backdrop };
     let img = match &loaded.pano {
-        Some(p) => Backdrop::new(p, fill).composite(&frame, direction),
+        Some((p, _)) => Backdrop::new(p, fill).composite(&frame, direction),
         None => frame.to_rgb(),
     };
     write_png(&args.output, args.out.force, &DynamicImage::ImageRgb8(img))?;
-    bar.finish_and_clear();
+    stages.done("write");
+    stages.finish();
     println!("{}: {}x{}", args.output.display(), frame.width, frame.height);
     Ok(())
 }

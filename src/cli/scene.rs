@@ -1,7 +1,9 @@
 //! The scene every render command draws: a panorama with its depth map (meshed here), or any
 //! mesh file; plus the mesh-cutting and metric-scale flags they share.
 
-use super::InputArgs;
+use super::depth::DeviceArg;
+use super::{InputArgs, Stages, parse_size};
+use crate::depth::{InferOptions, OutputCamera, WeightsSource, estimate_depth};
 use crate::mesh::{
     ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh, estimate_scale,
     load_mesh,
@@ -95,18 +97,48 @@ impl ScaleArgs {
     }
 }
 
+/// The depth network, for scenes given as a photo without a depth map.
+#[derive(Debug, Clone, Args)]
+pub struct DepthNetArgs {
+    /// Depth network weights (.safetensors); default: the model bundled with the binary.
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
+    /// Where the depth network runs.
+    #[arg(long, value_enum, default_value_t)]
+    pub device: DeviceArg,
+    /// Network cylinder size WxH (width a multiple of 128); default: the weights' training size.
+    #[arg(long, value_parser = parse_size)]
+    pub net_size: Option<(u32, u32)>,
+}
+
+impl DepthNetArgs {
+    /// Relative depth of `pano` in its own camera (NaN outside the network's band).
+    pub fn estimate(&self, pano: &Panorama) -> Result<DepthMap> {
+        let source = WeightsSource::resolve(self.weights.clone())?;
+        let device = self.device.choice().device()?;
+        let (model, info) = source.load(&device)?;
+        let options = InferOptions { net_size: self.net_size, output: OutputCamera::Input, ..Default::default() };
+        Ok(estimate_depth(&model, &info, pano, &options, &device)?.depth)
+    }
+}
+
 /// Which scene to draw.
 #[derive(Debug, Clone, Args)]
 pub struct SceneArgs {
-    /// The panorama (JPEG/PNG/EXR/HDR, equirectangular or cylindrical).
-    #[arg(long, required_unless_present = "mesh", requires = "depth")]
+    /// The photo: a 360° panorama (JPEG/PNG/EXR/HDR, equirectangular or cylindrical). Its depth
+    /// comes from --depth, or else from the depth network.
+    #[arg(value_name = "PHOTO", conflicts_with = "image")]
+    pub photo: Option<PathBuf>,
+    /// The panorama, as a flag (same as PHOTO).
+    #[arg(long)]
     pub image: Option<PathBuf>,
-    /// Its depth map (EXR float32 or 16-bit PNG), same projection and size.
-    #[arg(long, requires = "image")]
+    /// Its depth map (EXR float32 or 16-bit PNG), same projection and size; omitted, the depth
+    /// network estimates it.
+    #[arg(long)]
     pub depth: Option<PathBuf>,
-    /// Any mesh (OBJ, glTF, GLB; Y-up, viewer at the origin looking along −Z) instead of
-    /// --image/--depth. Vertex colours or base-colour textures, unlit.
-    #[arg(long, conflicts_with_all = ["image", "depth"])]
+    /// Any mesh (OBJ, glTF, GLB; Y-up, viewer at the origin looking along −Z) instead of a
+    /// panorama. Vertex colours or base-colour textures, unlit.
+    #[arg(long, conflicts_with_all = ["photo", "image", "depth"], required_unless_present_any = ["photo", "image"])]
     pub mesh: Option<PathBuf>,
     /// Mesh cutting.
     #[command(flatten)]
@@ -114,44 +146,72 @@ pub struct SceneArgs {
     /// Metric scale.
     #[command(flatten)]
     pub scale: ScaleArgs,
+    /// Depth network.
+    #[command(flatten)]
+    pub net: DepthNetArgs,
     /// Input interpretation.
     #[command(flatten)]
     pub input: InputArgs,
 }
 
-/// A scene ready to render: the mesh in metres, the panorama it came from (the backdrop) and
-/// the scale that was applied.
+/// A scene ready to render: the mesh in metres, the panorama it came from (the backdrop), its
+/// depth in metres, and the scale that was applied.
 #[derive(Debug)]
 pub struct LoadedScene {
     /// The mesh, camera frame, metres.
     pub mesh: Mesh,
-    /// The source panorama, if the scene came from one.
-    pub pano: Option<Panorama>,
+    /// The source panorama and its metric depth, if the scene came from one.
+    pub pano: Option<(Panorama, DepthMap)>,
+    /// Whether the depth was estimated by the network (not read from a file).
+    pub estimated: bool,
     /// Metres per input unit and how it was chosen.
     pub scale: Scale,
 }
 
 impl SceneArgs {
-    /// Reads, meshes and scales the scene.
-    pub fn load(&self) -> Result<LoadedScene> {
+    /// The panorama's path (PHOTO or --image).
+    pub fn image_path(&self) -> Option<&Path> {
+        self.photo.as_deref().or(self.image.as_deref())
+    }
+
+    /// Reads (or estimates) the depth, meshes and scales the scene, reporting stages to
+    /// `stages` (`read`, `depth`, `mesh`).
+    pub fn load(&self, stages: &mut Stages) -> Result<LoadedScene> {
         let scale_opts = self.scale.options()?;
         let cut = self.cut.options()?;
         if let Some(path) = &self.mesh {
+            stages.start("read");
             let mut mesh = load_mesh(path)?;
             let s = scale_opts.scale.unwrap_or(1.0);
             mesh.scale(s as f32);
-            return Ok(LoadedScene { mesh, pano: None, scale: Scale { metres_per_unit: s, source: ScaleSource::Given } });
+            stages.done("read");
+            let scale = Scale { metres_per_unit: s, source: ScaleSource::Given };
+            return Ok(LoadedScene { mesh, pano: None, estimated: false, scale });
         }
-        let (Some(image), Some(depth_path)) = (&self.image, &self.depth) else {
-            bail!("give --image and --depth, or --mesh");
+        let Some(image) = self.image_path() else { bail!("give a PHOTO (or --image), or --mesh") };
+        stages.start("read");
+        let (pano, mut depth) = match &self.depth {
+            Some(depth_path) => read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?,
+            None => {
+                let pano = read_panorama(image, &self.input.read_options())?;
+                let (w, h) = pano.size();
+                self.input.budget().check(image, "the mesh", u64::from(w) * u64::from(h), MESH_BYTES_PER_PIXEL)?;
+                stages.done("read");
+                stages.start("depth");
+                let depth = self.net.estimate(&pano)?;
+                (pano, depth)
+            }
         };
-        let (pano, depth) = read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?;
+        stages.done(if self.depth.is_some() { "read" } else { "depth" });
+        stages.start("mesh");
         let Some(scale) = estimate_scale(&pano.camera, &depth, &scale_opts) else {
-            bail!("{}: no valid depth values", depth_path.display());
+            bail!("{}: no valid depth values", self.depth.as_deref().unwrap_or(image).display());
         };
-        let opts = MeshOptions { cut, allow_missing: self.cut.allow_missing, color: ColorMode::Vertex, ..Default::default() };
+        let opts = MeshOptions { cut, allow_missing: true, color: ColorMode::Vertex, ..Default::default() };
         let mut mesh = build_mesh(&pano, &depth, &opts)?;
         mesh.scale(scale.metres_per_unit as f32);
-        Ok(LoadedScene { mesh, pano: Some(pano), scale })
+        depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
+        stages.done("mesh");
+        Ok(LoadedScene { mesh, pano: Some((pano, depth)), estimated: self.depth.is_none(), scale })
     }
 }

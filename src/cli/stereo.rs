@@ -1,11 +1,14 @@
 //! `cylstereo stereo`: a scene → omnidirectional stereo pair (left/right equirectangular
-//! panoramas, over-under with the left eye on top, anaglyph) and `report.json`.
+//! panoramas, over-under with the left eye on top, anaglyph) and `report.json`; from a photo
+//! also its metric depth (`depth.exr`, `depth_preview.png`) and mesh (`mesh.glb`). The main
+//! job: `cylstereo stereo PHOTO -o DIR` estimates the depth with the bundled network.
 
 use super::scene::SceneArgs;
-use super::{OutputArgs, parse_size, progress_bar};
+use super::{OutputArgs, Stages, parse_size};
 use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
 use crate::io::{check_output, write_atomic};
-use crate::pano::write_png;
+use crate::export::write_glb;
+use crate::pano::{write_depth_exr, write_depth_preview, write_png};
 use crate::render::background::{Backdrop, Fill};
 use crate::render::ods_columns::ColumnOptions;
 use crate::render::stereo::{OdsMethod, render_eyes};
@@ -14,7 +17,6 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use image::{DynamicImage, RgbImage};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// `--method` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -94,10 +96,21 @@ pub const ANAGLYPH: &str = "anaglyph.png";
 /// Sizes, scale and timings.
 pub const REPORT: &str = "report.json";
 
+/// The metric depth map (EXR, metres from the vertical axis).
+pub const DEPTH: &str = "depth.exr";
+/// Its colour preview.
+pub const DEPTH_PREVIEW: &str = "depth_preview.png";
+/// The metric mesh.
+pub const MESH: &str = "mesh.glb";
+
 /// Runs `stereo`.
 pub fn run(args: StereoArgs) -> Result<()> {
     let dir = &args.output;
+    let from_photo = args.scene.mesh.is_none();
     let mut names = vec![LEFT, RIGHT, OVER_UNDER, ANAGLYPH, REPORT];
+    if from_photo {
+        names.extend([DEPTH, DEPTH_PREVIEW, MESH]);
+    }
     if args.side_by_side {
         names.push(SIDE_BY_SIDE);
     }
@@ -109,42 +122,37 @@ pub fn run(args: StereoArgs) -> Result<()> {
     for p in &paths {
         check_output(p, args.out.force)?;
     }
-    let bar = progress_bar(5, "stereo");
-    let mut timings = Vec::new();
-    let mut t = Instant::now();
-    let mut lap = |name: &str, bar: &indicatif::ProgressBar| {
-        timings.push((name.to_owned(), t.elapsed().as_secs_f64()));
-        t = Instant::now();
-        bar.inc(1);
-    };
+    let estimating = from_photo && args.scene.depth.is_none();
+    // read, [depth,] [mesh,] render, composite, write.
+    let mut stages = Stages::new(4 + u64::from(from_photo) + u64::from(estimating), "stereo");
 
-    let scene_in = args.scene.load()?;
-    bar.println(format!("scale: {}", scene_in.scale));
+    let loaded = args.scene.load(&mut stages)?;
+    stages.println(format!("scale: {}", loaded.scale));
     let (w, h) = args.size.unwrap_or_else(|| {
-        let w = scene_in.pano.as_ref().map_or(2048, |p| p.size().0);
+        let w = loaded.pano.as_ref().map_or(2048, |(p, _)| p.size().0);
         (w, (w / 2).max(1))
     });
     let ods = OdsCamera::new(w, h, args.ipd, args.merge_from, args.merge_to)
         .context("--ipd/--merge-from/--merge-to/--size")?;
-    lap("load+mesh", &bar);
 
+    stages.start("render");
     let renderer = Renderer::shared()?;
-    let scene = Scene::new(&scene_in.mesh)?;
-    lap("upload", &bar);
+    let scene = Scene::new(&loaded.mesh)?;
     let method = match args.method {
         MethodArg::Fast => OdsMethod::Fast,
         MethodArg::Columns => OdsMethod::Columns(ColumnOptions::default()),
     };
     let [left, right] = render_eyes(&scene, &ods, method)?;
-    lap("render", &bar);
+    stages.done("render");
 
+    stages.start("composite");
     let fill = match args.fill {
         FillArg::Backdrop => Fill::Backdrop,
         FillArg::Black => Fill::Black,
     };
     let eq = ods.equirect();
-    let finish = |f: &Frame| match &scene_in.pano {
-        Some(p) => Backdrop::new(p, fill).composite(f, |x, y| eq.direction(f64::from(x), f64::from(y))),
+    let finish = |f: &Frame| match &loaded.pano {
+        Some((p, _)) => Backdrop::new(p, fill).composite(f, |x, y| eq.direction(f64::from(x), f64::from(y))),
         None => f.to_rgb(),
     };
     let (left, right) = (finish(&left), finish(&right));
@@ -155,32 +163,43 @@ pub fn run(args: StereoArgs) -> Result<()> {
     let ana = anaglyph(&left, &right, mode)?;
     let ou = over_under(&left, &right)?;
     let sbs = args.side_by_side.then(|| side_by_side(&left, &right)).transpose()?;
-    lap("composite", &bar);
+    stages.done("composite");
 
-    let write = |name: &str, img: &RgbImage| write_png(&dir.join(name), args.out.force, &DynamicImage::ImageRgb8(img.clone()));
-    write(LEFT, &left)?;
-    write(RIGHT, &right)?;
-    write(OVER_UNDER, &ou)?;
-    write(ANAGLYPH, &ana)?;
-    if let Some(s) = &sbs {
+    stages.start("write");
+    let force = args.out.force;
+    let write = |name: &str, img: RgbImage| write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img));
+    write(LEFT, left)?;
+    write(RIGHT, right)?;
+    write(OVER_UNDER, ou)?;
+    write(ANAGLYPH, ana)?;
+    if let Some(s) = sbs {
         write(SIDE_BY_SIDE, s)?;
     }
-    lap("write", &bar);
-    bar.finish_and_clear();
+    if let Some((_, depth)) = &loaded.pano {
+        write_depth_exr(&dir.join(DEPTH), depth, force)?;
+        write_depth_preview(&dir.join(DEPTH_PREVIEW), depth, force)?;
+        write_glb(&dir.join(MESH), &loaded.mesh, force)?;
+    }
+    stages.done("write");
+    stages.finish();
 
     let report = serde_json::json!({
+        "input": args.scene.image_path().or(args.scene.mesh.as_deref()).map(|p| p.display().to_string()),
+        "input_size": loaded.pano.as_ref().map(|(p, _)| [p.size().0, p.size().1]),
+        "depth": if loaded.estimated { "estimated by the depth network" } else if from_photo { "read from --depth" } else { "none (mesh input)" },
         "adapter": renderer.ctx.describe(),
         "eye_size": [w, h],
-        "over_under_size": [ou.width(), ou.height()],
+        "over_under_size": [w, 2 * h],
         "ipd_m": args.ipd,
         "method": format!("{:?}", args.method).to_lowercase(),
-        "scale_m_per_unit": scene_in.scale.metres_per_unit,
-        "scale_source": scene_in.scale.to_string(),
-        "triangles": scene_in.mesh.triangle_count(),
-        "timings_s": timings.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+        "scale_m_per_unit": loaded.scale.metres_per_unit,
+        "scale_source": loaded.scale.to_string(),
+        "triangles": loaded.mesh.triangle_count(),
+        "timings_s": stages.timings_json(),
+        "total_s": stages.timings.iter().map(|(_, t)| t).sum::<f64>(),
     });
-    write_report(&dir.join(REPORT), &report, args.out.force)?;
-    println!("scale: {}", scene_in.scale);
+    write_report(&dir.join(REPORT), &report, force)?;
+    println!("scale: {}", loaded.scale);
     for p in &paths {
         println!("{}", p.display());
     }
