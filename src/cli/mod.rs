@@ -45,7 +45,20 @@ pub enum Command {
 
 /// Parses the command line and runs the chosen command.
 pub fn run() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    dispatch(Cli::parse())
+}
+
+/// Runs the command line `args` (the first item is the program name) in this process, as the
+/// binary would; for benchmarks that measure a whole command's time and memory.
+pub fn run_args<I, T>(args: I) -> anyhow::Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    dispatch(Cli::try_parse_from(args)?)
+}
+
+fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Mesh(a) => mesh::run(a),
         Command::Convert(a) => convert::run(a),
