@@ -49,7 +49,7 @@ fn main() {
     };
     let (fast, fast_frames) = time(OdsMethod::Fast);
     println!("fast:    {fast:.3} s per pair (target ≤ 1.5 s)");
-    for sector_width in [2, 4, 8] {
+    for sector_width in [1, 2, 4] {
         let (cols, col_frames) = time(OdsMethod::Columns(ColumnOptions { sector_width }));
         let db = psnr(&fast_frames[0].to_rgb(), &col_frames[0].to_rgb(), None).unwrap();
         println!(

@@ -33,10 +33,10 @@ pub struct ColumnOptions {
 }
 
 impl Default for ColumnOptions {
-    /// 4 columns per sector: the fastest of 2, 4 and 8 measured by `benches/ods.rs` on
-    /// 2-core lavapipe (8.2 s per pair against 11.8 s for 8).
+    /// 2 columns per sector: the fastest of 2, 4 and 8 measured by `benches/ods.rs` on idle
+    /// 2-core lavapipe (3.3 s per pair, against 4.2 s for 4 and 6.0 s for 8).
     fn default() -> Self {
-        Self { sector_width: 4 }
+        Self { sector_width: 2 }
     }
 }
 
