@@ -187,3 +187,28 @@ fn obj_reads_back_with_tobj() {
         }
     }
 }
+
+#[test]
+fn threejs_sees_the_glb_the_right_way_up_and_not_mirrored() {
+    // Camera frame: A straight ahead, B right and up, C left and up (Y points down), wound
+    // counter-clockwise as seen from the viewer.
+    let mesh = cylstereo::mesh::Mesh {
+        positions: vec![[0.0, 0.0, 2.0], [1.0, -1.0, 2.0], [-1.0, -1.0, 2.0]],
+        colors: Some(vec![[1.0; 3]; 3]),
+        indices: vec![0, 1, 2],
+        ..Default::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("tri.glb");
+    cylstereo::export::write_glb(&glb, &mesh, false).unwrap();
+    let (ndc, indices) = common::threejs_project(&glb);
+    let [a, b, c] = [0, 1, 2].map(|i| ndc[indices[i] as usize]);
+    // Ahead is the image centre, in front of the camera (NDC z inside [−1, 1]).
+    assert!(a[0].abs() < 1e-6 && a[1].abs() < 1e-6 && a[2].abs() < 1.0, "{a:?}");
+    // Right is right and up is up: not mirrored, not upside down. 90° FOV: tan 26.6° = 0.5.
+    assert!((b[0] - 0.5).abs() < 1e-6 && (b[1] - 0.5).abs() < 1e-6, "{b:?}");
+    assert!((c[0] + 0.5).abs() < 1e-6 && (c[1] - 0.5).abs() < 1e-6, "{c:?}");
+    // Counter-clockwise on screen: three.js' front face, so single-sided materials show it.
+    let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    assert!(area > 0.0, "triangle faces away from three.js' camera");
+}

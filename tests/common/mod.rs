@@ -54,3 +54,19 @@ pub fn psnr(a: &[f32], b: &[f32], peak: f32, mask: Option<&[bool]>) -> f64 {
     let mse = se / n.max(1) as f64;
     10.0 * (f64::from(peak * peak) / mse.max(1e-20)).log10()
 }
+
+/// Projects `glb`'s first mesh with three.js (`scripts/threejs-project.mjs`): the NDC of every
+/// vertex as seen by a default three.js camera at the file's camera node, and the indices.
+/// Panics when three.js is missing, like [`validate_gltf`].
+pub fn threejs_project(glb: &Path) -> (Vec<[f64; 3]>, Vec<u32>) {
+    assert!(
+        root().join("scripts/node_modules/three").is_dir(),
+        "three.js is not installed: run `npm ci --prefix scripts` (done by .ci/run)"
+    );
+    let out = Command::new("node").arg(root().join("scripts/threejs-project.mjs")).arg(glb).output().expect("node runs");
+    assert!(out.status.success(), "three.js failed: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ndc = v["ndc"].as_array().unwrap().iter().map(|p| [0, 1, 2].map(|k| p[k].as_f64().unwrap())).collect();
+    let indices = v["indices"].as_array().unwrap().iter().map(|i| i.as_u64().unwrap() as u32).collect();
+    (ndc, indices)
+}
