@@ -211,7 +211,7 @@ fn bad_render_inputs_are_clear_errors() {
 }
 
 #[test]
-fn our_own_textured_and_coloured_glbs_render_like_the_panorama() {
+fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
     let dir = tempfile::tempdir().unwrap();
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let direct = dir.path().join("direct.png");
@@ -219,19 +219,19 @@ fn our_own_textured_and_coloured_glbs_render_like_the_panorama() {
     let mut a = vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--scale", "1", "-o", s(&direct)];
     a.extend(view);
     ok(&a);
-    for texture in [false, true] {
-        let glb = dir.path().join(format!("m{texture}.glb"));
+    for (texture, ext) in [(false, "glb"), (true, "glb"), (false, "obj"), (true, "obj")] {
+        let glb = dir.path().join(format!("m{texture}.{ext}"));
         let mut m = vec!["mesh", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&glb)];
         if texture {
             m.push("--texture");
         }
         ok(&m);
-        let png = dir.path().join(format!("m{texture}.png"));
+        let png = dir.path().join(format!("view-{texture}-{ext}.png"));
         let mut a = vec!["render", "--mesh", s(&glb), "-o", s(&png)];
         a.extend(view);
         ok(&a);
         let db = psnr(&load(&png), &load(&direct), None).unwrap();
-        assert!(db >= 30.0, "texture={texture}: GLB render vs direct render {db:.1} dB");
+        assert!(db >= 30.0, "{ext}, texture={texture}: mesh-file render vs direct render {db:.1} dB");
     }
 }
 
