@@ -3,13 +3,15 @@
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
 //! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`render`] →
 //! [`export`], with [`io`] for atomic outputs and memory budgets and [`cli`] for the command
-//! line. [`synth`] renders synthetic panoramic driving video with ground truth.
+//! line. [`synth`] renders synthetic panoramic driving video with ground truth, and [`eval`]
+//! scores predicted depth and poses against it with the paper's (SfMLearner's) metrics.
 //!
 //! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
 //! [`camera`].
 
 pub mod camera;
 pub mod cli;
+pub mod eval;
 pub mod export;
 pub mod io;
 pub mod mesh;

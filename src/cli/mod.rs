@@ -3,8 +3,10 @@
 
 mod common;
 mod convert;
+mod eval;
 mod info;
 mod mesh;
+mod synth;
 
 pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
 
@@ -28,6 +30,10 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// Show what the tool makes of an input file.
     Info(info::InfoArgs),
+    /// Render synthetic panoramic drives with ground-truth depth and poses (training layout).
+    Synth(synth::SynthArgs),
+    /// Evaluate predicted depth or poses against ground truth (SfMLearner's metrics).
+    Eval(eval::EvalArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -37,5 +43,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Mesh(a) => mesh::run(a),
         Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Eval(a) => eval::run(a),
     }
 }

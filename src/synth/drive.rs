@@ -19,7 +19,7 @@ pub const DT: f64 = 0.02;
 const G: f64 = 9.81;
 
 /// What carries the camera.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rig {
     /// A roof-mounted camera on a car in the right driving lane.

@@ -10,14 +10,17 @@
 //! [`town`] generates a town from a seed (streets, [`material`]-textured buildings, furniture,
 //! [`actor`]s), [`scene`] puts it in a [`grid`] for tracing, [`drive`] simulates the camera's
 //! trip along a [`route`], [`render`] ray-traces each frame through [`crate::camera::Cylinder`]
-//! with ground-truth depth, and [`dataset`] writes everything in the training layout. All
+//! with ground-truth depth, and [`dataset`] writes everything in the training layout
+//! ([`split`] picks the samples, [`crop`] the fields of view, [`manifest`] describes it all). All
 //! randomness comes from [`rng`], so a seed gives byte-identical output on any thread count.
 
 pub mod actor;
+pub mod crop;
 pub mod dataset;
 pub mod drive;
 pub mod grid;
 pub mod light;
+pub mod manifest;
 pub mod material;
 pub mod pattern;
 pub mod primitive;
@@ -26,9 +29,11 @@ pub mod rng;
 pub mod road;
 pub mod route;
 pub mod scene;
+pub mod split;
 pub mod town;
 
 pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset};
+pub use manifest::Manifest;
 pub use drive::{DriveConfig, DriveSample, Rig, simulate};
 pub use render::{Frame, RenderOptions, render};
 pub use rng::Rng;

@@ -110,9 +110,12 @@ mod tests {
             let x = k as f64 * 0.137;
             assert!((pulse(x, 2.0, 0.3, 2.0) - 0.3).abs() < 1e-9);
         }
-        // Half-way over an edge the coverage is one half.
+        // Half-way over an edge the coverage is one half, at either kind of edge.
         assert!((pulse(0.0, 1.0, 0.5, 0.2) - 0.5).abs() < 1e-9);
-        assert!((pulse(-0.5, 1.0, 0.5, 0.2)).abs() < 1e-9);
+        assert!((pulse(-0.5, 1.0, 0.5, 0.2) - 0.5).abs() < 1e-9);
+        // Inside a gap (off on [0.5, 1) of each period) it is zero, also left of the origin.
+        assert!(pulse(-0.25, 1.0, 0.5, 0.2).abs() < 1e-9);
+        assert!(pulse(0.75, 1.0, 0.5, 0.2).abs() < 1e-9);
     }
 
     #[test]

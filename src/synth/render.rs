@@ -69,10 +69,11 @@ pub fn render(snap: &Snapshot<'_>, camera: &Cylinder, pose: &Pose, opts: &Render
     let pixel_angle = (std::f64::consts::TAU / f64::from(w)).max(2.0 * camera.h_max / f64::from(h));
     let world_to_cam = pose.inverse();
     let mut pixels: Vec<Pixel> = Vec::with_capacity(w as usize * h as usize);
-    (0..h)
+    (0..w as usize * h as usize)
         .into_par_iter()
-        .flat_map_iter(|y| {
-            (0..w).map(move |x| shade_pixel(snap, camera, pose, &world_to_cam, pixel_angle, opts, x, y))
+        .map(|i| {
+            let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
+            shade_pixel(snap, camera, pose, &world_to_cam, pixel_angle, opts, x, y)
         })
         .collect_into_vec(&mut pixels);
     let mut rgb = Vec::with_capacity(pixels.len() * 3);

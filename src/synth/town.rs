@@ -254,7 +254,8 @@ impl Builder<'_> {
 
     fn facade(&mut self) -> Material {
         let rng = &mut self.rng;
-        let wall = jitter(rng, self.palette.walls[rng.below(self.palette.walls.len())], 0.1);
+        let base = self.palette.walls[rng.below(self.palette.walls.len())];
+        let wall = jitter(rng, base, 0.1);
         let facade = Facade {
             wall,
             trim: self.palette.trims[rng.below(self.palette.trims.len())],

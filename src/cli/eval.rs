@@ -1,0 +1,101 @@
+//! `cylstereo eval depth|pose`: the paper's metrics over folders of predictions (see
+//! [`crate::eval`]).
+
+use crate::eval::{DEFAULT_SNIPPET, DepthEvalOptions, evaluate_depth_dirs, evaluate_pose_dirs};
+use crate::io::{MemoryBudget, write_atomic};
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// What to evaluate.
+    #[command(subcommand)]
+    pub what: EvalCommand,
+}
+
+/// `eval` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum EvalCommand {
+    /// Depth metrics (abs_rel, sq_rel, rmse, rmse_log, δ<1.25ᵏ) as SfMLearner's compute_errors.
+    Depth(DepthArgs),
+    /// Absolute trajectory error on 5-frame snippets as SfMLearner's compute_ate.
+    Pose(PoseArgs),
+}
+
+/// Arguments of `eval depth`.
+#[derive(Debug, Args)]
+pub struct DepthArgs {
+    /// Folder of predicted depth maps (.exr float32 or 16-bit .png) mirroring --gt's file names.
+    #[arg(long)]
+    pub pred: PathBuf,
+    /// Folder of ground-truth depth maps (.exr, searched recursively; NaN = no ground truth).
+    #[arg(long)]
+    pub gt: PathBuf,
+    /// Lower depth cap (m): ground truth must exceed it, predictions are clamped to it.
+    #[arg(long, default_value_t = crate::eval::DEFAULT_MIN_DEPTH)]
+    pub min_depth: f64,
+    /// Upper depth cap (m): ground truth must be below it, predictions are clamped to it.
+    #[arg(long, default_value_t = crate::eval::DEFAULT_MAX_DEPTH)]
+    pub max_depth: f64,
+    /// Do not scale each prediction by median(gt)/median(pred) (for metric predictions).
+    #[arg(long)]
+    pub no_median_scaling: bool,
+    /// Also write the results (means and per image) as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Overwrite an existing --json file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Arguments of `eval pose`.
+#[derive(Debug, Args)]
+pub struct PoseArgs {
+    /// Folder of predicted TUM trajectories (.txt) mirroring --gt's file names and timestamps.
+    #[arg(long)]
+    pub pred: PathBuf,
+    /// Folder of ground-truth TUM trajectories (.txt, searched recursively).
+    #[arg(long)]
+    pub gt: PathBuf,
+    /// Poses per snippet.
+    #[arg(long, default_value_t = DEFAULT_SNIPPET)]
+    pub snippet: usize,
+    /// Also write the results (overall and per file) as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Overwrite an existing --json file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Runs `eval`.
+pub fn run(args: EvalArgs) -> Result<()> {
+    match args.what {
+        EvalCommand::Depth(a) => {
+            let opts = DepthEvalOptions {
+                min_depth: a.min_depth,
+                max_depth: a.max_depth,
+                median_scaling: !a.no_median_scaling,
+            };
+            let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, MemoryBudget::default())?;
+            print!("{}", report.table());
+            write_json(a.json.as_deref(), a.force, &report)
+        }
+        EvalCommand::Pose(a) => {
+            let report = evaluate_pose_dirs(&a.gt, &a.pred, a.snippet)?;
+            print!("{}", report.table());
+            write_json(a.json.as_deref(), a.force, &report)
+        }
+    }
+}
+
+fn write_json(path: Option<&Path>, force: bool, value: &impl Serialize) -> Result<()> {
+    if let Some(path) = path {
+        let text = serde_json::to_string_pretty(value)? + "\n";
+        write_atomic(path, force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
+    }
+    Ok(())
+}
