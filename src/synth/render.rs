@@ -19,8 +19,21 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// Cosine below which a surface counts as seen at a grazing angle: the footprint stretches by
-/// at most 1/0.2 = 5×, so the ground far ahead keeps some texture instead of a flat mean.
-const MIN_COS: f64 = 0.2;
+/// at most 1/0.5 = 2×. The stretch changes quickly with distance on the road near the camera,
+/// so a larger one would blur the same road point very differently in consecutive frames and
+/// break brightness constancy; 2× keeps the far road from aliasing much.
+const MIN_COS: f64 = 0.5;
+/// Distance (m) below which the texture prefilter stops shrinking: closer surfaces are filtered
+/// as if seen face-on from this far. A footprint proportional to distance would blur a point differently
+/// in consecutive frames wherever its distance changes a lot between them (the road right beside
+/// the camera), so within this range the filter is fixed in the world and near surfaces look the
+/// same from every frame. With 512 columns and [`FILTER_PIXELS`] that is 0.2 m.
+const MIN_FILTER_DISTANCE: f64 = 8.0;
+/// Width of the texture prefilter in pixels: every texture is box-filtered over this many
+/// pixel footprints. A one-pixel box keeps detail up to one cycle per pixel, which aliases and
+/// which bilinear warping between frames reproduces poorly; two pixels remove most of it, at the
+/// cost of slightly softer textures, and raise the warp PSNR of facades by about 3 dB.
+pub const FILTER_PIXELS: f64 = 2.0;
 
 /// How to render.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,8 +78,9 @@ struct Pixel {
 /// Renders the panorama seen by `camera` at `pose` (camera-to-world) in `snap`.
 pub fn render(snap: &Snapshot<'_>, camera: &Cylinder, pose: &Pose, opts: &RenderOptions) -> Frame {
     let (w, h) = (camera.width, camera.height);
-    // Angle subtended by one pixel, the larger of its two sides.
-    let pixel_angle = (std::f64::consts::TAU / f64::from(w)).max(2.0 * camera.h_max / f64::from(h));
+    // Angle subtended by the prefilter: one pixel's larger side, times the filter width.
+    let pixel_angle =
+        FILTER_PIXELS * (std::f64::consts::TAU / f64::from(w)).max(2.0 * camera.h_max / f64::from(h));
     let world_to_cam = pose.inverse();
     let mut pixels: Vec<Pixel> = Vec::with_capacity(w as usize * h as usize);
     (0..w as usize * h as usize)
@@ -102,6 +116,7 @@ fn shade_pixel(
     let dir = pose.transform_vector(camera.ray(f64::from(x), f64::from(y)));
     let ray = Ray::new(pose.translation, dir);
     let unit = dir.normalize();
+    let near_fw = MIN_FILTER_DISTANCE * pixel_angle;
     let (linear, depth, moving) = match snap.trace(&ray) {
         None => (town.light.sky(unit, pixel_angle), f32::NAN, false),
         Some(hit) => {
@@ -109,12 +124,12 @@ fn shade_pixel(
             let dist = hit.t * dir.length();
             let (albedo, normal, moving) = match hit.target {
                 Target::Ground => {
-                    let fw = dist * pixel_angle / unit.y.abs().max(MIN_COS);
+                    let fw = (dist * pixel_angle / unit.y.abs().max(MIN_COS)).max(near_fw);
                     (ground_albedo(&town.streets, &town.road, &town.extent, p.x, p.z, fw), DVec3::NEG_Y, false)
                 }
                 Target::Primitive { prim, face, moving } => {
                     let s = prim.shape.surface(p, face);
-                    let fw = dist * pixel_angle / s.normal.dot(unit).abs().max(MIN_COS);
+                    let fw = (dist * pixel_angle / s.normal.dot(unit).abs().max(MIN_COS)).max(near_fw);
                     (town.materials[usize::from(prim.material)].albedo(&s, p, fw), s.normal, moving)
                 }
             };

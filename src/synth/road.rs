@@ -54,36 +54,40 @@ pub fn ground_albedo(grid: &StreetGrid, style: &RoadStyle, extent: &Footprint, x
     let (dx, dz) = (nearest(&grid.xs, x), nearest(&grid.zs, z));
     let (in_ns, in_ew) = (dx.abs() < hw, dz.abs() < hw);
     // Across = offset from the street's centre line, along = distance past the crossing
-    // street's kerb; `approach` says whether this side of the road drives towards it.
+    // street's kerb; `approach` is the side of `across` whose traffic drives towards it.
     let (across, along, along_coord, approach) = match (in_ns, in_ew) {
-        (true, false) => (dx, dz.abs() - hw, z, (dz < 0.0) == (dx > 0.0)),
-        (false, true) => (dz, dx.abs() - hw, x, (dx < 0.0) == (dz < 0.0)),
+        (true, false) => (dx, dz.abs() - hw, z, if dz < 0.0 { 1.0 } else { -1.0 }),
+        (false, true) => (dz, dx.abs() - hw, x, if dx < 0.0 { -1.0 } else { 1.0 }),
         _ => return asphalt,
     };
     let a = across.abs();
-    let mut paint = 0.0;
-    let mut colour = style.paint;
-    if along > CROSSING.0 && along < CROSSING.0 + CROSSING.1 {
-        // Zebra stripes 0.5 m wide every metre across the driving lanes.
-        if a < LANE_WIDTH {
-            paint = pulse(across + 0.25, 1.0, 0.5, fw);
-        }
-    } else if along < CROSSING.0 + CROSSING.1 + STOP_LINE + 0.4 && along > CROSSING.0 + CROSSING.1 + STOP_LINE {
-        if approach && a < LANE_WIDTH {
-            paint = 1.0;
-        }
-    } else if along > 0.0 {
-        // Dashed centre line (3 m dash, 3 m gap) and a solid line at each parking lane.
-        let centre = pulse(across + 0.5 * LINE, 100.0, LINE / 100.0, fw) * pulse(along_coord, 6.0, 0.5, fw);
-        let edge = pulse(a - LANE_WIDTH, 100.0, LINE / 100.0, fw);
-        if centre > edge {
-            paint = centre;
-            colour = style.centre_paint;
-        } else {
-            paint = edge;
-        }
+    // Every marking is a product of box-filtered windows, so its edges are as smooth as its
+    // stripes and look alike from every frame.
+    let (zebra_from, zebra_to) = (CROSSING.0, CROSSING.0 + CROSSING.1);
+    let stop_from = zebra_to + STOP_LINE;
+    let lines_from = stop_from + 0.4;
+    // Zebra stripes 0.5 m wide every metre across the driving lanes.
+    let zebra = window(along, zebra_from, zebra_to, fw)
+        * window(a, 0.0, LANE_WIDTH, fw)
+        * pulse(across + 0.25, 1.0, 0.5, fw);
+    // A 0.4 m stop line across the lane that approaches the crossing.
+    let stop = window(along, stop_from, lines_from, fw) * window(across * approach, 0.0, LANE_WIDTH, fw);
+    // Past the stop line: dashed centre line (3 m dash, 3 m gap), solid line at each parking lane.
+    let lines = window(along, lines_from, f64::INFINITY, fw);
+    let centre = lines * window(across, -0.5 * LINE, 0.5 * LINE, fw) * pulse(along_coord, 6.0, 0.5, fw);
+    let edge = lines * window(a, LANE_WIDTH, LANE_WIDTH + LINE, fw);
+    let white = mix(asphalt, style.paint, 0.9 * (zebra + stop + edge).min(1.0));
+    mix(white, style.centre_paint, 0.9 * centre)
+}
+
+/// Box-filtered indicator of `[lo, hi]` over `[x − fw/2, x + fw/2]`: the covered share in `[0, 1]`.
+fn window(x: f64, lo: f64, hi: f64, fw: f64) -> f64 {
+    // Below this footprint the filter is a point sample (avoids 0/0).
+    if fw < 1e-9 {
+        return if x >= lo && x < hi { 1.0 } else { 0.0 };
     }
-    mix(asphalt, colour, paint * 0.9)
+    let (a, b) = ((x - 0.5 * fw).max(lo), (x + 0.5 * fw).min(hi));
+    ((b - a) / fw).clamp(0.0, 1.0)
 }
 
 #[cfg(test)]
@@ -106,5 +110,8 @@ mod tests {
         let off = ground_albedo(&grid, &style, &ext, 52.0, 1.5, 0.0);
         assert!(on[0] > 0.5 && off[0] < 0.2, "{on:?} {off:?}");
         assert_eq!(nearest(&[1.0, 5.0], 4.0), -1.0);
+        // Half-way across the stop line's near edge, with a footprint, the paint is half on.
+        assert!((window(1.0, 1.0, 2.0, 0.5) - 0.5).abs() < 1e-12);
+        assert_eq!(window(0.0, 1.0, f64::INFINITY, 0.1), 0.0);
     }
 }
