@@ -27,9 +27,9 @@ pub fn list_files(dir: &Path, exts: &[&str]) -> Result<Vec<PathBuf>, EvalError> 
     let mut out = Vec::new();
     let mut stack = vec![dir.to_owned()];
     while let Some(d) = stack.pop() {
-        let entries = std::fs::read_dir(&d).map_err(|source| EvalError::Io { path: d.clone(), source })?;
+        let entries = std::fs::read_dir(&d).map_err(|reason| EvalError::Io { path: d.clone(), reason })?;
         for e in entries {
-            let path = e.map_err(|source| EvalError::Io { path: d.clone(), source })?.path();
+            let path = e.map_err(|reason| EvalError::Io { path: d.clone(), reason })?.path();
             if path.is_dir() {
                 stack.push(path);
             } else if has_ext(&path, exts) {

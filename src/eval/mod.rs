@@ -30,13 +30,12 @@ pub enum EvalError {
         path: PathBuf,
     },
     /// A folder cannot be listed.
-    #[error("{}: cannot list folder: {source}", path.display())]
+    #[error("{}: cannot list folder: {reason}", path.display())]
     Io {
         /// The folder.
         path: PathBuf,
         /// Why.
-        #[source]
-        source: std::io::Error,
+        reason: std::io::Error,
     },
     /// The ground-truth folder holds no usable file.
     #[error("{}: no ground-truth file (looked for .{exts} files, recursively)", path.display())]
@@ -69,15 +68,14 @@ pub enum EvalError {
     #[error(transparent)]
     ReadTrajectory(#[from] crate::camera::TrajectoryError),
     /// One image cannot be evaluated.
-    #[error("{} vs {}: {source}", pred.display(), gt.display())]
+    #[error("{} vs {}: {reason}", pred.display(), gt.display())]
     Depth {
         /// The prediction.
         pred: PathBuf,
         /// The ground truth.
         gt: PathBuf,
         /// Why.
-        #[source]
-        source: DepthEvalError,
+        reason: DepthEvalError,
     },
     /// Two trajectories do not describe the same frames.
     #[error("{} vs {}: {message}", pred.display(), gt.display())]

@@ -86,7 +86,7 @@ pub fn evaluate_depth_dirs(
             let gt = read_depth(&p.gt, budget)?;
             let pred = read_depth(&p.pred, budget)?;
             let result = evaluate_depth(&gt, &pred, opts)
-                .map_err(|source| EvalError::Depth { pred: p.pred.clone(), gt: p.gt.clone(), source })?;
+                .map_err(|reason| EvalError::Depth { pred: p.pred.clone(), gt: p.gt.clone(), reason })?;
             Ok(ImageEntry { file: p.name.to_string_lossy().into_owned(), result })
         })
         .collect::<Result<Vec<_>, EvalError>>()?;

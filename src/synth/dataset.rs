@@ -137,13 +137,12 @@ pub enum SynthError {
     #[error(transparent)]
     Output(#[from] OutputError),
     /// A folder could not be created.
-    #[error("{}: cannot create folder: {source}", path.display())]
+    #[error("{}: cannot create folder: {reason}", path.display())]
     Folder {
         /// The folder.
         path: PathBuf,
         /// Why.
-        #[source]
-        source: std::io::Error,
+        reason: std::io::Error,
     },
 }
 
@@ -320,7 +319,7 @@ pub fn write_dataset(
 }
 
 fn mkdir(path: &Path) -> Result<(), SynthError> {
-    std::fs::create_dir_all(path).map_err(|source| SynthError::Folder { path: path.to_owned(), source })
+    std::fs::create_dir_all(path).map_err(|reason| SynthError::Folder { path: path.to_owned(), reason })
 }
 
 /// Renders and writes every frame of one drive, plus its trajectory. Frame `i` is written while
