@@ -12,10 +12,18 @@ use std::path::{Path, PathBuf};
 
 /// Runs `synth` into `dir` with the given extra flags; returns (success, stderr).
 fn synth(dir: &Path, extra: &[&str]) -> (bool, String) {
+    synth_threads(dir, extra, None)
+}
+
+/// [`synth`] on `threads` rayon threads (the default when `None`).
+fn synth_threads(dir: &Path, extra: &[&str], threads: Option<usize>) -> (bool, String) {
     let d = dir.to_string_lossy().into_owned();
-    let mut args = vec!["synth", "-o", &d];
-    args.extend_from_slice(extra);
-    let out = common::run(&args);
+    let mut cmd = std::process::Command::new(common::bin());
+    cmd.args(["synth", "-o", &d]).args(extra);
+    if let Some(n) = threads {
+        cmd.env("RAYON_NUM_THREADS", n.to_string());
+    }
+    let out = cmd.output().expect("binary runs");
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     (out.status.success(), stderr)
@@ -53,25 +61,25 @@ fn depth(path: &Path) -> DepthMap {
 }
 
 #[test]
-fn same_seed_gives_identical_files_and_another_seed_does_not() {
+fn same_seed_gives_identical_files_on_any_thread_count_and_another_seed_does_not() {
     let tmp = tempfile::tempdir().unwrap();
     let flags = ["--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x32", "--fov", "360,100", "--noise", "0.02"];
-    let run = |name: &str, seed: &str| {
+    let run = |name: &str, seed: &str, threads: Option<usize>| {
         let dir = tmp.path().join(name);
         let mut f = flags.to_vec();
         f.extend(["--seed", seed]);
-        let (ok, err) = synth(&dir, &f);
+        let (ok, err) = synth_threads(&dir, &f, threads);
         assert!(ok, "{err}");
         snapshot(&dir)
     };
-    let a = run("a", "7");
-    let b = run("b", "7");
+    let a = run("a", "7", None);
+    let b = run("b", "7", Some(1));
     assert!(a.len() > 20, "{} files", a.len());
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     for (k, v) in &a {
         assert!(*v == b[k], "{} differs between two runs with the same seed", k.display());
     }
-    let c = run("c", "8");
+    let c = run("c", "8", None);
     let frame = Path::new("train/town00_drive00/fov360/rgb/000000.png");
     assert_ne!(a[frame], c[frame], "another seed gives another frame");
 }

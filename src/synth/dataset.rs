@@ -210,7 +210,7 @@ impl DatasetConfig {
     /// The rig of drive `d`: cars and bicycle helmets alternate, so every town has both once it
     /// has two drives.
     pub fn rig(d: usize) -> Rig {
-        if d % 2 == 0 { Rig::Car } else { Rig::Bike }
+        if d.is_multiple_of(2) { Rig::Car } else { Rig::Bike }
     }
 }
 

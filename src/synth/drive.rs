@@ -173,7 +173,7 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
     let mut step = 0u64;
     let steps_per_frame = (1.0 / (cfg.fps * DT)).round().max(1.0) as u64;
     while samples.len() < cfg.frames {
-        if step % steps_per_frame == 0 {
+        if step.is_multiple_of(steps_per_frame) {
             let t = step as f64 * DT;
             let rp = route.at(s);
             let lean = if p.leans { (v * v * rp.curvature / G).atan() } else { 0.0 };

@@ -122,12 +122,12 @@ impl YawBox {
     }
 
     /// World → box frame.
-    fn to_local(&self, v: DVec3) -> DVec3 {
+    fn to_local(self, v: DVec3) -> DVec3 {
         DVec3::new(self.cos * v.x - self.sin * v.z, v.y, self.sin * v.x + self.cos * v.z)
     }
 
     /// Box frame → world (vectors).
-    fn to_world(&self, v: DVec3) -> DVec3 {
+    fn to_world(self, v: DVec3) -> DVec3 {
         DVec3::new(self.cos * v.x + self.sin * v.z, v.y, -self.sin * v.x + self.cos * v.z)
     }
 }
@@ -231,7 +231,7 @@ fn box_surface(b: &YawBox, p: DVec3, face: u8) -> Surface {
     let l = b.to_local(p - b.centre);
     let axis = usize::from(face / 2);
     let mut n_local = DVec3::ZERO;
-    n_local[axis] = if face % 2 == 0 { -1.0 } else { 1.0 };
+    n_local[axis] = if face.is_multiple_of(2) { -1.0 } else { 1.0 };
     let normal = b.to_world(n_local);
     match axis {
         0 => Surface { normal, u: l.z + b.half.z, v: -p.y, width: 2.0 * b.half.z, top: false },

@@ -34,10 +34,10 @@ fn nearest(values: &[f64], v: f64) -> f64 {
     let i = values.partition_point(|&a| a < v);
     let mut best = f64::INFINITY;
     for k in [i.wrapping_sub(1), i] {
-        if let Some(&a) = values.get(k) {
-            if (v - a).abs() < best.abs() {
-                best = v - a;
-            }
+        if let Some(&a) = values.get(k)
+            && (v - a).abs() < best.abs()
+        {
+            best = v - a;
         }
     }
     best

@@ -282,7 +282,7 @@ impl Builder<'_> {
             self.add(Shape::Box(YawBox::new(DVec3::new(mid.x, -(base + 0.6), mid.y), half, 0.0)), self.fence, fence_id);
             let n = (len / 7.0).floor() as usize;
             for k in 0..n {
-                let p = a + along * (3.5 + 7.0 * k as f64) + inward * self.rng.range(3.0, room.min(12.0).max(3.5));
+                let p = a + along * (3.5 + 7.0 * k as f64) + inward * self.rng.range(3.0, room.clamp(3.5, 12.0));
                 self.tree(p.x, p.y, base);
             }
             return;
