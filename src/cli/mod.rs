@@ -4,12 +4,14 @@
 mod common;
 mod convert;
 mod depth;
+mod eval;
 mod info;
 mod init_weights;
 mod mesh;
 mod render;
 mod scene;
 mod stereo;
+mod synth;
 
 pub use common::{InputArgs, OutputArgs, Stages, parse_size, progress_bar};
 
@@ -41,6 +43,10 @@ pub enum Command {
     Depth(depth::DepthArgs),
     /// Write a randomly initialised (untrained) depth network's weights.
     InitWeights(init_weights::InitWeightsArgs),
+    /// Render synthetic panoramic drives with ground-truth depth and poses (training layout).
+    Synth(synth::SynthArgs),
+    /// Evaluate predicted depth or poses against ground truth (SfMLearner's metrics).
+    Eval(eval::EvalArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -67,5 +73,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
         Command::Depth(a) => depth::run(a),
         Command::InitWeights(a) => init_weights::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Eval(a) => eval::run(a),
     }
 }
