@@ -4,7 +4,7 @@
 use super::crop::Crop;
 use super::drive::Rig;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Name of the manifest file at the dataset root.
 pub const MANIFEST_FILE: &str = "dataset.json";
@@ -155,20 +155,59 @@ pub struct SplitCounts {
     pub test: usize,
 }
 
+/// Why a manifest cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    /// The file cannot be read.
+    #[error("{}: cannot read dataset manifest: {reason}", path.display())]
+    Io {
+        /// The manifest file.
+        path: PathBuf,
+        /// Why.
+        reason: std::io::Error,
+    },
+    /// The file is not a manifest.
+    #[error("{}: not a dataset manifest: {reason}", path.display())]
+    Parse {
+        /// The manifest file.
+        path: PathBuf,
+        /// What the JSON parser said.
+        reason: serde_json::Error,
+    },
+    /// A manifest of another format or layout version.
+    #[error("{}: format {format} version {version}, expected {FORMAT} version {VERSION}", path.display())]
+    Version {
+        /// The manifest file.
+        path: PathBuf,
+        /// Its format.
+        format: String,
+        /// Its version.
+        version: u32,
+    },
+}
+
 impl Manifest {
     /// Reads `dataset.json` from a dataset folder.
-    pub fn read(dir: &Path) -> Result<Self, String> {
+    pub fn read(dir: &Path) -> Result<Self, ManifestError> {
         let path = dir.join(MANIFEST_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let m: Self = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(|reason| ManifestError::Io { path: path.clone(), reason })?;
+        let m: Self = serde_json::from_str(&text).map_err(|reason| ManifestError::Parse { path: path.clone(), reason })?;
         if m.format != FORMAT || m.version != VERSION {
-            return Err(format!(
-                "{}: format {} version {} (expected {FORMAT} version {VERSION})",
-                path.display(),
-                m.format,
-                m.version
-            ));
+            return Err(ManifestError::Version { path, format: m.format, version: m.version });
         }
         Ok(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn read_rejects_missing_garbled_and_foreign_manifests() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Io { .. })));
+        std::fs::write(dir.path().join(MANIFEST_FILE), "{").unwrap();
+        assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Parse { .. })));
     }
 }

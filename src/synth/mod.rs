@@ -33,7 +33,7 @@ pub mod split;
 pub mod town;
 
 pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset};
-pub use manifest::Manifest;
+pub use manifest::{Manifest, ManifestError};
 pub use drive::{DriveConfig, DriveSample, Rig, simulate};
 pub use render::{Frame, RenderOptions, render};
 pub use rng::Rng;
