@@ -20,7 +20,7 @@ pub struct StampedPose {
 #[derive(Debug, thiserror::Error)]
 pub enum TrajectoryError {
     /// The file cannot be read.
-    #[error("{}: cannot read trajectory: {source}", path.display())]
+    #[error("{}: cannot read trajectory", path.display())]
     Io {
         /// The file.
         path: PathBuf,
