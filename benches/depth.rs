@@ -8,10 +8,13 @@
 //! where burn's time goes (convolution, wrap-padding copies, upsampling, concatenation,
 //! element-wise).
 //!
-//! Each side runs every case in a fresh process so peaks do not carry over. The peer needs
-//! `onnxruntime onnx numpy` for the Python named by `DEPTH_PEER_PYTHON` (default `python3`);
-//! without them only burn's numbers are printed. `DEPTH_BENCH_RUNS` sets the timed runs
-//! (default 3); `DEPTH_BENCH_QUICK=1` runs only the small size.
+//! Each side runs every case in a fresh process so peaks do not carry over, and the two sides
+//! alternate for `DEPTH_BENCH_ROUNDS` rounds (default 3) of `DEPTH_BENCH_RUNS` timed runs
+//! (default 3) each, so load from other processes hits both alike: it prints the median of the
+//! rounds' medians and the best single run of each side (the least disturbed estimate on a
+//! shared machine). The peer needs `onnxruntime onnx numpy` for the Python named by
+//! `DEPTH_PEER_PYTHON` (default `python3`); without them only burn's numbers are printed.
+//! `DEPTH_BENCH_QUICK=1` runs only the small size.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use cylstereo::depth::{DispNetConfig, OPS, OpProfile, WeightsInfo, save_weights};
@@ -80,20 +83,59 @@ fn run_case(spec: &str) {
     times.sort_by(f64::total_cmp);
     let ops: Vec<String> = OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
     println!(
-        "{{\"median_ms\": {}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
+        "{{\"median_ms\": {}, \"min_ms\": {}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
         times[times.len() / 2],
+        times[0],
         peak.saturating_sub(base) as f64 / 1024.0,
         ops.join(", ")
     );
 }
 
-fn json_field(json: &str, key: &str) -> Option<f64> {
-    let v: serde_json::Value = serde_json::from_str(json.lines().last()?).ok()?;
-    v.get(key)?.as_f64()
+fn json(out: &str) -> Option<serde_json::Value> {
+    serde_json::from_str(out.lines().last()?).ok()
 }
 
 fn read_f32(path: &Path) -> Vec<f32> {
     std::fs::read(path).unwrap().chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
+}
+
+/// One side's results over all rounds of a case.
+#[derive(Default)]
+struct Side {
+    medians: Vec<f64>,
+    mins: Vec<f64>,
+    peaks: Vec<f64>,
+    /// burn only: per-op times of the round with the fastest run.
+    ops: Vec<f64>,
+}
+
+impl Side {
+    fn add(&mut self, v: &serde_json::Value) {
+        let min = v["min_ms"].as_f64().unwrap();
+        if self.mins.iter().all(|&m| min < m) {
+            if let Some(ops) = v.get("ops_ms").and_then(|o| o.as_array()) {
+                self.ops = ops.iter().filter_map(serde_json::Value::as_f64).collect();
+            }
+        }
+        self.medians.push(v["median_ms"].as_f64().unwrap());
+        self.mins.push(min);
+        self.peaks.push(v["peak_mib"].as_f64().unwrap());
+    }
+
+    /// (median of the rounds' medians, best run, largest peak).
+    fn summary(&self) -> Option<(f64, f64, f64)> {
+        if self.mins.is_empty() {
+            return None;
+        }
+        let mut m = self.medians.clone();
+        m.sort_by(f64::total_cmp);
+        let best = self.mins.iter().copied().fold(f64::INFINITY, f64::min);
+        Some((m[m.len() / 2], best, self.peaks.iter().copied().fold(0.0, f64::max)))
+    }
+}
+
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name).ok().and_then(|r| r.parse().ok()).unwrap_or(default)
 }
 
 fn main() {
@@ -101,17 +143,21 @@ fn main() {
         run_case(&spec);
         return;
     }
-    let runs: usize = std::env::var("DEPTH_BENCH_RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
+    let runs = env_usize("DEPTH_BENCH_RUNS", 3);
+    let rounds = env_usize("DEPTH_BENCH_ROUNDS", 3);
     let python = std::env::var("DEPTH_PEER_PYTHON").unwrap_or_else(|_| "python3".into());
-    let peer = cylstereo_root().join("benches/peer_dispnet.py");
+    let peer_script = cylstereo_root().join("benches/peer_dispnet.py");
     let quick = std::env::var("DEPTH_BENCH_QUICK").is_ok_and(|v| v == "1");
     let sizes: &[(usize, usize)] = if quick { &[(128, 512)] } else { &[(128, 512), (512, 2048)] };
     let dir = tempfile::tempdir().unwrap();
-    println!("depth forward, {THREADS} threads, median of {runs} runs (burn flex vs onnxruntime peer, same weights)");
     println!(
-        "{:>6} {:>10} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7} {:>9}   burn time: {}",
-        "width", "input", "burn ms", "peer ms", "ratio", "burn MiB", "peer MiB", "ratio", "max diff",
-        OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
+        "depth forward, {THREADS} threads; {rounds} alternating rounds of {runs} runs per side (burn flex vs \
+         onnxruntime peer, same weights and input); ratios are burn/peer"
+    );
+    println!(
+        "{:>5} {:>9} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>6} | {:>8} | burn ms: {}",
+        "width", "input", "burn med", "peer med", "ratio", "burn min", "peer min", "ratio", "burn MiB", "peer MiB",
+        "ratio", "max diff", OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
     );
     for &width in &[1.0, 0.25] {
         for &(h, w) in sizes {
@@ -126,54 +172,54 @@ fn main() {
             let input = dir.path().join(format!("in{h}.f32"));
             std::fs::write(&input, random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
             let (burn_out, peer_out) = (dir.path().join("burn.f32"), dir.path().join("peer.f32"));
-            let spec = format!("{},{},{},{h},{w},{runs}", weights.display(), input.display(), burn_out.display());
-            let child = Command::new(std::env::current_exe().unwrap())
-                .env(CASE_VAR, spec)
-                .env("RAYON_NUM_THREADS", THREADS.to_string())
-                .output()
-                .expect("bench child runs");
-            let burn = String::from_utf8_lossy(&child.stdout).into_owned();
-            assert!(child.status.success(), "burn case failed: {}", String::from_utf8_lossy(&child.stderr));
-            let peer = Command::new(&python)
-                .arg(&peer)
-                .args(["--weights", &weights.to_string_lossy(), "--input", &input.to_string_lossy()])
-                .args(["--output", &peer_out.to_string_lossy(), "--height", &h.to_string(), "--width", &w.to_string()])
-                .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
-                .env("OMP_NUM_THREADS", THREADS.to_string())
-                .output();
-            let peer = match peer {
-                Ok(o) if o.status.success() => Some(String::from_utf8_lossy(&o.stdout).into_owned()),
-                Ok(o) => {
-                    eprintln!("peer failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
-                    None
+            let (mut burn, mut peer) = (Side::default(), Side::default());
+            for _ in 0..rounds {
+                let spec = format!("{},{},{},{h},{w},{runs}", weights.display(), input.display(), burn_out.display());
+                let child = Command::new(std::env::current_exe().unwrap())
+                    .env(CASE_VAR, spec)
+                    .env("RAYON_NUM_THREADS", THREADS.to_string())
+                    .output()
+                    .expect("bench child runs");
+                assert!(child.status.success(), "burn case failed: {}", String::from_utf8_lossy(&child.stderr));
+                burn.add(&json(&String::from_utf8_lossy(&child.stdout)).expect("burn case JSON"));
+                let out = Command::new(&python)
+                    .arg(&peer_script)
+                    .args(["--weights", &weights.to_string_lossy(), "--input", &input.to_string_lossy()])
+                    .args(["--output", &peer_out.to_string_lossy(), "--height", &h.to_string(), "--width", &w.to_string()])
+                    .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
+                    .env("OMP_NUM_THREADS", THREADS.to_string())
+                    .output();
+                match out {
+                    Ok(o) if o.status.success() => peer.add(&json(&String::from_utf8_lossy(&o.stdout)).expect("peer JSON")),
+                    Ok(o) => {
+                        eprintln!("peer failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
+                        break;
+                    }
+                    Err(e) => {
+                        eprintln!("peer not run ({python}: {e})");
+                        break;
+                    }
                 }
-                Err(e) => {
-                    eprintln!("peer not run ({python}: {e})");
-                    None
-                }
-            };
-            let b_ms = json_field(&burn, "median_ms").unwrap();
-            let b_mib = json_field(&burn, "peak_mib").unwrap();
-            let ops = serde_json::from_str::<serde_json::Value>(burn.lines().last().unwrap()).unwrap()["ops_ms"].clone();
-            let ops: Vec<String> = ops.as_array().unwrap().iter().map(|v| format!("{:.0}", v.as_f64().unwrap())).collect();
-            let (p_ms, p_mib, diff) = match &peer {
-                Some(p) => {
-                    let (a, b) = (read_f32(&burn_out), read_f32(&peer_out));
-                    let d = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
-                    (json_field(p, "median_ms"), json_field(p, "peak_mib"), Some(d))
-                }
-                None => (None, None, None),
-            };
-            let fmt = |v: Option<f64>, p: usize| v.map_or("-".into(), |v| format!("{v:.p$}"));
+            }
+            let (b_med, b_min, b_mib) = burn.summary().unwrap();
+            let p = peer.summary();
+            let diff = p.map(|_| {
+                let (a, b) = (read_f32(&burn_out), read_f32(&peer_out));
+                a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max)
+            });
+            let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+            let r = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
             println!(
-                "{width:>6} {:>10} {b_ms:>10.1} {:>10} {:>7} {b_mib:>9.1} {:>9} {:>7} {:>9}   {} ms",
+                "{width:>5} {:>9} | {b_med:>8.1} {:>8} {:>8} | {b_min:>8.1} {:>8} {:>8} | {b_mib:>8.1} {:>8} {:>6} | {:>8} | {}",
                 format!("{h}x{w}"),
-                fmt(p_ms, 1),
-                fmt(p_ms.map(|p| b_ms / p), 2),
-                fmt(p_mib, 1),
-                fmt(p_mib.map(|p| b_mib / p.max(1e-3)), 2),
+                f(p.map(|p| p.0)),
+                r(p.map(|p| b_med / p.0)),
+                f(p.map(|p| p.1)),
+                r(p.map(|p| b_min / p.1)),
+                f(p.map(|p| p.2)),
+                r(p.map(|p| b_mib / p.2.max(1e-3))),
                 diff.map_or("-".into(), |d| format!("{d:.1e}")),
-                ops.join(" / ")
+                burn.ops.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(" / ")
             );
         }
     }

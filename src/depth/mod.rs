@@ -1,6 +1,7 @@
 //! The depth network: a cylindrical DispNet with wrap padding.
 //!
-//! - [`wrap`]: horizontal wrap padding and [`WrapConv2d`];
+//! - [`wrap`]: horizontal wrap padding and [`WrapConv2d`]; [`im2col`]: convolution as one
+//!   matrix product for small layers;
 //! - [`upconv`]: wrap-aware 2× transposed convolution [`WrapUpConv2d`];
 //! - [`upsample`]: wrap-aware 2× bilinear upsampling of disparities;
 //! - [`model`]: the network ([`DispNet`], [`DispNetConfig`]);
@@ -12,6 +13,7 @@
 
 pub mod device;
 pub mod guided;
+pub mod im2col;
 pub mod infer;
 pub mod model;
 pub mod profile;

@@ -216,7 +216,7 @@ impl DispNet {
 
 /// Input size requirement: width a positive multiple of [`TOTAL_STRIDE`], height ≥ 1.
 pub fn check_input_size(width: usize, height: usize) -> Result<(), String> {
-    if width == 0 || width % TOTAL_STRIDE != 0 || height == 0 {
+    if width == 0 || !width.is_multiple_of(TOTAL_STRIDE) || height == 0 {
         return Err(format!(
             "network input {width}x{height}: width must be a positive multiple of {TOTAL_STRIDE}"
         ));

@@ -17,7 +17,9 @@
 //!   `W − 2 + p`, so a `p`-th right column would never be read (output width `W/2`, `W` even);
 //!
 //! and then runs the convolution with horizontal padding 0 and vertical zero padding `p` (done by
-//! the convolution itself, so no vertical copy is made).
+//! the convolution itself, so no vertical copy is made). Layers with at most
+//! [`IM2COL_MAX_PIXELS`] output pixels run as one matrix product instead
+//! ([`super::im2col`]), which needs the vertical padding as a copy (small at those sizes).
 //!
 //! **Roll commutation.** Let `R_r` roll columns by `r` (`(R_r x)[c] = x[(c − r) mod W]`). Because
 //! every output column is a function of input columns taken modulo `W`, a stride-`s` layer `f`
@@ -26,12 +28,13 @@
 //! rolls each output at scale `1/σ` by exactly `k/σ` columns. With zero padding (`wrap = false`,
 //! the `--no-wrap` ablation) this only holds away from the seam.
 
+use super::im2col::{IM2COL_MAX_PIXELS, conv2d_im2col};
 use super::profile::{Op, OpProfile};
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::tensor::module::conv2d;
-use burn::tensor::ops::ConvOptions;
+use burn::tensor::ops::{ConvOptions, PadMode};
 use burn::tensor::{Device, Tensor};
 
 /// Pads the last (width) axis of an `[N, C, H, W]` tensor circularly: `left` columns copied from
@@ -129,15 +132,21 @@ impl WrapConv2d {
         let k = self.conv.kernel_size[0];
         let s = self.conv.stride[0];
         let p = (k - 1) / 2;
+        let [_, _, h, w] = x.dims();
         let (x, horizontal) = if self.wrap {
             let (l, r) = wrap_padding(k, s);
             (profile.time(Op::Pad, || wrap_pad_w(x, l, r)), (0, 0))
         } else {
             (x, (p, p))
         };
-        let options = ConvOptions::new_with_padding([s, s], [(p, p), horizontal], [1, 1], 1);
+        let weight = self.conv.weight.val();
         let bias = self.conv.bias.as_ref().map(|b| b.val());
-        profile.time(Op::Conv, || conv2d(x, self.conv.weight.val(), bias, options))
+        if h.div_ceil(s) * w.div_ceil(s) <= IM2COL_MAX_PIXELS {
+            let x = profile.time(Op::Pad, || x.pad([(p, p), horizontal], PadMode::Constant(0.0)));
+            return profile.time(Op::Conv, || conv2d_im2col(x, weight, bias, s));
+        }
+        let options = ConvOptions::new_with_padding([s, s], [(p, p), horizontal], [1, 1], 1);
+        profile.time(Op::Conv, || conv2d(x, weight, bias, options))
     }
 }
 
