@@ -12,7 +12,8 @@
 //! alternate for `DEPTH_BENCH_ROUNDS` rounds (default 3) of `DEPTH_BENCH_RUNS` timed runs
 //! (default 3) each, so load from other processes hits both alike: it prints the median of the
 //! rounds' medians and the best single run of each side (the least disturbed estimate on a
-//! shared machine). The peer needs `onnxruntime onnx numpy` for the Python named by
+//! shared machine), and the least CPU time per run (all threads; the work done, which other
+//! load disturbs less than wall time). The peer needs `onnxruntime onnx numpy` for the Python named by
 //! `DEPTH_PEER_PYTHON` (default `python3`); without them only burn's numbers are printed.
 //! `DEPTH_BENCH_QUICK=1` runs only the small size.
 
@@ -33,6 +34,16 @@ fn vm_kib(key: &str) -> u64 {
         .lines()
         .find_map(|l| l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok())
         .unwrap_or(0)
+}
+
+/// CPU time (user + system, all threads) of this process in ms, from `/proc/self/stat`.
+fn cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> = rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
+    // Clock ticks are 100 Hz on Linux (USER_HZ).
+    f.iter().sum::<f64>() * 10.0
 }
 
 /// Resets the resident high-water mark to the current size (Linux `clear_refs` 5).
@@ -67,6 +78,7 @@ fn run_case(spec: &str) {
     let finest: Vec<f32> = warm.finest().clone().into_data().try_into_vec().unwrap();
     drop(warm);
     let mut times = Vec::with_capacity(runs);
+    let cpu = cpu_ms();
     for _ in 0..runs {
         let t = Instant::now();
         let out = model.forward(x.clone());
@@ -74,6 +86,7 @@ fn run_case(spec: &str) {
         let _ = out.finest().clone().into_data();
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
+    let cpu = (cpu_ms() - cpu) / runs as f64;
     let peak = vm_kib("VmHWM");
     let mut profile = OpProfile::enabled();
     let t = Instant::now();
@@ -83,7 +96,7 @@ fn run_case(spec: &str) {
     times.sort_by(f64::total_cmp);
     let ops: Vec<String> = OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
     println!(
-        "{{\"median_ms\": {}, \"min_ms\": {}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
+        "{{\"median_ms\": {}, \"min_ms\": {}, \"cpu_ms\": {cpu}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
         times[times.len() / 2],
         times[0],
         peak.saturating_sub(base) as f64 / 1024.0,
@@ -104,6 +117,7 @@ fn read_f32(path: &Path) -> Vec<f32> {
 struct Side {
     medians: Vec<f64>,
     mins: Vec<f64>,
+    cpus: Vec<f64>,
     peaks: Vec<f64>,
     /// burn only: per-op times of the round with the fastest run.
     ops: Vec<f64>,
@@ -119,18 +133,20 @@ impl Side {
         }
         self.medians.push(v["median_ms"].as_f64().unwrap());
         self.mins.push(min);
+        self.cpus.push(v["cpu_ms"].as_f64().unwrap());
         self.peaks.push(v["peak_mib"].as_f64().unwrap());
     }
 
-    /// (median of the rounds' medians, best run, largest peak).
-    fn summary(&self) -> Option<(f64, f64, f64)> {
+    /// (median of the rounds' medians, best run, least CPU time per run, largest peak).
+    fn summary(&self) -> Option<(f64, f64, f64, f64)> {
         if self.mins.is_empty() {
             return None;
         }
         let mut m = self.medians.clone();
         m.sort_by(f64::total_cmp);
         let best = self.mins.iter().copied().fold(f64::INFINITY, f64::min);
-        Some((m[m.len() / 2], best, self.peaks.iter().copied().fold(0.0, f64::max)))
+        let cpu = self.cpus.iter().copied().fold(f64::INFINITY, f64::min);
+        Some((m[m.len() / 2], best, cpu, self.peaks.iter().copied().fold(0.0, f64::max)))
     }
 }
 
@@ -155,9 +171,9 @@ fn main() {
          onnxruntime peer, same weights and input); ratios are burn/peer"
     );
     println!(
-        "{:>5} {:>9} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>6} | {:>8} | burn ms: {}",
-        "width", "input", "burn med", "peer med", "ratio", "burn min", "peer min", "ratio", "burn MiB", "peer MiB",
-        "ratio", "max diff", OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
+        "{:>5} {:>9} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} | burn ms: {}",
+        "width", "input", "burn med", "peer med", "ratio", "burn min", "peer min", "ratio", "burn cpu", "peer cpu",
+        "ratio", "burn MiB", "peer MiB", "ratio", "max diff", OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
     );
     for &width in &[1.0, 0.25] {
         for &(h, w) in sizes {
@@ -201,7 +217,7 @@ fn main() {
                     }
                 }
             }
-            let (b_med, b_min, b_mib) = burn.summary().unwrap();
+            let (b_med, b_min, b_cpu, b_mib) = burn.summary().unwrap();
             let p = peer.summary();
             let diff = p.map(|_| {
                 let (a, b) = (read_f32(&burn_out), read_f32(&peer_out));
@@ -210,14 +226,16 @@ fn main() {
             let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
             let r = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
             println!(
-                "{width:>5} {:>9} | {b_med:>8.1} {:>8} {:>8} | {b_min:>8.1} {:>8} {:>8} | {b_mib:>8.1} {:>8} {:>6} | {:>8} | {}",
+                "{width:>5} {:>9} | {b_med:>8.1} {:>8} {:>6} | {b_min:>8.1} {:>8} {:>6} | {b_cpu:>8.1} {:>8} {:>6} | {b_mib:>8.1} {:>8} {:>6} | {:>8} | {}",
                 format!("{h}x{w}"),
                 f(p.map(|p| p.0)),
                 r(p.map(|p| b_med / p.0)),
                 f(p.map(|p| p.1)),
                 r(p.map(|p| b_min / p.1)),
                 f(p.map(|p| p.2)),
-                r(p.map(|p| b_mib / p.2.max(1e-3))),
+                r(p.map(|p| b_cpu / p.2)),
+                f(p.map(|p| p.3)),
+                r(p.map(|p| b_mib / p.3.max(1e-3))),
                 diff.map_or("-".into(), |d| format!("{d:.1e}")),
                 burn.ops.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(" / ")
             );

@@ -8,7 +8,8 @@ extra output column dropped); wrap-aware bilinear 2x upsampling (Resize, half-pi
 1-column wrap-padded input, cropped). The bench checks that both outputs agree.
 
 Needs onnxruntime, onnx and numpy (`pip install onnxruntime onnx numpy` in a virtualenv kept
-out of git). Prints one JSON line: {"median_ms", "min_ms", "peak_mib", "runs"}.
+out of git). Prints one JSON line: {"median_ms", "min_ms", "cpu_ms", "peak_mib", "runs"}
+(cpu_ms: CPU time of all threads per run).
 """
 import argparse
 import json
@@ -199,6 +200,9 @@ def main():
     opts.intra_op_num_threads = args.threads
     opts.inter_op_num_threads = 1
     opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    # No busy-waiting between ops: spinning threads would count as CPU time (and steal cores
+    # from everything else on a shared machine); rayon on the burn side parks its threads too.
+    opts.add_session_config_entry("session.intra_op.allow_spinning", "0")
     sess = ort.InferenceSession(model.SerializeToString(), opts, providers=["CPUExecutionProvider"])
     shape = (1, 3, args.height, args.width)
     if args.input:
@@ -212,10 +216,12 @@ def main():
     base = vm_kib("VmRSS")
     out = sess.run(None, feed)  # warm-up (also allocates the arena)
     times = []
+    cpu = time.process_time()
     for _ in range(args.runs):
         t = time.perf_counter()
         out = sess.run(None, feed)
         times.append((time.perf_counter() - t) * 1e3)
+    cpu_ms = (time.process_time() - cpu) * 1e3 / args.runs
     peak = vm_kib("VmHWM")
     if args.output:
         out[0].astype(np.float32).tofile(args.output)
@@ -223,6 +229,7 @@ def main():
     print(json.dumps({
         "median_ms": times[len(times) // 2],
         "min_ms": times[0],
+        "cpu_ms": cpu_ms,
         "peak_mib": max(peak - base, 0) / 1024.0,
         "runs": args.runs,
         "onnxruntime": ort.__version__,

@@ -94,3 +94,44 @@ pub fn guided_upsample(
     });
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Cylinder;
+
+    /// A disparity step at net column 16 of 32 and a black/white guide edge at the same place;
+    /// the target is the same cylinder at 4× the resolution.
+    fn step(config: &GuidedConfig) -> DepthMap {
+        let net = Cylinder::new(32, 8, 1.0).unwrap();
+        let target = PanoCamera::Cylinder(Cylinder::new(128, 32, 1.0).unwrap());
+        let disp: Vec<f32> = (0..8 * 32).map(|i| if i % 32 < 16 { 1.0 } else { 5.0 }).collect();
+        let colour = |x: u32, edge: u32| if x < edge { image::Rgb([0.0; 3]) } else { image::Rgb([1.0; 3]) };
+        let net_guide = Rgb32FImage::from_fn(32, 8, |x, _| colour(x, 16));
+        let guide = Rgb32FImage::from_fn(128, 32, |x, _| colour(x, 64));
+        guided_upsample(&disp, &net, &net_guide, &guide, &target, config)
+    }
+
+    #[test]
+    fn depth_edges_follow_the_guide_image() {
+        let out = step(&GuidedConfig::default());
+        for x in [62, 63] {
+            assert!((out.get(x, 16) - 1.0).abs() < 0.05, "x={x}: {}", out.get(x, 16));
+        }
+        for x in [64, 65] {
+            assert!((out.get(x, 16) - 5.0).abs() < 0.05, "x={x}: {}", out.get(x, 16));
+        }
+        // Without the range term the same pixels blur across the edge.
+        let blurred = step(&GuidedConfig { sigma_range: 1e3, ..GuidedConfig::default() });
+        assert!(blurred.get(63, 16) > 1.5 && blurred.get(64, 16) < 4.5);
+    }
+
+    #[test]
+    fn wraps_across_the_seam() {
+        // Spatial weights only: target column 0 neighbours net columns 30 and 31 (disparity 5)
+        // across the seam, as well as columns 0–2 (disparity 1).
+        let out = step(&GuidedConfig { sigma_range: 1e3, ..GuidedConfig::default() });
+        assert!(out.get(0, 16) > 1.2, "{}", out.get(0, 16));
+        assert!(out.get(127, 16) < 4.8, "{}", out.get(127, 16));
+    }
+}
