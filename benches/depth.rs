@@ -32,7 +32,9 @@ fn vm_kib(key: &str) -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     status
         .lines()
-        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok())
+        .find_map(|l| {
+            l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok()
+        })
         .unwrap_or(0)
 }
 
@@ -41,7 +43,8 @@ fn cpu_ms() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
+    let f: Vec<f64> =
+        rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
     // Clock ticks are 100 Hz on Linux (USER_HZ).
     f.iter().sum::<f64>() * 10.0
 }
@@ -66,11 +69,13 @@ fn random_input(h: usize, w: usize) -> Vec<f32> {
 fn run_case(spec: &str) {
     let parts: Vec<&str> = spec.split(',').collect();
     let (weights, input, output) = (Path::new(parts[0]), Path::new(parts[1]), Path::new(parts[2]));
-    let (h, w, runs): (usize, usize, usize) = (parts[3].parse().unwrap(), parts[4].parse().unwrap(), parts[5].parse().unwrap());
+    let (h, w, runs): (usize, usize, usize) =
+        (parts[3].parse().unwrap(), parts[4].parse().unwrap(), parts[5].parse().unwrap());
     let device = Device::flex();
     let (model, _) = cylstereo::depth::load_weights(weights, &device).expect("bench weights");
     let bytes = std::fs::read(input).unwrap();
-    let data: Vec<f32> = bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let data: Vec<f32> =
+        bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
     let x = Tensor::<4>::from_data(TensorData::new(data, [1, 3, h, w]), &device);
     reset_peak();
     let base = vm_kib("VmRSS");
@@ -92,9 +97,11 @@ fn run_case(spec: &str) {
     let t = Instant::now();
     let _ = model.forward_profiled(x, &mut profile).finest().clone().into_data();
     let profiled = t.elapsed().as_secs_f64() * 1e3;
-    std::fs::write(output, finest.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+    std::fs::write(output, finest.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
+        .unwrap();
     times.sort_by(f64::total_cmp);
-    let ops: Vec<String> = OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
+    let ops: Vec<String> =
+        OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
     println!(
         "{{\"median_ms\": {}, \"min_ms\": {}, \"cpu_ms\": {cpu}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
         times[times.len() / 2],
@@ -109,7 +116,11 @@ fn json(out: &str) -> Option<serde_json::Value> {
 }
 
 fn read_f32(path: &Path) -> Vec<f32> {
-    std::fs::read(path).unwrap().chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
+    std::fs::read(path)
+        .unwrap()
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect()
 }
 
 /// One side's results over all rounds of a case.
@@ -126,10 +137,10 @@ struct Side {
 impl Side {
     fn add(&mut self, v: &serde_json::Value) {
         let min = v["min_ms"].as_f64().unwrap();
-        if self.mins.iter().all(|&m| min < m) {
-            if let Some(ops) = v.get("ops_ms").and_then(|o| o.as_array()) {
-                self.ops = ops.iter().filter_map(serde_json::Value::as_f64).collect();
-            }
+        if self.mins.iter().all(|&m| min < m)
+            && let Some(ops) = v.get("ops_ms").and_then(|o| o.as_array())
+        {
+            self.ops = ops.iter().filter_map(serde_json::Value::as_f64).collect();
         }
         self.medians.push(v["median_ms"].as_f64().unwrap());
         self.mins.push(min);
@@ -172,8 +183,22 @@ fn main() {
     );
     println!(
         "{:>5} {:>9} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} | burn ms: {}",
-        "width", "input", "burn med", "peer med", "ratio", "burn min", "peer min", "ratio", "burn cpu", "peer cpu",
-        "ratio", "burn MiB", "peer MiB", "ratio", "max diff", OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
+        "width",
+        "input",
+        "burn med",
+        "peer med",
+        "ratio",
+        "burn min",
+        "peer min",
+        "ratio",
+        "burn cpu",
+        "peer cpu",
+        "ratio",
+        "burn MiB",
+        "peer MiB",
+        "ratio",
+        "max diff",
+        OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
     );
     for &width in &[1.0, 0.25] {
         for &(h, w) in sizes {
@@ -186,29 +211,59 @@ fn main() {
                 save_weights(&weights, &config.init(&device), &info, true).unwrap();
             }
             let input = dir.path().join(format!("in{h}.f32"));
-            std::fs::write(&input, random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+            std::fs::write(
+                &input,
+                random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>(),
+            )
+            .unwrap();
             let (burn_out, peer_out) = (dir.path().join("burn.f32"), dir.path().join("peer.f32"));
             let (mut burn, mut peer) = (Side::default(), Side::default());
             for _ in 0..rounds {
-                let spec = format!("{},{},{},{h},{w},{runs}", weights.display(), input.display(), burn_out.display());
+                let spec = format!(
+                    "{},{},{},{h},{w},{runs}",
+                    weights.display(),
+                    input.display(),
+                    burn_out.display()
+                );
                 let child = Command::new(std::env::current_exe().unwrap())
                     .env(CASE_VAR, spec)
                     .env("RAYON_NUM_THREADS", THREADS.to_string())
                     .output()
                     .expect("bench child runs");
-                assert!(child.status.success(), "burn case failed: {}", String::from_utf8_lossy(&child.stderr));
+                assert!(
+                    child.status.success(),
+                    "burn case failed: {}",
+                    String::from_utf8_lossy(&child.stderr)
+                );
                 burn.add(&json(&String::from_utf8_lossy(&child.stdout)).expect("burn case JSON"));
                 let out = Command::new(&python)
                     .arg(&peer_script)
-                    .args(["--weights", &weights.to_string_lossy(), "--input", &input.to_string_lossy()])
-                    .args(["--output", &peer_out.to_string_lossy(), "--height", &h.to_string(), "--width", &w.to_string()])
+                    .args([
+                        "--weights",
+                        &weights.to_string_lossy(),
+                        "--input",
+                        &input.to_string_lossy(),
+                    ])
+                    .args([
+                        "--output",
+                        &peer_out.to_string_lossy(),
+                        "--height",
+                        &h.to_string(),
+                        "--width",
+                        &w.to_string(),
+                    ])
                     .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
                     .env("OMP_NUM_THREADS", THREADS.to_string())
                     .output();
                 match out {
-                    Ok(o) if o.status.success() => peer.add(&json(&String::from_utf8_lossy(&o.stdout)).expect("peer JSON")),
+                    Ok(o) if o.status.success() => {
+                        peer.add(&json(&String::from_utf8_lossy(&o.stdout)).expect("peer JSON"))
+                    }
                     Ok(o) => {
-                        eprintln!("peer failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
+                        eprintln!(
+                            "peer failed: {}",
+                            String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")
+                        );
                         break;
                     }
                     Err(e) => {

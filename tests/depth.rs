@@ -4,11 +4,11 @@
 
 mod common;
 
+use burn::tensor::{Device, Distribution, Tensor};
 use cylstereo::camera::{PanoCamera, ProjectionKind};
 use cylstereo::depth::{DispNetConfig, load_weights, save_weights};
 use cylstereo::io::MemoryBudget;
 use cylstereo::pano::read_depth;
-use burn::tensor::{Device, Distribution, Tensor};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -25,7 +25,11 @@ impl Case {
         let dir = tempfile::tempdir().unwrap();
         // 2:1, so detected as equirectangular: coloured stripes with a horizontal gradient.
         let img = image::RgbImage::from_fn(256, 128, |x, y| {
-            image::Rgb([((x / 32) * 30) as u8, (y * 2) as u8, if (x / 16) % 2 == 0 { 200 } else { 40 }])
+            image::Rgb([
+                ((x / 32) * 30) as u8,
+                (y * 2) as u8,
+                if (x / 16) % 2 == 0 { 200 } else { 40 },
+            ])
         });
         img.save(dir.path().join("pano.png")).unwrap();
         Self { dir }
@@ -92,10 +96,22 @@ fn join(path: &Path, header: &serde_json::Map<String, Value>, data: &[u8]) {
 }
 
 /// The header and data with tensor `name` cut out (safetensors data must stay contiguous).
-fn without_tensor(header: &serde_json::Map<String, Value>, data: &[u8], name: &str) -> (serde_json::Map<String, Value>, Vec<u8>) {
-    let range = |v: &Value| (v["data_offsets"][0].as_u64().unwrap() as usize, v["data_offsets"][1].as_u64().unwrap() as usize);
-    let mut tensors: Vec<(String, Value)> =
-        header.iter().filter(|(k, _)| *k != "__metadata__" && *k != name).map(|(k, v)| (k.clone(), v.clone())).collect();
+fn without_tensor(
+    header: &serde_json::Map<String, Value>,
+    data: &[u8],
+    name: &str,
+) -> (serde_json::Map<String, Value>, Vec<u8>) {
+    let range = |v: &Value| {
+        (
+            v["data_offsets"][0].as_u64().unwrap() as usize,
+            v["data_offsets"][1].as_u64().unwrap() as usize,
+        )
+    };
+    let mut tensors: Vec<(String, Value)> = header
+        .iter()
+        .filter(|(k, _)| *k != "__metadata__" && *k != name)
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
     tensors.sort_by_key(|(_, v)| range(v));
     let mut out = header.clone();
     out.remove(name);
@@ -124,7 +140,8 @@ fn weights_round_trip_through_files() {
     let (again, info2) = load_weights(&case.path("again.safetensors"), &dev).unwrap();
     assert_eq!(info, info2);
     let x = Tensor::<4>::random([1, 3, 64, 256], Distribution::Uniform(0.0, 1.0), &dev);
-    let d = (model.forward(x.clone()).finest().clone() - again.forward(x).finest().clone()).abs().max();
+    let d =
+        (model.forward(x.clone()).finest().clone() - again.forward(x).finest().clone()).abs().max();
     assert_eq!(d.into_scalar::<f32>(), 0.0, "reloaded network differs");
     // A different seed gives a different network; the same seed the same file.
     case.init_weights("same.safetensors", &["--seed", "7"]);
@@ -151,7 +168,10 @@ fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
         let margin = 2.0 * info.h_max / 64.0;
         if h.abs() < info.h_max - margin {
             inside += 1;
-            assert!(row.iter().all(|d| d.is_finite() && *d > 0.0), "row {y} (h = {h}) should be depth");
+            assert!(
+                row.iter().all(|d| d.is_finite() && *d > 0.0),
+                "row {y} (h = {h}) should be depth"
+            );
         } else if h.abs() > info.h_max + margin {
             outside += 1;
             assert!(row.iter().all(|d| d.is_nan()), "row {y} (h = {h}) is outside the band");
@@ -173,7 +193,10 @@ fn cylinder_flag_writes_the_network_cylinder_at_the_input_width() {
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
     // Network aspect 128:64 at the input's width 256.
     assert_eq!((depth.width, depth.height), (256, 128));
-    assert!(depth.data.iter().all(|d| d.is_finite() && *d > 0.0), "a cylinder has no rows outside its band");
+    assert!(
+        depth.data.iter().all(|d| d.is_finite() && *d > 0.0),
+        "a cylinder has no rows outside its band"
+    );
 }
 
 #[test]
@@ -194,12 +217,20 @@ fn truncated_and_corrupt_weights_are_reported() {
     let mut padded = bytes.clone();
     padded.extend_from_slice(&[0; 16]);
     std::fs::write(case.path("long.safetensors"), &padded).unwrap();
-    case.expect_depth_error(Some("long.safetensors"), &[], &["long.safetensors", "corrupt", "16 bytes after"]);
+    case.expect_depth_error(
+        Some("long.safetensors"),
+        &[],
+        &["long.safetensors", "corrupt", "16 bytes after"],
+    );
     let mut garbled = bytes.clone();
     garbled[8..40].fill(b'#');
     std::fs::write(case.path("bad.safetensors"), &garbled).unwrap();
     case.expect_depth_error(Some("bad.safetensors"), &[], &["bad.safetensors", "corrupt"]);
-    case.expect_depth_error(Some("absent.safetensors"), &[], &["absent.safetensors", "cannot read"]);
+    case.expect_depth_error(
+        Some("absent.safetensors"),
+        &[],
+        &["absent.safetensors", "cannot read"],
+    );
 }
 
 #[test]
@@ -216,7 +247,11 @@ fn wrong_architecture_and_missing_tensors_are_reported() {
     let mut bare = header.clone();
     bare.remove("__metadata__");
     join(&case.path("bare.safetensors"), &bare, &data);
-    case.expect_depth_error(Some("bare.safetensors"), &[], &["wrong architecture", "no cylstereo metadata"]);
+    case.expect_depth_error(
+        Some("bare.safetensors"),
+        &[],
+        &["wrong architecture", "no cylstereo metadata"],
+    );
 
     let victim = header.keys().find(|k| k.contains("heads")).unwrap().clone();
     let (missing, rest) = without_tensor(&header, &data, &victim);
@@ -233,12 +268,24 @@ fn wrong_architecture_and_missing_tensors_are_reported() {
 fn bad_options_are_refused() {
     let case = Case::new();
     case.init_weights("w.safetensors", &[]);
-    case.expect_depth_error(Some("w.safetensors"), &["--net-size", "300x64"], &["--net-size", "128"]);
-    let (ok, err) = case.run(&["depth", &case.s("pano.png"), "-o", &case.s("depth.png"), "--weights", &case.s("w.safetensors")]);
+    case.expect_depth_error(
+        Some("w.safetensors"),
+        &["--net-size", "300x64"],
+        &["--net-size", "128"],
+    );
+    let (ok, err) = case.run(&[
+        "depth",
+        &case.s("pano.png"),
+        "-o",
+        &case.s("depth.png"),
+        "--weights",
+        &case.s("w.safetensors"),
+    ]);
     assert!(!ok && err.contains(".exr"), "{err}");
     #[cfg(not(feature = "gpu"))]
     case.expect_depth_error(Some("w.safetensors"), &["--device", "gpu"], &["--features gpu"]);
-    let (ok, err) = case.run(&["init-weights", "-o", &case.s("x.safetensors"), "--size", "500x128"]);
+    let (ok, err) =
+        case.run(&["init-weights", "-o", &case.s("x.safetensors"), "--size", "500x128"]);
     assert!(!ok && err.contains("128"), "{err}");
     assert!(!case.path("x.safetensors").exists());
 }

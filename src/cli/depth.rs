@@ -55,7 +55,9 @@ pub struct DepthArgs {
 
 /// Runs `depth`.
 pub fn run(args: DepthArgs) -> Result<()> {
-    if args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("exr") {
+    if args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref()
+        != Some("exr")
+    {
         bail!("{}: depth is written as .exr", args.output.display());
     }
     check_output(&args.output, args.out.force)?;

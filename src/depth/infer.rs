@@ -98,7 +98,8 @@ pub fn estimate_depth(
             PanoCamera::Cylinder(Cylinder::new(w, h, info.h_max)?)
         }
     };
-    let guide = if camera == pano.camera { pano.image.clone() } else { pano.reprojected(camera).image };
+    let guide =
+        if camera == pano.camera { pano.image.clone() } else { pano.reprojected(camera).image };
     let mut depth = guided_upsample(&disp, &net, &net_view.image, &guide, &camera, &options.guided);
     depth.data.iter_mut().for_each(|d| *d = d.recip());
     Ok(DepthEstimate { depth, camera, net })
