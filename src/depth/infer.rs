@@ -17,7 +17,7 @@ use super::guided::{GuidedConfig, guided_upsample};
 use super::model::{DispNet, check_input_size};
 use super::weights::WeightsInfo;
 use crate::camera::{CameraError, Cylinder, PanoCamera};
-use crate::pano::{DepthMap, Panorama};
+use crate::pano::{DepthMap, Interp, Panorama, resample_rgb};
 use burn::tensor::{Device, Tensor, TensorData};
 
 /// Which camera the depth map is written in.
@@ -87,8 +87,10 @@ pub fn estimate_depth(
     let (nw, nh) = options.net_size.unwrap_or(info.input_size);
     check_input_size(nw as usize, nh as usize).map_err(InferError::NetSize)?;
     let net = Cylinder::new(nw, nh, info.h_max)?;
-    let net_view = pano.reprojected(PanoCamera::Cylinder(net));
-    let disp = model.forward(image_to_tensor(&net_view.image, device));
+    // Only the sRGB image is needed (not the linear HDR copy `Panorama::reprojected` also makes).
+    let net_view =
+        resample_rgb(&pano.image, &pano.camera, &PanoCamera::Cylinder(net), Interp::Bilinear);
+    let disp = model.forward(image_to_tensor(&net_view, device));
     let disp = disp.finest().clone().into_data().try_into_vec::<f32>().expect("f32 disparity");
     let camera = match options.output {
         OutputCamera::Input => pano.camera,
@@ -98,9 +100,14 @@ pub fn estimate_depth(
             PanoCamera::Cylinder(Cylinder::new(w, h, info.h_max)?)
         }
     };
-    let guide =
-        if camera == pano.camera { pano.image.clone() } else { pano.reprojected(camera).image };
-    let mut depth = guided_upsample(&disp, &net, &net_view.image, &guide, &camera, &options.guided);
+    let reprojected;
+    let guide = if camera == pano.camera {
+        &pano.image
+    } else {
+        reprojected = resample_rgb(&pano.image, &pano.camera, &camera, Interp::Bilinear);
+        &reprojected
+    };
+    let mut depth = guided_upsample(&disp, &net, &net_view, guide, &camera, &options.guided);
     depth.data.iter_mut().for_each(|d| *d = d.recip());
     Ok(DepthEstimate { depth, camera, net })
 }

@@ -350,3 +350,59 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     }
     WeightsInfo::from_metadata(path, &metadata)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tiny network's weight bytes with metadata entry `key` replaced by `value`.
+    fn with_metadata(key: &str, value: &str) -> Vec<u8> {
+        let config = DispNetConfig::new(0.03);
+        let model = config.init(&Device::flex());
+        let bytes =
+            weights_to_bytes(&model, &WeightsInfo::untrained(config, (128, 32), 1.0, 0)).unwrap();
+        let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+        let mut header: serde_json::Map<String, Value> =
+            serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+        header["__metadata__"][format!("{PREFIX}{key}")] = Value::from(value);
+        let h = serde_json::to_vec(&header).unwrap();
+        let mut out = (h.len() as u64).to_le_bytes().to_vec();
+        out.extend_from_slice(&h);
+        out.extend_from_slice(&bytes[8 + n..]);
+        out
+    }
+
+    fn bad_key(bytes: &[u8]) -> Option<&'static str> {
+        match parse_header(Path::new("w.safetensors"), bytes) {
+            Err(WeightsError::BadMetadata { key, .. }) => Some(key),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn round_trips_in_memory() {
+        let bytes = with_metadata("training_data", "town drives v1");
+        let (model, info) = load_weights_bytes(Path::new("w"), bytes, &Device::flex()).unwrap();
+        assert_eq!(info.training_data, "town drives v1");
+        assert_eq!((info.input_size, info.config), ((128, 32), DispNetConfig::new(0.03)));
+        assert_eq!(model.encoder.len(), 7);
+    }
+
+    #[test]
+    fn malformed_metadata_names_the_key() {
+        assert_eq!(bad_key(&with_metadata("format", "2")), Some("format"));
+        assert_eq!(bad_key(&with_metadata("width", "-1")), Some("width"));
+        assert_eq!(bad_key(&with_metadata("width", "wide")), Some("width"));
+        assert_eq!(bad_key(&with_metadata("wrap", "maybe")), Some("wrap"));
+        assert_eq!(bad_key(&with_metadata("input_size", "500x128")), Some("input_size"));
+        assert_eq!(bad_key(&with_metadata("h_max", "0")), Some("h_max"));
+        assert_eq!(bad_key(&with_metadata("h_max", "1.0")), None);
+    }
+
+    #[test]
+    fn implausible_header_length_is_corrupt_not_an_allocation() {
+        let mut bytes = with_metadata("h_max", "1.0");
+        bytes[..8].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(matches!(parse_header(Path::new("w"), &bytes), Err(WeightsError::Corrupt { .. })));
+    }
+}
