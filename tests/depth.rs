@@ -200,6 +200,34 @@ fn cylinder_flag_writes_the_network_cylinder_at_the_input_width() {
 }
 
 #[test]
+fn cylindrical_input_gets_depth_of_its_own_size() {
+    let case = Case::new();
+    case.init_weights("w.safetensors", &[]);
+    let img =
+        image::RgbImage::from_fn(384, 40, |x, y| image::Rgb([(x % 200) as u8, (y * 5) as u8, 60]));
+    img.save(case.path("cyl.png")).unwrap();
+    let (i, o, w) = (case.s("cyl.png"), case.s("depth.exr"), case.s("w.safetensors"));
+    // A narrower band (h_max 0.5) than the network's (π/4): every row is inside.
+    let args =
+        ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "0.5"];
+    let (ok, err) = case.run(&args);
+    assert!(ok, "{err}");
+    let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
+    assert_eq!((depth.width, depth.height), (384, 40));
+    assert!(depth.data.iter().all(|d| d.is_finite() && *d > 0.0));
+    // A taller band (h_max 1.5): the top and bottom rows lie outside the network's and are NaN.
+    std::fs::remove_file(case.path("depth.exr")).unwrap();
+    let args =
+        ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "1.5"];
+    let (ok, err) = case.run(&args);
+    assert!(ok, "{err}");
+    let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
+    let row = |y: usize| &depth.data[y * 384..(y + 1) * 384];
+    assert!(row(0).iter().chain(row(39)).all(|d| d.is_nan()));
+    assert!(row(20).iter().all(|d| d.is_finite()));
+}
+
+#[test]
 fn depth_without_weights_says_they_are_required() {
     let case = Case::new();
     case.expect_depth_error(None, &[], &["--weights", "init-weights"]);
