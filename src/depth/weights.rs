@@ -172,7 +172,11 @@ impl WeightsInfo {
                 detail: "missing".into(),
             })
         };
-        let bad = |key: &'static str, detail: String| WeightsError::BadMetadata { path: path.to_path_buf(), key, detail };
+        let bad = |key: &'static str, detail: String| WeightsError::BadMetadata {
+            path: path.to_path_buf(),
+            key,
+            detail,
+        };
         match meta.get(&format!("{PREFIX}architecture")) {
             Some(a) if a == ARCHITECTURE => {}
             found => {
@@ -184,7 +188,10 @@ impl WeightsInfo {
         }
         let format = get("format")?;
         if format != FORMAT_VERSION {
-            return Err(bad("format", format!("version {format}, this build reads {FORMAT_VERSION}")));
+            return Err(bad(
+                "format",
+                format!("version {format}, this build reads {FORMAT_VERSION}"),
+            ));
         }
         let width: f64 = get("width")?.parse().map_err(|e| bad("width", format!("{e}")))?;
         if !(width.is_finite() && width > 0.0) {
@@ -193,7 +200,8 @@ impl WeightsInfo {
         let wrap: bool = get("wrap")?.parse().map_err(|e| bad("wrap", format!("{e}")))?;
         let size = get("input_size")?;
         let input_size = crate::cli::parse_size(size).map_err(|e| bad("input_size", e))?;
-        check_input_size(input_size.0 as usize, input_size.1 as usize).map_err(|e| bad("input_size", e))?;
+        check_input_size(input_size.0 as usize, input_size.1 as usize)
+            .map_err(|e| bad("input_size", e))?;
         let h_max: f64 = get("h_max")?.parse().map_err(|e| bad("h_max", format!("{e}")))?;
         if !(h_max.is_finite() && h_max > 0.0) {
             return Err(bad("h_max", format!("{h_max} is not positive")));
@@ -220,7 +228,12 @@ pub fn weights_to_bytes(model: &DispNet, info: &WeightsInfo) -> Result<Vec<u8>, 
 }
 
 /// Writes `model` and `info` to `path` atomically (refusing to overwrite unless `force`).
-pub fn save_weights(path: &Path, model: &DispNet, info: &WeightsInfo, force: bool) -> Result<(), WeightsError> {
+pub fn save_weights(
+    path: &Path,
+    model: &DispNet,
+    info: &WeightsInfo,
+    force: bool,
+) -> Result<(), WeightsError> {
     let bytes = weights_to_bytes(model, info)?;
     write_atomic(path, force, |f| std::io::Write::write_all(f, &bytes).map_err(|e| e.to_string()))?;
     Ok(())
@@ -235,7 +248,11 @@ pub fn read_weights_info(path: &Path) -> Result<WeightsInfo, WeightsError> {
 
 /// Loads the network a weight file describes onto `device`. `source` names the bytes in
 /// messages (a path, or the bundled model's name).
-pub fn load_weights_bytes(source: &Path, bytes: Vec<u8>, device: &Device) -> Result<(DispNet, WeightsInfo), WeightsError> {
+pub fn load_weights_bytes(
+    source: &Path,
+    bytes: Vec<u8>,
+    device: &Device,
+) -> Result<(DispNet, WeightsInfo), WeightsError> {
     let info = parse_header(source, &bytes)?;
     let mut model = info.config.init(device);
     let mut store = SafetensorsStore::from_bytes(Some(bytes)).validate(false).allow_partial(true);
@@ -274,7 +291,10 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     let truncated = |detail: String| WeightsError::Truncated { path: path.to_path_buf(), detail };
     let corrupt = |detail: String| WeightsError::Corrupt { path: path.to_path_buf(), detail };
     let Some(len_bytes) = bytes.get(..LEN_BYTES) else {
-        return Err(truncated(format!("{} bytes, shorter than the {LEN_BYTES}-byte header length", bytes.len())));
+        return Err(truncated(format!(
+            "{} bytes, shorter than the {LEN_BYTES}-byte header length",
+            bytes.len()
+        )));
     };
     let n = u64::from_le_bytes(len_bytes.try_into().expect("8 bytes"));
     if n > MAX_HEADER {
@@ -282,7 +302,10 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     }
     let header_end = LEN_BYTES + n as usize;
     let Some(header) = bytes.get(LEN_BYTES..header_end) else {
-        return Err(truncated(format!("header needs {header_end} bytes, file has {}", bytes.len())));
+        return Err(truncated(format!(
+            "header needs {header_end} bytes, file has {}",
+            bytes.len()
+        )));
     };
     let header: serde_json::Map<String, Value> =
         serde_json::from_slice(header).map_err(|e| corrupt(format!("header is not JSON: {e}")))?;
@@ -313,7 +336,9 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     let mut at = 0;
     for (start, end, name) in ranges {
         if start != at || end < start {
-            return Err(corrupt(format!("tensor `{name}` has bytes {start}..{end}, expected to start at {at}")));
+            return Err(corrupt(format!(
+                "tensor `{name}` has bytes {start}..{end}, expected to start at {at}"
+            )));
         }
         at = end;
     }
@@ -324,4 +349,60 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
         return Err(corrupt(format!("{} bytes after the last tensor", data_len as u64 - at)));
     }
     WeightsInfo::from_metadata(path, &metadata)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tiny network's weight bytes with metadata entry `key` replaced by `value`.
+    fn with_metadata(key: &str, value: &str) -> Vec<u8> {
+        let config = DispNetConfig::new(0.03);
+        let model = config.init(&Device::flex());
+        let bytes =
+            weights_to_bytes(&model, &WeightsInfo::untrained(config, (128, 32), 1.0, 0)).unwrap();
+        let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+        let mut header: serde_json::Map<String, Value> =
+            serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+        header["__metadata__"][format!("{PREFIX}{key}")] = Value::from(value);
+        let h = serde_json::to_vec(&header).unwrap();
+        let mut out = (h.len() as u64).to_le_bytes().to_vec();
+        out.extend_from_slice(&h);
+        out.extend_from_slice(&bytes[8 + n..]);
+        out
+    }
+
+    fn bad_key(bytes: &[u8]) -> Option<&'static str> {
+        match parse_header(Path::new("w.safetensors"), bytes) {
+            Err(WeightsError::BadMetadata { key, .. }) => Some(key),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn round_trips_in_memory() {
+        let bytes = with_metadata("training_data", "town drives v1");
+        let (model, info) = load_weights_bytes(Path::new("w"), bytes, &Device::flex()).unwrap();
+        assert_eq!(info.training_data, "town drives v1");
+        assert_eq!((info.input_size, info.config), ((128, 32), DispNetConfig::new(0.03)));
+        assert_eq!(model.encoder.len(), 7);
+    }
+
+    #[test]
+    fn malformed_metadata_names_the_key() {
+        assert_eq!(bad_key(&with_metadata("format", "2")), Some("format"));
+        assert_eq!(bad_key(&with_metadata("width", "-1")), Some("width"));
+        assert_eq!(bad_key(&with_metadata("width", "wide")), Some("width"));
+        assert_eq!(bad_key(&with_metadata("wrap", "maybe")), Some("wrap"));
+        assert_eq!(bad_key(&with_metadata("input_size", "500x128")), Some("input_size"));
+        assert_eq!(bad_key(&with_metadata("h_max", "0")), Some("h_max"));
+        assert_eq!(bad_key(&with_metadata("h_max", "1.0")), None);
+    }
+
+    #[test]
+    fn implausible_header_length_is_corrupt_not_an_allocation() {
+        let mut bytes = with_metadata("h_max", "1.0");
+        bytes[..8].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(matches!(parse_header(Path::new("w"), &bytes), Err(WeightsError::Corrupt { .. })));
+    }
 }
