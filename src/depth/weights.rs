@@ -57,7 +57,7 @@ pub struct WeightsInfo {
 #[derive(Debug, thiserror::Error)]
 pub enum WeightsError {
     /// The file could not be read.
-    #[error("{}: cannot read weights: {source}", path.display())]
+    #[error("{}: cannot read weights", path.display())]
     Io {
         /// The file.
         path: PathBuf,
