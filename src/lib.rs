@@ -15,4 +15,5 @@ pub mod io;
 pub mod mesh;
 pub mod pano;
 pub mod render;
+pub mod train;
 pub mod synth;

@@ -1,0 +1,9 @@
+//! Self-supervised training of the depth network on cylindrical panoramic video (SfMLearner on
+//! the cylinder).
+//!
+//! - [`cyl`], [`pose_vec`], [`sample`], [`warp`]: the differentiable cylindrical inverse warp;
+
+pub mod cyl;
+pub mod pose_vec;
+pub mod sample;
+pub mod warp;

@@ -1,0 +1,103 @@
+//! Cylindrical projective inverse warp: the source frame seen from the target camera.
+//!
+//! For each target pixel with ray `r = (sin θ, h, cos θ)` and predicted axis distance `d`:
+//! `p_t = d·r`, `p_s = R·p_t + t` ([`super::pose_vec`]), `(x_s, y_s) = π(p_s)`
+//! ([`super::cyl::project`]), and the warped value is the source sampled bilinearly at
+//! `(x_s, y_s)` with horizontal wrap ([`super::sample::sample_wrap`]). Gradients flow to the
+//! depth, the pose and the source image. A pixel is valid when its source row lies inside the
+//! band and its point is off the axis ([`super::cyl::MIN_AXIS_DISTANCE`]).
+
+use super::cyl::{MIN_AXIS_DISTANCE, pixel_rays, project};
+use super::pose_vec::pose_vec_to_rt;
+use super::sample::sample_wrap;
+use crate::camera::Cylinder;
+use burn::tensor::{Device, Tensor};
+
+/// A warped source image and its validity mask.
+#[derive(Debug, Clone)]
+pub struct Warped {
+    /// Source colours at the target pixels, `[B, C, H, W]`.
+    pub image: Tensor<4>,
+    /// 1 where the warp is valid, else 0, `[B, 1, H, W]`.
+    pub valid: Tensor<4>,
+}
+
+/// The inverse warp for one image size, with its pixel rays computed once.
+#[derive(Debug, Clone)]
+pub struct CylWarp {
+    cyl: Cylinder,
+    rays: Tensor<3>,
+}
+
+impl CylWarp {
+    /// The warp on cylinder `cyl` (the size of the depth maps and images it will see).
+    pub fn new(cyl: Cylinder, device: &Device) -> Self {
+        let n = cyl.width as usize * cyl.height as usize;
+        Self { cyl, rays: pixel_rays(&cyl, device).reshape([1, 3, n]) }
+    }
+
+    /// The cylinder this warp works on.
+    pub fn cylinder(&self) -> &Cylinder {
+        &self.cyl
+    }
+
+    /// Warps `source` (`[B, C, H, W]`) into the target frame given the target's axis distance
+    /// `depth` (`[B, 1, H, W]`) and target→source poses `[B, 6]`.
+    pub fn warp(&self, source: Tensor<4>, depth: Tensor<4>, pose: Tensor<2>) -> Warped {
+        let [b, _, h, w] = depth.dims();
+        assert_eq!((w, h), (self.cyl.width as usize, self.cyl.height as usize), "depth size ≠ warp size");
+        let n = h * w;
+        let points = depth.reshape([b, 1, n]) * self.rays.clone();
+        let (r, t) = pose_vec_to_rt(pose);
+        let moved = r.matmul(points) + t;
+        let p = project(&self.cyl, moved);
+        let off_axis = p.dist.greater_elem(MIN_AXIS_DISTANCE).float().reshape([b, 1, h, w]);
+        let s = sample_wrap(source, p.x, p.y, [h, w]);
+        Warped { image: s.image, valid: s.valid * off_axis }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::pose_vec::pose_vecs;
+    use super::*;
+    use burn::tensor::Distribution;
+    use std::f32::consts::PI;
+
+    /// A pure yaw `a` moves every point from `θ` to `θ + a`, i.e. `a·W/2π` columns; a shift of
+    /// k + ½ columns must blend columns across the seam exactly like elsewhere.
+    #[test]
+    fn yaw_is_a_wrapped_column_shift() {
+        let dev = Device::flex();
+        let (w, h) = (16usize, 4usize);
+        let warp = CylWarp::new(Cylinder::new(w as u32, h as u32, 1.0).unwrap(), &dev);
+        let src = Tensor::<4>::random([1, 1, h, w], Distribution::Uniform(0.0, 1.0), &dev);
+        let depth = Tensor::<4>::random([1, 1, h, w], Distribution::Uniform(1.0, 3.0), &dev);
+        let shift = 3.5f32;
+        let yaw = shift * 2.0 * PI / w as f32;
+        let out = warp.warp(src.clone(), depth, pose_vecs(&[[0.0, 0.0, 0.0, 0.0, yaw, 0.0]], &dev));
+        let s = src.into_data().try_to_vec::<f32>().unwrap();
+        let o = out.image.into_data().try_to_vec::<f32>().unwrap();
+        assert!(out.valid.into_data().try_to_vec::<f32>().unwrap().iter().all(|&v| v == 1.0));
+        for y in 0..h {
+            for x in 0..w {
+                let a = s[y * w + (x + 3) % w];
+                let b = s[y * w + (x + 4) % w];
+                let want = 0.5 * (a + b);
+                assert!((o[y * w + x] - want).abs() < 1e-4, "({x},{y}) {} vs {want}", o[y * w + x]);
+            }
+        }
+    }
+
+    #[test]
+    fn rows_pushed_out_of_the_band_are_masked() {
+        let dev = Device::flex();
+        let warp = CylWarp::new(Cylinder::new(8, 4, 1.0).unwrap(), &dev);
+        let src = Tensor::<4>::ones([1, 3, 4, 8], &dev);
+        let depth = Tensor::<4>::ones([1, 1, 4, 8], &dev);
+        // Moving the points 0.6 down pushes the bottom row (h = 0.75) out of the band only.
+        let out = warp.warp(src, depth, pose_vecs(&[[0.0, 0.6, 0.0, 0.0, 0.0, 0.0]], &dev));
+        let v = out.valid.into_data().try_to_vec::<f32>().unwrap();
+        assert!(v[..24].iter().all(|&m| m == 1.0) && v[24..].iter().all(|&m| m == 0.0), "{v:?}");
+    }
+}
