@@ -101,3 +101,51 @@ mod tests {
         assert!(v[..24].iter().all(|&m| m == 1.0) && v[24..].iter().all(|&m| m == 0.0), "{v:?}");
     }
 }
+
+#[cfg(test)]
+mod scene_tests {
+    use super::super::pose_vec::{pose_to_vec, pose_vecs};
+    use super::super::toy::ToyRoom;
+    use super::*;
+    use crate::camera::Pose;
+    use burn::tensor::TensorData;
+    use glam::DVec3;
+
+    fn tensor(v: Vec<f32>, shape: [usize; 4]) -> Tensor<4> {
+        Tensor::from_data(TensorData::new(v, shape), &Device::flex())
+    }
+
+    /// The ground-truth depth of the target and the ground-truth relative pose reproduce the
+    /// target from the source.
+    #[test]
+    fn ground_truth_warp_reproduces_the_target() {
+        let (w, h) = (256usize, 64usize);
+        let cyl = Cylinder::new(w as u32, h as u32, 1.0).unwrap();
+        let room = ToyRoom::default();
+        let t_pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, DVec3::new(0.2, 0.0, -0.1));
+        let s_pose = Pose::from_yaw_pitch_roll(0.45, 0.02, 0.0, DVec3::new(0.5, 0.05, 0.35));
+        let tgt = room.render(&cyl, &t_pose);
+        let src = room.render(&cyl, &s_pose);
+        let rel = pose_to_vec(&t_pose.relative_to(&s_pose));
+        let warp = CylWarp::new(cyl, &Device::flex());
+        let out = warp.warp(
+            tensor(src.rgb, [1, 3, h, w]),
+            tensor(tgt.depth, [1, 1, h, w]),
+            pose_vecs(&[rel], &Device::flex()),
+        );
+        let img = out.image.into_data().try_to_vec::<f32>().unwrap();
+        let valid = out.valid.into_data().try_to_vec::<f32>().unwrap();
+        let (mut se, mut n) = (0.0f64, 0usize);
+        for i in 0..w * h {
+            if valid[i] > 0.5 {
+                for c in 0..3 {
+                    se += f64::from(img[c * w * h + i] - tgt.rgb[c * w * h + i]).powi(2);
+                }
+                n += 3;
+            }
+        }
+        assert!(n > w * h * 3 * 9 / 10, "most pixels stay in view");
+        let psnr = 10.0 * (1.0 / (se / n as f64)).log10();
+        assert!(psnr >= 30.0, "PSNR {psnr:.1} dB");
+    }
+}

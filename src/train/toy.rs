@@ -1,0 +1,107 @@
+//! A smooth analytic scene with exact depth, for tests and benchmarks of the warp and the
+//! training loop: the inside of a cylindrical room (wall radius `R` around the world axis,
+//! floor below, ceiling above), with band-limited sinusoidal textures so that bilinear
+//! resampling is accurate.
+//!
+//! A camera at camera-to-world pose `T` sees through pixel `(x, y)` the world ray
+//! `o + t·R_T·r(x, y)` with `o` its position and `r` the unit-axis-distance ray of
+//! [`Cylinder::ray`]; the first hit at `t` has camera-frame axis distance exactly `t`.
+
+use crate::camera::{Cylinder, Pose};
+use glam::DVec3;
+
+/// The room; world frame Y down like the camera's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToyRoom {
+    /// Wall radius (scene units).
+    pub radius: f64,
+    /// Floor at `Y = +floor`.
+    pub floor: f64,
+    /// Ceiling at `Y = −ceiling`.
+    pub ceiling: f64,
+}
+
+impl Default for ToyRoom {
+    /// A 4 m room with the camera 1.2 m above the floor and 1.5 m below the ceiling.
+    fn default() -> Self {
+        Self { radius: 4.0, floor: 1.2, ceiling: 1.5 }
+    }
+}
+
+/// A rendered view: planar RGB `[3, H, W]` in `[0, 1]` and axis distance `[H, W]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ToyView {
+    /// Planar RGB, channel-major.
+    pub rgb: Vec<f32>,
+    /// Camera-frame axis distance per pixel.
+    pub depth: Vec<f32>,
+}
+
+impl ToyRoom {
+    /// Colour of a surface point: sinusoids of low frequency (≤ 6 periods around the room) so
+    /// that a 64-pixel-wide view still resolves them.
+    fn colour(&self, p: DVec3, on_wall: bool) -> [f32; 3] {
+        let v = |a: f64| (0.5 + 0.35 * a.sin()) as f32;
+        if on_wall {
+            let phi = p.x.atan2(p.z);
+            [v(3.0 * phi + 1.5 * p.y), v(5.0 * phi - 2.0 * p.y + 1.0), v(2.0 * phi + 2.5 * p.y + 2.0)]
+        } else {
+            let s = p.y.signum();
+            [v(1.3 * p.x + 0.8 * p.z * s), v(0.9 * p.z - 1.1 * p.x + 0.5), v(1.7 * (p.x + p.z) + 2.5 * s)]
+        }
+    }
+
+    /// Distance along `dir` from `o` (inside the room) to the first surface, and whether it is
+    /// the wall.
+    fn hit(&self, o: DVec3, dir: DVec3) -> (f64, bool) {
+        let a = dir.x * dir.x + dir.z * dir.z;
+        let b = 2.0 * (o.x * dir.x + o.z * dir.z);
+        let c = o.x * o.x + o.z * o.z - self.radius * self.radius;
+        let wall = if a > 0.0 { (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a) } else { f64::INFINITY };
+        let plane = if dir.y > 0.0 {
+            (self.floor - o.y) / dir.y
+        } else if dir.y < 0.0 {
+            (-self.ceiling - o.y) / dir.y
+        } else {
+            f64::INFINITY
+        };
+        if wall <= plane { (wall, true) } else { (plane, false) }
+    }
+
+    /// The view through `cyl` from camera-to-world `pose` (which must lie inside the room).
+    pub fn render(&self, cyl: &Cylinder, pose: &Pose) -> ToyView {
+        let (w, h) = (cyl.width as usize, cyl.height as usize);
+        let mut rgb = vec![0.0f32; 3 * w * h];
+        let mut depth = vec![0.0f32; w * h];
+        let o = pose.translation;
+        for y in 0..h {
+            for x in 0..w {
+                let dir = pose.transform_vector(cyl.ray(x as f64, y as f64));
+                let (t, on_wall) = self.hit(o, dir);
+                let c = self.colour(o + dir * t, on_wall);
+                let i = y * w + x;
+                for (ch, v) in c.iter().enumerate() {
+                    rgb[ch * w * h + i] = *v;
+                }
+                depth[i] = t as f32;
+            }
+        }
+        ToyView { rgb, depth }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_from_the_centre_is_the_wall_radius_at_the_horizon() {
+        let room = ToyRoom::default();
+        let cyl = Cylinder::new(32, 8, 1.0).unwrap();
+        let v = room.render(&cyl, &Pose::default());
+        // Rows 3 and 4 (h = ∓0.125) hit the wall at R; the top row (h = −0.875) hits the
+        // ceiling at axis distance 1.5/0.875.
+        assert!((v.depth[3 * 32] - 4.0).abs() < 1e-5);
+        assert!((v.depth[0] - 1.5 / 0.875).abs() < 1e-4);
+    }
+}
