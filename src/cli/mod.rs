@@ -4,9 +4,11 @@
 mod common;
 mod convert;
 mod depth;
+mod eval;
 mod info;
 mod init_weights;
 mod mesh;
+mod synth;
 
 pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
 
@@ -34,6 +36,10 @@ pub enum Command {
     Depth(depth::DepthArgs),
     /// Write a randomly initialised (untrained) depth network's weights.
     InitWeights(init_weights::InitWeightsArgs),
+    /// Render synthetic panoramic drives with ground-truth depth and poses (training layout).
+    Synth(synth::SynthArgs),
+    /// Evaluate predicted depth or poses against ground truth (SfMLearner's metrics).
+    Eval(eval::EvalArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -45,5 +51,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Info(a) => info::run(a),
         Command::Depth(a) => depth::run(a),
         Command::InitWeights(a) => init_weights::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Eval(a) => eval::run(a),
     }
 }
