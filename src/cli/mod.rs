@@ -5,10 +5,12 @@ mod common;
 mod convert;
 mod depth;
 mod eval;
+mod export_weights;
 mod info;
 mod init_weights;
 mod mesh;
 mod synth;
+mod train;
 
 pub use common::{InputArgs, OutputArgs, parse_size, progress_bar};
 
@@ -40,6 +42,10 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Evaluate predicted depth or poses against ground truth (SfMLearner's metrics).
     Eval(eval::EvalArgs),
+    /// Train the depth network self-supervised on cylindrical video (SfMLearner on the cylinder).
+    Train(train::TrainArgs),
+    /// Write a training run's depth network in the weights format of `cylstereo depth`.
+    ExportWeights(export_weights::ExportWeightsArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -53,5 +59,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::InitWeights(a) => init_weights::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Train(a) => train::run(a),
+        Command::ExportWeights(a) => export_weights::run(a),
     }
 }

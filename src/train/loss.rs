@@ -31,7 +31,7 @@ pub const NUM_SCALES: usize = 4;
 const INVALID_ERROR: f64 = 1e3;
 
 /// Objective options.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LossConfig {
     /// Mix SSIM into the photometric error (`α = 0.85`); plain L1 otherwise.
     pub ssim: bool,

@@ -12,7 +12,7 @@ use super::shift::{shift_cols, shift_rows};
 use burn::tensor::Tensor;
 
 /// Which smoothness term to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum SmoothKind {
     /// The paper's second-order smoothness of disparity.
     #[default]

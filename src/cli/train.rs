@@ -1,0 +1,159 @@
+//! `cylstereo train`: self-supervised training of the depth network on cylindrical video.
+
+use super::{OutputArgs, parse_size, progress_bar};
+use crate::train::checkpoint::CHECKPOINT_FILE;
+use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, TrainConfig};
+use crate::train::loss::LossConfig;
+use crate::train::run::{RunOptions, Start, StepReport, train};
+use crate::train::smooth::SmoothKind;
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+/// Smoothness term on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SmoothArg {
+    /// SfMLearner's second-order smoothness of disparity.
+    SecondOrder,
+    /// Monodepth2's image-edge-aware first-order smoothness.
+    EdgeAware,
+}
+
+/// Arguments of `train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Dataset folder (the layout of `cylstereo synth` or `cylstereo prepare-video`).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Run folder: checkpoint.bin, log.jsonl.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Depth network channel multiplier (1.0 = SfMLearner's DispNet).
+    #[arg(long, default_value_t = 0.25)]
+    pub width: f64,
+    /// Network input size WxH (width a multiple of 128); frames are resized to it.
+    #[arg(long, value_parser = parse_size, default_value = "512x128")]
+    pub size: (u32, u32),
+    /// Total optimisation steps (with --resume: a new total, default the saved one).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Samples per batch.
+    #[arg(long, default_value_t = DEFAULT_BATCH)]
+    pub batch: usize,
+    /// Adam learning rate (β₁ = 0.9, β₂ = 0.999).
+    #[arg(long, default_value_t = DEFAULT_LR)]
+    pub lr: f64,
+    /// Seed of the initialisation and the sample order.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Horizontal field of view of the dataset crop to train on (degrees).
+    #[arg(long, default_value_t = 360)]
+    pub fov: u32,
+    /// Zero padding and no wrapping across the seam (the paper's ablation).
+    #[arg(long)]
+    pub no_wrap: bool,
+    /// Mix SSIM into the photometric error (0.85 SSIM + 0.15 L1) instead of plain L1.
+    #[arg(long)]
+    pub ssim: bool,
+    /// Smoothness term.
+    #[arg(long, value_enum, default_value_t = SmoothArg::SecondOrder)]
+    pub smooth: SmoothArg,
+    /// Smoothness weight λ_m.
+    #[arg(long, default_value_t = 0.2)]
+    pub smooth_weight: f64,
+    /// Predict explainability masks (SfMLearner) with regulariser weight --explain-weight.
+    #[arg(long)]
+    pub explain: bool,
+    /// Explainability regulariser weight λ_e.
+    #[arg(long, default_value_t = 0.2)]
+    pub explain_weight: f64,
+    /// Monodepth2's per-pixel minimum reprojection error over the sources.
+    #[arg(long)]
+    pub min_reprojection: bool,
+    /// Monodepth2's auto-masking of pixels that warping does not improve.
+    #[arg(long)]
+    pub auto_mask: bool,
+    /// Write a checkpoint every N steps (and at the end).
+    #[arg(long, default_value_t = 1000)]
+    pub checkpoint_every: u64,
+    /// Validate on val.txt every N steps when it has ground-truth depth (0 = never).
+    #[arg(long, default_value_t = 1000)]
+    pub val_every: u64,
+    /// Validation samples per validation.
+    #[arg(long, default_value_t = 64)]
+    pub val_samples: usize,
+    /// Data-loading threads.
+    #[arg(long, default_value_t = 2)]
+    pub workers: usize,
+    /// Continue the run in --output from its checkpoint, bit for bit (other options are taken
+    /// from the checkpoint, except --steps).
+    #[arg(long)]
+    pub resume: bool,
+    /// Stop after this many steps (checkpointing first), as if interrupted.
+    #[arg(long, hide = true)]
+    pub stop_after: Option<u64>,
+    /// Output policy (--force starts afresh over an existing run).
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// Runs `train`.
+pub fn run(args: TrainArgs) -> Result<()> {
+    let ckpt = args.output.join(CHECKPOINT_FILE);
+    let start = if args.resume {
+        if !ckpt.exists() {
+            bail!("{}: no checkpoint to resume from", ckpt.display());
+        }
+        Start::Resume(args.steps)
+    } else {
+        if ckpt.exists() && !args.out.force {
+            bail!("{}: a run already exists here (use --resume to continue or --force to restart)", ckpt.display());
+        }
+        Start::Fresh
+    };
+    if !(args.width.is_finite() && args.width > 0.0) {
+        bail!("--width must be positive, got {}", args.width);
+    }
+    let loss = LossConfig {
+        ssim: args.ssim,
+        smooth: match args.smooth {
+            SmoothArg::SecondOrder => SmoothKind::SecondOrder,
+            SmoothArg::EdgeAware => SmoothKind::EdgeAware,
+        },
+        smooth_weight: args.smooth_weight,
+        explain_weight: args.explain_weight,
+        min_reprojection: args.min_reprojection,
+        auto_mask: args.auto_mask,
+        wrap: !args.no_wrap,
+    };
+    let config = TrainConfig {
+        data: args.data,
+        width: args.width,
+        size: args.size,
+        steps: args.steps.unwrap_or(200_000),
+        batch: args.batch,
+        lr: args.lr,
+        seed: args.seed,
+        fov: args.fov,
+        loss,
+        explainability: args.explain,
+        checkpoint_every: args.checkpoint_every,
+        val_every: args.val_every,
+        val_samples: args.val_samples,
+    };
+    let bar = progress_bar(config.steps, "train");
+    let mut report = |r: &StepReport| {
+        bar.set_length(r.total);
+        bar.set_position(r.step);
+        let mut msg = format!("loss {:.4} photo {:.4} {:.2} steps/s", r.losses.total, r.losses.photometric, r.steps_per_s);
+        if let Some(v) = &r.val {
+            msg.push_str(&format!(" val abs_rel {:.3}", v.abs_rel));
+        }
+        bar.set_message(msg);
+    };
+    let opts = RunOptions { workers: args.workers.max(1), stop_after: args.stop_after };
+    let state = train(config, &args.output, start, opts, &mut report)?;
+    bar.finish();
+    eprintln!("{}: {} steps done, checkpoint {}", args.output.display(), state.step, ckpt.display());
+    Ok(())
+}

@@ -1,0 +1,237 @@
+//! Training samples from a dataset folder in the training layout of [`crate::synth::dataset`]
+//! (also written by `cylstereo prepare-video`): `dataset.json` (camera and crops),
+//! `train.txt`/`val.txt` with one sample `"<drive dir> <t>"` per line (frames `t − 1, t, t + 1`),
+//! `<drive>/<crop>/rgb/<frame>.png` and, when ground truth exists,
+//! `<drive>/<crop>/depth/<frame>.exr`.
+//!
+//! Images are resized to the network size (bilinear) on load; ground-truth depth keeps its own
+//! size and is sampled at the network's pixel centres for validation.
+
+use crate::io::MemoryBudget;
+use crate::pano::{DepthMap, read_depth_exr};
+use burn::tensor::{Device, Tensor, TensorData};
+use image::imageops::FilterType;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Name of the manifest inside a dataset folder.
+pub const MANIFEST: &str = "dataset.json";
+/// Frames per sample: target and one source on each side.
+pub const SEQUENCE_LENGTH: usize = 3;
+
+/// Data errors; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum DataError {
+    /// A file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The manifest is not valid.
+    #[error("{path}: not a cylstereo dataset manifest: {message}")]
+    Manifest {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// A line of a sample list is malformed.
+    #[error("{path}:{line}: expected \"<drive dir> <frame>\", got {text:?}")]
+    SampleLine {
+        /// The list.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// Its text.
+        text: String,
+    },
+    /// The dataset has no crop of the requested field of view.
+    #[error("{path}: no {fov}° crop (available: {available:?})")]
+    NoCrop {
+        /// The manifest.
+        path: PathBuf,
+        /// Requested FOV (degrees).
+        fov: u32,
+        /// FOVs present.
+        available: Vec<u32>,
+    },
+    /// An image could not be decoded.
+    #[error("{path}: {message}")]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// A sample list is empty.
+    #[error("{path}: no samples")]
+    Empty {
+        /// The list.
+        path: PathBuf,
+    },
+}
+
+/// The parts of the manifest training needs (other fields are ignored).
+#[derive(Debug, Clone, Deserialize)]
+struct ManifestView {
+    camera: CameraView,
+    crops: Vec<CropView>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct CameraView {
+    width: u32,
+    height: u32,
+    h_max: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct CropView {
+    fov_deg: u32,
+    dir: String,
+    width: u32,
+}
+
+/// One training sample on disk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleFiles {
+    /// RGB frames `t − 1, t, t + 1`.
+    pub frames: [PathBuf; SEQUENCE_LENGTH],
+    /// Ground-truth depth of the target, when present.
+    pub depth: Option<PathBuf>,
+}
+
+/// A split of a dataset.
+#[derive(Debug, Clone)]
+pub struct Dataset {
+    /// The samples in list order.
+    pub samples: Vec<SampleFiles>,
+    /// `h_max` of the cylinder.
+    pub h_max: f64,
+    /// Full 360° frame size on disk.
+    pub full_size: (u32, u32),
+    /// Width of the chosen crop on disk.
+    pub crop_width: u32,
+    /// Horizontal field of view of the crop (degrees).
+    pub fov: u32,
+}
+
+fn read_text(path: &Path) -> Result<String, DataError> {
+    std::fs::read_to_string(path).map_err(|source| DataError::Io { path: path.to_owned(), source })
+}
+
+impl Dataset {
+    /// Opens split `split` (`"train"`, `"val"`, …: the list `<split>.txt`) of `dir`, using the
+    /// `fov`° crop. A missing list gives an empty split; a present but empty list is an error
+    /// only for `"train"`.
+    pub fn open(dir: &Path, split: &str, fov: u32) -> Result<Self, DataError> {
+        let mpath = dir.join(MANIFEST);
+        let m: ManifestView = serde_json::from_str(&read_text(&mpath)?)
+            .map_err(|e| DataError::Manifest { path: mpath.clone(), message: e.to_string() })?;
+        let crop = m.crops.iter().find(|c| c.fov_deg == fov).ok_or_else(|| DataError::NoCrop {
+            path: mpath.clone(),
+            fov,
+            available: m.crops.iter().map(|c| c.fov_deg).collect(),
+        })?;
+        let list = dir.join(format!("{split}.txt"));
+        let text = if list.exists() { read_text(&list)? } else { String::new() };
+        let mut samples = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let bad = || DataError::SampleLine { path: list.clone(), line: i + 1, text: line.to_string() };
+            let mut it = line.split_whitespace();
+            let (Some(drive), Some(t), None) = (it.next(), it.next(), it.next()) else { return Err(bad()) };
+            let t: usize = t.parse().map_err(|_| bad())?;
+            if t == 0 {
+                return Err(bad());
+            }
+            let base = dir.join(drive).join(&crop.dir);
+            let frame = |k: usize| base.join("rgb").join(format!("{k:06}.png"));
+            let depth = base.join("depth").join(format!("{t:06}.exr"));
+            samples.push(SampleFiles {
+                frames: [frame(t - 1), frame(t), frame(t + 1)],
+                depth: depth.exists().then_some(depth),
+            });
+        }
+        if samples.is_empty() && split == "train" {
+            return Err(DataError::Empty { path: list });
+        }
+        Ok(Self {
+            samples,
+            h_max: m.camera.h_max,
+            full_size: (m.camera.width, m.camera.height),
+            crop_width: crop.width,
+            fov,
+        })
+    }
+}
+
+/// A loaded sample: planar RGB `[3, H, W]` frames at the network size, and the target's
+/// ground-truth depth at its own size.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    /// Frames `t − 1, t, t + 1`, each `3·H·W` values in `[0, 1]`.
+    pub frames: [Vec<f32>; SEQUENCE_LENGTH],
+    /// Ground truth of the target.
+    pub depth: Option<DepthMap>,
+}
+
+/// Reads an image as planar RGB at `size` (`W, H`).
+pub fn load_rgb(path: &Path, size: (u32, u32)) -> Result<Vec<f32>, DataError> {
+    let img = image::open(path).map_err(|e| DataError::Image { path: path.to_owned(), message: e.to_string() })?;
+    let mut rgb = img.to_rgb32f();
+    if rgb.dimensions() != size {
+        rgb = image::imageops::resize(&rgb, size.0, size.1, FilterType::Triangle);
+    }
+    let n = (size.0 * size.1) as usize;
+    let mut out = vec![0.0f32; 3 * n];
+    for (i, px) in rgb.pixels().enumerate() {
+        for c in 0..3 {
+            out[c * n + i] = px.0[c].clamp(0.0, 1.0);
+        }
+    }
+    Ok(out)
+}
+
+/// Loads sample `files` at network size `size`.
+pub fn load_sample(files: &SampleFiles, size: (u32, u32)) -> Result<Sample, DataError> {
+    let [a, b, c] = &files.frames;
+    let frames = [load_rgb(a, size)?, load_rgb(b, size)?, load_rgb(c, size)?];
+    let depth = match &files.depth {
+        Some(p) => Some(
+            read_depth_exr(p, MemoryBudget::default())
+                .map_err(|e| DataError::Image { path: p.clone(), message: e.to_string() })?,
+        ),
+        None => None,
+    };
+    Ok(Sample { frames, depth })
+}
+
+/// A batch as tensors.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    /// Targets `[B, 3, H, W]`.
+    pub target: Tensor<4>,
+    /// Sources (frames `t − 1` and `t + 1`), each `[B, 3, H, W]`.
+    pub sources: Vec<Tensor<4>>,
+    /// Ground truth of each target, when every sample has it.
+    pub depth: Option<Vec<DepthMap>>,
+}
+
+/// Stacks samples into a batch on `device`.
+pub fn to_batch(samples: Vec<Sample>, size: (u32, u32), device: &Device) -> Batch {
+    let b = samples.len();
+    let (w, h) = (size.0 as usize, size.1 as usize);
+    let stack = |k: usize| {
+        let data: Vec<f32> = samples.iter().flat_map(|s| s.frames[k].iter().copied()).collect();
+        Tensor::<4>::from_data(TensorData::new(data, [b, 3, h, w]), device)
+    };
+    let (prev, target, next) = (stack(0), stack(1), stack(2));
+    let depth = samples.into_iter().map(|s| s.depth).collect::<Option<Vec<_>>>();
+    Batch { target, sources: vec![prev, next], depth }
+}

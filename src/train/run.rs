@@ -1,0 +1,165 @@
+//! The training loop: data → step → log, with periodic checkpoints and validation.
+
+use super::checkpoint::{CheckpointError, TrainState, load_checkpoint, save_checkpoint};
+use super::config::{ADAM_BETA1, TrainConfig};
+use super::data::{DataError, Dataset, to_batch};
+use super::log::{LogError, RunLog};
+use super::loss::Objective;
+use super::models::TrainModels;
+use super::prefetch::{PrefetchConfig, Prefetcher};
+use super::step::{StepLosses, train_step};
+use super::validate::validate;
+use crate::camera::{CameraError, Cylinder};
+use crate::depth::check_input_size;
+use crate::eval::DepthErrors;
+use burn::optim::{AdamConfig, ModuleOptimizer};
+use burn::tensor::Device;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Training errors.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// Data could not be read.
+    #[error(transparent)]
+    Data(#[from] DataError),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The log could not be written.
+    #[error(transparent)]
+    Log(#[from] LogError),
+    /// The cylinder is invalid.
+    #[error(transparent)]
+    Camera(#[from] CameraError),
+    /// The options do not fit together.
+    #[error("{0}")]
+    Options(String),
+    /// The run folder could not be created.
+    #[error("{path}: {source}")]
+    RunDir {
+        /// The folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// What the loop reports after each step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepReport {
+    /// Steps completed.
+    pub step: u64,
+    /// Steps of the whole run.
+    pub total: u64,
+    /// Losses of the step.
+    pub losses: StepLosses,
+    /// Steps per second since this process started training.
+    pub steps_per_s: f64,
+    /// Validation metrics, when validation ran after this step.
+    pub val: Option<DepthErrors>,
+}
+
+/// How to start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// A fresh run.
+    Fresh,
+    /// Continue from `RUN/checkpoint.bin`, optionally to a new total step count.
+    Resume(Option<u64>),
+}
+
+/// Runtime knobs that do not change results.
+#[derive(Debug, Clone, Copy)]
+pub struct RunOptions {
+    /// Data-loading threads.
+    pub workers: usize,
+    /// Stop (after checkpointing) once this many steps are done, before the configured total:
+    /// simulates an interruption in tests.
+    pub stop_after: Option<u64>,
+}
+
+fn adam() -> ModuleOptimizer {
+    AdamConfig::new().with_beta_1(ADAM_BETA1).init()
+}
+
+/// Trains into folder `run` (created), calling `report` after every step.
+pub fn train(
+    config: TrainConfig,
+    run: &Path,
+    start: Start,
+    opts: RunOptions,
+    report: &mut dyn FnMut(&StepReport),
+) -> Result<TrainState, TrainError> {
+    let device = Device::flex().autodiff();
+    std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir { path: run.to_owned(), source })?;
+    let (mut state, mut models, mut optim) = match start {
+        Start::Fresh => {
+            let train = Dataset::open(&config.data, "train", config.fov)?;
+            let state = TrainState { config, step: 0, h_max: train.h_max };
+            device.seed(state.config.seed);
+            let models = TrainModels::init(state.depth_config(), state.pose_config(), &device);
+            (state, models, adam())
+        }
+        Start::Resume(steps) => {
+            let (mut state, models, optim) = load_checkpoint(run, &device, adam())?;
+            if let Some(s) = steps {
+                state.config.steps = s;
+            }
+            (state, models, optim)
+        }
+    };
+    let cfg = state.config.clone();
+    let (w, h) = cfg.size;
+    check_input_size(w as usize, h as usize).map_err(TrainError::Options)?;
+    if cfg.batch == 0 || cfg.checkpoint_every == 0 {
+        return Err(TrainError::Options("--batch and --checkpoint-every must be positive".into()));
+    }
+    let train_set = Arc::new(Dataset::open(&cfg.data, "train", cfg.fov)?);
+    if train_set.fov != 360 {
+        return Err(TrainError::Options(format!(
+            "--fov {}: training on crops narrower than 360° is not supported yet",
+            train_set.fov
+        )));
+    }
+    let val_set = Dataset::open(&cfg.data, "val", cfg.fov)?;
+    let mut loss_cfg = cfg.loss;
+    loss_cfg.wrap = cfg.wrap();
+    let objective = Objective::new(loss_cfg, Cylinder::new(w, h, state.h_max)?, &device);
+    let mut log = RunLog::open(run, (state.step > 0).then_some(state.step))?;
+    let end = opts.stop_after.map_or(cfg.steps, |s| s.min(cfg.steps));
+    let mut loader = Prefetcher::start(
+        Arc::clone(&train_set),
+        PrefetchConfig { seed: cfg.seed, batch: cfg.batch, first: state.step, end, size: cfg.size, workers: opts.workers },
+    );
+    if state.step == 0 && cfg.val_every > 0 {
+        // The untrained network's metrics: the baseline of the run's learning curve.
+        if let Some(v) = validate(&models.depth, &val_set, cfg.size, cfg.val_samples, &device) {
+            log.write(0, "val", v)?;
+        }
+    }
+    let started = Instant::now();
+    let first_step = state.step;
+    while state.step < end {
+        let samples = loader.next_batch().ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
+        let batch = to_batch(samples, cfg.size, &device);
+        let (next, losses) = train_step(models, &mut optim, &objective, &batch, cfg.lr);
+        models = next;
+        state.step += 1;
+        log.write(state.step, "train", losses)?;
+        let done = state.step == end;
+        if state.step % cfg.checkpoint_every == 0 || done {
+            save_checkpoint(run, &state, &models, &optim)?;
+        }
+        let val_due = cfg.val_every > 0 && (state.step % cfg.val_every == 0 || state.step == cfg.steps);
+        let val = if val_due { validate(&models.depth, &val_set, cfg.size, cfg.val_samples, &device) } else { None };
+        if let Some(v) = &val {
+            log.write(state.step, "val", v)?;
+        }
+        let secs = started.elapsed().as_secs_f64().max(1e-9);
+        let steps_per_s = (state.step - first_step) as f64 / secs;
+        report(&StepReport { step: state.step, total: cfg.steps, losses, steps_per_s, val });
+    }
+    Ok(state)
+}

@@ -1,0 +1,45 @@
+//! Validation: depth metrics of the current depth network on the first validation samples that
+//! have ground truth ([`crate::eval`], median scaling as SfMLearner).
+//!
+//! The prediction is `1/D` at the network size; the ground truth is sampled at the network's
+//! pixel centres (nearest ground-truth pixel) so both maps share one grid.
+
+use super::data::{Dataset, load_sample, to_batch};
+use crate::depth::DispNet;
+use crate::eval::{DepthErrors, DepthEvalOptions, evaluate_depth, mean_errors};
+use crate::pano::DepthMap;
+use burn::module::Module;
+use burn::tensor::Device;
+
+/// `gt` resampled to `w×h` by taking, for each pixel centre, the ground-truth pixel under it.
+pub fn sample_to_grid(gt: &DepthMap, w: u32, h: u32) -> DepthMap {
+    let mut data = Vec::with_capacity(w as usize * h as usize);
+    for y in 0..h {
+        let gy = ((f64::from(y) + 0.5) * f64::from(gt.height) / f64::from(h)) as usize;
+        for x in 0..w {
+            let gx = ((f64::from(x) + 0.5) * f64::from(gt.width) / f64::from(w)) as usize;
+            data.push(gt.data[gy * gt.width as usize + gx]);
+        }
+    }
+    DepthMap { width: w, height: h, data }
+}
+
+/// Mean depth errors over up to `max_samples` samples of `val` with ground truth, or `None` when
+/// there are none (or none has a valid pixel).
+pub fn validate(depth: &DispNet, val: &Dataset, size: (u32, u32), max_samples: usize, device: &Device) -> Option<DepthErrors> {
+    let net = depth.valid();
+    let opts = DepthEvalOptions::default();
+    let mut results = Vec::new();
+    for files in val.samples.iter().filter(|s| s.depth.is_some()).take(max_samples) {
+        let Ok(sample) = load_sample(files, size) else { continue };
+        let gt = sample.depth.clone()?;
+        let batch = to_batch(vec![sample], size, device);
+        let disp = net.forward(batch.target).0[0].clone();
+        let pred: Vec<f32> = disp.recip().into_data().try_to_vec::<f32>().ok()?;
+        let pred = DepthMap { width: size.0, height: size.1, data: pred };
+        if let Ok(r) = evaluate_depth(&sample_to_grid(&gt, size.0, size.1), &pred, &opts) {
+            results.push(r.errors);
+        }
+    }
+    (!results.is_empty()).then(|| mean_errors(&results))
+}
