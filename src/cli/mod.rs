@@ -9,6 +9,7 @@ mod export_weights;
 mod info;
 mod init_weights;
 mod mesh;
+mod prepare_video;
 mod synth;
 mod train;
 
@@ -46,6 +47,8 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Write a training run's depth network in the weights format of `cylstereo depth`.
     ExportWeights(export_weights::ExportWeightsArgs),
+    /// Convert a panoramic video (file or folder of equirectangular frames) into a training dataset.
+    PrepareVideo(prepare_video::PrepareVideoArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -61,5 +64,6 @@ pub fn run() -> anyhow::Result<()> {
         Command::Eval(a) => eval::run(a),
         Command::Train(a) => train::run(a),
         Command::ExportWeights(a) => export_weights::run(a),
+        Command::PrepareVideo(a) => prepare_video::run(a),
     }
 }

@@ -8,7 +8,12 @@
 //! [`Cylinder::ray`]; the first hit at `t` has camera-frame axis distance exactly `t`.
 
 use crate::camera::{Cylinder, Pose};
+use crate::io::{OutputError, write_atomic};
+use crate::pano::{DepthMap, write_depth_exr, write_srgb_png};
 use glam::DVec3;
+use image::Rgb32FImage;
+use serde_json::json;
+use std::path::Path;
 
 /// The room; world frame Y down like the camera's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +93,74 @@ impl ToyRoom {
         }
         ToyView { rgb, depth }
     }
+}
+
+impl ToyView {
+    /// The colour as an image.
+    pub fn image(&self, width: u32, height: u32) -> Rgb32FImage {
+        let n = (width * height) as usize;
+        Rgb32FImage::from_fn(width, height, |x, y| {
+            let i = (y * width + x) as usize;
+            image::Rgb([self.rgb[i], self.rgb[n + i], self.rgb[2 * n + i]])
+        })
+    }
+}
+
+/// A toy dataset: `drives` straight drives of `frames` frames through the room.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToyDataset {
+    /// Cylinder size `(W, H)`.
+    pub size: (u32, u32),
+    /// Cylinder `h_max`.
+    pub h_max: f64,
+    /// Drives; the last one is listed in `val.txt`, the others in `train.txt`.
+    pub drives: usize,
+    /// Frames per drive (≥ 3).
+    pub frames: usize,
+    /// Camera motion per frame (scene units).
+    pub step: f64,
+}
+
+/// Writes `cfg` to `dir` in the layout of [`super::data`] (with ground-truth depth). Drive `k`
+/// starts at `(−0.4 + 0.2k, 0, −1)` heading `0.5k` rad off +Z and moves straight ahead.
+pub fn write_toy_dataset(dir: &Path, cfg: &ToyDataset) -> Result<(), OutputError> {
+    let room = ToyRoom::default();
+    let (w, h) = cfg.size;
+    let cyl = Cylinder { width: w, height: h, h_max: cfg.h_max };
+    let (mut train, mut val) = (String::new(), String::new());
+    for k in 0..cfg.drives {
+        let drive = format!("drive{k:02}");
+        let base = dir.join(&drive).join("fov360");
+        let yaw = 0.5 * k as f64;
+        let heading = DVec3::new(yaw.sin(), 0.0, yaw.cos());
+        for sub in ["rgb", "depth"] {
+            let d = base.join(sub);
+            std::fs::create_dir_all(&d).map_err(|source| OutputError::Io { path: d.clone(), source })?;
+        }
+        for f in 0..cfg.frames {
+            let pos = DVec3::new(-0.4 + 0.2 * k as f64, 0.0, -1.0) + heading * (cfg.step * f as f64);
+            let view = room.render(&cyl, &Pose::from_yaw_pitch_roll(yaw, 0.0, 0.0, pos));
+            write_srgb_png(&base.join("rgb").join(format!("{f:06}.png")), true, &view.image(w, h))?;
+            let depth = DepthMap { width: w, height: h, data: view.depth };
+            write_depth_exr(&base.join("depth").join(format!("{f:06}.exr")), &depth, true)?;
+        }
+        let list = if k + 1 == cfg.drives && cfg.drives > 1 { &mut val } else { &mut train };
+        for t in 1..cfg.frames - 1 {
+            list.push_str(&format!("{drive} {t:06}\n"));
+        }
+    }
+    let manifest = json!({
+        "format": "cylstereo-toy",
+        "version": 1,
+        "camera": { "model": "cylinder", "width": w, "height": h, "h_max": cfg.h_max },
+        "crops": [{ "fov_deg": 360, "dir": "fov360", "x0": 0, "width": w, "height": h }],
+    });
+    let put = |name: &str, body: String| {
+        write_atomic(&dir.join(name), true, |wr| wr.write_all(body.as_bytes()).map_err(|e| e.to_string()))
+    };
+    put("train.txt", train)?;
+    put("val.txt", val)?;
+    put("dataset.json", serde_json::to_string_pretty(&manifest).expect("manifest serialises"))
 }
 
 #[cfg(test)]

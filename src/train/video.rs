@@ -1,0 +1,193 @@
+//! A user's panoramic video as a training dataset (`cylstereo prepare-video`): a folder of
+//! equirectangular frames (sorted by name) or a video file decoded by the system `ffmpeg` at a
+//! chosen frame rate, reprojected once to the training cylinder and written in the layout of
+//! [`super::data`] (one drive `video/`, crop `fov360`, no ground truth).
+//!
+//! Static frames are skipped: a frame is kept only when its mean absolute sRGB difference from
+//! the last kept frame (on the cylinder) is at least `min_diff` — SfMLearner's removal of
+//! frames without camera motion, which carry no depth signal.
+
+use crate::camera::{Cylinder, PanoCamera};
+use crate::io::{OutputError, write_atomic};
+use crate::pano::{PanoError, ReadOptions, read_panorama, write_srgb_png};
+use image::Rgb32FImage;
+use serde_json::json;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Drive folder of a prepared video.
+pub const DRIVE_DIR: &str = "video";
+/// Crop folder (the full cylinder).
+pub const CROP_DIR: &str = "fov360";
+/// Default static-frame threshold: mean |ΔsRGB| of 0.01 is above 8-bit quantisation and typical
+/// compression noise (≈ 0.004) yet below the change a few pixels of camera motion makes on
+/// textured scenes.
+pub const DEFAULT_MIN_DIFF: f64 = 0.01;
+/// Image extensions read from a frame folder.
+const FRAME_EXTENSIONS: [&str; 5] = ["png", "jpg", "jpeg", "exr", "hdr"];
+
+/// What to produce.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VideoConfig {
+    /// Cylinder size `(W, H)`.
+    pub size: (u32, u32),
+    /// Cylinder `h_max`.
+    pub h_max: f64,
+    /// Frame rate for decoding video files (Hz).
+    pub fps: f64,
+    /// Static-frame threshold (mean absolute sRGB difference).
+    pub min_diff: f64,
+    /// Overwrite existing files.
+    pub force: bool,
+}
+
+/// `prepare-video` errors.
+#[derive(Debug, thiserror::Error)]
+pub enum VideoError {
+    /// `ffmpeg` is not installed.
+    #[error("{input}: decoding a video file needs the `ffmpeg` program, which was not found on PATH; install it (e.g. `apt install ffmpeg`) or pass a folder of extracted frames")]
+    NoFfmpeg {
+        /// The video.
+        input: PathBuf,
+    },
+    /// `ffmpeg` failed.
+    #[error("{input}: ffmpeg failed: {message}")]
+    Ffmpeg {
+        /// The video.
+        input: PathBuf,
+        /// Its stderr tail.
+        message: String,
+    },
+    /// Too few frames survive.
+    #[error("{input}: {kept} moving frames after skipping static ones (need at least 3)")]
+    TooFewFrames {
+        /// The input.
+        input: PathBuf,
+        /// Frames kept.
+        kept: usize,
+    },
+    /// A folder could not be read or created.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A frame could not be read.
+    #[error(transparent)]
+    Pano(#[from] PanoError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The cylinder is invalid.
+    #[error(transparent)]
+    Camera(#[from] crate::camera::CameraError),
+}
+
+/// What was written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VideoSummary {
+    /// Input frames.
+    pub frames: usize,
+    /// Frames written.
+    pub kept: usize,
+    /// Training samples listed.
+    pub samples: usize,
+}
+
+/// Image files of `dir`, sorted by name.
+pub fn list_frames(dir: &Path) -> Result<Vec<PathBuf>, VideoError> {
+    let io = |source| VideoError::Io { path: dir.to_owned(), source };
+    let mut frames: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(io)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| FRAME_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+        })
+        .collect();
+    frames.sort();
+    Ok(frames)
+}
+
+/// Decodes `video` with `ffmpeg` at `fps` into PNGs in `dir`, returning them in order.
+pub fn decode_video(video: &Path, fps: f64, dir: &Path) -> Result<Vec<PathBuf>, VideoError> {
+    let out = Command::new("ffmpeg")
+        .args(["-hide_banner", "-loglevel", "error", "-i"])
+        .arg(video)
+        .args(["-vf", &format!("fps={fps}")])
+        .arg(dir.join("%06d.png"))
+        .output()
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => VideoError::NoFfmpeg { input: video.to_owned() },
+            _ => VideoError::Io { path: video.to_owned(), source: e },
+        })?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let tail: String = err.lines().rev().take(3).collect::<Vec<_>>().join(" | ");
+        return Err(VideoError::Ffmpeg { input: video.to_owned(), message: tail });
+    }
+    list_frames(dir)
+}
+
+/// Mean absolute difference of two same-size images.
+fn mean_abs_diff(a: &Rgb32FImage, b: &Rgb32FImage) -> f64 {
+    let s: f64 = a.iter().zip(b.iter()).map(|(x, y)| f64::from((x - y).abs())).sum();
+    s / a.len().max(1) as f64
+}
+
+/// Converts `input` (frame folder or video file) into a dataset at `out`, calling `progress`
+/// after each input frame with (done, total).
+pub fn prepare_video(
+    input: &Path,
+    out: &Path,
+    cfg: &VideoConfig,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<VideoSummary, VideoError> {
+    let scratch;
+    let frames = if input.is_dir() {
+        list_frames(input)?
+    } else {
+        scratch = tempfile::tempdir().map_err(|source| VideoError::Io { path: input.to_owned(), source })?;
+        decode_video(input, cfg.fps, scratch.path())?
+    };
+    let cyl = PanoCamera::Cylinder(Cylinder::new(cfg.size.0, cfg.size.1, cfg.h_max)?);
+    let rgb_dir = out.join(DRIVE_DIR).join(CROP_DIR).join("rgb");
+    std::fs::create_dir_all(&rgb_dir).map_err(|source| VideoError::Io { path: rgb_dir.clone(), source })?;
+    let mut last: Option<Rgb32FImage> = None;
+    let mut kept = 0usize;
+    for (i, f) in frames.iter().enumerate() {
+        let pano = read_panorama(f, &ReadOptions::default())?.reprojected(cyl);
+        let moving = last.as_ref().is_none_or(|l| mean_abs_diff(l, &pano.image) >= cfg.min_diff);
+        if moving {
+            write_srgb_png(&rgb_dir.join(format!("{kept:06}.png")), cfg.force, &pano.image)?;
+            last = Some(pano.image);
+            kept += 1;
+        }
+        progress(i + 1, frames.len());
+    }
+    if kept < 3 {
+        return Err(VideoError::TooFewFrames { input: input.to_owned(), kept });
+    }
+    let list: String = (1..kept - 1).map(|t| format!("{DRIVE_DIR} {t:06}\n")).collect();
+    let manifest = json!({
+        "format": "cylstereo-video",
+        "version": 1,
+        "source": input.display().to_string(),
+        "camera": { "model": "cylinder", "width": cfg.size.0, "height": cfg.size.1, "h_max": cfg.h_max },
+        "crops": [{ "fov_deg": 360, "dir": CROP_DIR, "x0": 0, "width": cfg.size.0, "height": cfg.size.1 }],
+        "frames": frames.len(),
+        "kept": kept,
+        "min_diff": cfg.min_diff,
+    });
+    let text = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
+    let write = |name: &str, body: &str| {
+        write_atomic(&out.join(name), cfg.force, |w| w.write_all(body.as_bytes()).map_err(|e| e.to_string()))
+    };
+    write("train.txt", &list)?;
+    write(super::data::MANIFEST, &text)?;
+    Ok(VideoSummary { frames: frames.len(), kept, samples: kept - 2 })
+}

@@ -1,0 +1,194 @@
+//! Behaviour tests of `cylstereo train`, `export-weights` and `prepare-video` on tiny data.
+
+mod common;
+
+use common::{bin, run};
+use burn::optim::AdamConfig;
+use burn::tensor::Device;
+use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
+use cylstereo::train::log::{LogEntry, read_log};
+use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
+use std::path::Path;
+use std::process::Command;
+
+/// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
+/// per frame through the toy room: two for training, one for validation.
+fn toy_data(dir: &Path) {
+    let cfg = ToyDataset { size: (128, 32), h_max: 1.0, drives: 3, frames: 8, step: 0.25 };
+    write_toy_dataset(dir, &cfg).unwrap();
+}
+
+fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        run_dir.to_str().unwrap(),
+        "--width",
+        "0.125",
+        "--size",
+        "128x32",
+        "--seed",
+        "3",
+    ];
+    args.extend_from_slice(extra);
+    let out = run(&args);
+    assert!(out.status.success(), "train failed: {}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
+    read_log(&run_dir.join("log.jsonl")).unwrap().into_iter().filter(|e| e.kind == kind).collect()
+}
+
+fn value(e: &LogEntry, key: &str) -> f64 {
+    e.values[key].as_f64().unwrap()
+}
+
+/// Training lowers the photometric loss by ≥ 30 % and the validation abs_rel, and two runs with
+/// the same seed write the same log.
+#[test]
+fn short_training_learns_deterministically() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    toy_data(&data);
+    let steps = ["--steps", "120", "--lr", "1e-3", "--val-every", "120", "--checkpoint-every", "120"];
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    train(&data, &a, &steps);
+    train(&data, &b, &steps);
+    let log_a = std::fs::read_to_string(a.join("log.jsonl")).unwrap();
+    assert_eq!(log_a, std::fs::read_to_string(b.join("log.jsonl")).unwrap(), "same seed, same log");
+
+    let t = entries(&a, "train");
+    assert_eq!(t.len(), 120);
+    let mean = |es: &[LogEntry]| es.iter().map(|e| value(e, "photometric")).sum::<f64>() / es.len() as f64;
+    let (first, last) = (mean(&t[..10]), mean(&t[t.len() - 10..]));
+    assert!(last <= 0.7 * first, "photometric {first:.4} → {last:.4}");
+    let v = entries(&a, "val");
+    assert_eq!((v[0].step, v.last().unwrap().step), (0, 120));
+    let (r0, r1) = (value(&v[0], "abs_rel"), value(v.last().unwrap(), "abs_rel"));
+    assert!(r1 < r0, "abs_rel {r0:.3} → {r1:.3}");
+}
+
+/// Interrupting after 7 steps and resuming gives the same networks, log and exported weights
+/// as an uninterrupted 12-step run.
+#[test]
+fn resume_continues_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    toy_data(&data);
+    let (full, split) = (tmp.path().join("full"), tmp.path().join("split"));
+    let args = ["--steps", "12", "--checkpoint-every", "3", "--val-every", "0", "--explain"];
+    train(&data, &full, &args);
+    let mut first: Vec<&str> = args.to_vec();
+    first.extend(["--stop-after", "7"]);
+    train(&data, &split, &first);
+    // The run stopped after step 7 but its last checkpoint is step 7 too (the stop saves one);
+    // pretend it died later by appending a line the resume must drop.
+    let log = split.join("log.jsonl");
+    let mut text = std::fs::read_to_string(&log).unwrap();
+    text.push_str("{\"step\":8,\"kind\":\"train\",\"total\":1.0}\n");
+    std::fs::write(&log, text).unwrap();
+    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", split.to_str().unwrap(), "--resume"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+
+    let read = |p: &Path| std::fs::read(p).unwrap();
+    // Both networks (the optimiser state's byte order follows a hash map, so compare through
+    // the weights it produced).
+    let weights = |r: &Path| {
+        let (state, models, _) = load_checkpoint(r, &Device::flex(), AdamConfig::new().init()).unwrap();
+        (state, models_to_bytes(&models).unwrap())
+    };
+    let ((sa, ma), (sb, mb)) = (weights(&full), weights(&split));
+    assert_eq!(sa, sb);
+    assert!(ma == mb, "network weights differ");
+    assert_eq!(String::from_utf8(read(&full.join("log.jsonl"))).unwrap(), String::from_utf8(read(&log)).unwrap());
+    let (wa, wb) = (tmp.path().join("a.safetensors"), tmp.path().join("b.safetensors"));
+    for (r, w) in [(&full, &wa), (&split, &wb)] {
+        let out = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert!(read(&wa) == read(&wb), "exported weights differ");
+}
+
+/// Exported weights are what `cylstereo depth` loads.
+#[test]
+fn exported_weights_run_in_the_depth_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    toy_data(&data);
+    let r = tmp.path().join("run");
+    train(&data, &r, &["--steps", "2", "--val-every", "0"]);
+    let w = tmp.path().join("m.safetensors");
+    let out = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Refuses to overwrite without --force.
+    let again = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
+    assert!(!again.status.success());
+    let frame = data.join("drive00/fov360/rgb/000001.png");
+    let depth = tmp.path().join("d.exr");
+    let out = run(&[
+        "depth",
+        frame.to_str().unwrap(),
+        "--weights",
+        w.to_str().unwrap(),
+        "--projection",
+        "cylinder",
+        "-o",
+        depth.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(depth.exists());
+}
+
+#[test]
+fn train_reports_bad_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let r = tmp.path().join("run");
+    let missing = tmp.path().join("nothing");
+    let out = run(&["train", "--data", missing.to_str().unwrap(), "-o", r.to_str().unwrap(), "--steps", "1"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("dataset.json"));
+    let out = run(&["train", "--data", missing.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no checkpoint"));
+    let data = tmp.path().join("data");
+    toy_data(&data);
+    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--size", "100x32"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("multiple of 128"));
+}
+
+/// A folder of equirectangular frames with repeated (static) frames becomes a dataset without
+/// them, and a video file without ffmpeg on PATH is a clear error.
+#[test]
+fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let frames = tmp.path().join("frames");
+    std::fs::create_dir_all(&frames).unwrap();
+    // Frames 0, 1, 1, 2, 2, 3: a bright band sweeping around, each shift changing many pixels.
+    for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
+        let img = image::RgbImage::from_fn(256, 128, |x, y| {
+            let band = (x + 32 * k) % 256 < 64;
+            image::Rgb(if band { [230, 200, 60] } else { [20, (y * 2) as u8, 90] })
+        });
+        img.save(frames.join(format!("f{i:02}.png"))).unwrap();
+    }
+    let out_dir = tmp.path().join("ds");
+    let out = run(&["prepare-video", frames.to_str().unwrap(), "-o", out_dir.to_str().unwrap(), "--size", "128x32"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
+    assert_eq!(kept, 4);
+    assert_eq!(std::fs::read_to_string(out_dir.join("train.txt")).unwrap().lines().count(), 2);
+    let r = tmp.path().join("run");
+    train(&out_dir, &r, &["--steps", "1", "--batch", "2"]);
+
+    let video = tmp.path().join("clip.mp4");
+    std::fs::write(&video, b"not really a video").unwrap();
+    let out = Command::new(bin())
+        .args(["prepare-video", video.to_str().unwrap(), "-o", tmp.path().join("v").to_str().unwrap()])
+        .env("PATH", "")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("ffmpeg"), "{}", String::from_utf8_lossy(&out.stderr));
+}
