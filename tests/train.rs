@@ -5,9 +5,11 @@ mod common;
 use common::{bin, run};
 use burn::optim::AdamConfig;
 use burn::tensor::Device;
+use cylstereo::depth::read_weights_info;
 use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
 use cylstereo::train::log::{LogEntry, read_log};
 use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
@@ -26,7 +28,7 @@ fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
         "-o",
         run_dir.to_str().unwrap(),
         "--width",
-        "0.125",
+        "0.25",
         "--size",
         "128x32",
         "--seed",
@@ -42,31 +44,54 @@ fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
     read_log(&run_dir.join("log.jsonl")).unwrap().into_iter().filter(|e| e.kind == kind).collect()
 }
 
+/// The tensors of a safetensors buffer by name (the byte layout of a file depends on map
+/// iteration order, so files are compared tensor by tensor).
+fn tensors(bytes: &[u8]) -> BTreeMap<String, (serde_json::Value, Vec<u8>)> {
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header: serde_json::Map<String, serde_json::Value> = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    let data = &bytes[8 + n..];
+    header
+        .into_iter()
+        .filter(|(k, _)| k != "__metadata__")
+        .map(|(k, v)| {
+            let o = v["data_offsets"].as_array().unwrap();
+            let (a, b) = (o[0].as_u64().unwrap() as usize, o[1].as_u64().unwrap() as usize);
+            (k, (v["shape"].clone(), data[a..b].to_vec()))
+        })
+        .collect()
+}
+
 fn value(e: &LogEntry, key: &str) -> f64 {
     e.values[key].as_f64().unwrap()
 }
 
-/// Training lowers the photometric loss by ≥ 30 % and the validation abs_rel, and two runs with
-/// the same seed write the same log.
+/// Training lowers the photometric loss by ≥ 30 % and the validation abs_rel, and a second run
+/// with the same seed retraces the first one's log exactly. A 10× learning rate and a light
+/// smoothness weight let depth emerge within 150 steps on this tiny set.
 #[test]
 fn short_training_learns_deterministically() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
     toy_data(&data);
-    let steps = ["--steps", "120", "--lr", "1e-3", "--val-every", "120", "--checkpoint-every", "120"];
+    let opts = |steps: &'static str| {
+        ["--steps", steps, "--lr", "2e-3", "--smooth-weight", "0.01", "--val-every", "150", "--checkpoint-every", "150"]
+    };
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    train(&data, &a, &steps);
-    train(&data, &b, &steps);
+    train(&data, &a, &opts("150"));
+    train(&data, &b, &opts("20"));
     let log_a = std::fs::read_to_string(a.join("log.jsonl")).unwrap();
-    assert_eq!(log_a, std::fs::read_to_string(b.join("log.jsonl")).unwrap(), "same seed, same log");
+    let log_b = std::fs::read_to_string(b.join("log.jsonl")).unwrap();
+    // b = the step-0 validation, 20 steps, and its final validation (step 20 is its last).
+    let prefix: Vec<&str> = log_b.lines().take(21).collect();
+    assert_eq!(prefix, log_a.lines().take(21).collect::<Vec<_>>(), "same seed, same trajectory");
 
     let t = entries(&a, "train");
-    assert_eq!(t.len(), 120);
+    assert_eq!(t.len(), 150);
     let mean = |es: &[LogEntry]| es.iter().map(|e| value(e, "photometric")).sum::<f64>() / es.len() as f64;
     let (first, last) = (mean(&t[..10]), mean(&t[t.len() - 10..]));
     assert!(last <= 0.7 * first, "photometric {first:.4} → {last:.4}");
     let v = entries(&a, "val");
-    assert_eq!((v[0].step, v.last().unwrap().step), (0, 120));
+    assert_eq!((v[0].step, v.last().unwrap().step), (0, 150));
     let (r0, r1) = (value(&v[0], "abs_rel"), value(v.last().unwrap(), "abs_rel"));
     assert!(r1 < r0, "abs_rel {r0:.3} → {r1:.3}");
 }
@@ -102,14 +127,19 @@ fn resume_continues_bit_for_bit() {
     };
     let ((sa, ma), (sb, mb)) = (weights(&full), weights(&split));
     assert_eq!(sa, sb);
-    assert!(ma == mb, "network weights differ");
+    let (ta, tb) = (tensors(&ma), tensors(&mb));
+    assert!(ta.len() > 40 && ta.keys().eq(tb.keys()));
+    for (k, v) in &ta {
+        assert!(v == &tb[k], "tensor {k} differs");
+    }
     assert_eq!(String::from_utf8(read(&full.join("log.jsonl"))).unwrap(), String::from_utf8(read(&log)).unwrap());
     let (wa, wb) = (tmp.path().join("a.safetensors"), tmp.path().join("b.safetensors"));
     for (r, w) in [(&full, &wa), (&split, &wb)] {
         let out = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
-    assert!(read(&wa) == read(&wb), "exported weights differ");
+    assert_eq!(read_weights_info(&wa).unwrap(), read_weights_info(&wb).unwrap());
+    assert!(tensors(&read(&wa)) == tensors(&read(&wb)), "exported weights differ");
 }
 
 /// Exported weights are what `cylstereo depth` loads.

@@ -1,28 +1,42 @@
-//! Self-supervised training of the depth network on cylindrical panoramic video (SfMLearner on
-//! the cylinder).
+//! Self-supervised training of the depth network on cylindrical panoramic video: SfMLearner
+//! (Zhou et al. 2017) on the cylinder, with Monodepth2's refinements behind options.
 //!
-//! - [`cyl`], [`pose_vec`], [`sample`], [`warp`]: the differentiable cylindrical inverse warp;
+//! A target frame's disparity (the [depth network](crate::depth::DispNet)) and the target→source
+//! motions ([`pose_net::PoseExpNet`]) warp the neighbouring frames into the target; the
+//! photometric error of that view synthesis, plus smoothness, is minimised with Adam.
+//!
+//! - The warp: [`cyl`] (tensor forms of [`crate::camera::Cylinder`]'s formulas), [`pose_vec`]
+//!   (6-vector → rigid transform), [`sample`] (bilinear sampling that wraps horizontally and
+//!   masks rows outside the band), [`warp`] (the inverse warp).
+//! - The objective: [`photometric`] (L1, SSIM mix via [`ssim`]), [`smooth`], [`explain`],
+//!   [`shift`] (wrapped neighbourhoods), [`loss`] (four scales, min-reprojection, auto-mask).
+//! - The networks and the step: [`pose_net`], [`models`], [`step`].
+//! - The run: [`config`], [`data`] (the dataset layout), [`order`] (deterministic sample order),
+//!   [`prefetch`] (loader threads), [`checkpoint`], [`log`] (JSONL), [`validate`] (depth
+//!   metrics), [`run`] (the loop).
+//! - Data preparation: [`video`] (`prepare-video`), [`toy`] (an analytic scene with exact depth
+//!   for tests and benchmarks).
 
+pub mod checkpoint;
+pub mod config;
 pub mod cyl;
-pub mod pose_vec;
-pub mod sample;
-pub mod warp;
+pub mod data;
 pub mod explain;
+pub mod log;
 pub mod loss;
+pub mod models;
+pub mod order;
 pub mod photometric;
+pub mod pose_net;
+pub mod pose_vec;
+pub mod prefetch;
+pub mod run;
+pub mod sample;
 pub mod shift;
 pub mod smooth;
 pub mod ssim;
-pub mod toy;
-pub mod pose_net;
-pub mod data;
-pub mod order;
-pub mod prefetch;
-pub mod log;
-pub mod models;
 pub mod step;
-pub mod checkpoint;
-pub mod config;
-pub mod run;
+pub mod toy;
 pub mod validate;
 pub mod video;
+pub mod warp;
