@@ -16,6 +16,7 @@ use cylstereo::train::loss::{LossConfig, Objective};
 use cylstereo::train::models::TrainModels;
 use cylstereo::train::pose_net::PoseNetConfig;
 use cylstereo::train::step::train_step;
+use cylstereo::train::view::CylView;
 use cylstereo::depth::DispNetConfig;
 use std::process::Command;
 use std::time::Instant;
@@ -48,7 +49,7 @@ fn run_case(width: f64, runs: usize) {
         TrainModels::init(DispNetConfig::new(width), PoseNetConfig::default(), &device);
     let mut optim = AdamConfig::new().with_beta_1(0.9).init();
     let cyl = Cylinder::new(w as u32, h as u32, std::f64::consts::PI * h as f64 / w as f64).unwrap();
-    let objective = Objective::new(LossConfig::default(), cyl, &device);
+    let objective = Objective::new(LossConfig::default(), CylView::full(cyl), &device);
     let img = || Tensor::<4>::random([BATCH, 3, h, w], Distribution::Uniform(0.0, 1.0), &device);
     let batch = Batch { target: img(), sources: vec![img(), img()], depth: None };
     let mut times = Vec::new();

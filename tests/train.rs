@@ -222,3 +222,21 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("ffmpeg"), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// A 180° crop of a synthetic drive trains (zero padding, columns masked beyond the crop), and a
+/// FOV the dataset lacks is named in the error.
+#[test]
+fn trains_on_a_field_of_view_crop() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    let out = run(&[
+        "synth", "--towns", "2", "--drives", "1", "--frames", "6", "--size", "256x32", "--fov", "360,180", "-o",
+        data.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = tmp.path().join("run");
+    train(&data, &r, &["--fov", "180", "--size", "128x32", "--steps", "2", "--batch", "2", "--val-every", "0"]);
+    assert_eq!(entries(&r, "train").len(), 2);
+    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("r2").to_str().unwrap(), "--fov", "90"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no 90° crop"), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -46,7 +46,8 @@ pub struct TrainArgs {
     /// Seed of the initialisation and the sample order.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Horizontal field of view of the dataset crop to train on (degrees).
+    /// Horizontal field of view of the dataset crop to train on (degrees); below 360 the crop's
+    /// edges are real borders (zero padding, no wrap). Choose --size with the crop's aspect.
     #[arg(long, default_value_t = 360)]
     pub fov: u32,
     /// Zero padding and no wrapping across the seam (the paper's ablation).

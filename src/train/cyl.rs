@@ -1,15 +1,15 @@
 //! Tensor forms of the cylindrical camera's formulas, for batched, differentiable warping.
 //!
 //! [`crate::camera::Cylinder`] is the reference: pixel rays are taken from [`Cylinder::ray`]
-//! directly, and the only formula restated here — projection of camera-frame points to
-//! continuous pixel coordinates — is tested against [`Cylinder::project`].
+//! directly ([`super::view`]), and the only formula restated here — projection of camera-frame
+//! points to continuous pixel coordinates — is tested against [`Cylinder::project`].
 //!
 //! Projection: `θ = atan2(X, Z)`, `d = √(X² + Z²)`, `h = Y/d`, then
 //! `x = (θ + π)·W/2π − ½` and `y = (h/h_max + 1)·H/2 − ½` ([`Cylinder::angles_to_pixel`]).
 //! `x` is left unwrapped in `(−½, W − ½]`; the sampler wraps it.
 
 use crate::camera::Cylinder;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Tensor;
 use std::f64::consts::PI;
 
 /// Squared axis distance below which `d` is clamped before `√` (scene units²): keeps the
@@ -20,23 +20,6 @@ const AXIS_DIST2_FLOOR: f32 = 1e-12;
 /// and are masked. Depths from the network are ≥ 1/10.01 ≈ 0.1, so this only catches points
 /// carried onto the axis by the pose.
 pub const MIN_AXIS_DISTANCE: f32 = 1e-3;
-
-/// Unit rays `(sin θ, h, cos θ)` of every pixel centre of `cyl`, as a `[3, H·W]` tensor in
-/// row-major pixel order (from [`Cylinder::ray`]).
-pub fn pixel_rays(cyl: &Cylinder, device: &Device) -> Tensor<2> {
-    let (w, h) = (cyl.width as usize, cyl.height as usize);
-    let mut data = vec![0.0f32; 3 * w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let r = cyl.ray(x as f64, y as f64);
-            let i = y * w + x;
-            data[i] = r.x as f32;
-            data[w * h + i] = r.y as f32;
-            data[2 * w * h + i] = r.z as f32;
-        }
-    }
-    Tensor::from_data(TensorData::new(data, [3, w * h]), device)
-}
 
 /// Continuous pixel coordinates of camera-frame points.
 #[derive(Debug, Clone)]
@@ -67,6 +50,7 @@ pub fn project(cyl: &Cylinder, points: Tensor<3>) -> Projected {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use burn::tensor::{Device, TensorData};
     use glam::DVec3;
 
     #[test]
@@ -98,19 +82,6 @@ mod tests {
             assert!(dx.min(64.0 - dx) < 1e-3, "x {i}: {} vs {x}", xs[i]);
             assert!((f64::from(ys[i]) - y).abs() < 1e-3, "y {i}: {} vs {y}", ys[i]);
             assert!((f64::from(ds[i]) - d).abs() < 1e-4, "d {i}");
-        }
-    }
-
-    #[test]
-    fn rays_project_back_to_their_pixels() {
-        let dev = Device::flex();
-        let cyl = Cylinder::new(8, 4, 1.0).unwrap();
-        let rays = pixel_rays(&cyl, &dev).reshape([1, 3, 32]) * 2.5;
-        let pr = project(&cyl, rays);
-        let xs = pr.x.into_data().try_to_vec::<f32>().unwrap();
-        let ys = pr.y.into_data().try_to_vec::<f32>().unwrap();
-        for i in 0..32 {
-            assert!((xs[i] - (i % 8) as f32).abs() < 1e-4 && (ys[i] - (i / 8) as f32).abs() < 1e-4);
         }
     }
 }

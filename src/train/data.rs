@@ -92,6 +92,7 @@ struct CameraView {
 struct CropView {
     fov_deg: u32,
     dir: String,
+    x0: u32,
     width: u32,
 }
 
@@ -113,6 +114,8 @@ pub struct Dataset {
     pub h_max: f64,
     /// Full 360° frame size on disk.
     pub full_size: (u32, u32),
+    /// First frame column of the chosen crop.
+    pub crop_x0: u32,
     /// Width of the chosen crop on disk.
     pub crop_width: u32,
     /// Horizontal field of view of the crop (degrees).
@@ -165,6 +168,7 @@ impl Dataset {
             samples,
             h_max: m.camera.h_max,
             full_size: (m.camera.width, m.camera.height),
+            crop_x0: crop.x0,
             crop_width: crop.width,
             fov,
         })

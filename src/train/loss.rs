@@ -17,8 +17,8 @@
 use super::explain::explain_reg;
 use super::photometric::photo_error;
 use super::smooth::{SmoothKind, smoothness};
+use super::view::CylView;
 use super::warp::CylWarp;
-use crate::camera::Cylinder;
 use burn::tensor::module::avg_pool2d;
 use burn::tensor::ops::AvgPoolOptions;
 use burn::tensor::{Bool, Device, Tensor};
@@ -106,16 +106,9 @@ fn masked_mean(e: Tensor<4>, valid: Tensor<4>) -> Tensor<1> {
 }
 
 impl Objective {
-    /// The objective on full-resolution cylinder `cyl` (`W` divisible by `2^(S−1)`).
-    pub fn new(config: LossConfig, cyl: Cylinder, device: &Device) -> Self {
-        let warps = (0..NUM_SCALES)
-            .map(|s| {
-                let w = cyl.width >> s;
-                let h = cyl.height.div_ceil(1 << s);
-                let c = Cylinder { width: w, height: h, ..cyl };
-                CylWarp::new(c, device)
-            })
-            .collect();
+    /// The objective on `view` at full network resolution (`w` divisible by `2^(S−1)`).
+    pub fn new(config: LossConfig, view: CylView, device: &Device) -> Self {
+        let warps = (0..NUM_SCALES).map(|s| CylWarp::new(view.scaled(s), device)).collect();
         Self { config, warps }
     }
 
@@ -210,7 +203,7 @@ mod tests {
     use super::super::pose_vec::{pose_to_vec, pose_vecs};
     use super::super::toy::ToyRoom;
     use super::*;
-    use crate::camera::Pose;
+    use crate::camera::{Cylinder, Pose};
     use burn::tensor::TensorData;
     use glam::DVec3;
 
@@ -242,7 +235,7 @@ mod tests {
             *p += d;
         }
         let dir: Vec<f32> = (0..w * h).map(|i| ((i * 7919) % 13) as f32 / 13.0 - 0.5).collect();
-        let warp = CylWarp::new(cyl, &dev);
+        let warp = CylWarp::new(CylView::full(cyl), &dev);
         let dtensor = |v: &[f32]| Tensor::<4>::from_data(TensorData::new(v.to_vec(), [1, 1, h, w]), &dev);
 
         let depth = dtensor(&depth0).require_grad();

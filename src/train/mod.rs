@@ -5,7 +5,8 @@
 //! motions ([`pose_net::PoseExpNet`]) warp the neighbouring frames into the target; the
 //! photometric error of that view synthesis, plus smoothness, is minimised with Adam.
 //!
-//! - The warp: [`cyl`] (tensor forms of [`crate::camera::Cylinder`]'s formulas), [`pose_vec`]
+//! - The warp: [`cyl`] (tensor forms of [`crate::camera::Cylinder`]'s formulas), [`view`] (a
+//!   full cylinder or field-of-view crop at network resolution), [`pose_vec`]
 //!   (6-vector → rigid transform), [`sample`] (bilinear sampling that wraps horizontally and
 //!   masks rows outside the band), [`warp`] (the inverse warp).
 //! - The objective: [`photometric`] (L1, SSIM mix via [`ssim`]), [`smooth`], [`explain`],
@@ -38,5 +39,6 @@ pub mod ssim;
 pub mod step;
 pub mod toy;
 pub mod validate;
+pub mod view;
 pub mod video;
 pub mod warp;

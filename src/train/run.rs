@@ -9,6 +9,7 @@ use super::models::TrainModels;
 use super::prefetch::{PrefetchConfig, Prefetcher};
 use super::step::{StepLosses, train_step};
 use super::validate::validate;
+use super::view::CylView;
 use crate::camera::{CameraError, Cylinder};
 use crate::depth::check_input_size;
 use crate::eval::DepthErrors;
@@ -117,16 +118,17 @@ pub fn train(
         return Err(TrainError::Options("--batch and --checkpoint-every must be positive".into()));
     }
     let train_set = Arc::new(Dataset::open(&cfg.data, "train", cfg.fov)?);
-    if train_set.fov != 360 {
-        return Err(TrainError::Options(format!(
-            "--fov {}: training on crops narrower than 360° is not supported yet",
-            train_set.fov
-        )));
-    }
     let val_set = Dataset::open(&cfg.data, "val", cfg.fov)?;
     let mut loss_cfg = cfg.loss;
     loss_cfg.wrap = cfg.wrap();
-    let objective = Objective::new(loss_cfg, Cylinder::new(w, h, state.h_max)?, &device);
+    let (fw, fh) = train_set.full_size;
+    let view = CylView {
+        frame: Cylinder::new(fw, fh, state.h_max)?,
+        x0: train_set.crop_x0,
+        crop_width: train_set.crop_width,
+        size: cfg.size,
+    };
+    let objective = Objective::new(loss_cfg, view, &device);
     let mut log = RunLog::open(run, (state.step > 0).then_some(state.step))?;
     let end = opts.stop_after.map_or(cfg.steps, |s| s.min(cfg.steps));
     let mut loader = Prefetcher::start(

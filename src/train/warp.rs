@@ -2,15 +2,16 @@
 //!
 //! For each target pixel with ray `r = (sin θ, h, cos θ)` and predicted axis distance `d`:
 //! `p_t = d·r`, `p_s = R·p_t + t` ([`super::pose_vec`]), `(x_s, y_s) = π(p_s)`
-//! ([`super::cyl::project`]), and the warped value is the source sampled bilinearly at
-//! `(x_s, y_s)` with horizontal wrap ([`super::sample::sample_wrap`]). Gradients flow to the
+//! ([`super::view::CylView::project`]), and the warped value is the source sampled bilinearly at
+//! `(x_s, y_s)` with horizontal wrap ([`super::sample::sample_wrap`]; a crop masks columns
+//! beyond its edges instead). Gradients flow to the
 //! depth, the pose and the source image. A pixel is valid when its source row lies inside the
 //! band and its point is off the axis ([`super::cyl::MIN_AXIS_DISTANCE`]).
 
-use super::cyl::{MIN_AXIS_DISTANCE, pixel_rays, project};
+use super::cyl::MIN_AXIS_DISTANCE;
 use super::pose_vec::pose_vec_to_rt;
 use super::sample::sample_wrap;
-use crate::camera::Cylinder;
+use super::view::CylView;
 use burn::tensor::{Device, Tensor};
 
 /// A warped source image and its validity mask.
@@ -25,34 +26,34 @@ pub struct Warped {
 /// The inverse warp for one image size, with its pixel rays computed once.
 #[derive(Debug, Clone)]
 pub struct CylWarp {
-    cyl: Cylinder,
+    view: CylView,
     rays: Tensor<3>,
 }
 
 impl CylWarp {
-    /// The warp on cylinder `cyl` (the size of the depth maps and images it will see).
-    pub fn new(cyl: Cylinder, device: &Device) -> Self {
-        let n = cyl.width as usize * cyl.height as usize;
-        Self { cyl, rays: pixel_rays(&cyl, device).reshape([1, 3, n]) }
+    /// The warp for `view` (whose network size is that of the depth maps and images it sees).
+    pub fn new(view: CylView, device: &Device) -> Self {
+        let n = view.size.0 as usize * view.size.1 as usize;
+        Self { view, rays: view.rays(device).reshape([1, 3, n]) }
     }
 
-    /// The cylinder this warp works on.
-    pub fn cylinder(&self) -> &Cylinder {
-        &self.cyl
+    /// The view this warp works on.
+    pub fn view(&self) -> &CylView {
+        &self.view
     }
 
     /// Warps `source` (`[B, C, H, W]`) into the target frame given the target's axis distance
     /// `depth` (`[B, 1, H, W]`) and target→source poses `[B, 6]`.
     pub fn warp(&self, source: Tensor<4>, depth: Tensor<4>, pose: Tensor<2>) -> Warped {
         let [b, _, h, w] = depth.dims();
-        assert_eq!((w, h), (self.cyl.width as usize, self.cyl.height as usize), "depth size ≠ warp size");
+        assert_eq!((w, h), (self.view.size.0 as usize, self.view.size.1 as usize), "depth size ≠ warp size");
         let n = h * w;
         let points = depth.reshape([b, 1, n]) * self.rays.clone();
         let (r, t) = pose_vec_to_rt(pose);
         let moved = r.matmul(points) + t;
-        let p = project(&self.cyl, moved);
+        let p = self.view.project(moved);
         let off_axis = p.dist.greater_elem(MIN_AXIS_DISTANCE).float().reshape([b, 1, h, w]);
-        let s = sample_wrap(source, p.x, p.y, [h, w]);
+        let s = sample_wrap(source, p.x, p.y, [h, w], self.view.wraps());
         Warped { image: s.image, valid: s.valid * off_axis }
     }
 }
@@ -61,6 +62,7 @@ impl CylWarp {
 mod tests {
     use super::super::pose_vec::pose_vecs;
     use super::*;
+    use crate::camera::Cylinder;
     use burn::tensor::Distribution;
     use std::f32::consts::PI;
 
@@ -70,7 +72,7 @@ mod tests {
     fn yaw_is_a_wrapped_column_shift() {
         let dev = Device::flex();
         let (w, h) = (16usize, 4usize);
-        let warp = CylWarp::new(Cylinder::new(w as u32, h as u32, 1.0).unwrap(), &dev);
+        let warp = CylWarp::new(CylView::full(Cylinder::new(w as u32, h as u32, 1.0).unwrap()), &dev);
         let src = Tensor::<4>::random([1, 1, h, w], Distribution::Uniform(0.0, 1.0), &dev);
         let depth = Tensor::<4>::random([1, 1, h, w], Distribution::Uniform(1.0, 3.0), &dev);
         let shift = 3.5f32;
@@ -92,7 +94,7 @@ mod tests {
     #[test]
     fn rows_pushed_out_of_the_band_are_masked() {
         let dev = Device::flex();
-        let warp = CylWarp::new(Cylinder::new(8, 4, 1.0).unwrap(), &dev);
+        let warp = CylWarp::new(CylView::full(Cylinder::new(8, 4, 1.0).unwrap()), &dev);
         let src = Tensor::<4>::ones([1, 3, 4, 8], &dev);
         let depth = Tensor::<4>::ones([1, 1, 4, 8], &dev);
         // Moving the points 0.6 down pushes the bottom row (h = 0.75) out of the band only.
@@ -107,7 +109,7 @@ mod scene_tests {
     use super::super::pose_vec::{pose_to_vec, pose_vecs};
     use super::super::toy::ToyRoom;
     use super::*;
-    use crate::camera::Pose;
+    use crate::camera::{Cylinder, Pose};
     use burn::tensor::TensorData;
     use glam::DVec3;
 
@@ -115,37 +117,52 @@ mod scene_tests {
         Tensor::from_data(TensorData::new(v, shape), &Device::flex())
     }
 
+    fn crop(v: &[f32], channels: usize, w: usize, h: usize, x0: usize, cw: usize) -> Vec<f32> {
+        (0..channels * h).flat_map(|r| v[r * w + x0..r * w + x0 + cw].to_vec()).collect()
+    }
+
     /// The ground-truth depth of the target and the ground-truth relative pose reproduce the
-    /// target from the source.
-    #[test]
-    fn ground_truth_warp_reproduces_the_target() {
+    /// target from the source, on the full cylinder (across the seam) and on a 180° crop; returns
+    /// the share of valid pixels.
+    fn gt_warp_psnr(x0: usize, crop_width: usize) -> f64 {
         let (w, h) = (256usize, 64usize);
         let cyl = Cylinder::new(w as u32, h as u32, 1.0).unwrap();
         let room = ToyRoom::default();
         let t_pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, DVec3::new(0.2, 0.0, -0.1));
         let s_pose = Pose::from_yaw_pitch_roll(0.45, 0.02, 0.0, DVec3::new(0.5, 0.05, 0.35));
-        let tgt = room.render(&cyl, &t_pose);
-        let src = room.render(&cyl, &s_pose);
+        let (tgt, src) = (room.render(&cyl, &t_pose), room.render(&cyl, &s_pose));
         let rel = pose_to_vec(&t_pose.relative_to(&s_pose));
-        let warp = CylWarp::new(cyl, &Device::flex());
-        let out = warp.warp(
-            tensor(src.rgb, [1, 3, h, w]),
-            tensor(tgt.depth, [1, 1, h, w]),
+        let view = CylView { frame: cyl, x0: x0 as u32, crop_width: crop_width as u32, size: (crop_width as u32, h as u32) };
+        let cw = crop_width;
+        let (t_rgb, t_depth) = (crop(&tgt.rgb, 3, w, h, x0, cw), crop(&tgt.depth, 1, w, h, x0, cw));
+        let out = CylWarp::new(view, &Device::flex()).warp(
+            tensor(crop(&src.rgb, 3, w, h, x0, cw), [1, 3, h, cw]),
+            tensor(t_depth, [1, 1, h, cw]),
             pose_vecs(&[rel], &Device::flex()),
         );
         let img = out.image.into_data().try_to_vec::<f32>().unwrap();
         let valid = out.valid.into_data().try_to_vec::<f32>().unwrap();
         let (mut se, mut n) = (0.0f64, 0usize);
-        for i in 0..w * h {
+        for i in 0..cw * h {
             if valid[i] > 0.5 {
                 for c in 0..3 {
-                    se += f64::from(img[c * w * h + i] - tgt.rgb[c * w * h + i]).powi(2);
+                    se += f64::from(img[c * cw * h + i] - t_rgb[c * cw * h + i]).powi(2);
                 }
                 n += 3;
             }
         }
-        assert!(n > w * h * 3 * 9 / 10, "most pixels stay in view");
+        // Forward motion pushes the floor ahead out of the band, so a front crop keeps fewer.
+        assert!(n > cw * h * 3 * 6 / 10, "most pixels stay in view: {n} of {}", cw * h * 3);
         let psnr = 10.0 * (1.0 / (se / n as f64)).log10();
         assert!(psnr >= 30.0, "PSNR {psnr:.1} dB");
+        n as f64 / (3 * cw * h) as f64
+    }
+
+    #[test]
+    fn ground_truth_warp_reproduces_the_target() {
+        let full = gt_warp_psnr(0, 256);
+        // The 180° crop loses the pixels whose source lies beyond its edges (masked, not zeros).
+        let cropped = gt_warp_psnr(64, 128);
+        assert!(cropped < full, "{cropped} vs {full}");
     }
 }
