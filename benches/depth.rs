@@ -8,10 +8,14 @@
 //! where burn's time goes (convolution, wrap-padding copies, upsampling, concatenation,
 //! element-wise).
 //!
-//! Each side runs every case in a fresh process so peaks do not carry over. The peer needs
-//! `onnxruntime onnx numpy` for the Python named by `DEPTH_PEER_PYTHON` (default `python3`);
-//! without them only burn's numbers are printed. `DEPTH_BENCH_RUNS` sets the timed runs
-//! (default 3); `DEPTH_BENCH_QUICK=1` runs only the small size.
+//! Each side runs every case in a fresh process so peaks do not carry over, and the two sides
+//! alternate for `DEPTH_BENCH_ROUNDS` rounds (default 3) of `DEPTH_BENCH_RUNS` timed runs
+//! (default 3) each, so load from other processes hits both alike: it prints the median of the
+//! rounds' medians and the best single run of each side (the least disturbed estimate on a
+//! shared machine), and the least CPU time per run (all threads; the work done, which other
+//! load disturbs less than wall time). The peer needs `onnxruntime onnx numpy` for the Python named by
+//! `DEPTH_PEER_PYTHON` (default `python3`); without them only burn's numbers are printed.
+//! `DEPTH_BENCH_QUICK=1` runs only the small size.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use cylstereo::depth::{DispNetConfig, OPS, OpProfile, WeightsInfo, save_weights};
@@ -28,8 +32,21 @@ fn vm_kib(key: &str) -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     status
         .lines()
-        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok())
+        .find_map(|l| {
+            l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok()
+        })
         .unwrap_or(0)
+}
+
+/// CPU time (user + system, all threads) of this process in ms, from `/proc/self/stat`.
+fn cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> =
+        rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
+    // Clock ticks are 100 Hz on Linux (USER_HZ).
+    f.iter().sum::<f64>() * 10.0
 }
 
 /// Resets the resident high-water mark to the current size (Linux `clear_refs` 5).
@@ -52,11 +69,13 @@ fn random_input(h: usize, w: usize) -> Vec<f32> {
 fn run_case(spec: &str) {
     let parts: Vec<&str> = spec.split(',').collect();
     let (weights, input, output) = (Path::new(parts[0]), Path::new(parts[1]), Path::new(parts[2]));
-    let (h, w, runs): (usize, usize, usize) = (parts[3].parse().unwrap(), parts[4].parse().unwrap(), parts[5].parse().unwrap());
+    let (h, w, runs): (usize, usize, usize) =
+        (parts[3].parse().unwrap(), parts[4].parse().unwrap(), parts[5].parse().unwrap());
     let device = Device::flex();
     let (model, _) = cylstereo::depth::load_weights(weights, &device).expect("bench weights");
     let bytes = std::fs::read(input).unwrap();
-    let data: Vec<f32> = bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let data: Vec<f32> =
+        bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
     let x = Tensor::<4>::from_data(TensorData::new(data, [1, 3, h, w]), &device);
     reset_peak();
     let base = vm_kib("VmRSS");
@@ -64,6 +83,7 @@ fn run_case(spec: &str) {
     let finest: Vec<f32> = warm.finest().clone().into_data().try_into_vec().unwrap();
     drop(warm);
     let mut times = Vec::with_capacity(runs);
+    let cpu = cpu_ms();
     for _ in 0..runs {
         let t = Instant::now();
         let out = model.forward(x.clone());
@@ -71,29 +91,78 @@ fn run_case(spec: &str) {
         let _ = out.finest().clone().into_data();
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
+    let cpu = (cpu_ms() - cpu) / runs as f64;
     let peak = vm_kib("VmHWM");
     let mut profile = OpProfile::enabled();
     let t = Instant::now();
     let _ = model.forward_profiled(x, &mut profile).finest().clone().into_data();
     let profiled = t.elapsed().as_secs_f64() * 1e3;
-    std::fs::write(output, finest.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+    std::fs::write(output, finest.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
+        .unwrap();
     times.sort_by(f64::total_cmp);
-    let ops: Vec<String> = OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
+    let ops: Vec<String> =
+        OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
     println!(
-        "{{\"median_ms\": {}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
+        "{{\"median_ms\": {}, \"min_ms\": {}, \"cpu_ms\": {cpu}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
         times[times.len() / 2],
+        times[0],
         peak.saturating_sub(base) as f64 / 1024.0,
         ops.join(", ")
     );
 }
 
-fn json_field(json: &str, key: &str) -> Option<f64> {
-    let v: serde_json::Value = serde_json::from_str(json.lines().last()?).ok()?;
-    v.get(key)?.as_f64()
+fn json(out: &str) -> Option<serde_json::Value> {
+    serde_json::from_str(out.lines().last()?).ok()
 }
 
 fn read_f32(path: &Path) -> Vec<f32> {
-    std::fs::read(path).unwrap().chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
+    std::fs::read(path)
+        .unwrap()
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect()
+}
+
+/// One side's results over all rounds of a case.
+#[derive(Default)]
+struct Side {
+    medians: Vec<f64>,
+    mins: Vec<f64>,
+    cpus: Vec<f64>,
+    peaks: Vec<f64>,
+    /// burn only: per-op times of the round with the fastest run.
+    ops: Vec<f64>,
+}
+
+impl Side {
+    fn add(&mut self, v: &serde_json::Value) {
+        let min = v["min_ms"].as_f64().unwrap();
+        if self.mins.iter().all(|&m| min < m)
+            && let Some(ops) = v.get("ops_ms").and_then(|o| o.as_array())
+        {
+            self.ops = ops.iter().filter_map(serde_json::Value::as_f64).collect();
+        }
+        self.medians.push(v["median_ms"].as_f64().unwrap());
+        self.mins.push(min);
+        self.cpus.push(v["cpu_ms"].as_f64().unwrap());
+        self.peaks.push(v["peak_mib"].as_f64().unwrap());
+    }
+
+    /// (median of the rounds' medians, best run, least CPU time per run, largest peak).
+    fn summary(&self) -> Option<(f64, f64, f64, f64)> {
+        if self.mins.is_empty() {
+            return None;
+        }
+        let mut m = self.medians.clone();
+        m.sort_by(f64::total_cmp);
+        let best = self.mins.iter().copied().fold(f64::INFINITY, f64::min);
+        let cpu = self.cpus.iter().copied().fold(f64::INFINITY, f64::min);
+        Some((m[m.len() / 2], best, cpu, self.peaks.iter().copied().fold(0.0, f64::max)))
+    }
+}
+
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name).ok().and_then(|r| r.parse().ok()).unwrap_or(default)
 }
 
 fn main() {
@@ -101,16 +170,34 @@ fn main() {
         run_case(&spec);
         return;
     }
-    let runs: usize = std::env::var("DEPTH_BENCH_RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3);
+    let runs = env_usize("DEPTH_BENCH_RUNS", 3);
+    let rounds = env_usize("DEPTH_BENCH_ROUNDS", 3);
     let python = std::env::var("DEPTH_PEER_PYTHON").unwrap_or_else(|_| "python3".into());
-    let peer = cylstereo_root().join("benches/peer_dispnet.py");
+    let peer_script = cylstereo_root().join("benches/peer_dispnet.py");
     let quick = std::env::var("DEPTH_BENCH_QUICK").is_ok_and(|v| v == "1");
     let sizes: &[(usize, usize)] = if quick { &[(128, 512)] } else { &[(128, 512), (512, 2048)] };
     let dir = tempfile::tempdir().unwrap();
-    println!("depth forward, {THREADS} threads, median of {runs} runs (burn flex vs onnxruntime peer, same weights)");
     println!(
-        "{:>6} {:>10} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7} {:>9}   burn time: {}",
-        "width", "input", "burn ms", "peer ms", "ratio", "burn MiB", "peer MiB", "ratio", "max diff",
+        "depth forward, {THREADS} threads; {rounds} alternating rounds of {runs} runs per side (burn flex vs \
+         onnxruntime peer, same weights and input); ratios are burn/peer"
+    );
+    println!(
+        "{:>5} {:>9} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} | burn ms: {}",
+        "width",
+        "input",
+        "burn med",
+        "peer med",
+        "ratio",
+        "burn min",
+        "peer min",
+        "ratio",
+        "burn cpu",
+        "peer cpu",
+        "ratio",
+        "burn MiB",
+        "peer MiB",
+        "ratio",
+        "max diff",
         OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
     );
     for &width in &[1.0, 0.25] {
@@ -124,56 +211,88 @@ fn main() {
                 save_weights(&weights, &config.init(&device), &info, true).unwrap();
             }
             let input = dir.path().join(format!("in{h}.f32"));
-            std::fs::write(&input, random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+            std::fs::write(
+                &input,
+                random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>(),
+            )
+            .unwrap();
             let (burn_out, peer_out) = (dir.path().join("burn.f32"), dir.path().join("peer.f32"));
-            let spec = format!("{},{},{},{h},{w},{runs}", weights.display(), input.display(), burn_out.display());
-            let child = Command::new(std::env::current_exe().unwrap())
-                .env(CASE_VAR, spec)
-                .env("RAYON_NUM_THREADS", THREADS.to_string())
-                .output()
-                .expect("bench child runs");
-            let burn = String::from_utf8_lossy(&child.stdout).into_owned();
-            assert!(child.status.success(), "burn case failed: {}", String::from_utf8_lossy(&child.stderr));
-            let peer = Command::new(&python)
-                .arg(&peer)
-                .args(["--weights", &weights.to_string_lossy(), "--input", &input.to_string_lossy()])
-                .args(["--output", &peer_out.to_string_lossy(), "--height", &h.to_string(), "--width", &w.to_string()])
-                .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
-                .env("OMP_NUM_THREADS", THREADS.to_string())
-                .output();
-            let peer = match peer {
-                Ok(o) if o.status.success() => Some(String::from_utf8_lossy(&o.stdout).into_owned()),
-                Ok(o) => {
-                    eprintln!("peer failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
-                    None
+            let (mut burn, mut peer) = (Side::default(), Side::default());
+            for _ in 0..rounds {
+                let spec = format!(
+                    "{},{},{},{h},{w},{runs}",
+                    weights.display(),
+                    input.display(),
+                    burn_out.display()
+                );
+                let child = Command::new(std::env::current_exe().unwrap())
+                    .env(CASE_VAR, spec)
+                    .env("RAYON_NUM_THREADS", THREADS.to_string())
+                    .output()
+                    .expect("bench child runs");
+                assert!(
+                    child.status.success(),
+                    "burn case failed: {}",
+                    String::from_utf8_lossy(&child.stderr)
+                );
+                burn.add(&json(&String::from_utf8_lossy(&child.stdout)).expect("burn case JSON"));
+                let out = Command::new(&python)
+                    .arg(&peer_script)
+                    .args([
+                        "--weights",
+                        &weights.to_string_lossy(),
+                        "--input",
+                        &input.to_string_lossy(),
+                    ])
+                    .args([
+                        "--output",
+                        &peer_out.to_string_lossy(),
+                        "--height",
+                        &h.to_string(),
+                        "--width",
+                        &w.to_string(),
+                    ])
+                    .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
+                    .env("OMP_NUM_THREADS", THREADS.to_string())
+                    .output();
+                match out {
+                    Ok(o) if o.status.success() => {
+                        peer.add(&json(&String::from_utf8_lossy(&o.stdout)).expect("peer JSON"))
+                    }
+                    Ok(o) => {
+                        eprintln!(
+                            "peer failed: {}",
+                            String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")
+                        );
+                        break;
+                    }
+                    Err(e) => {
+                        eprintln!("peer not run ({python}: {e})");
+                        break;
+                    }
                 }
-                Err(e) => {
-                    eprintln!("peer not run ({python}: {e})");
-                    None
-                }
-            };
-            let b_ms = json_field(&burn, "median_ms").unwrap();
-            let b_mib = json_field(&burn, "peak_mib").unwrap();
-            let ops = serde_json::from_str::<serde_json::Value>(burn.lines().last().unwrap()).unwrap()["ops_ms"].clone();
-            let ops: Vec<String> = ops.as_array().unwrap().iter().map(|v| format!("{:.0}", v.as_f64().unwrap())).collect();
-            let (p_ms, p_mib, diff) = match &peer {
-                Some(p) => {
-                    let (a, b) = (read_f32(&burn_out), read_f32(&peer_out));
-                    let d = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
-                    (json_field(p, "median_ms"), json_field(p, "peak_mib"), Some(d))
-                }
-                None => (None, None, None),
-            };
-            let fmt = |v: Option<f64>, p: usize| v.map_or("-".into(), |v| format!("{v:.p$}"));
+            }
+            let (b_med, b_min, b_cpu, b_mib) = burn.summary().unwrap();
+            let p = peer.summary();
+            let diff = p.map(|_| {
+                let (a, b) = (read_f32(&burn_out), read_f32(&peer_out));
+                a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max)
+            });
+            let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+            let r = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
             println!(
-                "{width:>6} {:>10} {b_ms:>10.1} {:>10} {:>7} {b_mib:>9.1} {:>9} {:>7} {:>9}   {} ms",
+                "{width:>5} {:>9} | {b_med:>8.1} {:>8} {:>6} | {b_min:>8.1} {:>8} {:>6} | {b_cpu:>8.1} {:>8} {:>6} | {b_mib:>8.1} {:>8} {:>6} | {:>8} | {}",
                 format!("{h}x{w}"),
-                fmt(p_ms, 1),
-                fmt(p_ms.map(|p| b_ms / p), 2),
-                fmt(p_mib, 1),
-                fmt(p_mib.map(|p| b_mib / p.max(1e-3)), 2),
+                f(p.map(|p| p.0)),
+                r(p.map(|p| b_med / p.0)),
+                f(p.map(|p| p.1)),
+                r(p.map(|p| b_min / p.1)),
+                f(p.map(|p| p.2)),
+                r(p.map(|p| b_cpu / p.2)),
+                f(p.map(|p| p.3)),
+                r(p.map(|p| b_mib / p.3.max(1e-3))),
                 diff.map_or("-".into(), |d| format!("{d:.1e}")),
-                ops.join(" / ")
+                burn.ops.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(" / ")
             );
         }
     }

@@ -1,6 +1,7 @@
 //! The depth network: a cylindrical DispNet with wrap padding.
 //!
-//! - [`wrap`]: horizontal wrap padding and [`WrapConv2d`];
+//! - [`wrap`]: horizontal wrap padding and [`WrapConv2d`]; [`im2col`]: convolution as one
+//!   matrix product for small layers;
 //! - [`upconv`]: wrap-aware 2× transposed convolution [`WrapUpConv2d`];
 //! - [`upsample`]: wrap-aware 2× bilinear upsampling of disparities;
 //! - [`model`]: the network ([`DispNet`], [`DispNetConfig`]);
@@ -12,6 +13,7 @@
 
 pub mod device;
 pub mod guided;
+pub mod im2col;
 pub mod infer;
 pub mod model;
 pub mod profile;
@@ -23,14 +25,18 @@ pub mod wrap;
 
 pub use device::{DeviceChoice, NoGpuSupport};
 pub use guided::{GuidedConfig, guided_upsample};
-pub use infer::{DepthEstimate, InferError, InferOptions, OutputCamera, estimate_depth, image_to_tensor};
-pub use model::{ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size};
+pub use infer::{
+    DepthEstimate, InferError, InferOptions, OutputCamera, estimate_depth, image_to_tensor,
+};
+pub use model::{
+    ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size,
+};
 pub use profile::{OPS, Op, OpProfile};
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
 pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 pub use upsample::upsample2x;
 pub use weights::{
-    FORMAT_VERSION, WeightsError, WeightsInfo, load_weights, load_weights_bytes, read_weights_info, save_weights,
-    weights_to_bytes,
+    FORMAT_VERSION, WeightsError, WeightsInfo, load_weights, load_weights_bytes, read_weights_info,
+    save_weights, weights_to_bytes,
 };
 pub use wrap::{WrapConv2d, WrapConv2dConfig, wrap_pad_w, wrap_padding};

@@ -17,7 +17,9 @@
 //!   `W − 2 + p`, so a `p`-th right column would never be read (output width `W/2`, `W` even);
 //!
 //! and then runs the convolution with horizontal padding 0 and vertical zero padding `p` (done by
-//! the convolution itself, so no vertical copy is made).
+//! the convolution itself, so no vertical copy is made). Layers with at most
+//! [`IM2COL_MAX_PIXELS`] output pixels run as one matrix product instead
+//! ([`super::im2col`]), which needs the vertical padding as a copy (small at those sizes).
 //!
 //! **Roll commutation.** Let `R_r` roll columns by `r` (`(R_r x)[c] = x[(c − r) mod W]`). Because
 //! every output column is a function of input columns taken modulo `W`, a stride-`s` layer `f`
@@ -26,12 +28,13 @@
 //! rolls each output at scale `1/σ` by exactly `k/σ` columns. With zero padding (`wrap = false`,
 //! the `--no-wrap` ablation) this only holds away from the seam.
 
+use super::im2col::{IM2COL_MAX_PIXELS, conv2d_im2col};
 use super::profile::{Op, OpProfile};
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::tensor::module::conv2d;
-use burn::tensor::ops::ConvOptions;
+use burn::tensor::ops::{ConvOptions, PadMode};
 use burn::tensor::{Device, Tensor};
 
 /// Pads the last (width) axis of an `[N, C, H, W]` tensor circularly: `left` columns copied from
@@ -129,15 +132,21 @@ impl WrapConv2d {
         let k = self.conv.kernel_size[0];
         let s = self.conv.stride[0];
         let p = (k - 1) / 2;
+        let [_, _, h, w] = x.dims();
         let (x, horizontal) = if self.wrap {
             let (l, r) = wrap_padding(k, s);
             (profile.time(Op::Pad, || wrap_pad_w(x, l, r)), (0, 0))
         } else {
             (x, (p, p))
         };
-        let options = ConvOptions::new_with_padding([s, s], [(p, p), horizontal], [1, 1], 1);
+        let weight = self.conv.weight.val();
         let bias = self.conv.bias.as_ref().map(|b| b.val());
-        profile.time(Op::Conv, || conv2d(x, self.conv.weight.val(), bias, options))
+        if h.div_ceil(s) * w.div_ceil(s) <= IM2COL_MAX_PIXELS {
+            let x = profile.time(Op::Pad, || x.pad([(p, p), horizontal], PadMode::Constant(0.0)));
+            return profile.time(Op::Conv, || conv2d_im2col(x, weight, bias, s));
+        }
+        let options = ConvOptions::new_with_padding([s, s], [(p, p), horizontal], [1, 1], 1);
+        profile.time(Op::Conv, || conv2d(x, weight, bias, options))
     }
 }
 
@@ -156,7 +165,10 @@ mod tests {
 
     #[test]
     fn wrap_pad_takes_columns_from_the_opposite_edge() {
-        let x = Tensor::<4>::from_data(TensorData::new(vec![0.0f32, 1., 2., 3., 4.], [1, 1, 1, 5]), &device());
+        let x = Tensor::<4>::from_data(
+            TensorData::new(vec![0.0f32, 1., 2., 3., 4.], [1, 1, 1, 5]),
+            &device(),
+        );
         let y = wrap_pad_w(x, 2, 1).into_data().try_into_vec::<f32>().unwrap();
         assert_eq!(y, vec![3., 4., 0., 1., 2., 3., 4., 0.]);
     }
@@ -188,7 +200,8 @@ mod tests {
     fn zero_padded_conv_breaks_roll_commutation_at_the_seam() {
         let layer = WrapConv2dConfig::new([2, 3], 3, false).init(&device());
         let x = Tensor::<4>::random([1, 2, 6, 16], Distribution::Normal(0.0, 1.0), &device());
-        let d = max_abs_diff(layer.forward(x.clone().roll_dim(4, 3)), layer.forward(x).roll_dim(4, 3));
+        let d =
+            max_abs_diff(layer.forward(x.clone().roll_dim(4, 3)), layer.forward(x).roll_dim(4, 3));
         assert!(d > 1e-3, "zero padding unexpectedly commuted with a roll ({d})");
     }
 
