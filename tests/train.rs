@@ -2,7 +2,6 @@
 
 mod common;
 
-use common::{bin, run};
 use burn::optim::AdamConfig;
 use burn::tensor::Device;
 use cylstereo::depth::read_weights_info;
@@ -10,8 +9,18 @@ use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
 use cylstereo::train::log::{LogEntry, read_log};
 use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use std::collections::BTreeMap;
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The binary under test: `$CYLSTEREO_BIN` when set, else Cargo's. (Worktrees that share one
+/// target folder replace each other's binary; pointing at a copy keeps a run consistent.)
+fn bin() -> PathBuf {
+    std::env::var_os("CYLSTEREO_BIN").map_or_else(common::bin, PathBuf::from)
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(bin()).args(args).output().expect("binary runs")
+}
 
 /// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
 /// per frame through the toy room: two for training, one for validation.
@@ -235,7 +244,8 @@ fn trains_on_a_field_of_view_crop() {
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r = tmp.path().join("run");
-    train(&data, &r, &["--fov", "180", "--size", "128x32", "--steps", "2", "--batch", "2", "--val-every", "0"]);
+    // The 180° crop is 128×32: the helper's --size.
+    train(&data, &r, &["--fov", "180", "--steps", "2", "--batch", "2", "--val-every", "0"]);
     assert_eq!(entries(&r, "train").len(), 2);
     let out = run(&["train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("r2").to_str().unwrap(), "--fov", "90"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("no 90° crop"), "{}", String::from_utf8_lossy(&out.stderr));
