@@ -19,13 +19,22 @@ fn bin() -> PathBuf {
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(bin()).args(args).output().expect("binary runs")
+    Command::new(bin())
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
 
 /// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
 /// per frame through the toy room: two for training, one for validation.
 fn toy_data(dir: &Path) {
-    let cfg = ToyDataset { size: (128, 32), h_max: 1.0, drives: 3, frames: 8, step: 0.25 };
+    let cfg = ToyDataset {
+        size: (128, 32),
+        h_max: 1.0,
+        drives: 3,
+        frames: 8,
+        step: 0.25,
+    };
     write_toy_dataset(dir, &cfg).unwrap();
 }
 
@@ -45,26 +54,38 @@ fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
     ];
     args.extend_from_slice(extra);
     let out = run(&args);
-    assert!(out.status.success(), "train failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "train failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
 fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
-    read_log(&run_dir.join("log.jsonl")).unwrap().into_iter().filter(|e| e.kind == kind).collect()
+    read_log(&run_dir.join("log.jsonl"))
+        .unwrap()
+        .into_iter()
+        .filter(|e| e.kind == kind)
+        .collect()
 }
 
 /// The tensors of a safetensors buffer by name (the byte layout of a file depends on map
 /// iteration order, so files are compared tensor by tensor).
 fn tensors(bytes: &[u8]) -> BTreeMap<String, (serde_json::Value, Vec<u8>)> {
     let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-    let header: serde_json::Map<String, serde_json::Value> = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    let header: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_slice(&bytes[8..8 + n]).unwrap();
     let data = &bytes[8 + n..];
     header
         .into_iter()
         .filter(|(k, _)| k != "__metadata__")
         .map(|(k, v)| {
             let o = v["data_offsets"].as_array().unwrap();
-            let (a, b) = (o[0].as_u64().unwrap() as usize, o[1].as_u64().unwrap() as usize);
+            let (a, b) = (
+                o[0].as_u64().unwrap() as usize,
+                o[1].as_u64().unwrap() as usize,
+            );
             (k, (v["shape"].clone(), data[a..b].to_vec()))
         })
         .collect()
@@ -83,7 +104,18 @@ fn short_training_learns_deterministically() {
     let data = tmp.path().join("data");
     toy_data(&data);
     let opts = |steps: &'static str| {
-        ["--steps", steps, "--lr", "2e-3", "--smooth-weight", "0.01", "--val-every", "150", "--checkpoint-every", "150"]
+        [
+            "--steps",
+            steps,
+            "--lr",
+            "2e-3",
+            "--smooth-weight",
+            "0.01",
+            "--val-every",
+            "150",
+            "--checkpoint-every",
+            "150",
+        ]
     };
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     train(&data, &a, &opts("150"));
@@ -92,11 +124,16 @@ fn short_training_learns_deterministically() {
     let log_b = std::fs::read_to_string(b.join("log.jsonl")).unwrap();
     // b = the step-0 validation, 20 steps, and its final validation (step 20 is its last).
     let prefix: Vec<&str> = log_b.lines().take(21).collect();
-    assert_eq!(prefix, log_a.lines().take(21).collect::<Vec<_>>(), "same seed, same trajectory");
+    assert_eq!(
+        prefix,
+        log_a.lines().take(21).collect::<Vec<_>>(),
+        "same seed, same trajectory"
+    );
 
     let t = entries(&a, "train");
     assert_eq!(t.len(), 150);
-    let mean = |es: &[LogEntry]| es.iter().map(|e| value(e, "photometric")).sum::<f64>() / es.len() as f64;
+    let mean =
+        |es: &[LogEntry]| es.iter().map(|e| value(e, "photometric")).sum::<f64>() / es.len() as f64;
     let (first, last) = (mean(&t[..10]), mean(&t[t.len() - 10..]));
     assert!(last <= 0.7 * first, "photometric {first:.4} → {last:.4}");
     let v = entries(&a, "val");
@@ -113,7 +150,15 @@ fn resume_continues_bit_for_bit() {
     let data = tmp.path().join("data");
     toy_data(&data);
     let (full, split) = (tmp.path().join("full"), tmp.path().join("split"));
-    let args = ["--steps", "12", "--checkpoint-every", "3", "--val-every", "0", "--explain"];
+    let args = [
+        "--steps",
+        "12",
+        "--checkpoint-every",
+        "3",
+        "--val-every",
+        "0",
+        "--explain",
+    ];
     train(&data, &full, &args);
     let mut first: Vec<&str> = args.to_vec();
     first.extend(["--stop-after", "7"]);
@@ -124,14 +169,26 @@ fn resume_continues_bit_for_bit() {
     let mut text = std::fs::read_to_string(&log).unwrap();
     text.push_str("{\"step\":8,\"kind\":\"train\",\"total\":1.0}\n");
     std::fs::write(&log, text).unwrap();
-    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", split.to_str().unwrap(), "--resume"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        split.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 
     let read = |p: &Path| std::fs::read(p).unwrap();
     // Both networks (the optimiser state's byte order follows a hash map, so compare through
     // the weights it produced).
     let weights = |r: &Path| {
-        let (state, models, _) = load_checkpoint(r, &Device::flex(), AdamConfig::new().init()).unwrap();
+        let (state, models, _) =
+            load_checkpoint(r, &Device::flex(), AdamConfig::new().init()).unwrap();
         (state, models_to_bytes(&models).unwrap())
     };
     let ((sa, ma), (sb, mb)) = (weights(&full), weights(&split));
@@ -141,14 +198,35 @@ fn resume_continues_bit_for_bit() {
     for (k, v) in &ta {
         assert!(v == &tb[k], "tensor {k} differs");
     }
-    assert_eq!(String::from_utf8(read(&full.join("log.jsonl"))).unwrap(), String::from_utf8(read(&log)).unwrap());
-    let (wa, wb) = (tmp.path().join("a.safetensors"), tmp.path().join("b.safetensors"));
+    assert_eq!(
+        String::from_utf8(read(&full.join("log.jsonl"))).unwrap(),
+        String::from_utf8(read(&log)).unwrap()
+    );
+    let (wa, wb) = (
+        tmp.path().join("a.safetensors"),
+        tmp.path().join("b.safetensors"),
+    );
     for (r, w) in [(&full, &wa), (&split, &wb)] {
-        let out = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let out = run(&[
+            "export-weights",
+            r.to_str().unwrap(),
+            "-o",
+            w.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
-    assert_eq!(read_weights_info(&wa).unwrap(), read_weights_info(&wb).unwrap());
-    assert!(tensors(&read(&wa)) == tensors(&read(&wb)), "exported weights differ");
+    assert_eq!(
+        read_weights_info(&wa).unwrap(),
+        read_weights_info(&wb).unwrap()
+    );
+    assert!(
+        tensors(&read(&wa)) == tensors(&read(&wb)),
+        "exported weights differ"
+    );
 }
 
 /// Exported weights are what `cylstereo depth` loads.
@@ -160,10 +238,24 @@ fn exported_weights_run_in_the_depth_command() {
     let r = tmp.path().join("run");
     train(&data, &r, &["--steps", "2", "--val-every", "0"]);
     let w = tmp.path().join("m.safetensors");
-    let out = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "export-weights",
+        r.to_str().unwrap(),
+        "-o",
+        w.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // Refuses to overwrite without --force.
-    let again = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
+    let again = run(&[
+        "export-weights",
+        r.to_str().unwrap(),
+        "-o",
+        w.to_str().unwrap(),
+    ]);
     assert!(!again.status.success());
     let frame = data.join("drive00/fov360/rgb/000001.png");
     let depth = tmp.path().join("d.exr");
@@ -177,7 +269,11 @@ fn exported_weights_run_in_the_depth_command() {
         "-o",
         depth.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(depth.exists());
 }
 
@@ -186,14 +282,37 @@ fn train_reports_bad_inputs() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("run");
     let missing = tmp.path().join("nothing");
-    let out = run(&["train", "--data", missing.to_str().unwrap(), "-o", r.to_str().unwrap(), "--steps", "1"]);
+    let out = run(&[
+        "train",
+        "--data",
+        missing.to_str().unwrap(),
+        "-o",
+        r.to_str().unwrap(),
+        "--steps",
+        "1",
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("dataset.json"));
-    let out = run(&["train", "--data", missing.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume"]);
+    let out = run(&[
+        "train",
+        "--data",
+        missing.to_str().unwrap(),
+        "-o",
+        r.to_str().unwrap(),
+        "--resume",
+    ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("no checkpoint"));
     let data = tmp.path().join("data");
     toy_data(&data);
-    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--size", "100x32"]);
+    let out = run(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        r.to_str().unwrap(),
+        "--size",
+        "100x32",
+    ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("multiple of 128"));
 }
 
@@ -208,28 +327,60 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
     for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
         let img = image::RgbImage::from_fn(256, 128, |x, y| {
             let band = (x + 32 * k) % 256 < 64;
-            image::Rgb(if band { [230, 200, 60] } else { [20, (y * 2) as u8, 90] })
+            image::Rgb(if band {
+                [230, 200, 60]
+            } else {
+                [20, (y * 2) as u8, 90]
+            })
         });
         img.save(frames.join(format!("f{i:02}.png"))).unwrap();
     }
     let out_dir = tmp.path().join("ds");
-    let out = run(&["prepare-video", frames.to_str().unwrap(), "-o", out_dir.to_str().unwrap(), "--size", "128x32"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
+    let out = run(&[
+        "prepare-video",
+        frames.to_str().unwrap(),
+        "-o",
+        out_dir.to_str().unwrap(),
+        "--size",
+        "128x32",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb"))
+        .unwrap()
+        .count();
     assert_eq!(kept, 4);
-    assert_eq!(std::fs::read_to_string(out_dir.join("train.txt")).unwrap().lines().count(), 2);
+    assert_eq!(
+        std::fs::read_to_string(out_dir.join("train.txt"))
+            .unwrap()
+            .lines()
+            .count(),
+        2
+    );
     let r = tmp.path().join("run");
     train(&out_dir, &r, &["--steps", "1", "--batch", "2"]);
 
     let video = tmp.path().join("clip.mp4");
     std::fs::write(&video, b"not really a video").unwrap();
     let out = Command::new(bin())
-        .args(["prepare-video", video.to_str().unwrap(), "-o", tmp.path().join("v").to_str().unwrap()])
+        .args([
+            "prepare-video",
+            video.to_str().unwrap(),
+            "-o",
+            tmp.path().join("v").to_str().unwrap(),
+        ])
         .env("PATH", "")
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("ffmpeg"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("ffmpeg"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// A 180° crop of a synthetic drive trains (zero padding, columns masked beyond the crop), and a
@@ -239,14 +390,54 @@ fn trains_on_a_field_of_view_crop() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("synth");
     let out = run(&[
-        "synth", "--towns", "2", "--drives", "1", "--frames", "6", "--size", "256x32", "--fov", "360,180", "-o",
+        "synth",
+        "--towns",
+        "2",
+        "--drives",
+        "1",
+        "--frames",
+        "6",
+        "--size",
+        "256x32",
+        "--fov",
+        "360,180",
+        "-o",
         data.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let r = tmp.path().join("run");
     // The 180° crop is 128×32: the helper's --size.
-    train(&data, &r, &["--fov", "180", "--steps", "2", "--batch", "2", "--val-every", "0"]);
+    train(
+        &data,
+        &r,
+        &[
+            "--fov",
+            "180",
+            "--steps",
+            "2",
+            "--batch",
+            "2",
+            "--val-every",
+            "0",
+        ],
+    );
     assert_eq!(entries(&r, "train").len(), 2);
-    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("r2").to_str().unwrap(), "--fov", "90"]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no 90° crop"), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        tmp.path().join("r2").to_str().unwrap(),
+        "--fov",
+        "90",
+    ]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("no 90° crop"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -40,6 +40,11 @@ pub fn run(args: ExportWeightsArgs) -> Result<()> {
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     save_weights(&args.output, &models.depth, &info, args.out.force)?;
-    eprintln!("{}: depth network of {} after {} steps", args.output.display(), args.run.display(), state.step);
+    eprintln!(
+        "{}: depth network of {} after {} steps",
+        args.output.display(),
+        args.run.display(),
+        state.step
+    );
     Ok(())
 }

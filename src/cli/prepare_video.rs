@@ -38,8 +38,16 @@ pub fn run(args: PrepareVideoArgs) -> Result<()> {
         bail!("--fps must be positive, got {}", args.fps);
     }
     let (w, h) = args.size;
-    let h_max = args.h_max.unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
-    let cfg = VideoConfig { size: args.size, h_max, fps: args.fps, min_diff: args.min_diff, force: args.out.force };
+    let h_max = args
+        .h_max
+        .unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
+    let cfg = VideoConfig {
+        size: args.size,
+        h_max,
+        fps: args.fps,
+        min_diff: args.min_diff,
+        force: args.out.force,
+    };
     let bar = progress_bar(0, "frames");
     let summary = prepare_video(&args.input, &args.output, &cfg, &mut |done, total| {
         bar.set_length(total as u64);

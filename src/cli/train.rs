@@ -108,7 +108,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
         Start::Resume(args.steps)
     } else {
         if ckpt.exists() && !args.out.force {
-            bail!("{}: a run already exists here (use --resume to continue or --force to restart)", ckpt.display());
+            bail!(
+                "{}: a run already exists here (use --resume to continue or --force to restart)",
+                ckpt.display()
+            );
         }
         Start::Fresh
     };
@@ -146,15 +149,26 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let mut report = |r: &StepReport| {
         bar.set_length(r.total);
         bar.set_position(r.step);
-        let mut msg = format!("loss {:.4} photo {:.4} {:.2} steps/s", r.losses.total, r.losses.photometric, r.steps_per_s);
+        let mut msg = format!(
+            "loss {:.4} photo {:.4} {:.2} steps/s",
+            r.losses.total, r.losses.photometric, r.steps_per_s
+        );
         if let Some(v) = &r.val {
             msg.push_str(&format!(" val abs_rel {:.3}", v.abs_rel));
         }
         bar.set_message(msg);
     };
-    let opts = RunOptions { workers: args.workers.max(1), stop_after: args.stop_after };
+    let opts = RunOptions {
+        workers: args.workers.max(1),
+        stop_after: args.stop_after,
+    };
     let state = train(config, &args.output, start, opts, &mut report)?;
     bar.finish();
-    eprintln!("{}: {} steps done, checkpoint {}", args.output.display(), state.step, ckpt.display());
+    eprintln!(
+        "{}: {} steps done, checkpoint {}",
+        args.output.display(),
+        state.step,
+        ckpt.display()
+    );
     Ok(())
 }

@@ -39,6 +39,6 @@ pub mod ssim;
 pub mod step;
 pub mod toy;
 pub mod validate;
-pub mod view;
 pub mod video;
+pub mod view;
 pub mod warp;

@@ -94,11 +94,18 @@ pub fn train(
     report: &mut dyn FnMut(&StepReport),
 ) -> Result<TrainState, TrainError> {
     let device = Device::flex().autodiff();
-    std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir { path: run.to_owned(), source })?;
+    std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir {
+        path: run.to_owned(),
+        source,
+    })?;
     let (mut state, mut models, mut optim) = match start {
         Start::Fresh => {
             let train = Dataset::open(&config.data, "train", config.fov)?;
-            let state = TrainState { config, step: 0, h_max: train.h_max };
+            let state = TrainState {
+                config,
+                step: 0,
+                h_max: train.h_max,
+            };
             device.seed(state.config.seed);
             let models = TrainModels::init(state.depth_config(), state.pose_config(), &device);
             (state, models, adam())
@@ -115,7 +122,9 @@ pub fn train(
     let (w, h) = cfg.size;
     check_input_size(w as usize, h as usize).map_err(TrainError::Options)?;
     if cfg.batch == 0 || cfg.checkpoint_every == 0 {
-        return Err(TrainError::Options("--batch and --checkpoint-every must be positive".into()));
+        return Err(TrainError::Options(
+            "--batch and --checkpoint-every must be positive".into(),
+        ));
     }
     let train_set = Arc::new(Dataset::open(&cfg.data, "train", cfg.fov)?);
     let val_set = Dataset::open(&cfg.data, "val", cfg.fov)?;
@@ -133,7 +142,14 @@ pub fn train(
     let end = opts.stop_after.map_or(cfg.steps, |s| s.min(cfg.steps));
     let mut loader = Prefetcher::start(
         Arc::clone(&train_set),
-        PrefetchConfig { seed: cfg.seed, batch: cfg.batch, first: state.step, end, size: cfg.size, workers: opts.workers },
+        PrefetchConfig {
+            seed: cfg.seed,
+            batch: cfg.batch,
+            first: state.step,
+            end,
+            size: cfg.size,
+            workers: opts.workers,
+        },
     );
     if state.step == 0 && cfg.val_every > 0 {
         // The untrained network's metrics: the baseline of the run's learning curve.
@@ -144,7 +160,9 @@ pub fn train(
     let started = Instant::now();
     let first_step = state.step;
     while state.step < end {
-        let samples = loader.next_batch().ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
+        let samples = loader
+            .next_batch()
+            .ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
         let batch = to_batch(samples, cfg.size, &device);
         let (next, losses) = train_step(models, &mut optim, &objective, &batch, cfg.lr);
         models = next;
@@ -154,14 +172,25 @@ pub fn train(
         if state.step % cfg.checkpoint_every == 0 || done {
             save_checkpoint(run, &state, &models, &optim)?;
         }
-        let val_due = cfg.val_every > 0 && (state.step % cfg.val_every == 0 || state.step == cfg.steps);
-        let val = if val_due { validate(&models.depth, &val_set, cfg.size, cfg.val_samples, &device) } else { None };
+        let val_due =
+            cfg.val_every > 0 && (state.step % cfg.val_every == 0 || state.step == cfg.steps);
+        let val = if val_due {
+            validate(&models.depth, &val_set, cfg.size, cfg.val_samples, &device)
+        } else {
+            None
+        };
         if let Some(v) = &val {
             log.write(state.step, "val", v)?;
         }
         let secs = started.elapsed().as_secs_f64().max(1e-9);
         let steps_per_s = (state.step - first_step) as f64 / secs;
-        report(&StepReport { step: state.step, total: cfg.steps, losses, steps_per_s, val });
+        report(&StepReport {
+            step: state.step,
+            total: cfg.steps,
+            losses,
+            steps_per_s,
+            val,
+        });
     }
     Ok(state)
 }

@@ -23,7 +23,11 @@ pub struct StepLosses {
 pub fn forward_loss(models: &TrainModels, objective: &Objective, batch: &Batch) -> LossParts {
     let disps = models.depth.forward(batch.target.clone()).0.to_vec();
     let pose = models.pose.forward(batch.target.clone(), &batch.sources);
-    let pred = Predictions { disps, poses: pose.poses, masks: pose.masks };
+    let pred = Predictions {
+        disps,
+        poses: pose.poses,
+        masks: pose.masks,
+    };
     objective.compute(batch.target.clone(), &batch.sources, &pred)
 }
 

@@ -21,22 +21,43 @@ pub fn sample_to_grid(gt: &DepthMap, w: u32, h: u32) -> DepthMap {
             data.push(gt.data[gy * gt.width as usize + gx]);
         }
     }
-    DepthMap { width: w, height: h, data }
+    DepthMap {
+        width: w,
+        height: h,
+        data,
+    }
 }
 
 /// Mean depth errors over up to `max_samples` samples of `val` with ground truth, or `None` when
 /// there are none (or none has a valid pixel).
-pub fn validate(depth: &DispNet, val: &Dataset, size: (u32, u32), max_samples: usize, device: &Device) -> Option<DepthErrors> {
+pub fn validate(
+    depth: &DispNet,
+    val: &Dataset,
+    size: (u32, u32),
+    max_samples: usize,
+    device: &Device,
+) -> Option<DepthErrors> {
     let net = depth.valid();
     let opts = DepthEvalOptions::default();
     let mut results = Vec::new();
-    for files in val.samples.iter().filter(|s| s.depth.is_some()).take(max_samples) {
-        let Ok(sample) = load_sample(files, size) else { continue };
+    for files in val
+        .samples
+        .iter()
+        .filter(|s| s.depth.is_some())
+        .take(max_samples)
+    {
+        let Ok(sample) = load_sample(files, size) else {
+            continue;
+        };
         let gt = sample.depth.clone()?;
         let batch = to_batch(vec![sample], size, device);
         let disp = net.forward(batch.target).0[0].clone();
         let pred: Vec<f32> = disp.recip().into_data().try_to_vec::<f32>().ok()?;
-        let pred = DepthMap { width: size.0, height: size.1, data: pred };
+        let pred = DepthMap {
+            width: size.0,
+            height: size.1,
+            data: pred,
+        };
         if let Ok(r) = evaluate_depth(&sample_to_grid(&gt, size.0, size.1), &pred, &opts) {
             results.push(r.errors);
         }
