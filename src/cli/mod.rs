@@ -5,13 +5,16 @@ mod common;
 mod convert;
 mod depth;
 mod eval;
+mod export_weights;
 mod info;
 mod init_weights;
 mod mesh;
+mod prepare_video;
 mod render;
 mod scene;
 mod stereo;
 mod synth;
+mod train;
 
 pub use common::{InputArgs, OutputArgs, Stages, parse_size, progress_bar};
 
@@ -47,6 +50,12 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Evaluate predicted depth or poses against ground truth (SfMLearner's metrics).
     Eval(eval::EvalArgs),
+    /// Train the depth network self-supervised on cylindrical video (SfMLearner on the cylinder).
+    Train(train::TrainArgs),
+    /// Write a training run's depth network in the weights format of `cylstereo depth`.
+    ExportWeights(export_weights::ExportWeightsArgs),
+    /// Convert a panoramic video (file or folder of equirectangular frames) into a training dataset.
+    PrepareVideo(prepare_video::PrepareVideoArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -75,5 +84,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::InitWeights(a) => init_weights::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Train(a) => train::run(a),
+        Command::ExportWeights(a) => export_weights::run(a),
+        Command::PrepareVideo(a) => prepare_video::run(a),
     }
 }
