@@ -1,6 +1,7 @@
 //! `cylstereo depth`: relative depth of a panorama with the cylindrical DispNet.
 
-use super::{InputArgs, OutputArgs, parse_size, progress_bar};
+use super::scene::DepthNetArgs;
+use super::{InputArgs, OutputArgs, progress_bar};
 use crate::depth::{DeviceChoice, InferOptions, OutputCamera, WeightsSource, estimate_depth};
 use crate::io::check_output;
 use crate::pano::{read_panorama, write_depth_exr, write_depth_preview};
@@ -40,17 +41,9 @@ pub struct DepthArgs {
     /// Also write an 8-bit colour preview of the depth (.png).
     #[arg(long)]
     pub preview: Option<PathBuf>,
-    /// Network weights (.safetensors from training or `cylstereo init-weights`). Required until
-    /// a trained model is bundled with the binary.
-    #[arg(long)]
-    pub weights: Option<PathBuf>,
-    /// Where the network runs.
-    #[arg(long, value_enum, default_value_t)]
-    pub device: DeviceArg,
-    /// Network cylinder size WxH (width a multiple of 128); default: the size the weights were
-    /// trained at.
-    #[arg(long, value_parser = parse_size)]
-    pub net_size: Option<(u32, u32)>,
+    /// The network and where it runs.
+    #[command(flatten)]
+    pub net: DepthNetArgs,
     /// Write depth on the network's cylinder (its h_max and aspect, at the input's width)
     /// instead of the input's own projection and size.
     #[arg(long)]
@@ -74,15 +67,15 @@ pub fn run(args: DepthArgs) -> Result<()> {
     if let Some(p) = &args.preview {
         check_output(p, args.out.force)?;
     }
-    let source = WeightsSource::resolve(args.weights.clone())?;
-    let device = args.device.choice().device()?;
+    let source = WeightsSource::resolve(args.net.weights.clone())?;
+    let device = args.net.device.choice().device()?;
     let bar = progress_bar(4, "depth");
     let (model, info) = source.load(&device)?;
     bar.inc(1);
     let pano = read_panorama(&args.input, &args.input_args.read_options())?;
     bar.inc(1);
     let options = InferOptions {
-        net_size: args.net_size,
+        net_size: args.net.net_size,
         output: if args.cylinder { OutputCamera::Cylinder } else { OutputCamera::Input },
         ..InferOptions::default()
     };

@@ -100,7 +100,8 @@ impl ScaleArgs {
 /// The depth network, for scenes given as a photo without a depth map.
 #[derive(Debug, Clone, Args)]
 pub struct DepthNetArgs {
-    /// Depth network weights (.safetensors); default: the model bundled with the binary.
+    /// Depth network weights (.safetensors from `export-weights` or `init-weights`); default:
+    /// the model bundled with the binary, if this build has one.
     #[arg(long)]
     pub weights: Option<PathBuf>,
     /// Where the depth network runs.
