@@ -9,21 +9,9 @@ use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
 use cylstereo::train::log::{LogEntry, read_log};
 use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-/// The binary under test: `$CYLSTEREO_BIN` when set, else Cargo's. (Worktrees that share one
-/// target folder replace each other's binary; pointing at a copy keeps a run consistent.)
-fn bin() -> PathBuf {
-    std::env::var_os("CYLSTEREO_BIN").map_or_else(common::bin, PathBuf::from)
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use std::path::Path;
+use common::{bin, run};
+use std::process::Command;
 
 /// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
 /// per frame through the toy room: two for training, one for validation.
@@ -440,4 +428,37 @@ fn trains_on_a_field_of_view_crop() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// A real video file goes through the system ffmpeg: frames 0, 1, 1, 2, 2, 3 encoded
+/// losslessly (FFV1) at 5 fps come back as the 4 distinct frames.
+#[test]
+fn prepare_video_decodes_a_video_file_with_ffmpeg() {
+    let ffmpeg = Command::new("ffmpeg").arg("-version").output();
+    assert!(
+        ffmpeg.is_ok_and(|o| o.status.success()),
+        "ffmpeg is not installed: `apt-get install ffmpeg` (done by .ci/run)"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
+        let img = image::RgbImage::from_fn(256, 128, |x, y| {
+            let band = (x + 32 * k) % 256 < 64;
+            image::Rgb(if band { [230, 200, 60] } else { [20, (y * 2) as u8, 90] })
+        });
+        img.save(tmp.path().join(format!("f{i:02}.png"))).unwrap();
+    }
+    let video = tmp.path().join("clip.mkv");
+    let enc = Command::new("ffmpeg")
+        .args(["-loglevel", "error", "-framerate", "5", "-i"])
+        .arg(tmp.path().join("f%02d.png"))
+        .args(["-c:v", "ffv1", "-pix_fmt", "bgr0"])
+        .arg(&video)
+        .output()
+        .unwrap();
+    assert!(enc.status.success(), "{}", String::from_utf8_lossy(&enc.stderr));
+    let out_dir = tmp.path().join("ds");
+    let out = run(&["prepare-video", video.to_str().unwrap(), "--fps", "5", "--size", "128x32", "-o", out_dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
+    assert_eq!(kept, 4, "static frames of the video were not skipped");
 }

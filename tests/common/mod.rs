@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// Path of the built `cylstereo` binary.
+/// The binary under test: `$CYLSTEREO_BIN` when set (a copy keeps a run consistent while
+/// another checkout sharing the target folder rebuilds it), else Cargo's.
 pub fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_cylstereo"))
+    std::env::var_os("CYLSTEREO_BIN").map_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_cylstereo")), PathBuf::from)
 }
 
 /// Runs the binary with `args`.
