@@ -462,3 +462,19 @@ fn prepare_video_decodes_a_video_file_with_ffmpeg() {
     let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
     assert_eq!(kept, 4, "static frames of the video were not skipped");
 }
+
+/// `--device gpu` in a build without the `gpu` feature says how to get one, before training.
+#[test]
+fn gpu_training_without_the_feature_is_a_clear_error() {
+    if cfg!(feature = "gpu") {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("toy");
+    toy_data(&data);
+    let run_dir = tmp.path().join("run");
+    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", run_dir.to_str().unwrap(), "--size", "128x32", "--steps", "1", "--device", "gpu"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--features gpu"), "{err}");
+}

@@ -1,5 +1,6 @@
 //! `cylstereo train`: self-supervised training of the depth network on cylindrical video.
 
+use super::depth::DeviceArg;
 use super::{OutputArgs, parse_size, progress_bar};
 use crate::train::checkpoint::CHECKPOINT_FILE;
 use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, TrainConfig};
@@ -86,6 +87,9 @@ pub struct TrainArgs {
     /// Data-loading threads.
     #[arg(long, default_value_t = 2)]
     pub workers: usize,
+    /// Where the networks train: cpu (burn flex) or gpu (burn wgpu; a build with `--features gpu`).
+    #[arg(long, value_enum, default_value_t)]
+    pub device: DeviceArg,
     /// Continue the run in --output from its checkpoint, bit for bit (other options are taken
     /// from the checkpoint, except --steps).
     #[arg(long)]
@@ -159,6 +163,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         bar.set_message(msg);
     };
     let opts = RunOptions {
+        device: args.device.choice(),
         workers: args.workers.max(1),
         stop_after: args.stop_after,
     };

@@ -11,10 +11,9 @@ use super::step::{StepLosses, train_step};
 use super::validate::validate;
 use super::view::CylView;
 use crate::camera::{CameraError, Cylinder};
-use crate::depth::check_input_size;
+use crate::depth::{DeviceChoice, NoGpuSupport, check_input_size};
 use crate::eval::DepthErrors;
 use burn::optim::{AdamConfig, ModuleOptimizer};
-use burn::tensor::Device;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -34,6 +33,9 @@ pub enum TrainError {
     /// The cylinder is invalid.
     #[error(transparent)]
     Camera(#[from] CameraError),
+    /// `--device gpu` in a build without the `gpu` feature.
+    #[error(transparent)]
+    Device(#[from] NoGpuSupport),
     /// The options do not fit together.
     #[error("{0}")]
     Options(String),
@@ -71,9 +73,13 @@ pub enum Start {
     Resume(Option<u64>),
 }
 
-/// Runtime knobs that do not change results.
+/// Runtime knobs that do not change results (up to floating-point differences between
+/// devices).
 #[derive(Debug, Clone, Copy)]
 pub struct RunOptions {
+    /// Where the networks train: burn's flex CPU backend, or wgpu (`gpu` feature). Not part of
+    /// the checkpoint: a run may resume on another device.
+    pub device: DeviceChoice,
     /// Data-loading threads.
     pub workers: usize,
     /// Stop (after checkpointing) once this many steps are done, before the configured total:
@@ -93,7 +99,7 @@ pub fn train(
     opts: RunOptions,
     report: &mut dyn FnMut(&StepReport),
 ) -> Result<TrainState, TrainError> {
-    let device = Device::flex().autodiff();
+    let device = opts.device.device()?.autodiff();
     std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir {
         path: run.to_owned(),
         source,
