@@ -32,20 +32,18 @@ pub struct Cli {
 /// All subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Build a mesh (GLB or OBJ) from a panorama and its depth map.
-    Mesh(mesh::MeshArgs),
-    /// Reproject a panorama or depth map between equirectangular and cylindrical.
-    Convert(convert::ConvertArgs),
-    /// Show what the tool makes of an input file.
-    Info(info::InfoArgs),
     /// Render an omnidirectional stereo pair (left/right, over-under, anaglyph) of a scene.
     Stereo(stereo::StereoArgs),
     /// Render a novel view (pinhole or panorama) of a scene from any pose.
     Render(render::RenderArgs),
     /// Estimate relative depth of a panorama with the cylindrical DispNet.
     Depth(depth::DepthArgs),
-    /// Write a randomly initialised (untrained) depth network's weights.
-    InitWeights(init_weights::InitWeightsArgs),
+    /// Build a mesh (GLB or OBJ) from a panorama and its depth map.
+    Mesh(mesh::MeshArgs),
+    /// Reproject a panorama or depth map between equirectangular and cylindrical.
+    Convert(convert::ConvertArgs),
+    /// Show what the tool makes of an input file.
+    Info(info::InfoArgs),
     /// Render synthetic panoramic drives with ground-truth depth and poses (training layout).
     Synth(synth::SynthArgs),
     /// Evaluate predicted depth or poses against ground truth (SfMLearner's metrics).
@@ -56,6 +54,8 @@ pub enum Command {
     ExportWeights(export_weights::ExportWeightsArgs),
     /// Convert a panoramic video (file or folder of equirectangular frames) into a training dataset.
     PrepareVideo(prepare_video::PrepareVideoArgs),
+    /// Write a randomly initialised (untrained) depth network's weights.
+    InitWeights(init_weights::InitWeightsArgs),
 }
 
 /// Parses the command line and runs the chosen command.
