@@ -57,7 +57,7 @@ pub enum CheckpointError {
     #[error(transparent)]
     Output(#[from] OutputError),
     /// Reading failed.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: PathBuf,

@@ -26,7 +26,7 @@ pub struct LogEntry {
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
     /// Reading or appending failed.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The log.
         path: PathBuf,

@@ -40,7 +40,7 @@ pub enum TrainError {
     #[error("{0}")]
     Options(String),
     /// The run folder could not be created.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     RunDir {
         /// The folder.
         path: PathBuf,

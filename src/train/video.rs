@@ -70,7 +70,7 @@ pub enum VideoError {
         kept: usize,
     },
     /// A folder could not be read or created.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The path.
         path: PathBuf,
