@@ -4,6 +4,8 @@
 //! any user panorama, and rendered: ODS eyes and posed pinhole views must match the ray caster's
 //! exact images outside disoccluded pixels.
 
+mod common;
+
 use cylstereo::camera::{Equirect, Eye, OdsCamera, PanoCamera, Pinhole, Pose};
 use cylstereo::mesh::{Mesh, MeshOptions, build_mesh};
 use cylstereo::pano::Panorama;
@@ -138,57 +140,14 @@ fn zero_ipd_gives_identical_eyes_equal_to_the_mono_panorama() {
     }
 }
 
-/// Mean column of the pixels of `img` that are red (the near marker).
-fn red_centroid(img: &RgbImage) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (x, _, p) in img.enumerate_pixels() {
-        if p.0[0] > 200 && p.0[1] < 60 && p.0[2] < 60 {
-            sum += f64::from(x);
-            n += 1;
-        }
-    }
-    assert!(n > 0, "marker not visible");
-    sum / n as f64
-}
-
-/// A far grey cylinder wall (radius 20 m) with a red 20 cm quad 0.5 m ahead.
-fn marker_mesh() -> Mesh {
-    let mut mesh = Mesh::default();
-    let (w, h) = (256u32, 64u32);
-    let (mut pos, mut col) = (Vec::new(), Vec::new());
-    for y in 0..h {
-        for x in 0..w {
-            let theta = std::f32::consts::TAU * (x as f32 + 0.5) / w as f32 - std::f32::consts::PI;
-            let hh = 2.0 * (y as f32 + 0.5) / h as f32 - 1.0;
-            pos.push([20.0 * theta.sin(), 20.0 * hh, 20.0 * theta.cos()]);
-            col.push([0.3; 3]);
-        }
-    }
-    let mut idx = Vec::new();
-    for y in 0..h - 1 {
-        for x in 0..w {
-            let (a, b) = (y * w + x, y * w + (x + 1) % w);
-            idx.extend([a, a + w, b, b, a + w, b + w]);
-        }
-    }
-    let base = pos.len() as u32;
-    pos.extend([[-0.1, -0.1, 0.5], [0.1, -0.1, 0.5], [-0.1, 0.1, 0.5], [0.1, 0.1, 0.5]]);
-    col.extend([[1.0, 0.0, 0.0]; 4]);
-    idx.extend([base, base + 2, base + 1, base + 1, base + 2, base + 3]);
-    mesh.positions = pos;
-    mesh.colors = Some(col);
-    mesh.indices = idx;
-    mesh
-}
-
 #[test]
 fn near_objects_shift_the_right_way_in_each_eye() {
-    let mesh = marker_mesh();
+    let mesh = common::marker_mesh();
     let gpu = Scene::new(&mesh).unwrap();
     let ods = OdsCamera::with_default_merge(512, 256, 0.064).unwrap();
     for method in [OdsMethod::Fast, OdsMethod::Columns(ColumnOptions::default())] {
         let [l, r] = render_eyes(&gpu, &ods, method).unwrap();
-        let (xl, xr) = (red_centroid(&l.to_rgb()), red_centroid(&r.to_rgb()));
+        let (xl, xr) = (common::red_centroid(&l.to_rgb()), common::red_centroid(&r.to_rgb()));
         // The left eye sits to the left, so it sees the marker further right: its tangent ray
         // through the marker turns by asin(0.032 / 0.5) = 3.7° = 5.2 columns.
         let expected = 2.0 * (0.032f64 / 0.5).asin() * 512.0 / std::f64::consts::TAU;

@@ -5,7 +5,6 @@ mod common;
 use common::run;
 use cylstereo::camera::{Cylinder, Equirect, PanoCamera};
 use cylstereo::export::{write_glb, write_obj};
-use cylstereo::mesh::Mesh;
 use cylstereo::pano::{srgb8, write_depth_exr, write_png};
 use cylstereo::render::psnr;
 use cylstereo::render::raycast::AnalyticScene;
@@ -78,43 +77,11 @@ fn stereo_writes_every_output_with_the_left_eye_on_top() {
     assert_ne!(std::fs::read(out.join("left.png")).unwrap(), before);
 }
 
-/// A far grey wall (a cylinder of radius 20) and a red 20 cm square 0.5 m straight ahead.
-fn marker_mesh() -> Mesh {
-    let (w, h) = (64u32, 16u32);
-    let mut m = Mesh { colors: Some(Vec::new()), ..Default::default() };
-    for y in 0..h {
-        for x in 0..w {
-            let cyl = Cylinder::new(w, h, 1.0).unwrap();
-            let p = cyl.unproject(f64::from(x), f64::from(y), 20.0);
-            m.positions.push([p.x as f32, p.y as f32, p.z as f32]);
-            m.colors.as_mut().unwrap().push([0.2; 3]);
-        }
-    }
-    for y in 0..h - 1 {
-        for x in 0..w {
-            let (a, b) = (y * w + x, y * w + (x + 1) % w);
-            m.indices.extend([a, a + w, b, b, a + w, b + w]);
-        }
-    }
-    let base = m.positions.len() as u32;
-    m.positions.extend([[-0.1, -0.1, 0.5], [0.1, -0.1, 0.5], [-0.1, 0.1, 0.5], [0.1, 0.1, 0.5]]);
-    m.colors.as_mut().unwrap().extend([[1.0, 0.0, 0.0]; 4]);
-    m.indices.extend([base, base + 2, base + 1, base + 1, base + 2, base + 3]);
-    m
-}
-
-/// Mean column of the red marker's pixels in `img`.
-fn red_x(img: &RgbImage) -> f64 {
-    let xs: Vec<f64> = img.enumerate_pixels().filter(|(_, _, p)| p.0[0] > 200 && p.0[1] < 60).map(|(x, _, _)| f64::from(x)).collect();
-    assert!(!xs.is_empty(), "marker not visible");
-    xs.iter().sum::<f64>() / xs.len() as f64
-}
-
 #[test]
 fn any_mesh_file_is_a_scene_and_the_eyes_are_not_swapped() {
     let dir = tempfile::tempdir().unwrap();
     let glb = dir.path().join("marker.glb");
-    write_glb(&glb, &marker_mesh(), false).unwrap();
+    write_glb(&glb, &common::marker_mesh(), false).unwrap();
     for method in ["fast", "columns"] {
         let out = dir.path().join(format!("out-{method}"));
         let stdout = ok(&["stereo", "--mesh", s(&glb), "-o", s(&out), "--size", "512x256", "--method", method]);
@@ -123,7 +90,7 @@ fn any_mesh_file_is_a_scene_and_the_eyes_are_not_swapped() {
         let top = image::imageops::crop_imm(&ou, 0, 0, 512, 256).to_image();
         let bottom = image::imageops::crop_imm(&ou, 0, 256, 512, 256).to_image();
         // The left eye (top) sits left of centre, so the near marker appears further right.
-        let (xl, xr) = (red_x(&top), red_x(&bottom));
+        let (xl, xr) = (common::red_centroid(&top), common::red_centroid(&bottom));
         assert!(xl > xr + 3.0, "{method}: left-eye marker at {xl:.1}, right-eye at {xr:.1}");
         // The marker is straight ahead: centred between the eyes.
         assert!(((xl + xr) / 2.0 - 255.5).abs() < 1.0, "{method}: marker centre {:.1}", (xl + xr) / 2.0);
@@ -133,7 +100,7 @@ fn any_mesh_file_is_a_scene_and_the_eyes_are_not_swapped() {
 #[test]
 fn glb_and_obj_of_one_mesh_render_the_same_view() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = marker_mesh();
+    let mesh = common::marker_mesh();
     let (glb, obj) = (dir.path().join("m.glb"), dir.path().join("m.obj"));
     write_glb(&glb, &mesh, false).unwrap();
     write_obj(&obj, &mesh, false).unwrap();
@@ -146,7 +113,7 @@ fn glb_and_obj_of_one_mesh_render_the_same_view() {
     let db = psnr(&views[0], &views[1], None).unwrap();
     assert!(db > 40.0, "GLB and OBJ views differ: {db:.1} dB");
     // Turned 10° right and moved 5 cm right, the marker ahead sits left of the image centre.
-    assert!(red_x(&views[0]) < 79.5, "marker at {:.1}", red_x(&views[0]));
+    assert!(common::red_centroid(&views[0]) < 79.5, "marker at {:.1}", common::red_centroid(&views[0]));
 }
 
 #[test]
@@ -239,7 +206,7 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
 fn no_adapter_says_how_to_get_one() {
     let dir = tempfile::tempdir().unwrap();
     let glb = dir.path().join("m.glb");
-    write_glb(&glb, &marker_mesh(), false).unwrap();
+    write_glb(&glb, &common::marker_mesh(), false).unwrap();
     // Only a backend that does not exist on Linux: no adapter at all.
     let out = std::process::Command::new(common::bin())
         .args(["stereo", "--mesh", s(&glb), "-o", s(&dir.path().join("o"))])

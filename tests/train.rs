@@ -304,6 +304,18 @@ fn train_reports_bad_inputs() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("multiple of 128"));
 }
 
+/// Writes `f00.png` … `f05.png` into `dir`: frames 0, 1, 1, 2, 2, 3 of a bright band sweeping
+/// around a 256×128 equirectangular image, each shift changing many pixels.
+fn write_repeated_frames(dir: &Path) {
+    for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
+        let img = image::RgbImage::from_fn(256, 128, |x, y| {
+            let band = (x + 32 * k) % 256 < 64;
+            image::Rgb(if band { [230, 200, 60] } else { [20, (y * 2) as u8, 90] })
+        });
+        img.save(dir.join(format!("f{i:02}.png"))).unwrap();
+    }
+}
+
 /// A folder of equirectangular frames with repeated (static) frames becomes a dataset without
 /// them, and a video file without ffmpeg on PATH is a clear error.
 #[test]
@@ -311,18 +323,7 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
     let tmp = tempfile::tempdir().unwrap();
     let frames = tmp.path().join("frames");
     std::fs::create_dir_all(&frames).unwrap();
-    // Frames 0, 1, 1, 2, 2, 3: a bright band sweeping around, each shift changing many pixels.
-    for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
-        let img = image::RgbImage::from_fn(256, 128, |x, y| {
-            let band = (x + 32 * k) % 256 < 64;
-            image::Rgb(if band {
-                [230, 200, 60]
-            } else {
-                [20, (y * 2) as u8, 90]
-            })
-        });
-        img.save(frames.join(format!("f{i:02}.png"))).unwrap();
-    }
+    write_repeated_frames(&frames);
     let out_dir = tmp.path().join("ds");
     let out = run(&[
         "prepare-video",
@@ -440,13 +441,7 @@ fn prepare_video_decodes_a_video_file_with_ffmpeg() {
         "ffmpeg is not installed: `apt-get install ffmpeg` (done by .ci/run)"
     );
     let tmp = tempfile::tempdir().unwrap();
-    for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
-        let img = image::RgbImage::from_fn(256, 128, |x, y| {
-            let band = (x + 32 * k) % 256 < 64;
-            image::Rgb(if band { [230, 200, 60] } else { [20, (y * 2) as u8, 90] })
-        });
-        img.save(tmp.path().join(format!("f{i:02}.png"))).unwrap();
-    }
+    write_repeated_frames(tmp.path());
     let video = tmp.path().join("clip.mkv");
     let enc = Command::new("ffmpeg")
         .args(["-loglevel", "error", "-framerate", "5", "-i"])

@@ -17,6 +17,14 @@ use std::path::{Path, PathBuf};
 /// (12), remap (4) and two triangles of indices (24), rounded up for vector slack.
 const MESH_BYTES_PER_PIXEL: u64 = 96;
 
+/// Reads a panorama and checks that a per-pixel mesh of it fits the memory budget.
+pub fn read_pano_for_mesh(image: &Path, input: &InputArgs) -> Result<Panorama> {
+    let pano = read_panorama(image, &input.read_options())?;
+    let (w, h) = pano.size();
+    input.budget().check(image, "the mesh", u64::from(w) * u64::from(h), MESH_BYTES_PER_PIXEL)?;
+    Ok(pano)
+}
+
 /// Reads a panorama and its depth map, checks that they match and that the mesh of them fits
 /// the memory budget.
 pub fn read_pano_and_depth(
@@ -25,12 +33,11 @@ pub fn read_pano_and_depth(
     input: &InputArgs,
     allow_missing: bool,
 ) -> Result<(Panorama, DepthMap)> {
-    let pano = read_panorama(image, &input.read_options())?;
+    let pano = read_pano_for_mesh(image, input)?;
     let (w, h) = pano.size();
     let depth = read_depth(depth_path, input.budget())?;
     depth.check_size(depth_path, w, h)?;
     depth.validate_with(depth_path, allow_missing)?;
-    input.budget().check(image, "the mesh", u64::from(w) * u64::from(h), MESH_BYTES_PER_PIXEL)?;
     Ok((pano, depth))
 }
 
@@ -194,9 +201,7 @@ impl SceneArgs {
         let (pano, mut depth) = match &self.depth {
             Some(depth_path) => read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?,
             None => {
-                let pano = read_panorama(image, &self.input.read_options())?;
-                let (w, h) = pano.size();
-                self.input.budget().check(image, "the mesh", u64::from(w) * u64::from(h), MESH_BYTES_PER_PIXEL)?;
+                let pano = read_pano_for_mesh(image, &self.input)?;
                 stages.done("read");
                 stages.start("depth");
                 let depth = self.net.estimate(&pano)?;

@@ -12,7 +12,7 @@
 
 use super::Mesh;
 use crate::camera::from_gltf_frame;
-use crate::pano::srgb_to_linear;
+use crate::pano::{sample_bilinear, srgb_to_linear};
 use glam::{Mat4, Vec3};
 use image::RgbImage;
 use std::path::{Path, PathBuf};
@@ -203,22 +203,25 @@ fn gltf_image_to_rgb(im: &gltf::image::Data) -> Option<RgbImage> {
     RgbImage::from_raw(im.width, im.height, rgb)
 }
 
-/// Bilinear sRGB texture lookup at `uv` (u wraps, v clamps), returned linear.
-fn sample_texture(img: &RgbImage, uv: [f32; 2]) -> [f32; 3] {
-    let (w, h) = img.dimensions();
-    let x = f64::from(uv[0]) * f64::from(w) - 0.5;
-    let y = f64::from(uv[1]) * f64::from(h) - 0.5;
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
-    let at = |dx: f64, dy: f64| {
-        let xi = ((x0 + dx) as i64).rem_euclid(i64::from(w)) as u32;
-        let yi = ((y0 + dy) as i64).clamp(0, i64::from(h) - 1) as u32;
-        img.get_pixel(xi, yi).0.map(|c| srgb_to_linear(f32::from(c) / 255.0))
-    };
-    let (a, b, c, d) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0), at(1.0, 1.0));
-    [0, 1, 2].map(|k| {
-        (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy
-    })
+/// A texture decoded to linear RGB `f32`, for baking per-vertex colours.
+struct LinearTexture {
+    width: u32,
+    height: u32,
+    data: Vec<f32>,
+}
+
+impl LinearTexture {
+    fn new(img: &RgbImage) -> Self {
+        let data = img.as_raw().iter().map(|&c| srgb_to_linear(f32::from(c) / 255.0)).collect();
+        Self { width: img.width(), height: img.height(), data }
+    }
+
+    /// Bilinear linear-RGB lookup at `uv` (u wraps, v clamps; texel centres at `(i + ½)/size`).
+    fn sample(&self, uv: [f32; 2]) -> [f32; 3] {
+        let x = f64::from(uv[0]) * f64::from(self.width) - 0.5;
+        let y = f64::from(uv[1]) * f64::from(self.height) - 0.5;
+        sample_bilinear::<3>(&self.data, self.width, self.height, x, y)
+    }
 }
 
 /// Concatenates `parts` into one mesh, checking indices and positions.
@@ -231,6 +234,12 @@ fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, Loa
         (1, true) => textures.first().copied(),
         _ => None,
     };
+    // Baking needs each texture in linear light; decode each one once.
+    let linear: Vec<Option<LinearTexture>> = images
+        .iter()
+        .enumerate()
+        .map(|(i, img)| (keep.is_none() && parts.iter().any(|p| p.uvs.is_some() && p.texture == Some(i))).then(|| LinearTexture::new(img)))
+        .collect();
     let mut mesh = Mesh { colors: Some(Vec::new()), ..Default::default() };
     let mut uvs = Vec::new();
     for part in parts {
@@ -243,10 +252,10 @@ fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, Loa
             return Err(invalid("a vertex position is not finite".into()));
         }
         let colors = mesh.colors.as_mut().expect("set above");
-        match (&part.uvs, part.texture.and_then(|t| images.get(t))) {
-            (Some(t), Some(img)) if keep.is_none() => colors.extend(
+        match (&part.uvs, part.texture.and_then(|t| linear.get(t)).and_then(Option::as_ref)) {
+            (Some(t), Some(tex)) => colors.extend(
                 part.colors.iter().zip(t).map(|(c, &uv)| {
-                    let s = sample_texture(img, uv);
+                    let s = tex.sample(uv);
                     [c[0] * s[0], c[1] * s[1], c[2] * s[2]]
                 }),
             ),
@@ -276,10 +285,11 @@ mod tests {
     fn texture_lookup_wraps_in_u_and_clamps_in_v() {
         let img = RgbImage::from_fn(4, 2, |x, _| image::Rgb([if x == 0 { 255 } else { 0 }, 0, 0]));
         // u = 0 sits between the last and the first column: half red.
-        let c = sample_texture(&img, [0.0, 0.5]);
+        let tex = LinearTexture::new(&img);
+        let c = tex.sample([0.0, 0.5]);
         assert!((c[0] - 0.5).abs() < 1e-6, "{c:?}");
         // v beyond the image clamps to the edge row.
-        assert_eq!(sample_texture(&img, [0.125, 3.0]), [1.0, 0.0, 0.0]);
+        assert_eq!(tex.sample([0.125, 3.0]), [1.0, 0.0, 0.0]);
     }
 
     #[test]

@@ -89,17 +89,15 @@ mod tests {
         Tensor::from_data(TensorData::new(v, [1, n]), &Device::flex())
     }
 
+    /// One channel, 2×4: row 0 = 0, 1, 2, 3; row 1 = 10 … 13.
+    fn two_by_four() -> Tensor<4> {
+        let v = vec![0.0f32, 1.0, 2.0, 3.0, 10.0, 11.0, 12.0, 13.0];
+        Tensor::from_data(TensorData::new(v, [1, 1, 2, 4]), &Device::flex())
+    }
+
     #[test]
     fn wraps_across_the_seam_and_masks_rows_outside() {
-        let dev = Device::flex();
-        // One channel, 2×4; row 0 = 0,1,2,3, row 1 = 10..13.
-        let src = Tensor::<4>::from_data(
-            TensorData::new(
-                vec![0.0f32, 1.0, 2.0, 3.0, 10.0, 11.0, 12.0, 13.0],
-                [1, 1, 2, 4],
-            ),
-            &dev,
-        );
+        let src = two_by_four();
         let s = sample_wrap(
             src,
             t2(vec![3.5, -0.5, 7.5, 1.0, 1.0]),
@@ -118,14 +116,7 @@ mod tests {
 
     #[test]
     fn crops_clamp_and_mask_columns_beyond_their_edges() {
-        let dev = Device::flex();
-        let src = Tensor::<4>::from_data(
-            TensorData::new(
-                vec![0.0f32, 1.0, 2.0, 3.0, 10.0, 11.0, 12.0, 13.0],
-                [1, 1, 2, 4],
-            ),
-            &dev,
-        );
+        let src = two_by_four();
         let s = sample_wrap(
             src,
             t2(vec![3.4, -0.4, 3.6, 1.5]),

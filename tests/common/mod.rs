@@ -71,3 +71,40 @@ pub fn threejs_project(glb: &Path) -> (Vec<[f64; 3]>, Vec<u32>) {
     let indices = v["indices"].as_array().unwrap().iter().map(|i| i.as_u64().unwrap() as u32).collect();
     (ndc, indices)
 }
+
+/// A far grey wall (a cylinder of radius 20 m around the viewer, camera frame) and a red 20 cm
+/// square 0.5 m straight ahead: the near marker of the stereo tests.
+pub fn marker_mesh() -> cylstereo::mesh::Mesh {
+    let (w, h) = (64u32, 16u32);
+    let cyl = cylstereo::camera::Cylinder::new(w, h, 1.0).unwrap();
+    let mut m = cylstereo::mesh::Mesh { colors: Some(Vec::new()), ..Default::default() };
+    for y in 0..h {
+        for x in 0..w {
+            let p = cyl.unproject(f64::from(x), f64::from(y), 20.0);
+            m.positions.push([p.x as f32, p.y as f32, p.z as f32]);
+            m.colors.as_mut().unwrap().push([0.2; 3]);
+        }
+    }
+    for y in 0..h - 1 {
+        for x in 0..w {
+            let (a, b) = (y * w + x, y * w + (x + 1) % w);
+            m.indices.extend([a, a + w, b, b, a + w, b + w]);
+        }
+    }
+    let base = m.positions.len() as u32;
+    m.positions.extend([[-0.1, -0.1, 0.5], [0.1, -0.1, 0.5], [-0.1, 0.1, 0.5], [0.1, 0.1, 0.5]]);
+    m.colors.as_mut().unwrap().extend([[1.0, 0.0, 0.0]; 4]);
+    m.indices.extend([base, base + 2, base + 1, base + 1, base + 2, base + 3]);
+    m
+}
+
+/// Mean column of the red pixels (the marker of [`marker_mesh`]) of `img`; panics if none.
+pub fn red_centroid(img: &image::RgbImage) -> f64 {
+    let xs: Vec<f64> = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p.0[0] > 200 && p.0[1] < 60 && p.0[2] < 60)
+        .map(|(x, _, _)| f64::from(x))
+        .collect();
+    assert!(!xs.is_empty(), "marker not visible");
+    xs.iter().sum::<f64>() / xs.len() as f64
+}
