@@ -11,7 +11,7 @@ use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use std::collections::BTreeMap;
 use std::path::Path;
 use common::{bin, run};
-use std::process::Command;
+use std::process::{Command, Output};
 
 /// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
 /// per frame through the toy room: two for training, one for validation.
@@ -280,7 +280,7 @@ fn train_reports_bad_inputs() {
         "1",
     ]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("dataset.json"));
+    assert_stderr_has(&out, "dataset.json");
     let out = run(&[
         "train",
         "--data",
@@ -289,7 +289,7 @@ fn train_reports_bad_inputs() {
         r.to_str().unwrap(),
         "--resume",
     ]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no checkpoint"));
+    assert_stderr_has(&out, "no checkpoint");
     let data = tmp.path().join("data");
     toy_data(&data);
     let out = run(&[
@@ -301,7 +301,13 @@ fn train_reports_bad_inputs() {
         "--size",
         "100x32",
     ]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("multiple of 128"));
+    assert_stderr_has(&out, "multiple of 128");
+}
+
+/// Fails unless the command's standard error contains `needle`, showing what it said.
+fn assert_stderr_has(out: &Output, needle: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(needle), "expected {needle:?} in: {err}");
 }
 
 /// Writes `f00.png` … `f05.png` into `dir`: frames 0, 1, 1, 2, 2, 3 of a bright band sweeping
@@ -365,11 +371,7 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(
-        String::from_utf8_lossy(&out.stderr).contains("ffmpeg"),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_stderr_has(&out, "ffmpeg");
 }
 
 /// A 180° crop of a synthetic drive trains (zero padding, columns masked beyond the crop), and a
@@ -424,11 +426,7 @@ fn trains_on_a_field_of_view_crop() {
         "--fov",
         "90",
     ]);
-    assert!(
-        String::from_utf8_lossy(&out.stderr).contains("no 90° crop"),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_stderr_has(&out, "no 90° crop");
 }
 
 /// A real video file goes through the system ffmpeg: frames 0, 1, 1, 2, 2, 3 encoded
