@@ -227,10 +227,23 @@ fn cylindrical_input_gets_depth_of_its_own_size() {
     assert!(row(20).iter().all(|d| d.is_finite()));
 }
 
+/// Without `--weights` the bundled default model runs (a build without one says what to pass);
+/// its metadata records how it was trained.
 #[test]
-fn depth_without_weights_says_they_are_required() {
+fn depth_without_weights_uses_the_bundled_model() {
     let case = Case::new();
-    case.expect_depth_error(None, &[], &["--weights", "init-weights"]);
+    let Some(model) = cylstereo::depth::BUNDLED else {
+        case.expect_depth_error(None, &[], &["--weights", "export-weights"]);
+        return;
+    };
+    let (ok, err) = case.depth(None, &[]);
+    assert!(ok, "{err}");
+    let depth = cylstereo::pano::read_depth(&case.path("depth.exr"), Default::default()).unwrap();
+    assert_eq!((depth.width, depth.height), (256, 128));
+    assert!(depth.get(128, 64).is_finite() && depth.get(128, 64) > 0.0);
+    let (_, info) =
+        cylstereo::depth::load_weights_bytes(Path::new(model.name), model.bytes.to_vec(), &Device::flex()).unwrap();
+    assert!(info.training_data.contains("retrain: cylstereo train"), "{}", info.training_data);
 }
 
 #[test]

@@ -156,8 +156,7 @@ fn bad_render_inputs_are_clear_errors() {
     assert!(err.contains("bad.glb") && err.contains("glTF"), "{err}");
     let err = fails(&["render", "--mesh", s(&dir.path().join("missing.obj")), "-o", s(&dir.path().join("v.png"))]);
     assert!(err.contains("missing.obj"), "{err}");
-    // --image without --depth, and both a mesh and an image.
-    fails(&["stereo", "--image", s(&pano), "-o", s(&out)]);
+    // Both a mesh and an image.
     fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--mesh", s(&bad), "-o", s(&out)]);
     // Output folder that is a file.
     let err = fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&pano)]);
@@ -242,9 +241,16 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
     assert!(depth.get(0, 0).is_nan() && depth.get(256, 128).is_finite());
     let (errors, warnings, report) = common::validate_gltf(&out.join("mesh.glb"));
     assert_eq!((errors, warnings), (0, 0), "{report}");
-    // Without weights, and none bundled, the error says what to pass.
-    if cylstereo::depth::BUNDLED.is_none() {
-        let err = fails(&["stereo", s(&photo), "-o", s(&dir.path().join("o2"))]);
+    // Without weights: the bundled model, or (in a build without one) an error saying what to
+    // pass.
+    let bundled_out = dir.path().join("o2");
+    if cylstereo::depth::BUNDLED.is_some() {
+        ok(&["stereo", s(&photo), "-o", s(&bundled_out)]);
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(bundled_out.join("report.json")).unwrap()).unwrap();
+        assert!(report["weights"].as_str().unwrap().contains("assets/model/default.safetensors"), "{report}");
+    } else {
+        let err = fails(&["stereo", s(&photo), "-o", s(&bundled_out)]);
         assert!(err.contains("--weights"), "{err}");
     }
 }

@@ -7,6 +7,9 @@ use burn::tensor::Device;
 use cylstereo::depth::read_weights_info;
 use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
 use cylstereo::train::log::{LogEntry, read_log};
+use cylstereo::camera::read_tum;
+use cylstereo::io::MemoryBudget;
+use cylstereo::pano::read_depth_exr;
 use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -231,12 +234,19 @@ fn exported_weights_run_in_the_depth_command() {
         r.to_str().unwrap(),
         "-o",
         w.to_str().unwrap(),
+        "--note",
+        "on a test machine",
     ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The metadata records how to retrain: the run's options with the steps done.
+    let info = read_weights_info(&w).unwrap();
+    for part in ["for 2 steps", "retrain: cylstereo train --data ", "--steps 2 ", "--seed 3 ", "on a test machine"] {
+        assert!(info.training_data.contains(part), "{part:?} not in {}", info.training_data);
+    }
     // Refuses to overwrite without --force.
     let again = run(&[
         "export-weights",
@@ -376,10 +386,9 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
 
 /// A 180° crop of a synthetic drive trains (zero padding, columns masked beyond the crop), and a
 /// FOV the dataset lacks is named in the error.
-#[test]
-fn trains_on_a_field_of_view_crop() {
-    let tmp = tempfile::tempdir().unwrap();
-    let data = tmp.path().join("synth");
+/// A synthetic dataset of two towns (one held out) with one 6-frame drive each, 256×32, with
+/// 360° and 180° crops.
+fn synth_data(dir: &Path) {
     let out = run(&[
         "synth",
         "--towns",
@@ -393,13 +402,20 @@ fn trains_on_a_field_of_view_crop() {
         "--fov",
         "360,180",
         "-o",
-        data.to_str().unwrap(),
+        dir.to_str().unwrap(),
     ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+#[test]
+fn trains_on_a_field_of_view_crop() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    synth_data(&data);
     let r = tmp.path().join("run");
     // The 180° crop is 128×32: the helper's --size.
     train(
@@ -427,6 +443,50 @@ fn trains_on_a_field_of_view_crop() {
         "90",
     ]);
     assert_stderr_has(&out, "no 90° crop");
+}
+
+/// `predict` writes one depth map per frame at the frame's size and one trajectory per drive
+/// with the ground truth's timestamps, where `eval depth --within fov360` and `eval pose` pair
+/// them with the ground truth.
+#[test]
+fn predictions_are_laid_out_for_eval() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    synth_data(&data);
+    let r = tmp.path().join("run");
+    train(&data, &r, &["--steps", "1", "--batch", "1", "--val-every", "0"]);
+    let pred = tmp.path().join("pred");
+    let s = |p: &Path| p.to_str().unwrap().to_owned();
+    let out = run(&["predict", &s(&r), "-o", &s(&pred)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let drive = std::fs::read_dir(data.join("test")).unwrap().next().unwrap().unwrap().file_name();
+    let pred_drive = pred.join("test").join(&drive);
+    for i in 0..6 {
+        let d = read_depth_exr(&pred_drive.join(format!("fov360/depth/{i:06}.exr")), MemoryBudget::default()).unwrap();
+        assert_eq!((d.width, d.height), (256, 32));
+        assert!(d.data.iter().all(|v| v.is_finite() && *v > 0.0));
+    }
+    let gt_poses = read_tum(&data.join("test").join(&drive).join("poses.txt")).unwrap();
+    let poses = read_tum(&pred_drive.join("poses.txt")).unwrap();
+    let times = |p: &[cylstereo::camera::StampedPose]| p.iter().map(|p| p.time).collect::<Vec<_>>();
+    assert_eq!(times(&poses), times(&gt_poses));
+    assert!(poses[0].pose.translation.length() < 1e-12, "the chain starts at the identity");
+    let gt = data.join("test");
+    let eval = |args: &[&str]| {
+        let mut all = vec!["eval"];
+        all.extend_from_slice(args);
+        run(&all)
+    };
+    let out = eval(&["depth", "--gt", &s(&gt), "--pred", &s(&pred.join("test")), "--within", "fov360"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Without the filter the 180° crop's ground truth has no predictions.
+    let out = eval(&["depth", "--gt", &s(&gt), "--pred", &s(&pred.join("test"))]);
+    assert_stderr_has(&out, "fov180");
+    let out = eval(&["pose", "--gt", &s(&gt), "--pred", &s(&pred.join("test")), "--snippet", "3"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Existing outputs are kept unless --force; a folder without a run is named.
+    assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&pred)]), "exists");
+    assert_stderr_has(&run(&["predict", &s(&tmp.path().join("none")), "-o", &s(&pred)]), "checkpoint.bin");
 }
 
 /// A real video file goes through the system ffmpeg: frames 0, 1, 1, 2, 2, 3 encoded

@@ -69,6 +69,18 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     bar
 }
 
+/// Runs `work` with a `(done, total)` callback that drives a progress bar of `what`, cleared at
+/// the end.
+pub fn with_progress<T>(what: &str, work: impl FnOnce(&mut dyn FnMut(usize, usize)) -> T) -> T {
+    let bar = progress_bar(0, what);
+    let result = work(&mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    result
+}
+
 /// One progress bar across the stages of a job, and the wall time of each stage.
 #[derive(Debug)]
 pub struct Stages {

@@ -40,6 +40,10 @@ pub struct DepthArgs {
     /// Upper depth cap (m): ground truth must be below it, predictions are clamped to it.
     #[arg(long, default_value_t = crate::eval::DEFAULT_MAX_DEPTH)]
     pub max_depth: f64,
+    /// Only ground truth below a folder of this name (e.g. fov360: one crop of a synth dataset,
+    /// whose drives hold all crops).
+    #[arg(long, value_name = "FOLDER")]
+    pub within: Option<String>,
     /// Do not scale each prediction by median(gt)/median(pred) (for metric predictions).
     #[arg(long)]
     pub no_median_scaling: bool,
@@ -80,7 +84,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
                 max_depth: a.max_depth,
                 median_scaling: !a.no_median_scaling,
             };
-            let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, MemoryBudget::default())?;
+            let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, a.within.as_deref(), MemoryBudget::default())?;
             print!("{}", report.table());
             write_json(a.json.as_deref(), a.force, &report)
         }

@@ -3,12 +3,14 @@
 
 use super::OutputArgs;
 use crate::depth::{WeightsInfo, save_weights};
-use crate::train::checkpoint::load_checkpoint;
+use super::train::command_line;
+use crate::train::checkpoint::{TrainState, load_checkpoint};
+use crate::train::config::TrainConfig;
 use anyhow::Result;
 use burn::optim::AdamConfig;
 use burn::tensor::Device;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `export-weights`.
 #[derive(Debug, Args)]
@@ -18,9 +20,32 @@ pub struct ExportWeightsArgs {
     /// Output weights (.safetensors).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Free text appended to the recorded training description (e.g. the hardware and wall time
+    /// of the run).
+    #[arg(long)]
+    pub note: Option<String>,
     /// Output policy.
     #[command(flatten)]
     pub out: OutputArgs,
+}
+
+/// What the weights' metadata records of their training: the steps done, the command that
+/// retrains them (the run's configuration with the steps actually done) and `note`.
+fn training_description(state: &TrainState, run: &Path, note: Option<&str>) -> String {
+    let config = TrainConfig {
+        steps: state.step,
+        ..state.config.clone()
+    };
+    let mut text = format!(
+        "self-supervised (SfMLearner on the cylinder) for {} steps; retrain: {}",
+        state.step,
+        command_line(&config, run)
+    );
+    if let Some(note) = note {
+        text += "; ";
+        text += note;
+    }
+    text
 }
 
 /// Runs `export-weights`.
@@ -31,12 +56,7 @@ pub fn run(args: ExportWeightsArgs) -> Result<()> {
         config: state.depth_config(),
         input_size: state.config.size,
         h_max: state.h_max,
-        training_data: format!(
-            "cylstereo train on {} ({} steps, seed {})",
-            state.config.data.display(),
-            state.step,
-            state.config.seed
-        ),
+        training_data: training_description(&state, &args.run, args.note.as_deref()),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     save_weights(&args.output, &models.depth, &info, args.out.force)?;

@@ -9,6 +9,7 @@ mod export_weights;
 mod info;
 mod init_weights;
 mod mesh;
+mod predict;
 mod prepare_video;
 mod render;
 mod scene;
@@ -16,7 +17,7 @@ mod stereo;
 mod synth;
 mod train;
 
-pub use common::{InputArgs, OutputArgs, Stages, parse_size, progress_bar};
+pub use common::{InputArgs, OutputArgs, Stages, parse_size, progress_bar, with_progress};
 
 use clap::{Parser, Subcommand};
 
@@ -50,6 +51,8 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Train the depth network self-supervised on cylindrical video (SfMLearner on the cylinder).
     Train(train::TrainArgs),
+    /// Predict depth maps and trajectories of a training run on a dataset split (for `eval`).
+    Predict(predict::PredictArgs),
     /// Write a training run's depth network in the weights format of `cylstereo depth`.
     ExportWeights(export_weights::ExportWeightsArgs),
     /// Convert a panoramic video (file or folder of equirectangular frames) into a training dataset.
@@ -85,6 +88,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Synth(a) => synth::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Train(a) => train::run(a),
+        Command::Predict(a) => predict::run(a),
         Command::ExportWeights(a) => export_weights::run(a),
         Command::PrepareVideo(a) => prepare_video::run(a),
     }

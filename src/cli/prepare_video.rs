@@ -1,7 +1,7 @@
 //! `cylstereo prepare-video`: a panoramic video (file or folder of equirectangular frames) as a
 //! training dataset for `cylstereo train`.
 
-use super::{OutputArgs, parse_size, progress_bar};
+use super::{OutputArgs, parse_size, with_progress};
 use crate::train::video::{DEFAULT_MIN_DIFF, VideoConfig, prepare_video};
 use anyhow::{Result, bail};
 use clap::Args;
@@ -48,12 +48,7 @@ pub fn run(args: PrepareVideoArgs) -> Result<()> {
         min_diff: args.min_diff,
         force: args.out.force,
     };
-    let bar = progress_bar(0, "frames");
-    let summary = prepare_video(&args.input, &args.output, &cfg, &mut |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    })?;
-    bar.finish_and_clear();
+    let summary = with_progress("frames", |progress| prepare_video(&args.input, &args.output, &cfg, progress))?;
     println!(
         "{}: {} of {} frames kept (static ones skipped), {} training samples",
         args.output.display(),

@@ -120,13 +120,14 @@ pub struct DepthNetArgs {
 }
 
 impl DepthNetArgs {
-    /// Relative depth of `pano` in its own camera (NaN outside the network's band).
-    pub fn estimate(&self, pano: &Panorama) -> Result<DepthMap> {
+    /// Relative depth of `pano` in its own camera (NaN outside the network's band), and the
+    /// name of the weights that estimated it.
+    pub fn estimate(&self, pano: &Panorama) -> Result<(DepthMap, String)> {
         let source = WeightsSource::resolve(self.weights.clone())?;
         let device = self.device.choice().device()?;
         let (model, info) = source.load(&device)?;
         let options = InferOptions { net_size: self.net_size, output: OutputCamera::Input, ..Default::default() };
-        Ok(estimate_depth(&model, &info, pano, &options, &device)?.depth)
+        Ok((estimate_depth(&model, &info, pano, &options, &device)?.depth, source.name()))
     }
 }
 
@@ -170,8 +171,9 @@ pub struct LoadedScene {
     pub mesh: Mesh,
     /// The source panorama and its metric depth, if the scene came from one.
     pub pano: Option<(Panorama, DepthMap)>,
-    /// Whether the depth was estimated by the network (not read from a file).
-    pub estimated: bool,
+    /// The weights of the depth network when it estimated the depth (`None`: read from a file,
+    /// or a mesh input).
+    pub weights: Option<String>,
     /// Metres per input unit and how it was chosen.
     pub scale: Scale,
 }
@@ -194,18 +196,21 @@ impl SceneArgs {
             mesh.scale(s as f32);
             stages.done("read");
             let scale = Scale { metres_per_unit: s, source: ScaleSource::Given };
-            return Ok(LoadedScene { mesh, pano: None, estimated: false, scale });
+            return Ok(LoadedScene { mesh, pano: None, weights: None, scale });
         }
         let Some(image) = self.image_path() else { bail!("give a PHOTO (or --image), or --mesh") };
         stages.start("read");
-        let (pano, mut depth) = match &self.depth {
-            Some(depth_path) => read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?,
+        let (pano, mut depth, weights) = match &self.depth {
+            Some(depth_path) => {
+                let (pano, depth) = read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?;
+                (pano, depth, None)
+            }
             None => {
                 let pano = read_pano_for_mesh(image, &self.input)?;
                 stages.done("read");
                 stages.start("depth");
-                let depth = self.net.estimate(&pano)?;
-                (pano, depth)
+                let (depth, weights) = self.net.estimate(&pano)?;
+                (pano, depth, Some(weights))
             }
         };
         stages.done(if self.depth.is_some() { "read" } else { "depth" });
@@ -218,6 +223,6 @@ impl SceneArgs {
         mesh.scale(scale.metres_per_unit as f32);
         depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
         stages.done("mesh");
-        Ok(LoadedScene { mesh, pano: Some((pano, depth)), estimated: self.depth.is_none(), scale })
+        Ok(LoadedScene { mesh, pano: Some((pano, depth)), weights, scale })
     }
 }

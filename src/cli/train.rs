@@ -9,7 +9,7 @@ use crate::train::run::{RunOptions, Start, StepReport, train};
 use crate::train::smooth::SmoothKind;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Smoothness term on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -102,6 +102,81 @@ pub struct TrainArgs {
     pub out: OutputArgs,
 }
 
+/// The run configuration the arguments describe (without `--resume`).
+fn train_config(args: &TrainArgs) -> TrainConfig {
+    let loss = LossConfig {
+        ssim: args.ssim,
+        smooth: match args.smooth {
+            SmoothArg::SecondOrder => SmoothKind::SecondOrder,
+            SmoothArg::EdgeAware => SmoothKind::EdgeAware,
+        },
+        smooth_weight: args.smooth_weight,
+        explain_weight: args.explain_weight,
+        min_reprojection: args.min_reprojection,
+        auto_mask: args.auto_mask,
+        wrap: !args.no_wrap,
+    };
+    TrainConfig {
+        data: args.data.clone(),
+        width: args.width,
+        size: args.size,
+        steps: args.steps.unwrap_or(200_000),
+        batch: args.batch,
+        lr: args.lr,
+        seed: args.seed,
+        fov: args.fov,
+        loss,
+        explainability: args.explain,
+        checkpoint_every: args.checkpoint_every,
+        val_every: args.val_every,
+        val_samples: args.val_samples,
+    }
+}
+
+/// The `cylstereo train` command line that starts `config` afresh into `output` (what
+/// `export-weights` records as the command that retrains a model).
+pub fn command_line(config: &TrainConfig, output: &Path) -> String {
+    let loss = &config.loss;
+    let mut cmd = format!(
+        "cylstereo train --data {} -o {} --width {} --size {}x{} --steps {} --batch {} --lr {} --seed {} --fov {}",
+        config.data.display(),
+        output.display(),
+        config.width,
+        config.size.0,
+        config.size.1,
+        config.steps,
+        config.batch,
+        config.lr,
+        config.seed,
+        config.fov
+    );
+    let smooth = match loss.smooth {
+        SmoothKind::SecondOrder => "second-order",
+        SmoothKind::EdgeAware => "edge-aware",
+    };
+    cmd += &format!(" --smooth {smooth} --smooth-weight {}", loss.smooth_weight);
+    for (on, flag) in [
+        (!loss.wrap, "--no-wrap"),
+        (loss.ssim, "--ssim"),
+        (config.explainability, "--explain"),
+        (loss.min_reprojection, "--min-reprojection"),
+        (loss.auto_mask, "--auto-mask"),
+    ] {
+        if on {
+            cmd += " ";
+            cmd += flag;
+        }
+    }
+    if config.explainability {
+        cmd += &format!(" --explain-weight {}", loss.explain_weight);
+    }
+    cmd += &format!(
+        " --checkpoint-every {} --val-every {} --val-samples {}",
+        config.checkpoint_every, config.val_every, config.val_samples
+    );
+    cmd
+}
+
 /// Runs `train`.
 pub fn run(args: TrainArgs) -> Result<()> {
     let ckpt = args.output.join(CHECKPOINT_FILE);
@@ -122,33 +197,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     if !(args.width.is_finite() && args.width > 0.0) {
         bail!("--width must be positive, got {}", args.width);
     }
-    let loss = LossConfig {
-        ssim: args.ssim,
-        smooth: match args.smooth {
-            SmoothArg::SecondOrder => SmoothKind::SecondOrder,
-            SmoothArg::EdgeAware => SmoothKind::EdgeAware,
-        },
-        smooth_weight: args.smooth_weight,
-        explain_weight: args.explain_weight,
-        min_reprojection: args.min_reprojection,
-        auto_mask: args.auto_mask,
-        wrap: !args.no_wrap,
-    };
-    let config = TrainConfig {
-        data: args.data,
-        width: args.width,
-        size: args.size,
-        steps: args.steps.unwrap_or(200_000),
-        batch: args.batch,
-        lr: args.lr,
-        seed: args.seed,
-        fov: args.fov,
-        loss,
-        explainability: args.explain,
-        checkpoint_every: args.checkpoint_every,
-        val_every: args.val_every,
-        val_samples: args.val_samples,
-    };
+    let config = train_config(&args);
     let bar = progress_bar(config.steps, "train");
     let mut report = |r: &StepReport| {
         bar.set_length(r.total);
@@ -176,4 +225,31 @@ pub fn run(args: TrainArgs) -> Result<()> {
         ckpt.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::{Cli, Command};
+    use clap::Parser;
+
+    fn parsed(line: &str) -> TrainArgs {
+        match Cli::try_parse_from(line.split_whitespace()).unwrap().command {
+            Command::Train(a) => a,
+            other => panic!("not train: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn command_line_reproduces_the_configuration() {
+        for line in [
+            "cylstereo train --data d -o r --steps 10",
+            "cylstereo train --data d -o r --size 256x64 --steps 7000 --ssim --smooth edge-aware --smooth-weight 0.001 --min-reprojection --auto-mask --lr 0.0003 --seed 4",
+            "cylstereo train --data d -o r --fov 180 --size 128x64 --no-wrap --explain --explain-weight 0.1 --batch 2",
+        ] {
+            let config = train_config(&parsed(line));
+            let again = train_config(&parsed(&command_line(&config, Path::new("r"))));
+            assert_eq!(again, config, "{line}");
+        }
+    }
 }

@@ -1,17 +1,9 @@
-//! Where the weights come from: a file given on the command line, or a model compiled into the
-//! binary.
+//! Where the weights come from: a file given on the command line, or the default model
+//! compiled into the binary ([`BUNDLED`]: `assets/model/default.safetensors`, trained by
+//! `cylstereo train` on the synthetic towns; its metadata records how, see README).
 //!
-//! No trained model ships yet, so [`BUNDLED`] is `None` and `--weights` is required. To ship
-//! one, commit it under `assets/model/` and define
-//!
-//! ```text
-//! pub const BUNDLED: Option<BundledModel> = Some(BundledModel {
-//!     name: "assets/model/dispnet-cyl.safetensors",
-//!     bytes: include_bytes!("../../assets/model/dispnet-cyl.safetensors"),
-//! });
-//! ```
-//!
-//! Everything else (`depth` without `--weights`, the metadata checks) then works unchanged.
+//! To ship another default, replace that file (keep it under 20 MB): everything else (`depth`
+//! and `stereo` without `--weights`, the metadata checks) works unchanged.
 
 use super::model::DispNet;
 use super::weights::{WeightsError, WeightsInfo, load_weights, load_weights_bytes};
@@ -27,8 +19,12 @@ pub struct BundledModel {
     pub bytes: &'static [u8],
 }
 
-/// The default model of this build (none until a trained model is committed).
-pub const BUNDLED: Option<BundledModel> = None;
+/// The default model of this build. An `Option` so a build can ship without one; `--weights`
+/// is then required.
+pub const BUNDLED: Option<BundledModel> = Some(BundledModel {
+    name: "assets/model/default.safetensors",
+    bytes: include_bytes!("../../assets/model/default.safetensors"),
+});
 
 /// A weight source.
 #[derive(Debug, Clone)]
@@ -42,8 +38,8 @@ pub enum WeightsSource {
 /// No weights were given and none are bundled.
 #[derive(Debug, thiserror::Error)]
 #[error(
-    "no weights: pass --weights W.safetensors (this build bundles no trained model yet; \
-     `cylstereo init-weights -o W.safetensors` writes an untrained one for testing)"
+    "no weights: pass --weights W.safetensors (this build bundles no default model; \
+     `cylstereo export-weights RUN -o W.safetensors` writes one from a training run)"
 )]
 pub struct NoWeights;
 
@@ -54,6 +50,14 @@ impl WeightsSource {
             (Some(path), _) => Ok(Self::File(path)),
             (None, Some(model)) => Ok(Self::Bundled(model)),
             (None, None) => Err(NoWeights),
+        }
+    }
+
+    /// What to call it in messages and reports: the file, or the bundled model's repository path.
+    pub fn name(&self) -> String {
+        match self {
+            Self::File(path) => path.display().to_string(),
+            Self::Bundled(m) => format!("{} (bundled)", m.name),
         }
     }
 

@@ -47,19 +47,24 @@ fn has_ext(path: &Path, exts: &[&str]) -> bool {
         .is_some_and(|e| exts.contains(&e.to_ascii_lowercase().as_str()))
 }
 
-/// Pairs every ground-truth file (`gt_exts`) under `gt_dir` with the prediction of the same
-/// relative path under `pred_dir` and one of `pred_exts` (tried in order). Fails when there is
-/// no ground truth or a prediction is missing.
+/// Pairs every ground-truth file (`gt_exts`) under `gt_dir` — only those below a folder named
+/// `within`, when given — with the prediction of the same relative path under `pred_dir` and
+/// one of `pred_exts` (tried in order). Fails when there is no ground truth or a prediction is
+/// missing.
 pub fn pair_files(
     gt_dir: &Path,
     pred_dir: &Path,
     gt_exts: &[&str],
     pred_exts: &[&str],
+    within: Option<&str>,
 ) -> Result<Vec<Pair>, EvalError> {
     if !pred_dir.is_dir() {
         return Err(EvalError::NotAFolder { path: pred_dir.to_owned() });
     }
-    let names = list_files(gt_dir, gt_exts)?;
+    let mut names = list_files(gt_dir, gt_exts)?;
+    if let Some(folder) = within {
+        names.retain(|n| n.parent().is_some_and(|p| p.iter().any(|c| c == folder)));
+    }
     if names.is_empty() {
         return Err(EvalError::NoGroundTruth { path: gt_dir.to_owned(), exts: gt_exts.join(", ") });
     }
@@ -97,14 +102,18 @@ mod tests {
             std::fs::write(gt.path().join(f), b"").unwrap();
         }
         std::fs::write(pred.path().join("a/1.png"), b"").unwrap();
-        let err = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"]).unwrap_err().to_string();
+        let err = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], None).unwrap_err().to_string();
         assert!(err.contains("1 of 2") && err.contains("2.exr"), "{err}");
         std::fs::write(pred.path().join("a/2.exr"), b"").unwrap();
-        let pairs = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"]).unwrap();
+        let pairs = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], None).unwrap();
         assert_eq!(pairs.len(), 2);
         assert_eq!(pairs[0].name, PathBuf::from("a/1.exr"));
         assert!(pairs[0].pred.ends_with("a/1.png"));
-        let none = pair_files(pred.path(), gt.path(), &["jpg"], &["jpg"]).unwrap_err().to_string();
+        let only_a = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], Some("a")).unwrap();
+        assert_eq!(only_a.len(), 2);
+        let only_b = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], Some("b")).unwrap_err().to_string();
+        assert!(only_b.contains("no ground-truth"), "{only_b}");
+        let none = pair_files(pred.path(), gt.path(), &["jpg"], &["jpg"], None).unwrap_err().to_string();
         assert!(none.contains("no ground-truth"), "{none}");
     }
 }

@@ -71,15 +71,17 @@ pub struct TrajectoryEntry {
     pub ate_std: f64,
 }
 
-/// Evaluates every ground-truth depth map (`.exr`, recursively) under `gt_dir` against the
-/// prediction of the same relative path under `pred_dir` (`.exr`, or a 16-bit `.png`).
+/// Evaluates every ground-truth depth map (`.exr`, recursively; only below a folder named
+/// `within` when given) under `gt_dir` against the prediction of the same relative path under
+/// `pred_dir` (`.exr`, or a 16-bit `.png`).
 pub fn evaluate_depth_dirs(
     gt_dir: &Path,
     pred_dir: &Path,
     opts: &DepthEvalOptions,
+    within: Option<&str>,
     budget: MemoryBudget,
 ) -> Result<DepthReport, EvalError> {
-    let pairs = pair_files(gt_dir, pred_dir, &["exr"], &["exr", "png"])?;
+    let pairs = pair_files(gt_dir, pred_dir, &["exr"], &["exr", "png"], within)?;
     let per_image = pairs
         .par_iter()
         .map(|p| {
@@ -109,7 +111,7 @@ pub fn evaluate_pose_dirs(gt_dir: &Path, pred_dir: &Path, snippet: usize) -> Res
     if snippet < 2 {
         return Err(EvalError::Options(format!("snippet length {snippet} must be at least 2")));
     }
-    let pairs = pair_files(gt_dir, pred_dir, &["txt"], &["txt"])?;
+    let pairs = pair_files(gt_dir, pred_dir, &["txt"], &["txt"], None)?;
     let mut all = Vec::new();
     let mut per_file = Vec::with_capacity(pairs.len());
     for p in &pairs {

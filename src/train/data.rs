@@ -79,6 +79,8 @@ pub enum DataError {
 struct ManifestView {
     camera: CameraView,
     crops: Vec<CropView>,
+    #[serde(default)]
+    fps: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -120,6 +122,14 @@ pub struct Dataset {
     pub crop_width: u32,
     /// Horizontal field of view of the crop (degrees).
     pub fov: u32,
+    /// The dataset folder.
+    pub root: PathBuf,
+    /// Folder of the chosen crop inside each drive (e.g. `fov360`).
+    pub crop_dir: String,
+    /// Drive folders of the split relative to `root`, in order of first appearance.
+    pub drives: Vec<String>,
+    /// Frame rate (Hz), when the manifest records it.
+    pub fps: Option<f64>,
 }
 
 fn read_text(path: &Path) -> Result<String, DataError> {
@@ -156,6 +166,7 @@ impl Dataset {
             String::new()
         };
         let mut samples = Vec::new();
+        let mut drives: Vec<String> = Vec::new();
         for (i, line) in text.lines().enumerate() {
             if line.trim().is_empty() {
                 continue;
@@ -172,6 +183,9 @@ impl Dataset {
             let t: usize = t.parse().map_err(|_| bad())?;
             if t == 0 {
                 return Err(bad());
+            }
+            if !drives.iter().any(|d| d == drive) {
+                drives.push(drive.to_string());
             }
             let base = dir.join(drive).join(&crop.dir);
             let frame = |k: usize| base.join("rgb").join(format!("{k:06}.png"));
@@ -191,6 +205,10 @@ impl Dataset {
             crop_x0: crop.x0,
             crop_width: crop.width,
             fov,
+            root: dir.to_owned(),
+            crop_dir: crop.dir.clone(),
+            drives,
+            fps: m.fps,
         })
     }
 }

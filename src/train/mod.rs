@@ -14,7 +14,8 @@
 //! - The networks and the step: [`pose_net`], [`models`], [`step`].
 //! - The run: [`config`], [`data`] (the dataset layout), [`order`] (deterministic sample order),
 //!   [`prefetch`] (loader threads), [`checkpoint`], [`log`] (JSONL), [`validate`] (depth
-//!   metrics), [`run`] (the loop).
+//!   metrics), [`run`] (the loop), [`predict`] (a run's depth and trajectories on a split, for
+//!   `cylstereo eval`).
 //! - Data preparation: [`video`] (`prepare-video`), [`toy`] (an analytic scene with exact depth
 //!   for tests and benchmarks).
 
@@ -30,6 +31,7 @@ pub mod order;
 pub mod photometric;
 pub mod pose_net;
 pub mod pose_vec;
+pub mod predict;
 pub mod prefetch;
 pub mod run;
 pub mod sample;

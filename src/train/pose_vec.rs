@@ -6,6 +6,7 @@
 //! `T_s⁻¹ ∘ T_t` ([`crate::camera::Pose::relative_to`]).
 
 use crate::camera::Pose;
+use glam::{DMat3, DQuat, DVec3};
 use burn::tensor::{Device, Tensor, TensorData};
 
 /// Rotation `[B, 3, 3]` and translation `[B, 3, 1]` of pose vectors `[B, 6]`.
@@ -49,6 +50,14 @@ pub fn pose_to_vec(pose: &Pose) -> [f32; 6] {
     ]
 }
 
+/// The rigid transform of one pose vector (the host-side twin of [`pose_vec_to_rt`]): a
+/// [`Pose`] whose `transform_point` maps target-frame points into the source frame.
+pub fn vec_to_pose(v: [f32; 6]) -> Pose {
+    let [tx, ty, tz, rx, ry, rz] = v.map(f64::from);
+    let r = DMat3::from_rotation_x(rx) * DMat3::from_rotation_y(ry) * DMat3::from_rotation_z(rz);
+    Pose::new(DQuat::from_mat3(&r), DVec3::new(tx, ty, tz))
+}
+
 /// Pose vectors `[B, 6]` from rows of 6 numbers.
 pub fn pose_vecs(rows: &[[f32; 6]], device: &Device) -> Tensor<2> {
     let data: Vec<f32> = rows.iter().flatten().copied().collect();
@@ -58,7 +67,6 @@ pub fn pose_vecs(rows: &[[f32; 6]], device: &Device) -> Tensor<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{DMat3, DQuat, DVec3};
 
     #[test]
     fn matches_glam_rotation_and_round_trips() {
@@ -81,5 +89,9 @@ mod tests {
         for (a, b) in back.iter().zip(v) {
             assert!((a - b).abs() < 1e-5, "{back:?}");
         }
+        let host = vec_to_pose(v);
+        let p = DVec3::new(0.7, -1.3, 2.9);
+        // f32 inputs: agreement to single precision.
+        assert!((host.transform_point(p) - pose.transform_point(p)).length() < 1e-6);
     }
 }

@@ -1,0 +1,71 @@
+//! `cylstereo predict`: a training run's depth maps and trajectories on a dataset split, laid
+//! out for `cylstereo eval` ([`crate::train::predict`]).
+
+use super::depth::DeviceArg;
+use super::{OutputArgs, with_progress};
+use crate::train::predict::{PredictOptions, TrainedRun, predict};
+use anyhow::{Result, bail};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `predict`.
+#[derive(Debug, Args)]
+pub struct PredictArgs {
+    /// Run folder written by `cylstereo train` (its checkpoint.bin holds both networks).
+    pub run: PathBuf,
+    /// Dataset folder (default: the one the run was trained on).
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Split to predict: every frame of every drive its list `<split>.txt` names.
+    #[arg(long, default_value = "test")]
+    pub split: String,
+    /// Output folder; files mirror the dataset's relative paths
+    /// (`<drive>/<crop>/depth/<frame>.exr`, `<drive>/poses.txt`).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Only depth maps (no trajectories).
+    #[arg(long, conflicts_with = "poses_only")]
+    pub depth_only: bool,
+    /// Only trajectories (no depth maps).
+    #[arg(long)]
+    pub poses_only: bool,
+    /// Frames per network call.
+    #[arg(long, default_value_t = 8)]
+    pub batch: usize,
+    /// Where the networks run.
+    #[arg(long, value_enum, default_value_t = DeviceArg::Cpu)]
+    pub device: DeviceArg,
+    /// Output policy.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// Runs `predict`.
+pub fn run(args: PredictArgs) -> Result<()> {
+    if args.batch == 0 {
+        bail!("--batch must be at least 1");
+    }
+    let device = args.device.choice().device()?;
+    let run = TrainedRun::load(&args.run, &device)?;
+    let data = args.data.unwrap_or_else(|| run.state.config.data.clone());
+    let opts = PredictOptions {
+        split: args.split,
+        batch: args.batch,
+        depth: !args.poses_only,
+        poses: !args.depth_only,
+        force: args.out.force,
+    };
+    let summary = with_progress("predict", |progress| predict(&run, &data, &args.output, &opts, &device, progress))?;
+    eprintln!(
+        "{}: {} depth maps and {} trajectories of {} drives ({} split of {}, run {} after {} steps)",
+        args.output.display(),
+        summary.depth_maps,
+        summary.trajectories,
+        summary.drives,
+        opts.split,
+        data.display(),
+        args.run.display(),
+        run.state.step
+    );
+    Ok(())
+}
