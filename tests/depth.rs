@@ -330,3 +330,34 @@ fn bad_options_are_refused() {
     assert!(!ok && err.contains("128"), "{err}");
     assert!(!case.path("x.safetensors").exists());
 }
+
+/// The bundled model on the analytic sample (a scene it never saw): inside the network's band
+/// its median-scaled depth is closer to the exact depth than the best constant guess (the
+/// median) on abs_rel and δ<1.25, i.e. it recovers real structure (floor near below, objects
+/// and walls further out).
+#[test]
+fn bundled_model_beats_a_constant_depth_on_the_analytic_sample() {
+    use cylstereo::eval::{DepthEvalOptions, evaluate_depth};
+    use cylstereo::pano::DepthMap;
+    if cylstereo::depth::BUNDLED.is_none() {
+        return;
+    }
+    let case = Case::new();
+    let (ok, err) = case.run(&["depth", common::sample("objects.png").to_str().unwrap(), "-o", &case.s("pred.exr")]);
+    assert!(ok, "{err}");
+    let pred = read_depth(&case.path("pred.exr"), MemoryBudget::default()).unwrap();
+    let mut gt = read_depth(&common::sample("objects_depth.exr"), MemoryBudget::default()).unwrap();
+    // Ground truth only where the network looked.
+    for (g, p) in gt.data.iter_mut().zip(&pred.data) {
+        if p.is_nan() {
+            *g = f32::NAN;
+        }
+    }
+    let pred = DepthMap { data: pred.data.iter().map(|p| if p.is_nan() { 1.0 } else { *p }).collect(), ..pred };
+    let opts = DepthEvalOptions::default();
+    let model = evaluate_depth(&gt, &pred, &opts).unwrap().errors;
+    let constant = evaluate_depth(&gt, &DepthMap::filled(gt.width, gt.height, 1.0), &opts).unwrap().errors;
+    eprintln!("model {model:?}\nconstant {constant:?}");
+    assert!(model.abs_rel < constant.abs_rel, "abs_rel {} vs constant {}", model.abs_rel, constant.abs_rel);
+    assert!(model.a1 > constant.a1, "δ<1.25 {} vs constant {}", model.a1, constant.a1);
+}

@@ -254,3 +254,41 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
         assert!(err.contains("--weights"), "{err}");
     }
 }
+
+/// The main job with no options but the photo takes every input kind: the same CC0 photo as
+/// equirectangular EXR, JPEG, PNG and Radiance HDR, and reprojected to a cylinder (PNG, with
+/// `--projection cylinder`); each gives every output, a depth map in the input's own size and a
+/// printed scale. (A build without a bundled model passes untrained weights.)
+#[test]
+fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
+    let dir = tempfile::tempdir().unwrap();
+    let venice = common::sample("venice.exr");
+    let mut extra: Vec<String> = Vec::new();
+    if cylstereo::depth::BUNDLED.is_none() {
+        let w = dir.path().join("w.safetensors");
+        ok(&["init-weights", "-o", s(&w), "--size", "256x64"]);
+        extra = vec!["--weights".into(), s(&w).into()];
+    }
+    let mut inputs = vec![(venice.clone(), (512, 256), vec![])];
+    for ext in ["jpg", "png", "hdr"] {
+        let p = dir.path().join(format!("venice.{ext}"));
+        ok(&["convert", s(&venice), "--to", "equirect", "-o", s(&p)]);
+        inputs.push((p, (512, 256), vec![]));
+    }
+    let cyl = dir.path().join("venice_cyl.png");
+    ok(&["convert", s(&venice), "--to", "cylinder", "--out-h-max", "1", "--size", "512x128", "-o", s(&cyl)]);
+    inputs.push((cyl, (512, 128), vec!["--projection", "cylinder", "--h-max", "1"]));
+    for (i, (photo, size, flags)) in inputs.iter().enumerate() {
+        let out = dir.path().join(format!("out{i}"));
+        let mut args = vec!["stereo", s(photo), "-o", s(&out)];
+        args.extend(flags.iter().copied());
+        args.extend(extra.iter().map(String::as_str));
+        let stdout = ok(&args);
+        assert!(stdout.contains("scale: "), "{}: {stdout}", photo.display());
+        for name in ["left.png", "right.png", "stereo_over_under.png", "anaglyph.png", "depth_preview.png", "mesh.glb", "report.json"] {
+            assert!(out.join(name).is_file(), "{}: {name} missing", photo.display());
+        }
+        let depth = cylstereo::pano::read_depth(&out.join("depth.exr"), Default::default()).unwrap();
+        assert_eq!((depth.width, depth.height), *size, "{}", photo.display());
+    }
+}

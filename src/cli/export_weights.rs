@@ -30,8 +30,9 @@ pub struct ExportWeightsArgs {
 }
 
 /// What the weights' metadata records of their training: the steps done, the command that
-/// retrains them (the run's configuration with the steps actually done) and `note`.
-fn training_description(state: &TrainState, run: &Path, note: Option<&str>) -> String {
+/// retrains them (the run's configuration with the steps actually done, into a run folder
+/// `RUN`, so the record does not depend on where the run lived) and `note`.
+fn training_description(state: &TrainState, note: Option<&str>) -> String {
     let config = TrainConfig {
         steps: state.step,
         ..state.config.clone()
@@ -39,7 +40,7 @@ fn training_description(state: &TrainState, run: &Path, note: Option<&str>) -> S
     let mut text = format!(
         "self-supervised (SfMLearner on the cylinder) for {} steps; retrain: {}",
         state.step,
-        command_line(&config, run)
+        command_line(&config, Path::new("RUN"))
     );
     if let Some(note) = note {
         text += "; ";
@@ -56,7 +57,7 @@ pub fn run(args: ExportWeightsArgs) -> Result<()> {
         config: state.depth_config(),
         input_size: state.config.size,
         h_max: state.h_max,
-        training_data: training_description(&state, &args.run, args.note.as_deref()),
+        training_data: training_description(&state, args.note.as_deref()),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     save_weights(&args.output, &models.depth, &info, args.out.force)?;
