@@ -2,8 +2,8 @@
 //!
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
 //! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`render`] →
-//! [`export`], with [`io`] for atomic outputs and memory budgets and [`cli`] for the command
-//! line. [`depth`] is the learned depth network (a cylindrical DispNet), trained by [`train`].
+//! [`export`], with [`io`] for atomic outputs and memory budgets, [`rng`] for deterministic randomness and
+//! [`cli`] for the command line. [`depth`] is the learned depth network (a cylindrical DispNet), trained by [`train`].
 //! [`synth`] renders synthetic panoramic driving video with ground truth, and [`eval`]
 //! scores predicted depth and poses against it with the paper's (SfMLearner's) metrics.
 //!
@@ -19,5 +19,6 @@ pub mod io;
 pub mod mesh;
 pub mod pano;
 pub mod render;
+pub mod rng;
 pub mod synth;
 pub mod train;

@@ -11,6 +11,7 @@
 
 use crate::camera::PanoCamera;
 use crate::pano::DepthMap;
+use crate::rng::{GOLDEN, Rng};
 use glam::DVec3;
 
 /// Largest tilt of an accepted ground plane from horizontal. Handheld and helmet cameras are
@@ -163,15 +164,9 @@ fn fit_ground(points: &[DVec3]) -> Option<(f64, f64)> {
         return None;
     }
     let n = points.len() as u64;
-    // Deterministic sampling (SplitMix64) so a photo always gets the same scale.
-    let mut state = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) % n) as usize
-    };
+    // Deterministic sampling so a photo always gets the same scale.
+    let mut rng = Rng::new(GOLDEN);
+    let mut next = || (rng.next_u64() % n) as usize;
     let max_tilt_cos = MAX_GROUND_TILT_DEG.to_radians().cos();
     let mut best: Option<(usize, DVec3, f64)> = None;
     for _ in 0..RANSAC_ITERS {

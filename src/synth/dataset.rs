@@ -38,7 +38,7 @@ use super::manifest::{
     CameraInfo, CropInfo, DriveInfo, FORMAT, MANIFEST_FILE, Manifest, SplitCounts, SplitInfo, TownInfo, VERSION,
 };
 use super::render::{Frame, RenderOptions, render};
-use super::rng::hash;
+use crate::rng::hash;
 use super::scene::Scene;
 use super::split::{moving_targets, validation_drives};
 use super::town::{Town, TownConfig};

@@ -7,7 +7,7 @@
 //! Poses are sampled at the frame rate, camera-to-world, with the camera frame
 //! X right, Y down, Z forward (yaw, pitch and roll as in [`Pose::from_yaw_pitch_roll`]).
 
-use super::rng::Rng;
+use crate::rng::Rng;
 use super::route::{Route, StreetGrid};
 use crate::camera::Pose;
 use glam::DVec3;

@@ -7,7 +7,7 @@
 
 use super::material::Rgb;
 use super::pattern::{fbm, mix, scale};
-use super::rng::Rng;
+use crate::rng::Rng;
 use glam::DVec3;
 
 /// A town's light: one sun and a sky.

@@ -12,7 +12,7 @@
 //! trip along a [`route`], [`render`] ray-traces each frame through [`crate::camera::Cylinder`]
 //! with ground-truth depth, and [`dataset`] writes everything in the training layout
 //! ([`split`] picks the samples, [`crop`] the fields of view, [`manifest`] describes it all). All
-//! randomness comes from [`rng`], so a seed gives byte-identical output on any thread count.
+//! randomness comes from [`crate::rng`], so a seed gives byte-identical output on any thread count.
 
 pub mod actor;
 pub mod crop;
@@ -25,7 +25,6 @@ pub mod material;
 pub mod pattern;
 pub mod primitive;
 pub mod render;
-pub mod rng;
 pub mod road;
 pub mod route;
 pub mod scene;
@@ -36,6 +35,5 @@ pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset};
 pub use manifest::{Manifest, ManifestError};
 pub use drive::{DriveConfig, DriveSample, Rig, simulate};
 pub use render::{Frame, RenderOptions, render};
-pub use rng::Rng;
 pub use scene::{Scene, Snapshot};
 pub use town::{Town, TownConfig};

@@ -6,7 +6,7 @@
 //! (noise). One sample per pixel then gives images without texture aliasing, which keeps
 //! neighbouring frames photometrically consistent after warping.
 
-use super::rng::hash;
+use crate::rng::hash;
 
 /// Coverage of a pulse train over `[x − fw/2, x + fw/2]`: the pulse is 1 on `[0, duty·period)`
 /// of every period and 0 elsewhere. The result is the exact box-filtered value in `[0, 1]`.

@@ -10,7 +10,7 @@
 //! [`linear_to_srgb`], plus optional sensor noise that depends only on `(seed, frame, pixel)`.
 
 use super::primitive::Ray;
-use super::rng::hash_unit;
+use crate::rng::hash_unit;
 use super::road::ground_albedo;
 use super::scene::{Snapshot, Target};
 use crate::camera::{Cylinder, Pose, point_to_cyl};

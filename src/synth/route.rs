@@ -5,7 +5,7 @@
 //! (+Z), `ψ = π/2` east (+X); the right-hand side of heading `ψ` is `(cos ψ, −sin ψ)` in
 //! `(x, z)`. A positive turn (`ψ` increasing) is a right turn.
 
-use super::rng::Rng;
+use crate::rng::Rng;
 use glam::DVec2;
 
 /// Street centrelines: north–south streets at `x = xs[i]`, east–west streets at `z = zs[j]`.

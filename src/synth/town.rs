@@ -20,7 +20,7 @@ use super::light::Lighting;
 use super::material::{Facade, Material, Rgb};
 use super::pattern::scale;
 use super::primitive::{Ellipsoid, Footprint, Primitive, Shape, VCylinder, YawBox};
-use super::rng::Rng;
+use crate::rng::Rng;
 use super::road::{LANE_WIDTH, RoadStyle};
 use super::route::{Route, StreetGrid};
 use glam::{DVec2, DVec3};

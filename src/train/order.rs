@@ -6,40 +6,16 @@
 //! permutation of `0..n` driven by SplitMix64 seeded with `seed ⊕ e·φ` (φ = 2⁶⁴/golden ratio),
 //! and batch `k` takes positions `k·B … k·B + B − 1` of the concatenated epochs.
 
-/// 2⁶⁴/φ, SplitMix64's increment: spreads consecutive epoch numbers over the seed space.
-const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
-
-/// SplitMix64 (Steele et al. 2014): a small, fast, well-mixed 64-bit generator.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator seeded with `seed`.
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(GOLDEN);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `0..n` (`n > 0`; modulo bias below 2⁻⁴⁰ for datasets under 2²⁴ samples).
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-}
+use crate::rng::{GOLDEN, Rng};
 
 /// The permutation of epoch `epoch`.
 fn epoch_order(seed: u64, epoch: u64, n: usize) -> Vec<usize> {
-    let mut rng = SplitMix64::new(seed ^ epoch.wrapping_mul(GOLDEN));
+    let mut rng = Rng::new(seed ^ epoch.wrapping_mul(GOLDEN));
     let mut order: Vec<usize> = (0..n).collect();
     for i in (1..n).rev() {
-        order.swap(i, rng.below(i + 1));
+        // Modulo reduction (bias below 2⁻⁴⁰ for datasets under 2²⁴ samples); it fixes the
+        // order of every existing run, so it stays.
+        order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
     }
     order
 }

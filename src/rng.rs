@@ -1,13 +1,16 @@
 //! Deterministic randomness: the SplitMix64 generator (Steele, Lea & Flood 2014) and stateless
-//! hashes built on its finaliser.
+//! hashes built on its finaliser. The crate's one source of pseudo-randomness: the synthetic
+//! data ([`crate::synth`]), the training sample order ([`crate::train::order`]) and the
+//! ground-plane RANSAC ([`crate::mesh::scale`]) all draw from here, so every result is
+//! reproducible.
 //!
-//! Everything random in the synthetic data comes from here. Generators are seeded by
-//! [`Rng::derive`]`(seed, stream)`, so each town, drive and actor has its own stream and adding
-//! one never shifts another; per-pixel randomness (sensor noise, texture noise) uses [`hash`],
-//! which depends only on its inputs, never on thread order.
+//! In the synthetic data, generators are seeded by [`Rng::derive`]`(seed, stream)`, so each
+//! town, drive and actor has its own stream and adding one never shifts another; per-pixel
+//! randomness (sensor noise, texture noise) uses [`hash`], which depends only on its inputs,
+//! never on thread order.
 
-/// SplitMix64's increment, the golden ratio in 64-bit fixed point.
-const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
+/// SplitMix64's increment, the golden ratio in 64-bit fixed point (2⁶⁴/φ).
+pub const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// SplitMix64's output finaliser: a bijective mix of all 64 bits.
 pub fn mix64(mut z: u64) -> u64 {
@@ -33,7 +36,7 @@ fn to_unit(bits: u64) -> f64 {
 /// The SplitMix64 pseudo-random generator.
 ///
 /// ```
-/// use cylstereo::synth::Rng;
+/// use cylstereo::rng::Rng;
 /// let mut a = Rng::derive(7, 1);
 /// let mut b = Rng::derive(7, 1);
 /// assert_eq!(a.next_u64(), b.next_u64());
