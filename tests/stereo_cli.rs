@@ -25,9 +25,7 @@ fn s(p: &Path) -> &str {
 }
 
 fn ok(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
+    String::from_utf8(common::run_ok(args).stdout).unwrap()
 }
 
 fn fails(args: &[&str]) -> String {

@@ -13,7 +13,7 @@ use cylstereo::pano::read_depth_exr;
 use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use std::collections::BTreeMap;
 use std::path::Path;
-use common::{bin, run};
+use common::{bin, run, run_ok};
 use std::process::{Command, Output};
 
 /// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
@@ -44,13 +44,7 @@ fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
         "3",
     ];
     args.extend_from_slice(extra);
-    let out = run(&args);
-    assert!(
-        out.status.success(),
-        "train failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    run_ok(&args)
 }
 
 fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
@@ -160,7 +154,7 @@ fn resume_continues_bit_for_bit() {
     let mut text = std::fs::read_to_string(&log).unwrap();
     text.push_str("{\"step\":8,\"kind\":\"train\",\"total\":1.0}\n");
     std::fs::write(&log, text).unwrap();
-    let out = run(&[
+    run_ok(&[
         "train",
         "--data",
         data.to_str().unwrap(),
@@ -168,11 +162,6 @@ fn resume_continues_bit_for_bit() {
         split.to_str().unwrap(),
         "--resume",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 
     let read = |p: &Path| std::fs::read(p).unwrap();
     // Both networks (the optimiser state's byte order follows a hash map, so compare through
@@ -198,17 +187,12 @@ fn resume_continues_bit_for_bit() {
         tmp.path().join("b.safetensors"),
     );
     for (r, w) in [(&full, &wa), (&split, &wb)] {
-        let out = run(&[
+        run_ok(&[
             "export-weights",
             r.to_str().unwrap(),
             "-o",
             w.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
     }
     assert_eq!(
         read_weights_info(&wa).unwrap(),
@@ -229,7 +213,7 @@ fn exported_weights_run_in_the_depth_command() {
     let r = tmp.path().join("run");
     train(&data, &r, &["--steps", "2", "--val-every", "0"]);
     let w = tmp.path().join("m.safetensors");
-    let out = run(&[
+    run_ok(&[
         "export-weights",
         r.to_str().unwrap(),
         "-o",
@@ -237,11 +221,6 @@ fn exported_weights_run_in_the_depth_command() {
         "--note",
         "on a test machine",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     // The metadata records how to retrain: the run's options with the steps done.
     let info = read_weights_info(&w).unwrap();
     for part in ["for 2 steps", "retrain: cylstereo train --data ", "--steps 2 ", "--seed 3 ", "on a test machine"] {
@@ -257,7 +236,7 @@ fn exported_weights_run_in_the_depth_command() {
     assert!(!again.status.success());
     let frame = data.join("drive00/fov360/rgb/000001.png");
     let depth = tmp.path().join("d.exr");
-    let out = run(&[
+    run_ok(&[
         "depth",
         frame.to_str().unwrap(),
         "--weights",
@@ -267,11 +246,6 @@ fn exported_weights_run_in_the_depth_command() {
         "-o",
         depth.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(depth.exists());
 }
 
@@ -341,7 +315,7 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
     std::fs::create_dir_all(&frames).unwrap();
     write_repeated_frames(&frames);
     let out_dir = tmp.path().join("ds");
-    let out = run(&[
+    run_ok(&[
         "prepare-video",
         frames.to_str().unwrap(),
         "-o",
@@ -349,11 +323,6 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
         "--size",
         "128x32",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb"))
         .unwrap()
         .count();
@@ -389,7 +358,7 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
 /// A synthetic dataset of two towns (one held out) with one 6-frame drive each, 256×32, with
 /// 360° and 180° crops.
 fn synth_data(dir: &Path) {
-    let out = run(&[
+    run_ok(&[
         "synth",
         "--towns",
         "2",
@@ -404,11 +373,6 @@ fn synth_data(dir: &Path) {
         "-o",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 #[test]
@@ -457,8 +421,7 @@ fn predictions_are_laid_out_for_eval() {
     train(&data, &r, &["--steps", "1", "--batch", "1", "--val-every", "0"]);
     let pred = tmp.path().join("pred");
     let s = |p: &Path| p.to_str().unwrap().to_owned();
-    let out = run(&["predict", &s(&r), "-o", &s(&pred)]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    run_ok(&["predict", &s(&r), "-o", &s(&pred)]);
     let drive = std::fs::read_dir(data.join("test")).unwrap().next().unwrap().unwrap().file_name();
     let pred_drive = pred.join("test").join(&drive);
     for i in 0..6 {
@@ -472,18 +435,11 @@ fn predictions_are_laid_out_for_eval() {
     assert_eq!(times(&poses), times(&gt_poses));
     assert!(poses[0].pose.translation.length() < 1e-12, "the chain starts at the identity");
     let gt = data.join("test");
-    let eval = |args: &[&str]| {
-        let mut all = vec!["eval"];
-        all.extend_from_slice(args);
-        run(&all)
-    };
-    let out = eval(&["depth", "--gt", &s(&gt), "--pred", &s(&pred.join("test")), "--within", "fov360"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let pred_test = s(&pred.join("test"));
+    run_ok(&["eval", "depth", "--gt", &s(&gt), "--pred", &pred_test, "--within", "fov360"]);
     // Without the filter the 180° crop's ground truth has no predictions.
-    let out = eval(&["depth", "--gt", &s(&gt), "--pred", &s(&pred.join("test"))]);
-    assert_stderr_has(&out, "fov180");
-    let out = eval(&["pose", "--gt", &s(&gt), "--pred", &s(&pred.join("test")), "--snippet", "3"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_stderr_has(&run(&["eval", "depth", "--gt", &s(&gt), "--pred", &pred_test]), "fov180");
+    run_ok(&["eval", "pose", "--gt", &s(&gt), "--pred", &pred_test, "--snippet", "3"]);
     // Existing outputs are kept unless --force; a folder without a run is named.
     assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&pred)]), "exists");
     assert_stderr_has(&run(&["predict", &s(&tmp.path().join("none")), "-o", &s(&pred)]), "checkpoint.bin");
@@ -510,8 +466,7 @@ fn prepare_video_decodes_a_video_file_with_ffmpeg() {
         .unwrap();
     assert!(enc.status.success(), "{}", String::from_utf8_lossy(&enc.stderr));
     let out_dir = tmp.path().join("ds");
-    let out = run(&["prepare-video", video.to_str().unwrap(), "--fps", "5", "--size", "128x32", "-o", out_dir.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    run_ok(&["prepare-video", video.to_str().unwrap(), "--fps", "5", "--size", "128x32", "-o", out_dir.to_str().unwrap()]);
     let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
     assert_eq!(kept, 4, "static frames of the video were not skipped");
 }

@@ -15,6 +15,13 @@ pub fn run(args: &[&str]) -> Output {
     Command::new(bin()).args(args).output().expect("binary runs")
 }
 
+/// Runs the binary with `args` and fails the test, showing its stderr, unless it succeeds.
+pub fn run_ok(args: &[&str]) -> Output {
+    let out = run(args);
+    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
