@@ -57,6 +57,27 @@ pub struct OutputArgs {
     pub force: bool,
 }
 
+/// The depth network's shape on the command line (`init-weights`, `train`).
+#[derive(Debug, Clone, Args)]
+pub struct NetShapeArgs {
+    /// Depth network channel multiplier (1.0 = SfMLearner's DispNet, 31.6 M parameters; 0.25 ≈ 2 M).
+    #[arg(long, default_value_t = 0.25)]
+    pub width: f64,
+    /// Network cylinder size WxH (width a multiple of 128); training frames are resized to it.
+    #[arg(long, value_parser = parse_size, default_value = "512x128")]
+    pub size: (u32, u32),
+}
+
+impl NetShapeArgs {
+    /// Fails unless `--width` is a positive, finite multiplier.
+    pub fn check_width(&self) -> anyhow::Result<()> {
+        if !(self.width.is_finite() && self.width > 0.0) {
+            anyhow::bail!("--width {} must be a positive multiplier", self.width);
+        }
+        Ok(())
+    }
+}
+
 /// A progress bar on stderr for `len` steps of `what` (hidden when stderr is not a terminal).
 pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);

@@ -1,6 +1,6 @@
 //! `cylstereo init-weights`: write a randomly initialised (untrained) depth network.
 
-use super::{OutputArgs, parse_size};
+use super::{NetShapeArgs, OutputArgs};
 use crate::depth::{DispNetConfig, WeightsInfo, check_input_size, save_weights};
 use anyhow::{Result, bail};
 use burn::tensor::Device;
@@ -13,12 +13,9 @@ pub struct InitWeightsArgs {
     /// Output weights (.safetensors).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Channel multiplier (1.0 = SfMLearner's DispNet, 31.6 M parameters; 0.25 ≈ 2 M).
-    #[arg(long, default_value_t = 0.25)]
-    pub width: f64,
-    /// Network cylinder size WxH (width a multiple of 128).
-    #[arg(long, value_parser = parse_size, default_value = "512x128")]
-    pub size: (u32, u32),
+    /// Channel multiplier and cylinder size.
+    #[command(flatten)]
+    pub net: NetShapeArgs,
     /// tan of the network cylinder's half vertical FOV; default: square pixels at the equator,
     /// π·H/W (0.785 = ±38° for 512x128).
     #[arg(long)]
@@ -36,17 +33,15 @@ pub struct InitWeightsArgs {
 
 /// Runs `init-weights`.
 pub fn run(args: InitWeightsArgs) -> Result<()> {
-    if !(args.width.is_finite() && args.width > 0.0) {
-        bail!("--width {} must be a positive multiplier", args.width);
-    }
-    let (w, h) = args.size;
+    args.net.check_width()?;
+    let (w, h) = args.net.size;
     check_input_size(w as usize, h as usize).map_err(|e| anyhow::anyhow!("--size: {e}"))?;
     // Square pixels at the equator: 2·h_max/H = 2π/W.
     let h_max = args.h_max.unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
     if !(h_max.is_finite() && h_max > 0.0) {
         bail!("--h-max {h_max} must be positive");
     }
-    let config = DispNetConfig::new(args.width).with_wrap(!args.no_wrap);
+    let config = DispNetConfig::new(args.net.width).with_wrap(!args.no_wrap);
     let device = Device::flex();
     device.seed(args.seed);
     let model = config.init(&device);
@@ -55,7 +50,7 @@ pub fn run(args: InitWeightsArgs) -> Result<()> {
     println!(
         "{}: untrained DispNet, width {}, {} parameters, {w}x{h}, h_max {h_max}, wrap {}",
         args.output.display(),
-        args.width,
+        args.net.width,
         burn::module::Module::num_params(&model),
         !args.no_wrap
     );

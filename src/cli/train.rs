@@ -1,7 +1,7 @@
 //! `cylstereo train`: self-supervised training of the depth network on cylindrical video.
 
 use super::depth::DeviceArg;
-use super::{OutputArgs, parse_size, progress_bar};
+use super::{NetShapeArgs, OutputArgs, progress_bar};
 use crate::train::checkpoint::CHECKPOINT_FILE;
 use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, TrainConfig};
 use crate::train::loss::LossConfig;
@@ -29,12 +29,9 @@ pub struct TrainArgs {
     /// Run folder: checkpoint.bin, log.jsonl.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Depth network channel multiplier (1.0 = SfMLearner's DispNet).
-    #[arg(long, default_value_t = 0.25)]
-    pub width: f64,
-    /// Network input size WxH (width a multiple of 128); frames are resized to it.
-    #[arg(long, value_parser = parse_size, default_value = "512x128")]
-    pub size: (u32, u32),
+    /// Depth network channel multiplier and input size.
+    #[command(flatten)]
+    pub net: NetShapeArgs,
     /// Total optimisation steps (with --resume: a new total, default the saved one).
     #[arg(long)]
     pub steps: Option<u64>,
@@ -118,8 +115,8 @@ fn train_config(args: &TrainArgs) -> TrainConfig {
     };
     TrainConfig {
         data: args.data.clone(),
-        width: args.width,
-        size: args.size,
+        width: args.net.width,
+        size: args.net.size,
         steps: args.steps.unwrap_or(200_000),
         batch: args.batch,
         lr: args.lr,
@@ -194,9 +191,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
         }
         Start::Fresh
     };
-    if !(args.width.is_finite() && args.width > 0.0) {
-        bail!("--width must be positive, got {}", args.width);
-    }
+    args.net.check_width()?;
     let config = train_config(&args);
     let bar = progress_bar(config.steps, "train");
     let mut report = |r: &StepReport| {
