@@ -131,20 +131,6 @@ fn blocks(path: &Path, bytes: &[u8]) -> Result<[Vec<u8>; 3], CheckpointError> {
     Ok(out)
 }
 
-/// Reads only the state of `run`'s checkpoint.
-pub fn read_state(run: &Path) -> Result<TrainState, CheckpointError> {
-    let path = run.join(CHECKPOINT_FILE);
-    let bytes = std::fs::read(&path).map_err(|source| CheckpointError::Io {
-        path: path.clone(),
-        source,
-    })?;
-    let [header, _, _] = blocks(&path, &bytes)?;
-    serde_json::from_slice(&header).map_err(|e| CheckpointError::Corrupt {
-        path,
-        message: format!("state: {e}"),
-    })
-}
-
 /// Loads `run`'s checkpoint onto `device`: state, networks and the optimiser `optim` (a fresh
 /// one of the same kind) with its saved state.
 pub fn load_checkpoint(
