@@ -1,24 +1,28 @@
-//! Depth-network forward pass: burn (flex CPU backend) against a peer running the same
-//! architecture and the same weights on onnxruntime (`benches/peer_dispnet.py`), at
-//! 1×3×128×512 and 1×3×512×2048, widths 1.0 and 0.25, both on 2 threads.
+//! Depth-network forward pass: cylstereo's two CPU implementations — the inference engine
+//! `depth::CpuDispNet` (`cpu`, what `cylstereo depth` runs) and burn's flex backend (`burn`, what
+//! training runs) — against a peer running the same architecture and the same weights on
+//! onnxruntime (`benches/peer_dispnet.py`), at 1×3×128×512 and 1×3×512×2048, widths 1.0 and
+//! 0.25, all on 2 threads.
 //!
-//! Reports per case: median forward time (ms), peak memory above the loaded model (MiB, the
-//! process's resident high-water mark over the warm-up and timed runs), their burn/peer ratios,
-//! the largest difference between the two networks' finest disparity (they must agree), and
-//! where burn's time goes (convolution, wrap-padding copies, upsampling, concatenation,
-//! element-wise).
+//! Reports per case and engine: median forward time (ms), peak memory above the loaded model
+//! (MiB, the process's resident high-water mark over the warm-up and timed runs), their
+//! ours/peer ratios, the largest difference from the peer's finest disparity (they must agree),
+//! and where the time goes (convolution, up-convolution, wrap-padding copies, upsampling,
+//! concatenation, element-wise).
 //!
-//! Each side runs every case in a fresh process so peaks do not carry over, and the two sides
+//! Each side runs every case in a fresh process so peaks do not carry over, and the sides
 //! alternate for `DEPTH_BENCH_ROUNDS` rounds (default 3) of `DEPTH_BENCH_RUNS` timed runs
-//! (default 3) each, so load from other processes hits both alike: it prints the median of the
+//! (default 3) each, so load from other processes hits all alike: it prints the median of the
 //! rounds' medians and the best single run of each side (the least disturbed estimate on a
 //! shared machine), and the least CPU time per run (all threads; the work done, which other
-//! load disturbs less than wall time). The peer needs `onnxruntime onnx numpy` for the Python named by
-//! `DEPTH_PEER_PYTHON` (default `python3`); without them only burn's numbers are printed.
-//! `DEPTH_BENCH_QUICK=1` runs only the small size.
+//! load disturbs less than wall time). The peer needs `onnxruntime onnx numpy` for the Python
+//! named by `DEPTH_PEER_PYTHON` (default `python3`); without them only cylstereo's numbers are
+//! printed. `DEPTH_BENCH_QUICK=1` runs only the small size.
 
 use burn::tensor::{Device, Tensor, TensorData};
-use cylstereo::depth::{DispNetConfig, OPS, OpProfile, WeightsInfo, save_weights};
+use cylstereo::depth::{
+    CpuDispNet, DispNetConfig, FeatureMap, OPS, OpProfile, WeightsInfo, save_weights,
+};
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -33,7 +37,13 @@ fn vm_kib(key: &str) -> u64 {
     status
         .lines()
         .find_map(|l| {
-            l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok()
+            l.strip_prefix(key)?
+                .strip_prefix(':')?
+                .trim()
+                .strip_suffix("kB")?
+                .trim()
+                .parse()
+                .ok()
         })
         .unwrap_or(0)
 }
@@ -43,8 +53,12 @@ fn cpu_ms() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> =
-        rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|v| v.parse().ok())
+        .collect();
     // Clock ticks are 100 Hz on Linux (USER_HZ).
     f.iter().sum::<f64>() * 10.0
 }
@@ -65,43 +79,72 @@ fn random_input(h: usize, w: usize) -> Vec<f32> {
         .collect()
 }
 
-/// Child: loads the weights, times the forward pass, prints one JSON line.
+/// Child: loads the weights, times the forward pass of one engine, prints one JSON line.
 fn run_case(spec: &str) {
     let parts: Vec<&str> = spec.split(',').collect();
-    let (weights, input, output) = (Path::new(parts[0]), Path::new(parts[1]), Path::new(parts[2]));
-    let (h, w, runs): (usize, usize, usize) =
-        (parts[3].parse().unwrap(), parts[4].parse().unwrap(), parts[5].parse().unwrap());
+    let (weights, input, output) = (
+        Path::new(parts[0]),
+        Path::new(parts[1]),
+        Path::new(parts[2]),
+    );
+    let (h, w, runs): (usize, usize, usize) = (
+        parts[3].parse().unwrap(),
+        parts[4].parse().unwrap(),
+        parts[5].parse().unwrap(),
+    );
+    let engine = Engine::parse(parts[6]);
     let device = Device::flex();
     let (model, _) = cylstereo::depth::load_weights(weights, &device).expect("bench weights");
     let bytes = std::fs::read(input).unwrap();
-    let data: Vec<f32> =
-        bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let data: Vec<f32> = bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let packed = CpuDispNet::new(&model);
+    let map = FeatureMap::from_vec(3, h, w, data.clone());
     let x = Tensor::<4>::from_data(TensorData::new(data, [1, 3, h, w]), &device);
+    // One forward pass returning the finest disparity; reading it back forces completion.
+    let forward = |profile: &mut OpProfile| -> Vec<f32> {
+        match engine {
+            Engine::Cpu => packed.forward_profiled(&map, profile)[0].data.clone(),
+            Engine::Burn => model
+                .forward_profiled(x.clone(), profile)
+                .finest()
+                .clone()
+                .into_data()
+                .try_into_vec()
+                .unwrap(),
+        }
+    };
     reset_peak();
     let base = vm_kib("VmRSS");
-    let warm = model.forward(x.clone());
-    let finest: Vec<f32> = warm.finest().clone().into_data().try_into_vec().unwrap();
-    drop(warm);
+    let finest = forward(&mut OpProfile::disabled());
     let mut times = Vec::with_capacity(runs);
     let cpu = cpu_ms();
     for _ in 0..runs {
         let t = Instant::now();
-        let out = model.forward(x.clone());
-        // Reading the result back forces completion on any backend.
-        let _ = out.finest().clone().into_data();
+        let _ = forward(&mut OpProfile::disabled());
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let cpu = (cpu_ms() - cpu) / runs as f64;
     let peak = vm_kib("VmHWM");
     let mut profile = OpProfile::enabled();
     let t = Instant::now();
-    let _ = model.forward_profiled(x, &mut profile).finest().clone().into_data();
+    let _ = forward(&mut profile);
     let profiled = t.elapsed().as_secs_f64() * 1e3;
-    std::fs::write(output, finest.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
-        .unwrap();
+    std::fs::write(
+        output,
+        finest
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect::<Vec<u8>>(),
+    )
+    .unwrap();
     times.sort_by(f64::total_cmp);
-    let ops: Vec<String> =
-        OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
+    let ops: Vec<String> = OPS
+        .iter()
+        .map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3))
+        .collect();
     println!(
         "{{\"median_ms\": {}, \"min_ms\": {}, \"cpu_ms\": {cpu}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
         times[times.len() / 2],
@@ -109,6 +152,44 @@ fn run_case(spec: &str) {
         peak.saturating_sub(base) as f64 / 1024.0,
         ops.join(", ")
     );
+}
+
+/// Which of cylstereo's two CPU implementations a child runs.
+#[derive(Debug, Clone, Copy)]
+enum Engine {
+    /// `depth::CpuDispNet`, what `cylstereo depth` uses on the CPU.
+    Cpu,
+    /// burn's `DispNet` on flex, what training uses.
+    Burn,
+}
+
+impl Engine {
+    fn parse(s: &str) -> Self {
+        if s == "burn" { Self::Burn } else { Self::Cpu }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Cpu => "cpu",
+            Self::Burn => "burn",
+        }
+    }
+}
+
+/// Runs one engine's case in a fresh process and returns its JSON.
+fn run_child(engine: Engine, spec: &str) -> serde_json::Value {
+    let child = Command::new(std::env::current_exe().unwrap())
+        .env(CASE_VAR, format!("{spec},{}", engine.name()))
+        .env("RAYON_NUM_THREADS", THREADS.to_string())
+        .output()
+        .expect("bench child runs");
+    assert!(
+        child.status.success(),
+        "{} case failed: {}",
+        engine.name(),
+        String::from_utf8_lossy(&child.stderr)
+    );
+    json(&String::from_utf8_lossy(&child.stdout)).expect("case JSON")
 }
 
 fn json(out: &str) -> Option<serde_json::Value> {
@@ -130,7 +211,7 @@ struct Side {
     mins: Vec<f64>,
     cpus: Vec<f64>,
     peaks: Vec<f64>,
-    /// burn only: per-op times of the round with the fastest run.
+    /// cylstereo only: per-op times of the round with the fastest run.
     ops: Vec<f64>,
 }
 
@@ -157,12 +238,20 @@ impl Side {
         m.sort_by(f64::total_cmp);
         let best = self.mins.iter().copied().fold(f64::INFINITY, f64::min);
         let cpu = self.cpus.iter().copied().fold(f64::INFINITY, f64::min);
-        Some((m[m.len() / 2], best, cpu, self.peaks.iter().copied().fold(0.0, f64::max)))
+        Some((
+            m[m.len() / 2],
+            best,
+            cpu,
+            self.peaks.iter().copied().fold(0.0, f64::max),
+        ))
     }
 }
 
 fn env_usize(name: &str, default: usize) -> usize {
-    std::env::var(name).ok().and_then(|r| r.parse().ok()).unwrap_or(default)
+    std::env::var(name)
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(default)
 }
 
 fn main() {
@@ -175,31 +264,41 @@ fn main() {
     let python = std::env::var("DEPTH_PEER_PYTHON").unwrap_or_else(|_| "python3".into());
     let peer_script = cylstereo_root().join("benches/peer_dispnet.py");
     let quick = std::env::var("DEPTH_BENCH_QUICK").is_ok_and(|v| v == "1");
-    let sizes: &[(usize, usize)] = if quick { &[(128, 512)] } else { &[(128, 512), (512, 2048)] };
+    let sizes: &[(usize, usize)] = if quick {
+        &[(128, 512)]
+    } else {
+        &[(128, 512), (512, 2048)]
+    };
     let dir = tempfile::tempdir().unwrap();
     println!(
-        "depth forward, {THREADS} threads; {rounds} alternating rounds of {runs} runs per side (burn flex vs \
-         onnxruntime peer, same weights and input); ratios are burn/peer"
+        "depth forward, {THREADS} threads; {rounds} alternating rounds of {runs} runs per side \
+         (cylstereo's CPU engine `cpu`, burn flex `burn`, onnxruntime peer; same weights and \
+         input); ratios are ours/peer"
     );
     println!(
-        "{:>5} {:>9} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} | burn ms: {}",
+        "{:>6} {:>5} {:>9} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} {:>8} {:>6} | {:>8} | ms: {}",
+        "engine",
         "width",
         "input",
-        "burn med",
+        "med",
         "peer med",
         "ratio",
-        "burn min",
+        "min",
         "peer min",
         "ratio",
-        "burn cpu",
+        "cpu",
         "peer cpu",
         "ratio",
-        "burn MiB",
+        "MiB",
         "peer MiB",
         "ratio",
         "max diff",
-        OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
+        OPS.iter()
+            .map(|o| format!("{o:?}"))
+            .collect::<Vec<_>>()
+            .join(" / ")
     );
+    let engines = [Engine::Cpu, Engine::Burn];
     for &width in &[1.0, 0.25] {
         for &(h, w) in sizes {
             let weights = dir.path().join(format!("w{width}.safetensors"));
@@ -213,29 +312,26 @@ fn main() {
             let input = dir.path().join(format!("in{h}.f32"));
             std::fs::write(
                 &input,
-                random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>(),
+                random_input(h, w)
+                    .iter()
+                    .flat_map(|v| v.to_le_bytes())
+                    .collect::<Vec<u8>>(),
             )
             .unwrap();
-            let (burn_out, peer_out) = (dir.path().join("burn.f32"), dir.path().join("peer.f32"));
-            let (mut burn, mut peer) = (Side::default(), Side::default());
+            let outs = engines.map(|e| dir.path().join(format!("{}.f32", e.name())));
+            let peer_out = dir.path().join("peer.f32");
+            let mut ours: [Side; 2] = Default::default();
+            let mut peer = Side::default();
             for _ in 0..rounds {
-                let spec = format!(
-                    "{},{},{},{h},{w},{runs}",
-                    weights.display(),
-                    input.display(),
-                    burn_out.display()
-                );
-                let child = Command::new(std::env::current_exe().unwrap())
-                    .env(CASE_VAR, spec)
-                    .env("RAYON_NUM_THREADS", THREADS.to_string())
-                    .output()
-                    .expect("bench child runs");
-                assert!(
-                    child.status.success(),
-                    "burn case failed: {}",
-                    String::from_utf8_lossy(&child.stderr)
-                );
-                burn.add(&json(&String::from_utf8_lossy(&child.stdout)).expect("burn case JSON"));
+                for ((engine, side), out) in engines.iter().zip(&mut ours).zip(&outs) {
+                    let spec = format!(
+                        "{},{},{},{h},{w},{runs}",
+                        weights.display(),
+                        input.display(),
+                        out.display()
+                    );
+                    side.add(&run_child(*engine, &spec));
+                }
                 let out = Command::new(&python)
                     .arg(&peer_script)
                     .args([
@@ -252,7 +348,12 @@ fn main() {
                         "--width",
                         &w.to_string(),
                     ])
-                    .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
+                    .args([
+                        "--threads",
+                        &THREADS.to_string(),
+                        "--runs",
+                        &runs.to_string(),
+                    ])
                     .env("OMP_NUM_THREADS", THREADS.to_string())
                     .output();
                 match out {
@@ -262,7 +363,10 @@ fn main() {
                     Ok(o) => {
                         eprintln!(
                             "peer failed: {}",
-                            String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")
+                            String::from_utf8_lossy(&o.stderr)
+                                .lines()
+                                .last()
+                                .unwrap_or("")
                         );
                         break;
                     }
@@ -272,28 +376,38 @@ fn main() {
                     }
                 }
             }
-            let (b_med, b_min, b_cpu, b_mib) = burn.summary().unwrap();
             let p = peer.summary();
-            let diff = p.map(|_| {
-                let (a, b) = (read_f32(&burn_out), read_f32(&peer_out));
-                a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max)
-            });
-            let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
-            let r = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
-            println!(
-                "{width:>5} {:>9} | {b_med:>8.1} {:>8} {:>6} | {b_min:>8.1} {:>8} {:>6} | {b_cpu:>8.1} {:>8} {:>6} | {b_mib:>8.1} {:>8} {:>6} | {:>8} | {}",
-                format!("{h}x{w}"),
-                f(p.map(|p| p.0)),
-                r(p.map(|p| b_med / p.0)),
-                f(p.map(|p| p.1)),
-                r(p.map(|p| b_min / p.1)),
-                f(p.map(|p| p.2)),
-                r(p.map(|p| b_cpu / p.2)),
-                f(p.map(|p| p.3)),
-                r(p.map(|p| b_mib / p.3.max(1e-3))),
-                diff.map_or("-".into(), |d| format!("{d:.1e}")),
-                burn.ops.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(" / ")
-            );
+            for ((engine, side), out) in engines.iter().zip(&ours).zip(&outs) {
+                let (o_med, o_min, o_cpu, o_mib) = side.summary().unwrap();
+                let diff = p.map(|_| {
+                    let (a, b) = (read_f32(out), read_f32(&peer_out));
+                    a.iter()
+                        .zip(&b)
+                        .map(|(x, y)| (x - y).abs())
+                        .fold(0.0f32, f32::max)
+                });
+                let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+                let r = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+                println!(
+                    "{:>6} {width:>5} {:>9} | {o_med:>8.1} {:>8} {:>6} | {o_min:>8.1} {:>8} {:>6} | {o_cpu:>8.1} {:>8} {:>6} | {o_mib:>8.1} {:>8} {:>6} | {:>8} | {}",
+                    engine.name(),
+                    format!("{h}x{w}"),
+                    f(p.map(|p| p.0)),
+                    r(p.map(|p| o_med / p.0)),
+                    f(p.map(|p| p.1)),
+                    r(p.map(|p| o_min / p.1)),
+                    f(p.map(|p| p.2)),
+                    r(p.map(|p| o_cpu / p.2)),
+                    f(p.map(|p| p.3)),
+                    r(p.map(|p| o_mib / p.3.max(1e-3))),
+                    diff.map_or("-".into(), |d| format!("{d:.1e}")),
+                    side.ops
+                        .iter()
+                        .map(|v| format!("{v:.0}"))
+                        .collect::<Vec<_>>()
+                        .join(" / ")
+                );
+            }
         }
     }
 }

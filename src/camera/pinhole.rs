@@ -66,7 +66,11 @@ impl Pinhole {
         if p.z <= MIN_Z {
             return None;
         }
-        Some((self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy, p.z))
+        Some((
+            self.fx * p.x / p.z + self.cx,
+            self.fy * p.y / p.z + self.cy,
+            p.z,
+        ))
     }
 }
 

@@ -45,7 +45,10 @@ impl InputArgs {
 
     /// Options for [`crate::pano::read_panorama`].
     pub fn read_options(&self) -> ReadOptions {
-        ReadOptions { projection: self.projection_kind(), budget: self.budget() }
+        ReadOptions {
+            projection: self.projection_kind(),
+            budget: self.budget(),
+        }
     }
 }
 
@@ -114,7 +117,11 @@ pub struct Stages {
 impl Stages {
     /// A bar for `count` stages of `what`.
     pub fn new(count: u64, what: &str) -> Self {
-        Self { bar: progress_bar(count, what), started: std::time::Instant::now(), timings: Vec::new() }
+        Self {
+            bar: progress_bar(count, what),
+            started: std::time::Instant::now(),
+            timings: Vec::new(),
+        }
     }
 
     /// Shows `name` as the stage now running.
@@ -125,7 +132,8 @@ impl Stages {
     /// Ends the running stage as `name`, recording its time since the previous stage ended.
     pub fn done(&mut self, name: &str) {
         let now = std::time::Instant::now();
-        self.timings.push((name.to_owned(), (now - self.started).as_secs_f64()));
+        self.timings
+            .push((name.to_owned(), (now - self.started).as_secs_f64()));
         self.started = now;
         self.bar.inc(1);
     }
@@ -142,7 +150,11 @@ impl Stages {
 
     /// The timings as a JSON object `{stage: seconds}`.
     pub fn timings_json(&self) -> serde_json::Value {
-        self.timings.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>().into()
+        self.timings
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect::<serde_json::Map<_, _>>()
+            .into()
     }
 }
 
@@ -151,7 +163,11 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("size '{s}' must look like WIDTHxHEIGHT, e.g. 2048x1024"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("size '{s}': {e}"));
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("size '{s}': {e}"))
+    };
     let (w, h) = (parse(w)?, parse(h)?);
     if w == 0 || h == 0 {
         return Err(format!("size '{s}' must be at least 1x1"));

@@ -1,11 +1,11 @@
 //! `cylstereo convert`: reproject a panorama or depth map between equirectangular and cylindrical.
 
-use super::{InputArgs, OutputArgs, parse_size, progress_bar};
 use super::common::ProjectionArg;
+use super::{InputArgs, OutputArgs, parse_size, progress_bar};
 use crate::camera::{PanoCamera, ProjectionKind};
 use crate::io::check_output;
 use crate::pano::{
-    Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb8, srgb_to_linear,
+    Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb_to_linear, srgb8,
     write_depth_exr, write_image,
 };
 use anyhow::{Result, bail};
@@ -41,20 +41,26 @@ pub struct ConvertArgs {
 fn target_camera(args: &ConvertArgs, in_width: u32) -> Result<PanoCamera> {
     let kind = match args.to {
         ProjectionArg::Equirect => ProjectionKind::Equirect,
-        ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: args.out_h_max },
+        ProjectionArg::Cylinder => ProjectionKind::Cylinder {
+            h_max: args.out_h_max,
+        },
     };
     let (w, h) = args.size.unwrap_or_else(|| match kind {
         ProjectionKind::Equirect => (in_width, (in_width / 2).max(1)),
         // Square pixels at the equator: H/W = 2·h_max / 2π.
-        ProjectionKind::Cylinder { h_max } => {
-            (in_width, ((f64::from(in_width) * h_max / std::f64::consts::PI).round() as u32).max(1))
-        }
+        ProjectionKind::Cylinder { h_max } => (
+            in_width,
+            ((f64::from(in_width) * h_max / std::f64::consts::PI).round() as u32).max(1),
+        ),
     });
     Ok(PanoCamera::new(kind, w, h)?)
 }
 
 fn extension(path: &Path) -> String {
-    path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase()
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
 }
 
 /// Runs `convert`.
@@ -66,7 +72,10 @@ pub fn run(args: ConvertArgs) -> Result<()> {
     if let Ok(depth) = read_depth(&args.input, args.input_args.budget()) {
         bar.inc(1);
         if ext != "exr" {
-            bail!("{}: a depth map converts to .exr only", args.output.display());
+            bail!(
+                "{}: a depth map converts to .exr only",
+                args.output.display()
+            );
         }
         let kind = detect_projection(
             &args.input,
@@ -80,7 +89,13 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         bar.inc(1);
         write_depth_exr(&args.output, &out, args.out.force)?;
         bar.finish_and_clear();
-        println!("{}: depth {}x{} ({})", args.output.display(), out.width, out.height, dst.kind());
+        println!(
+            "{}: depth {}x{} ({})",
+            args.output.display(),
+            out.width,
+            out.height,
+            dst.kind()
+        );
         return Ok(());
     }
     let pano = read_panorama(&args.input, &args.input_args.read_options())?;
@@ -98,7 +113,11 @@ pub fn run(args: ConvertArgs) -> Result<()> {
                 l.iter_mut().for_each(|v| *v = srgb_to_linear(*v));
                 l
             });
-            let format = if ext == "exr" { ImageFormat::OpenExr } else { ImageFormat::Hdr };
+            let format = if ext == "exr" {
+                ImageFormat::OpenExr
+            } else {
+                ImageFormat::Hdr
+            };
             (DynamicImage::ImageRgb32F(linear), format)
         }
         other => bail!(

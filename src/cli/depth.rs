@@ -2,7 +2,9 @@
 
 use super::scene::DepthNetArgs;
 use super::{InputArgs, OutputArgs, progress_bar};
-use crate::depth::{DeviceChoice, InferOptions, OutputCamera, WeightsSource, estimate_depth};
+use crate::depth::{
+    DeviceChoice, InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth,
+};
 use crate::io::check_output;
 use crate::pano::{read_panorama, write_depth_exr, write_depth_preview};
 use anyhow::{Result, bail};
@@ -58,7 +60,12 @@ pub struct DepthArgs {
 
 /// Runs `depth`.
 pub fn run(args: DepthArgs) -> Result<()> {
-    if args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref()
+    if args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
         != Some("exr")
     {
         bail!("{}: depth is written as .exr", args.output.display());
@@ -68,18 +75,24 @@ pub fn run(args: DepthArgs) -> Result<()> {
         check_output(p, args.out.force)?;
     }
     let source = WeightsSource::resolve(args.net.weights.clone())?;
-    let device = args.net.device.choice().device()?;
+    let choice = args.net.device.choice();
+    let device = choice.device()?;
     let bar = progress_bar(4, "depth");
     let (model, info) = source.load(&device)?;
+    let model = InferenceNet::new(model, choice, &device);
     bar.inc(1);
     let pano = read_panorama(&args.input, &args.input_args.read_options())?;
     bar.inc(1);
     let options = InferOptions {
         net_size: args.net.net_size,
-        output: if args.cylinder { OutputCamera::Cylinder } else { OutputCamera::Input },
+        output: if args.cylinder {
+            OutputCamera::Cylinder
+        } else {
+            OutputCamera::Input
+        },
         ..InferOptions::default()
     };
-    let est = estimate_depth(&model, &info, &pano, &options, &device)?;
+    let est = estimate_depth(&model, &info, &pano, &options)?;
     bar.inc(1);
     write_depth_exr(&args.output, &est.depth, args.out.force)?;
     if let Some(p) = &args.preview {

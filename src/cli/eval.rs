@@ -84,7 +84,13 @@ pub fn run(args: EvalArgs) -> Result<()> {
                 max_depth: a.max_depth,
                 median_scaling: !a.no_median_scaling,
             };
-            let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, a.within.as_deref(), MemoryBudget::default())?;
+            let report = evaluate_depth_dirs(
+                &a.gt,
+                &a.pred,
+                &opts,
+                a.within.as_deref(),
+                MemoryBudget::default(),
+            )?;
             print!("{}", report.table());
             write_json(a.json.as_deref(), a.force, &report)
         }
@@ -99,7 +105,9 @@ pub fn run(args: EvalArgs) -> Result<()> {
 fn write_json(path: Option<&Path>, force: bool, value: &impl Serialize) -> Result<()> {
     if let Some(path) = path {
         let text = serde_json::to_string_pretty(value)? + "\n";
-        write_atomic(path, force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
+        write_atomic(path, force, |w| {
+            w.write_all(text.as_bytes()).map_err(|e| e.to_string())
+        })?;
     }
     Ok(())
 }

@@ -47,15 +47,27 @@ impl PoseArg {
 pub fn parse_pose(s: &str) -> Result<PoseArg, String> {
     let v: Vec<f64> = s
         .split(',')
-        .map(|t| t.trim().parse::<f64>().map_err(|e| format!("pose '{s}': '{t}': {e}")))
+        .map(|t| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|e| format!("pose '{s}': '{t}': {e}"))
+        })
         .collect::<Result<_, _>>()?;
     if v.iter().any(|x| !x.is_finite()) {
         return Err(format!("pose '{s}': values must be finite"));
     }
     match v[..] {
-        [x, y, z] => Ok(PoseArg { position: DVec3::new(x, y, z), angles_deg: [0.0; 3] }),
-        [x, y, z, yaw, pitch, roll] => Ok(PoseArg { position: DVec3::new(x, y, z), angles_deg: [yaw, pitch, roll] }),
-        _ => Err(format!("pose '{s}' must be X,Y,Z or X,Y,Z,YAW,PITCH,ROLL (metres, degrees)")),
+        [x, y, z] => Ok(PoseArg {
+            position: DVec3::new(x, y, z),
+            angles_deg: [0.0; 3],
+        }),
+        [x, y, z, yaw, pitch, roll] => Ok(PoseArg {
+            position: DVec3::new(x, y, z),
+            angles_deg: [yaw, pitch, roll],
+        }),
+        _ => Err(format!(
+            "pose '{s}' must be X,Y,Z or X,Y,Z,YAW,PITCH,ROLL (metres, degrees)"
+        )),
     }
 }
 
@@ -112,7 +124,13 @@ pub fn run(args: RenderArgs) -> Result<()> {
             let (w, h) = args.size.unwrap_or((1024, 768));
             let cam = Pinhole::from_hfov(w, h, args.fov).context("--fov/--size")?;
             let f = render_pinhole(&scene, &cam, &pose)?;
-            (f, Box::new(move |x, y| pose.transform_vector(cam.ray(f64::from(x), f64::from(y))).normalize()))
+            (
+                f,
+                Box::new(move |x, y| {
+                    pose.transform_vector(cam.ray(f64::from(x), f64::from(y)))
+                        .normalize()
+                }),
+            )
         }
         ViewArg::Equirect | ViewArg::Cylinder => {
             let cam = if args.view == ViewArg::Equirect {
@@ -121,16 +139,28 @@ pub fn run(args: RenderArgs) -> Result<()> {
             } else {
                 let w = args.size.map_or(2048, |s| s.0);
                 // Square pixels at the horizon: H/W = 2·h_max / 2π.
-                let h = args.size.map_or((f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32, |s| s.1);
+                let h = args.size.map_or(
+                    (f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32,
+                    |s| s.1,
+                );
                 PanoCamera::Cylinder(Cylinder::new(w, h.max(1), args.out_h_max)?)
             };
             let f = render_panorama(&scene, &cam, &pose)?;
-            (f, Box::new(move |x, y| pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))))
+            (
+                f,
+                Box::new(move |x, y| {
+                    pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))
+                }),
+            )
         }
     };
     stages.done("render");
     stages.start("write");
-    let fill = if args.black { Fill::Black } else { Fill::Backdrop };
+    let fill = if args.black {
+        Fill::Black
+    } else {
+        Fill::Backdrop
+    };
     let img = match &loaded.pano {
         Some((p, _)) => Backdrop::new(p, fill).composite(&frame, direction),
         None => frame.to_rgb(),
@@ -138,7 +168,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     write_png(&args.output, args.out.force, &DynamicImage::ImageRgb8(img))?;
     stages.done("write");
     stages.finish();
-    println!("{}: {}x{}", args.output.display(), frame.width, frame.height);
+    println!(
+        "{}: {}x{}",
+        args.output.display(),
+        frame.width,
+        frame.height
+    );
     Ok(())
 }
 

@@ -229,7 +229,10 @@ mod tests {
     use clap::Parser;
 
     fn parsed(line: &str) -> TrainArgs {
-        match Cli::try_parse_from(line.split_whitespace()).unwrap().command {
+        match Cli::try_parse_from(line.split_whitespace())
+            .unwrap()
+            .command
+        {
             Command::Train(a) => a,
             other => panic!("not train: {other:?}"),
         }

@@ -2,7 +2,8 @@
 //!
 //! 1. The panorama is reprojected (bilinear, supersampled) to the network's cylinder: the
 //!    weights' `h_max` and input size, or an explicit size.
-//! 2. The network predicts disparity there (finest scale).
+//! 2. The network predicts disparity there (finest scale): on the CPU with the packed
+//!    [`CpuDispNet`] engine, on a GPU with burn ([`InferenceNet`]).
 //! 3. The disparity is brought back by [joint bilateral upsampling](super::guided) guided by the
 //!    panorama at full resolution, to the **input's own camera** (same projection and size,
 //!    pixel-aligned) or, with [`OutputCamera::Cylinder`], to the network's cylinder at the
@@ -13,6 +14,8 @@
 //! Pixels whose viewing direction lies outside the cylinder's band `|h| > h_max` (the rows near
 //! the poles of an equirectangular image) are **NaN**: the network never saw them.
 
+use super::cpu::{CpuDispNet, FeatureMap};
+use super::device::DeviceChoice;
 use super::guided::{GuidedConfig, guided_upsample};
 use super::model::{DispNet, check_input_size};
 use super::weights::WeightsInfo;
@@ -63,8 +66,8 @@ pub struct DepthEstimate {
     pub net: Cylinder,
 }
 
-/// `[1, 3, H, W]` tensor of an sRGB image (planar, `[0, 1]`).
-pub fn image_to_tensor(img: &image::Rgb32FImage, device: &Device) -> Tensor<4> {
+/// The channel planes of an sRGB image (`[3, H, W]`, `[0, 1]`).
+pub fn image_to_map(img: &image::Rgb32FImage) -> FeatureMap {
     let (w, h) = img.dimensions();
     let n = w as usize * h as usize;
     let mut planar = vec![0.0f32; 3 * n];
@@ -73,25 +76,74 @@ pub fn image_to_tensor(img: &image::Rgb32FImage, device: &Device) -> Tensor<4> {
             planar[c * n + i] = px[c];
         }
     }
-    Tensor::from_data(TensorData::new(planar, [1, 3, h as usize, w as usize]), device)
+    FeatureMap::from_vec(3, h as usize, w as usize, planar)
+}
+
+/// `[1, 3, H, W]` tensor of an sRGB image (planar, `[0, 1]`).
+pub fn image_to_tensor(img: &image::Rgb32FImage, device: &Device) -> Tensor<4> {
+    let map = image_to_map(img);
+    Tensor::from_data(
+        TensorData::new(map.data, [1, 3, map.height, map.width]),
+        device,
+    )
+}
+
+/// A network ready for inference where [`DeviceChoice`] puts it.
+#[derive(Debug, Clone)]
+pub enum InferenceNet {
+    /// The packed CPU engine (the default: 1.2–3× faster than burn's flex backend and leaner,
+    /// `benches/depth.rs`).
+    Cpu(CpuDispNet),
+    /// burn's network on its device (a GPU through wgpu).
+    Burn(DispNet, Device),
+}
+
+impl InferenceNet {
+    /// Places `net` (loaded on any burn device) on `choice`; `device` is the burn device
+    /// `choice` resolves to (`choice.device()`), where `net` already lives for a GPU.
+    pub fn new(net: DispNet, choice: DeviceChoice, device: &Device) -> Self {
+        match choice {
+            DeviceChoice::Cpu => Self::Cpu(CpuDispNet::new(&net)),
+            DeviceChoice::Gpu => Self::Burn(net, device.clone()),
+        }
+    }
+
+    /// Finest-scale disparity of an sRGB image (`H·W` values, row-major).
+    pub fn disparity(&self, image: &image::Rgb32FImage) -> Vec<f32> {
+        match self {
+            Self::Cpu(net) => {
+                let [finest, ..] = net.forward(&image_to_map(image));
+                finest.data
+            }
+            Self::Burn(net, device) => net
+                .forward(image_to_tensor(image, device))
+                .finest()
+                .clone()
+                .into_data()
+                .try_into_vec::<f32>()
+                .expect("f32 disparity"),
+        }
+    }
 }
 
 /// Runs `model` on `pano` and returns depth in the camera `options.output` asks for.
 pub fn estimate_depth(
-    model: &DispNet,
+    model: &InferenceNet,
     info: &WeightsInfo,
     pano: &Panorama,
     options: &InferOptions,
-    device: &Device,
 ) -> Result<DepthEstimate, InferError> {
     let (nw, nh) = options.net_size.unwrap_or(info.input_size);
     check_input_size(nw as usize, nh as usize).map_err(InferError::NetSize)?;
     let net = Cylinder::new(nw, nh, info.h_max)?;
     // Only the sRGB image is needed (not the linear HDR copy `Panorama::reprojected` also makes).
-    let net_view =
-        resample_rgb(&pano.image, &pano.camera, &PanoCamera::Cylinder(net), Interp::Bilinear);
-    let disp = model.forward(image_to_tensor(&net_view, device));
-    let disp = disp.finest().clone().into_data().try_into_vec::<f32>().expect("f32 disparity");
+    let net_view = resample_rgb(
+        &pano.image,
+        &pano.camera,
+        &PanoCamera::Cylinder(net),
+        Interp::Bilinear,
+    );
+    let disp = model.disparity(&net_view);
     let camera = match options.output {
         OutputCamera::Input => pano.camera,
         OutputCamera::Cylinder => {

@@ -5,12 +5,15 @@
 //! - [`upconv`]: wrap-aware 2× transposed convolution [`WrapUpConv2d`];
 //! - [`upsample`]: wrap-aware 2× bilinear upsampling of disparities;
 //! - [`model`]: the network ([`DispNet`], [`DispNetConfig`]);
+//! - [`cpu`]: the CPU inference engine ([`CpuDispNet`]: packed weights, fused padding and
+//!   activations);
 //! - [`weights`]: safetensors weight files with metadata;
 //! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
 //! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
 //! - [`source`]: weights from a file or compiled into the binary;
 //! - [`profile`]: per-operation time of a forward pass (benchmarks).
 
+pub mod cpu;
 pub mod device;
 pub mod guided;
 pub mod im2col;
@@ -23,10 +26,12 @@ pub mod upsample;
 pub mod weights;
 pub mod wrap;
 
+pub use cpu::{CpuDispNet, FeatureMap};
 pub use device::{DeviceChoice, NoGpuSupport};
 pub use guided::{GuidedConfig, guided_upsample};
 pub use infer::{
-    DepthEstimate, InferError, InferOptions, OutputCamera, estimate_depth, image_to_tensor,
+    DepthEstimate, InferError, InferOptions, InferenceNet, OutputCamera, estimate_depth,
+    image_to_map, image_to_tensor,
 };
 pub use model::{
     ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size,

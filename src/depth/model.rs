@@ -31,11 +31,11 @@ const DECODER_CHANNELS: [usize; 7] = [512, 512, 256, 128, 64, 32, 16];
 /// Kernel of the decoder's `iconv` layers and the disparity heads.
 const DECODER_KERNEL: usize = 3;
 /// Decoder stages that end in a disparity head (the last four).
-const FIRST_HEAD_STAGE: usize = 3;
+pub(crate) const FIRST_HEAD_STAGE: usize = 3;
 /// Disparity = `ALPHA·sigmoid + BETA` (SfMLearner): bounded away from 0 so depth stays finite.
-const ALPHA: f32 = 10.0;
+pub(crate) const ALPHA: f32 = 10.0;
 /// See [`ALPHA`].
-const BETA: f32 = 0.01;
+pub(crate) const BETA: f32 = 0.01;
 
 /// Product of the encoder strides (`2⁷`): the input width must be a multiple of it, and rolls
 /// by multiples of it commute with the network.
@@ -57,7 +57,10 @@ pub struct DispNetConfig {
 
 impl Default for DispNetConfig {
     fn default() -> Self {
-        Self { width: 1.0, wrap: true }
+        Self {
+            width: 1.0,
+            wrap: true,
+        }
     }
 }
 
@@ -82,7 +85,10 @@ impl DispNetConfig {
     /// # Panics
     /// If `width` is not finite and positive (validated by the weights loader and the CLI).
     pub fn init(&self, device: &Device) -> DispNet {
-        assert!(self.width.is_finite() && self.width > 0.0, "width multiplier must be positive");
+        assert!(
+            self.width.is_finite() && self.width > 0.0,
+            "width multiplier must be positive"
+        );
         let wrap = self.wrap;
         let enc = ENCODER_CHANNELS.map(|c| self.scaled(c));
         let dec = DECODER_CHANNELS.map(|c| self.scaled(c));
@@ -92,7 +98,9 @@ impl DispNetConfig {
             .zip(ENCODER_KERNELS)
             .map(|(&c, k)| {
                 let stage = EncoderStage {
-                    down: WrapConv2dConfig::new([c_in, c], k, wrap).with_stride(2).init(device),
+                    down: WrapConv2dConfig::new([c_in, c], k, wrap)
+                        .with_stride(2)
+                        .init(device),
                     conv: WrapConv2dConfig::new([c, c], k, wrap).init(device),
                 };
                 c_in = c;
@@ -105,7 +113,11 @@ impl DispNetConfig {
                 let skip = if d < 6 { enc[5 - d] } else { 0 };
                 let disp = usize::from(d > FIRST_HEAD_STAGE);
                 let stage = DecoderStage {
-                    up: WrapUpConv2dConfig { channels: [c_in, dec[d]], wrap }.init(device),
+                    up: WrapUpConv2dConfig {
+                        channels: [c_in, dec[d]],
+                        wrap,
+                    }
+                    .init(device),
                     iconv: WrapConv2dConfig::new(
                         [dec[d] + skip + disp, dec[d]],
                         DECODER_KERNEL,
@@ -121,7 +133,12 @@ impl DispNetConfig {
             .iter()
             .map(|&c| WrapConv2dConfig::new([c, 1], DECODER_KERNEL, wrap).init(device))
             .collect();
-        DispNet { encoder, decoder, heads, wrap }
+        DispNet {
+            encoder,
+            decoder,
+            heads,
+            wrap,
+        }
     }
 }
 
@@ -290,11 +307,19 @@ mod tests {
     #[test]
     fn zero_padding_breaks_roll_equivariance_at_the_seam() {
         let (err, col) = roll_error(false);
-        assert!(err > 1e-3, "zero-padded DispNet unexpectedly roll-equivariant: {err}");
+        assert!(
+            err > 1e-3,
+            "zero-padded DispNet unexpectedly roll-equivariant: {err}"
+        );
         // The mismatch comes from the seams of the rolled and unrolled inputs, which after
         // rolling back sit at columns 0 and k = 128 (±the receptive field of the last layers).
-        let near_seam = [0, TOTAL_STRIDE, 2 * TOTAL_STRIDE].iter().any(|&s| col.abs_diff(s) <= 16);
-        assert!(near_seam, "largest mismatch at column {col}, far from the seams");
+        let near_seam = [0, TOTAL_STRIDE, 2 * TOTAL_STRIDE]
+            .iter()
+            .any(|&s| col.abs_diff(s) <= 16);
+        assert!(
+            near_seam,
+            "largest mismatch at column {col}, far from the seams"
+        );
     }
 
     #[test]

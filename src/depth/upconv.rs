@@ -43,7 +43,10 @@ impl WrapUpConv2dConfig {
             .with_padding([1, 1])
             .with_padding_out([1, 1])
             .init(device);
-        WrapUpConv2d { conv, wrap: self.wrap }
+        WrapUpConv2d {
+            conv,
+            wrap: self.wrap,
+        }
     }
 }
 
@@ -70,8 +73,9 @@ impl WrapUpConv2d {
         if self.wrap {
             let x = profile.time(Op::Pad, || wrap_pad_w(x, 0, 1));
             let options = ConvTransposeOptions::new([2, 2], [1, 1], [1, 0], [1, 1], 1);
-            profile
-                .time(Op::UpConv, || conv_transpose2d(x, weight, bias, options).narrow(3, 0, 2 * w))
+            profile.time(Op::UpConv, || {
+                conv_transpose2d(x, weight, bias, options).narrow(3, 0, 2 * w)
+            })
         } else {
             let options = ConvTransposeOptions::new([2, 2], [1, 1], [1, 1], [1, 1], 1);
             profile.time(Op::UpConv, || conv_transpose2d(x, weight, bias, options))
@@ -91,7 +95,11 @@ mod tests {
     #[test]
     fn doubles_the_size_and_commutes_with_rolls() {
         let dev = Device::flex();
-        let up = WrapUpConv2dConfig { channels: [2, 3], wrap: true }.init(&dev);
+        let up = WrapUpConv2dConfig {
+            channels: [2, 3],
+            wrap: true,
+        }
+        .init(&dev);
         let x = Tensor::<4>::random([1, 2, 3, 8], Distribution::Normal(0.0, 1.0), &dev);
         let y = up.forward(x.clone());
         assert_eq!(y.dims(), [1, 3, 6, 16]);
@@ -102,8 +110,15 @@ mod tests {
     #[test]
     fn differs_from_zero_padding_only_in_the_last_column() {
         let dev = Device::flex();
-        let wrapped = WrapUpConv2dConfig { channels: [2, 3], wrap: true }.init(&dev);
-        let zero = WrapUpConv2d { conv: wrapped.conv.clone(), wrap: false };
+        let wrapped = WrapUpConv2dConfig {
+            channels: [2, 3],
+            wrap: true,
+        }
+        .init(&dev);
+        let zero = WrapUpConv2d {
+            conv: wrapped.conv.clone(),
+            wrap: false,
+        };
         let x = Tensor::<4>::random([1, 2, 3, 8], Distribution::Normal(0.0, 1.0), &dev);
         let (a, b) = (wrapped.forward(x.clone()), zero.forward(x));
         assert_eq!(a.dims(), b.dims());

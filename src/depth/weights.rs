@@ -166,11 +166,12 @@ impl WeightsInfo {
 
     fn from_metadata(path: &Path, meta: &BTreeMap<String, String>) -> Result<Self, WeightsError> {
         let get = |key: &'static str| {
-            meta.get(&format!("{PREFIX}{key}")).ok_or_else(|| WeightsError::BadMetadata {
-                path: path.to_path_buf(),
-                key,
-                detail: "missing".into(),
-            })
+            meta.get(&format!("{PREFIX}{key}"))
+                .ok_or_else(|| WeightsError::BadMetadata {
+                    path: path.to_path_buf(),
+                    key,
+                    detail: "missing".into(),
+                })
         };
         let bad = |key: &'static str, detail: String| WeightsError::BadMetadata {
             path: path.to_path_buf(),
@@ -193,16 +194,25 @@ impl WeightsInfo {
                 format!("version {format}, this build reads {FORMAT_VERSION}"),
             ));
         }
-        let width: f64 = get("width")?.parse().map_err(|e| bad("width", format!("{e}")))?;
+        let width: f64 = get("width")?
+            .parse()
+            .map_err(|e| bad("width", format!("{e}")))?;
         if !(width.is_finite() && width > 0.0) {
-            return Err(bad("width", format!("{width} is not a positive multiplier")));
+            return Err(bad(
+                "width",
+                format!("{width} is not a positive multiplier"),
+            ));
         }
-        let wrap: bool = get("wrap")?.parse().map_err(|e| bad("wrap", format!("{e}")))?;
+        let wrap: bool = get("wrap")?
+            .parse()
+            .map_err(|e| bad("wrap", format!("{e}")))?;
         let size = get("input_size")?;
         let input_size = crate::cli::parse_size(size).map_err(|e| bad("input_size", e))?;
         check_input_size(input_size.0 as usize, input_size.1 as usize)
             .map_err(|e| bad("input_size", e))?;
-        let h_max: f64 = get("h_max")?.parse().map_err(|e| bad("h_max", format!("{e}")))?;
+        let h_max: f64 = get("h_max")?
+            .parse()
+            .map_err(|e| bad("h_max", format!("{e}")))?;
         if !(h_max.is_finite() && h_max > 0.0) {
             return Err(bad("h_max", format!("{h_max} is not positive")));
         }
@@ -223,7 +233,9 @@ pub fn weights_to_bytes(model: &DispNet, info: &WeightsInfo) -> Result<Vec<u8>, 
     for (k, v) in info.to_metadata() {
         store = store.metadata(k, v);
     }
-    model.save_into(&mut store).map_err(|e| store_err(label, e))?;
+    model
+        .save_into(&mut store)
+        .map_err(|e| store_err(label, e))?;
     store.get_bytes().map_err(|e| store_err(label, e))
 }
 
@@ -235,7 +247,9 @@ pub fn save_weights(
     force: bool,
 ) -> Result<(), WeightsError> {
     let bytes = weights_to_bytes(model, info)?;
-    write_atomic(path, force, |f| std::io::Write::write_all(f, &bytes).map_err(|e| e.to_string()))?;
+    write_atomic(path, force, |f| {
+        std::io::Write::write_all(f, &bytes).map_err(|e| e.to_string())
+    })?;
     Ok(())
 }
 
@@ -255,8 +269,12 @@ pub fn load_weights_bytes(
 ) -> Result<(DispNet, WeightsInfo), WeightsError> {
     let info = parse_header(source, &bytes)?;
     let mut model = info.config.init(device);
-    let mut store = SafetensorsStore::from_bytes(Some(bytes)).validate(false).allow_partial(true);
-    let result = model.load_from(&mut store).map_err(|e| store_err(source, e))?;
+    let mut store = SafetensorsStore::from_bytes(Some(bytes))
+        .validate(false)
+        .allow_partial(true);
+    let result = model
+        .load_from(&mut store)
+        .map_err(|e| store_err(source, e))?;
     let path = source.to_path_buf();
     if !result.errors.is_empty() {
         let problems = result.errors.iter().map(ToString::to_string).collect();
@@ -267,7 +285,10 @@ pub fn load_weights_bytes(
         return Err(WeightsError::MissingTensors { path, names });
     }
     if !result.unused.is_empty() {
-        return Err(WeightsError::UnexpectedTensors { path, names: result.unused });
+        return Err(WeightsError::UnexpectedTensors {
+            path,
+            names: result.unused,
+        });
     }
     Ok((model, info))
 }
@@ -278,18 +299,30 @@ pub fn load_weights(path: &Path, device: &Device) -> Result<(DispNet, WeightsInf
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>, WeightsError> {
-    std::fs::read(path).map_err(|source| WeightsError::Io { path: path.to_path_buf(), source })
+    std::fs::read(path).map_err(|source| WeightsError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 fn store_err(path: &Path, e: impl std::fmt::Display) -> WeightsError {
-    WeightsError::Store { path: path.to_path_buf(), message: e.to_string() }
+    WeightsError::Store {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Validates the safetensors framing (header length, JSON, tensor byte ranges within the file)
 /// and extracts the cylstereo metadata.
 fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> {
-    let truncated = |detail: String| WeightsError::Truncated { path: path.to_path_buf(), detail };
-    let corrupt = |detail: String| WeightsError::Corrupt { path: path.to_path_buf(), detail };
+    let truncated = |detail: String| WeightsError::Truncated {
+        path: path.to_path_buf(),
+        detail,
+    };
+    let corrupt = |detail: String| WeightsError::Corrupt {
+        path: path.to_path_buf(),
+        detail,
+    };
     let Some(len_bytes) = bytes.get(..LEN_BYTES) else {
         return Err(truncated(format!(
             "{} bytes, shorter than the {LEN_BYTES}-byte header length",
@@ -325,7 +358,12 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
             }
             continue;
         }
-        let offset = |i| entry.get("data_offsets").and_then(|o| o.get(i)).and_then(Value::as_u64);
+        let offset = |i| {
+            entry
+                .get("data_offsets")
+                .and_then(|o| o.get(i))
+                .and_then(Value::as_u64)
+        };
         let (Some(start), Some(end)) = (offset(0), offset(1)) else {
             return Err(corrupt(format!("tensor `{name}` has no data_offsets")));
         };
@@ -343,10 +381,15 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
         at = end;
     }
     if at > data_len as u64 {
-        return Err(truncated(format!("tensor data needs {at} bytes, file has {data_len}")));
+        return Err(truncated(format!(
+            "tensor data needs {at} bytes, file has {data_len}"
+        )));
     }
     if at < data_len as u64 {
-        return Err(corrupt(format!("{} bytes after the last tensor", data_len as u64 - at)));
+        return Err(corrupt(format!(
+            "{} bytes after the last tensor",
+            data_len as u64 - at
+        )));
     }
     WeightsInfo::from_metadata(path, &metadata)
 }
@@ -384,7 +427,10 @@ mod tests {
         let bytes = with_metadata("training_data", "town drives v1");
         let (model, info) = load_weights_bytes(Path::new("w"), bytes, &Device::flex()).unwrap();
         assert_eq!(info.training_data, "town drives v1");
-        assert_eq!((info.input_size, info.config), ((128, 32), DispNetConfig::new(0.03)));
+        assert_eq!(
+            (info.input_size, info.config),
+            ((128, 32), DispNetConfig::new(0.03))
+        );
         assert_eq!(model.encoder.len(), 7);
     }
 
@@ -394,7 +440,10 @@ mod tests {
         assert_eq!(bad_key(&with_metadata("width", "-1")), Some("width"));
         assert_eq!(bad_key(&with_metadata("width", "wide")), Some("width"));
         assert_eq!(bad_key(&with_metadata("wrap", "maybe")), Some("wrap"));
-        assert_eq!(bad_key(&with_metadata("input_size", "500x128")), Some("input_size"));
+        assert_eq!(
+            bad_key(&with_metadata("input_size", "500x128")),
+            Some("input_size")
+        );
         assert_eq!(bad_key(&with_metadata("h_max", "0")), Some("h_max"));
         assert_eq!(bad_key(&with_metadata("h_max", "1.0")), None);
     }
@@ -403,6 +452,9 @@ mod tests {
     fn implausible_header_length_is_corrupt_not_an_allocation() {
         let mut bytes = with_metadata("h_max", "1.0");
         bytes[..8].copy_from_slice(&u64::MAX.to_le_bytes());
-        assert!(matches!(parse_header(Path::new("w"), &bytes), Err(WeightsError::Corrupt { .. })));
+        assert!(matches!(
+            parse_header(Path::new("w"), &bytes),
+            Err(WeightsError::Corrupt { .. })
+        ));
     }
 }

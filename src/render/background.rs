@@ -53,8 +53,12 @@ impl<'a> Backdrop<'a> {
     /// equirectangular sources), falling linearly to 0 across the last [`BAND_BLEND`] of the
     /// band at its top and bottom edges, 0 outside.
     pub fn mesh_weight(&self, dir: DVec3) -> f32 {
-        let PanoCamera::Cylinder(c) = self.pano.camera else { return 1.0 };
-        let Some((_, y)) = self.pano.camera.project(dir) else { return 0.0 };
+        let PanoCamera::Cylinder(c) = self.pano.camera else {
+            return 1.0;
+        };
+        let Some((_, y)) = self.pano.camera.project(dir) else {
+            return 0.0;
+        };
         let rows = f64::from(c.height);
         // Distance (rows) inside the band from its nearer edge, the edges at −0.5 and H − 0.5.
         let inside = (y + 0.5).min(rows - 0.5 - y);
@@ -65,7 +69,11 @@ impl<'a> Backdrop<'a> {
     /// [`Self::mesh_weight`], the backdrop where uncovered. `direction(x, y)` is the viewing
     /// direction of output pixel `(x, y)` in the source camera frame. With [`Fill::Black`]
     /// uncovered pixels are black and nothing is blended.
-    pub fn composite(&self, frame: &Frame, direction: impl Fn(u32, u32) -> DVec3 + Sync) -> RgbImage {
+    pub fn composite(
+        &self,
+        frame: &Frame,
+        direction: impl Fn(u32, u32) -> DVec3 + Sync,
+    ) -> RgbImage {
         let w = frame.width;
         let mut out = frame.to_rgb();
         out.par_chunks_mut(3).enumerate().for_each(|(i, px)| {
@@ -99,7 +107,8 @@ mod tests {
 
     fn striped_cylinder() -> Panorama {
         let cam = PanoCamera::Cylinder(Cylinder::new(16, 8, 1.0).unwrap());
-        let img = image::Rgb32FImage::from_fn(16, 8, |x, _| image::Rgb([x as f32 / 15.0, 0.5, 0.25]));
+        let img =
+            image::Rgb32FImage::from_fn(16, 8, |x, _| image::Rgb([x as f32 / 15.0, 0.5, 0.25]));
         Panorama::from_srgb(cam, img)
     }
 
@@ -116,7 +125,11 @@ mod tests {
     #[test]
     fn uncovered_pixels_take_the_backdrop_or_black() {
         let pano = striped_cylinder();
-        let frame = Frame { width: 2, height: 1, rgba: vec![10, 20, 30, 255, 0, 0, 0, 0] };
+        let frame = Frame {
+            width: 2,
+            height: 1,
+            rgba: vec![10, 20, 30, 255, 0, 0, 0, 0],
+        };
         let eq = Equirect::new(2, 1).unwrap();
         let dir = |x: u32, y: u32| eq.direction(f64::from(x), f64::from(y));
         let filled = Backdrop::new(&pano, Fill::Backdrop).composite(&frame, dir);

@@ -22,10 +22,10 @@ mod gpu_mesh;
 pub mod ods_columns;
 pub mod ods_fast;
 mod pipeline;
+pub mod raycast;
 mod seam;
 pub mod stereo;
 mod target;
-pub mod raycast;
 pub mod view;
 
 pub use compose::{AnaglyphMode, ComposeError, anaglyph, over_under, psnr, side_by_side};
@@ -78,7 +78,11 @@ impl<'a> Scene<'a> {
     /// Uploads `mesh` with the shared renderer (created on first use).
     pub fn new(mesh: &'a Mesh) -> Result<Self, RenderError> {
         let renderer = Renderer::shared()?;
-        Ok(Self { mesh, gpu: GpuMesh::upload(renderer, mesh)?, renderer })
+        Ok(Self {
+            mesh,
+            gpu: GpuMesh::upload(renderer, mesh)?,
+            renderer,
+        })
     }
 }
 

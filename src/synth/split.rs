@@ -22,7 +22,12 @@ use super::drive::DriveSample;
 /// assert_eq!(moving_targets(&drive, 0.5), vec![1, 4]);
 /// ```
 pub fn moving_targets(drive: &[DriveSample], min_step: f64) -> Vec<usize> {
-    let step = |a: usize, b: usize| drive[a].pose.translation.distance(drive[b].pose.translation);
+    let step = |a: usize, b: usize| {
+        drive[a]
+            .pose
+            .translation
+            .distance(drive[b].pose.translation)
+    };
     (1..drive.len().saturating_sub(1))
         .filter(|&t| step(t - 1, t) >= min_step && step(t, t + 1) >= min_step)
         .collect()
@@ -56,7 +61,11 @@ mod tests {
 
     #[test]
     fn short_drives_have_no_targets() {
-        let s = DriveSample { time: 0.0, pose: Pose::new(DQuat::IDENTITY, DVec3::ZERO), speed: 0.0 };
+        let s = DriveSample {
+            time: 0.0,
+            pose: Pose::new(DQuat::IDENTITY, DVec3::ZERO),
+            speed: 0.0,
+        };
         assert!(moving_targets(&[s, s], 0.0).is_empty());
         assert_eq!(moving_targets(&[s, s, s], 0.0), vec![1]);
         assert!(moving_targets(&[s, s, s], 0.1).is_empty());

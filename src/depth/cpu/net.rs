@@ -1,0 +1,202 @@
+//! [`CpuDispNet`]: the trained [`DispNet`] repacked for inference on the CPU.
+
+use super::conv::{Epilogue, TapConv};
+use super::map::FeatureMap;
+use super::upconv::ParityUpConv;
+use super::upsample::upsample2x;
+use crate::depth::model::{ALPHA, BETA, DispNet, FIRST_HEAD_STAGE};
+use crate::depth::profile::{Op, OpProfile};
+use crate::depth::wrap::WrapConv2d;
+use burn::tensor::Tensor;
+
+/// The same network as [`DispNet`], weights copied once into the layouts the CPU kernels read.
+/// [`CpuDispNet::forward`] computes what [`DispNet::forward`] does (to float rounding) for one
+/// image, without the autodiff graph, padding copies, concatenation copies or separate
+/// activation passes.
+#[derive(Debug, Clone)]
+pub struct CpuDispNet {
+    /// Seven `(stride-2, stride-1)` convolution pairs, finest first.
+    encoder: Vec<[TapConv; 2]>,
+    /// Seven `(up-convolution, iconv)` pairs, coarsest first.
+    decoder: Vec<(ParityUpConv, TapConv)>,
+    /// Disparity heads on the last four decoder stages.
+    heads: Vec<TapConv>,
+    wrap: bool,
+}
+
+fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_into_vec::<f32>().expect("f32 weights")
+}
+
+fn pack_conv(layer: &WrapConv2d) -> TapConv {
+    let weight = layer.conv.weight.val();
+    let [out, input, k, _] = weight.dims();
+    let bias = layer
+        .conv
+        .bias
+        .as_ref()
+        .map_or_else(|| vec![0.0; out], |b| values(b.val()));
+    TapConv::square(
+        input,
+        k,
+        layer.conv.stride[0],
+        layer.wrap,
+        values(weight),
+        bias,
+    )
+}
+
+impl CpuDispNet {
+    /// Copies `net`'s weights (on any burn device) into the CPU layouts.
+    pub fn new(net: &DispNet) -> Self {
+        let encoder = net
+            .encoder
+            .iter()
+            .map(|s| [pack_conv(&s.down), pack_conv(&s.conv)])
+            .collect();
+        let decoder = net
+            .decoder
+            .iter()
+            .map(|s| {
+                let weight = s.up.conv.weight.val();
+                let [input, out, _, _] = weight.dims();
+                let bias =
+                    s.up.conv
+                        .bias
+                        .as_ref()
+                        .map_or_else(|| vec![0.0; out], |b| values(b.val()));
+                (
+                    ParityUpConv::new(input, &values(weight), bias, s.up.wrap),
+                    pack_conv(&s.iconv),
+                )
+            })
+            .collect();
+        let heads = net.heads.iter().map(pack_conv).collect();
+        Self {
+            encoder,
+            decoder,
+            heads,
+            wrap: net.wrap,
+        }
+    }
+
+    /// Disparities of one sRGB image `[3, H, W]` in `[0, 1]` at scales 1, 1/2, 1/4, 1/8
+    /// (finest first, as [`crate::depth::Disparities`]).
+    ///
+    /// # Panics
+    /// As [`DispNet::forward`]: 3 channels and a width that is a multiple of
+    /// [`crate::depth::TOTAL_STRIDE`].
+    pub fn forward(&self, image: &FeatureMap) -> [FeatureMap; 4] {
+        self.forward_profiled(image, &mut OpProfile::disabled())
+    }
+
+    /// [`Self::forward`], charging each operation's time to `profile`.
+    pub fn forward_profiled(&self, image: &FeatureMap, profile: &mut OpProfile) -> [FeatureMap; 4] {
+        assert_eq!(image.channels, 3, "DispNet takes RGB input");
+        assert!(
+            crate::depth::check_input_size(image.width, image.height).is_ok(),
+            "DispNet input width {} is not a multiple of {}",
+            image.width,
+            crate::depth::TOTAL_STRIDE
+        );
+        let mut x = profile.time(Op::Pointwise, || {
+            let data = image.data.iter().map(|v| v * 2.0 - 1.0).collect();
+            FeatureMap::from_vec(3, image.height, image.width, data)
+        });
+        let mut skips = Vec::with_capacity(self.encoder.len());
+        for [down, conv] in &self.encoder {
+            let y = profile.time(Op::Conv, || down.forward(&[&x], Epilogue::Relu));
+            x = profile.time(Op::Conv, || conv.forward(&[&y], Epilogue::Relu));
+            skips.push(x.clone());
+        }
+        let disparity = Epilogue::Disparity {
+            alpha: ALPHA,
+            beta: BETA,
+        };
+        let mut disps: Vec<FeatureMap> = Vec::with_capacity(4);
+        for (d, (up, iconv)) in self.decoder.iter().enumerate() {
+            let rows = if d < 6 {
+                skips[5 - d].height
+            } else {
+                image.height
+            };
+            let upped = profile.time(Op::UpConv, || up.forward(&x, rows));
+            let coarser = disps
+                .last()
+                .map(|c| profile.time(Op::Upsample, || upsample2x(c, rows, self.wrap)));
+            let mut parts = vec![&upped];
+            if d < 6 {
+                parts.push(&skips[5 - d]);
+            }
+            parts.extend(coarser.as_ref());
+            x = profile.time(Op::Conv, || iconv.forward(&parts, Epilogue::Relu));
+            if d >= FIRST_HEAD_STAGE {
+                let head = &self.heads[d - FIRST_HEAD_STAGE];
+                disps.push(profile.time(Op::Conv, || head.forward(&[&x], disparity)));
+            }
+        }
+        let [d8, d4, d2, d1]: [FeatureMap; 4] = disps.try_into().expect("four disparity heads");
+        [d1, d2, d4, d8]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::depth::DispNetConfig;
+    use burn::tensor::{Device, Distribution, TensorData};
+
+    fn compare(wrap: bool, h: usize, w: usize) -> f32 {
+        let dev = Device::flex();
+        let net = DispNetConfig::new(0.125).with_wrap(wrap).init(&dev);
+        let x = Tensor::<4>::random([1, 3, h, w], Distribution::Uniform(0.0, 1.0), &dev);
+        let data = x.clone().into_data().try_into_vec::<f32>().unwrap();
+        let burn = net.forward(x);
+        let ours = CpuDispNet::new(&net).forward(&FeatureMap::from_vec(3, h, w, data));
+        let mut worst = 0.0f32;
+        for (b, o) in burn.0.into_iter().zip(&ours) {
+            assert_eq!(b.dims(), [1, 1, o.height, o.width]);
+            let b = b.into_data().try_into_vec::<f32>().unwrap();
+            worst = b
+                .iter()
+                .zip(&o.data)
+                .map(|(p, q)| (p - q).abs())
+                .fold(worst, f32::max);
+        }
+        worst
+    }
+
+    #[test]
+    fn equals_the_burn_network_with_and_without_wrap() {
+        // An odd height exercises the decoder's row crops.
+        for (wrap, h) in [(true, 40), (false, 40), (true, 37)] {
+            let err = compare(wrap, h, 256);
+            assert!(err < 1e-4, "wrap={wrap} h={h}: {err}");
+        }
+    }
+
+    #[test]
+    fn rolling_the_input_rolls_every_scale() {
+        let dev = Device::flex();
+        let net = CpuDispNet::new(&DispNetConfig::new(0.125).init(&dev));
+        let (h, w, k) = (24, 256, 128);
+        let x = Tensor::<4>::random([1, 3, h, w], Distribution::Uniform(0.0, 1.0), &dev);
+        let rolled = x.clone().roll_dim(k as i64, 3);
+        let map =
+            |t: Tensor<4>| FeatureMap::from_vec(3, h, w, t.into_data().try_into_vec().unwrap());
+        let (a, b) = (net.forward(&map(rolled)), net.forward(&map(x)));
+        for (scale, (a, b)) in crate::depth::SCALES.iter().zip(a.iter().zip(&b)) {
+            let t = |m: &FeatureMap| {
+                Tensor::<4>::from_data(
+                    TensorData::new(m.data.clone(), [1, 1, m.height, m.width]),
+                    &dev,
+                )
+            };
+            let err = (t(a) - t(b).roll_dim((k / scale) as i64, 3))
+                .abs()
+                .max()
+                .into_scalar::<f32>();
+            assert!(err < 1e-4, "scale 1/{scale}: {err}");
+        }
+    }
+}
