@@ -28,8 +28,8 @@ use rayon::prelude::*;
 
 /// im2col values per tile at most (512 KiB of `f32`): the tile's columns stay in the core's L2
 /// (2 MiB here) beside the GEMM's packed copies. Measured on the 2-core bench machine, whole
-/// network at width 1.0, 128×512: 2²⁰ values (4 MiB, spilling to L3) took 103 ms, 2¹⁷ 69 ms;
-/// 2¹⁶ … 2¹⁸ are within the noise of each other.
+/// network at width 1.0, 128×512, fastest of 8: 2²⁰ values (4 MiB, spilling to L3) took
+/// 103 ms; 2¹⁶, 2¹⁷ and 2¹⁸ took 69–79 ms, within the noise of each other.
 const TILE_VALUES: usize = 1 << 17;
 
 /// What happens to each output value after the bias is added.
