@@ -355,6 +355,7 @@ unsafe impl Sync for SharedOut {}
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::depth::cpu::test_values as values;
 
     /// Direct evaluation of the module-doc formula.
     fn reference(conv: &TapConv, x: &FeatureMap) -> FeatureMap {
@@ -395,16 +396,6 @@ mod tests {
         out
     }
 
-    fn values(n: usize, seed: u32) -> Vec<f32> {
-        let mut s = seed;
-        (0..n)
-            .map(|_| {
-                s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                (s >> 8) as f32 / (1u32 << 23) as f32 - 1.0
-            })
-            .collect()
-    }
-
     #[test]
     fn matches_the_formula_for_every_padding_and_stride() {
         for (k, s, wrap) in [
@@ -425,12 +416,7 @@ mod tests {
                 (got.channels, got.height, got.width),
                 (o, h.div_ceil(s), w.div_ceil(s))
             );
-            let err = got
-                .data
-                .iter()
-                .zip(&want.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
+            let err = got.max_abs_diff(&want);
             assert!(err < 1e-4, "k={k} s={s} wrap={wrap}: {err}");
         }
     }
@@ -458,12 +444,7 @@ mod tests {
         let conv = TapConv::square(c, 3, 1, true, values(2 * c * 9, 9), values(2, 10));
         let tiled = conv.forward(&[&x], Epilogue::Identity);
         let want = reference(&conv, &x);
-        let err = tiled
-            .data
-            .iter()
-            .zip(&want.data)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
+        let err = tiled.max_abs_diff(&want);
         assert!(err < 1e-3, "{err}");
     }
 

@@ -51,4 +51,16 @@ impl FeatureMap {
     pub fn channel(&self, c: usize) -> &[f32] {
         &self.data[c * self.plane()..(c + 1) * self.plane()]
     }
+
+    /// Largest `|self − other|` over all values (`∞` when the shapes differ).
+    pub fn max_abs_diff(&self, other: &FeatureMap) -> f32 {
+        if (self.channels, self.height, self.width) != (other.channels, other.height, other.width) {
+            return f32::INFINITY;
+        }
+        self.data
+            .iter()
+            .zip(&other.data)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f32::max)
+    }
 }

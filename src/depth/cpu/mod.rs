@@ -25,3 +25,10 @@ pub use conv::{Epilogue, TapConv};
 pub use map::FeatureMap;
 pub use net::CpuDispNet;
 pub use upconv::ParityUpConv;
+
+/// `n` reproducible test values in `[−1, 1)`.
+#[cfg(test)]
+pub(crate) fn test_values(n: usize, seed: u64) -> Vec<f32> {
+    let mut rng = crate::rng::Rng::new(seed);
+    (0..n).map(|_| rng.range(-1.0, 1.0) as f32).collect()
+}

@@ -146,32 +146,35 @@ mod tests {
     use crate::depth::DispNetConfig;
     use burn::tensor::{Device, Distribution, TensorData};
 
-    fn compare(wrap: bool, h: usize, w: usize) -> f32 {
-        let dev = Device::flex();
-        let net = DispNetConfig::new(0.125).with_wrap(wrap).init(&dev);
-        let x = Tensor::<4>::random([1, 3, h, w], Distribution::Uniform(0.0, 1.0), &dev);
-        let data = x.clone().into_data().try_into_vec::<f32>().unwrap();
-        let burn = net.forward(x);
-        let ours = CpuDispNet::new(&net).forward(&FeatureMap::from_vec(3, h, w, data));
-        let mut worst = 0.0f32;
-        for (b, o) in burn.0.into_iter().zip(&ours) {
-            assert_eq!(b.dims(), [1, 1, o.height, o.width]);
-            let b = b.into_data().try_into_vec::<f32>().unwrap();
-            worst = b
-                .iter()
-                .zip(&o.data)
-                .map(|(p, q)| (p - q).abs())
-                .fold(worst, f32::max);
-        }
-        worst
+    /// The single image of an `[1, C, H, W]` tensor.
+    fn to_map(t: Tensor<4>) -> FeatureMap {
+        let [_, c, h, w] = t.dims();
+        FeatureMap::from_vec(c, h, w, t.into_data().try_into_vec().unwrap())
+    }
+
+    fn to_tensor(m: &FeatureMap, dev: &Device) -> Tensor<4> {
+        Tensor::from_data(
+            TensorData::new(m.data.clone(), [1, m.channels, m.height, m.width]),
+            dev,
+        )
+    }
+
+    fn random_image(h: usize, w: usize, dev: &Device) -> Tensor<4> {
+        Tensor::<4>::random([1, 3, h, w], Distribution::Uniform(0.0, 1.0), dev)
     }
 
     #[test]
     fn equals_the_burn_network_with_and_without_wrap() {
+        let dev = Device::flex();
         // An odd height exercises the decoder's row crops.
         for (wrap, h) in [(true, 40), (false, 40), (true, 37)] {
-            let err = compare(wrap, h, 256);
-            assert!(err < 1e-4, "wrap={wrap} h={h}: {err}");
+            let net = DispNetConfig::new(0.125).with_wrap(wrap).init(&dev);
+            let x = random_image(h, 256, &dev);
+            let ours = CpuDispNet::new(&net).forward(&to_map(x.clone()));
+            for (theirs, ours) in net.forward(x).0.into_iter().zip(&ours) {
+                let err = to_map(theirs).max_abs_diff(ours);
+                assert!(err < 1e-4, "wrap={wrap} h={h}: {err}");
+            }
         }
     }
 
@@ -179,23 +182,12 @@ mod tests {
     fn rolling_the_input_rolls_every_scale() {
         let dev = Device::flex();
         let net = CpuDispNet::new(&DispNetConfig::new(0.125).init(&dev));
-        let (h, w, k) = (24, 256, 128);
-        let x = Tensor::<4>::random([1, 3, h, w], Distribution::Uniform(0.0, 1.0), &dev);
-        let rolled = x.clone().roll_dim(k as i64, 3);
-        let map =
-            |t: Tensor<4>| FeatureMap::from_vec(3, h, w, t.into_data().try_into_vec().unwrap());
-        let (a, b) = (net.forward(&map(rolled)), net.forward(&map(x)));
-        for (scale, (a, b)) in crate::depth::SCALES.iter().zip(a.iter().zip(&b)) {
-            let t = |m: &FeatureMap| {
-                Tensor::<4>::from_data(
-                    TensorData::new(m.data.clone(), [1, 1, m.height, m.width]),
-                    &dev,
-                )
-            };
-            let err = (t(a) - t(b).roll_dim((k / scale) as i64, 3))
-                .abs()
-                .max()
-                .into_scalar::<f32>();
+        let (x, k) = (random_image(24, 256, &dev), 128);
+        let rolled = net.forward(&to_map(x.clone().roll_dim(k, 3)));
+        let plain = net.forward(&to_map(x));
+        for ((a, b), scale) in rolled.iter().zip(&plain).zip(crate::depth::SCALES) {
+            let b_rolled = to_map(to_tensor(b, &dev).roll_dim(k / scale as i64, 3));
+            let err = a.max_abs_diff(&b_rolled);
             assert!(err < 1e-4, "scale 1/{scale}: {err}");
         }
     }

@@ -96,6 +96,7 @@ impl ParityUpConv {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::depth::cpu::test_values as values;
 
     /// The transposed convolution straight from its definition (scatter form), then ReLU.
     fn reference(x: &FeatureMap, weight: &[f32], bias: &[f32], wrap: bool) -> FeatureMap {
@@ -130,16 +131,6 @@ mod tests {
         out
     }
 
-    fn values(n: usize, seed: u32) -> Vec<f32> {
-        let mut s = seed;
-        (0..n)
-            .map(|_| {
-                s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                (s >> 8) as f32 / (1u32 << 23) as f32 - 1.0
-            })
-            .collect()
-    }
-
     #[test]
     fn equals_the_transposed_convolution_with_and_without_wrap() {
         let (c, o, h, w) = (3, 2, 4, 6);
@@ -148,12 +139,7 @@ mod tests {
         for wrap in [true, false] {
             let got = ParityUpConv::new(c, &weight, bias.clone(), wrap).forward(&x, 2 * h);
             let want = reference(&x, &weight, &bias, wrap);
-            let err = got
-                .data
-                .iter()
-                .zip(&want.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
+            let err = got.max_abs_diff(&want);
             assert!(err < 1e-5, "wrap={wrap}: {err}");
         }
     }
