@@ -14,7 +14,8 @@ use std::path::PathBuf;
 /// `--device` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
 pub enum DeviceArg {
-    /// burn's flex CPU backend.
+    /// The CPU: cylstereo's inference engine for `depth`/`stereo`, burn's flex backend for
+    /// training.
     #[default]
     Cpu,
     /// burn's wgpu backend (needs a build with `--features gpu`).

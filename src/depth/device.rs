@@ -1,11 +1,13 @@
-//! Choosing where the network runs: burn's flex CPU backend, or wgpu on a GPU (`gpu` feature).
+//! Choosing where the network runs: the CPU (burn's flex backend for training, the
+//! [`super::cpu`] engine for inference), or wgpu on a GPU (`gpu` feature).
 
 use burn::tensor::Device;
 
 /// Compute device for the depth network.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DeviceChoice {
-    /// burn's flex backend (pure-Rust CPU, multi-threaded).
+    /// The CPU, multi-threaded: burn's flex backend (pure Rust); inference packs the network
+    /// into [`super::CpuDispNet`] ([`super::InferenceNet`]).
     #[default]
     Cpu,
     /// burn's wgpu backend on the default (preferably high-power) GPU.
