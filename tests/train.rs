@@ -204,6 +204,80 @@ fn resume_continues_bit_for_bit() {
     );
 }
 
+/// Both networks' weights in a run's checkpoint, tensor by tensor.
+fn network_weights(run_dir: &Path) -> BTreeMap<String, (serde_json::Value, Vec<u8>)> {
+    let (_, models, _) =
+        load_checkpoint(run_dir, &Device::flex(), AdamConfig::new().init()).unwrap();
+    tensors(&models_to_bytes(&models).unwrap())
+}
+
+/// `--lr-decay-step` scales the learning rate from that step on, fresh or on `--resume`, and
+/// the exported metadata's retrain command carries it. A factor of 0 freezes the networks, so
+/// a 4-step run decayed to 0 at step 2 ends with the 2-step run's weights.
+#[test]
+fn learning_rate_decay_applies_from_its_step_and_is_recorded() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    toy_data(&data);
+    let (two, frozen, resumed, four) = (
+        tmp.path().join("two"),
+        tmp.path().join("frozen"),
+        tmp.path().join("resumed"),
+        tmp.path().join("four"),
+    );
+    let base = ["--val-every", "0", "--checkpoint-every", "2"];
+    train(&data, &two, &[&base[..], &["--steps", "2"]].concat());
+    train(&data, &four, &[&base[..], &["--steps", "4"]].concat());
+    let decay = ["--lr-decay-step", "2", "--lr-decay", "0"];
+    train(
+        &data,
+        &frozen,
+        &[&base[..], &["--steps", "4"], &decay[..]].concat(),
+    );
+    train(&data, &resumed, &[&base[..], &["--steps", "2"]].concat());
+    run_ok(
+        &[
+            &[
+                "train",
+                "--data",
+                data.to_str().unwrap(),
+                "-o",
+                resumed.to_str().unwrap(),
+            ][..],
+            &["--resume", "--steps", "4"],
+            &decay[..],
+        ]
+        .concat(),
+    );
+    let w2 = network_weights(&two);
+    assert!(
+        network_weights(&four) != w2,
+        "the undecayed run kept learning"
+    );
+    assert!(
+        network_weights(&frozen) == w2,
+        "a zero learning rate from step 2 still changed weights"
+    );
+    assert!(
+        network_weights(&resumed) == w2,
+        "the decay given on --resume was not applied"
+    );
+    let w = tmp.path().join("m.safetensors");
+    run_ok(&[
+        "export-weights",
+        resumed.to_str().unwrap(),
+        "-o",
+        w.to_str().unwrap(),
+    ]);
+    let info = read_weights_info(&w).unwrap();
+    assert!(
+        info.training_data
+            .contains("--lr-decay-step 2 --lr-decay 0"),
+        "{}",
+        info.training_data
+    );
+}
+
 /// Exported weights are what `cylstereo depth` loads.
 #[test]
 fn exported_weights_run_in_the_depth_command() {

@@ -3,7 +3,7 @@
 use super::depth::DeviceArg;
 use super::{NetShapeArgs, OutputArgs, progress_bar};
 use crate::train::checkpoint::CHECKPOINT_FILE;
-use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, TrainConfig};
+use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, LrDecay, TrainConfig};
 use crate::train::loss::LossConfig;
 use crate::train::run::{RunOptions, Start, StepReport, train};
 use crate::train::smooth::SmoothKind;
@@ -41,6 +41,13 @@ pub struct TrainArgs {
     /// Adam learning rate (β₁ = 0.9, β₂ = 0.999).
     #[arg(long, default_value_t = DEFAULT_LR)]
     pub lr: f64,
+    /// Multiply the learning rate by --lr-decay from this step on (with --resume: replaces the
+    /// saved decay). Default: no decay.
+    #[arg(long)]
+    pub lr_decay_step: Option<u64>,
+    /// Learning-rate factor from --lr-decay-step on.
+    #[arg(long, default_value_t = 0.1, requires = "lr_decay_step")]
+    pub lr_decay: f64,
     /// Seed of the initialisation and the sample order.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -99,6 +106,14 @@ pub struct TrainArgs {
     pub out: OutputArgs,
 }
 
+/// The learning-rate decay the arguments ask for.
+fn lr_decay(args: &TrainArgs) -> Option<LrDecay> {
+    args.lr_decay_step.map(|step| LrDecay {
+        step,
+        factor: args.lr_decay,
+    })
+}
+
 /// The run configuration the arguments describe (without `--resume`).
 fn train_config(args: &TrainArgs) -> TrainConfig {
     let loss = LossConfig {
@@ -120,6 +135,7 @@ fn train_config(args: &TrainArgs) -> TrainConfig {
         steps: args.steps.unwrap_or(200_000),
         batch: args.batch,
         lr: args.lr,
+        lr_decay: lr_decay(args),
         seed: args.seed,
         fov: args.fov,
         loss,
@@ -167,6 +183,9 @@ pub fn command_line(config: &TrainConfig, output: &Path) -> String {
     if config.explainability {
         cmd += &format!(" --explain-weight {}", loss.explain_weight);
     }
+    if let Some(d) = config.lr_decay {
+        cmd += &format!(" --lr-decay-step {} --lr-decay {}", d.step, d.factor);
+    }
     cmd += &format!(
         " --checkpoint-every {} --val-every {} --val-samples {}",
         config.checkpoint_every, config.val_every, config.val_samples
@@ -181,7 +200,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
         if !ckpt.exists() {
             bail!("{}: no checkpoint to resume from", ckpt.display());
         }
-        Start::Resume(args.steps)
+        Start::Resume {
+            steps: args.steps,
+            lr_decay: lr_decay(&args),
+        }
     } else {
         if ckpt.exists() && !args.out.force {
             bail!(
@@ -244,6 +266,7 @@ mod tests {
             "cylstereo train --data d -o r --steps 10",
             "cylstereo train --data d -o r --size 256x64 --steps 7000 --ssim --smooth edge-aware --smooth-weight 0.001 --min-reprojection --auto-mask --lr 0.0003 --seed 4",
             "cylstereo train --data d -o r --fov 180 --size 128x64 --no-wrap --explain --explain-weight 0.1 --batch 2",
+            "cylstereo train --data d -o r --steps 100 --lr-decay-step 75 --lr-decay 0.5",
         ] {
             let config = train_config(&parsed(line));
             let again = train_config(&parsed(&command_line(&config, Path::new("r"))));

@@ -1,7 +1,7 @@
 //! The training loop: data → step → log, with periodic checkpoints and validation.
 
 use super::checkpoint::{CheckpointError, TrainState, load_checkpoint, save_checkpoint};
-use super::config::{ADAM_BETA1, TrainConfig};
+use super::config::{ADAM_BETA1, LrDecay, TrainConfig};
 use super::data::{DataError, Dataset, to_batch};
 use super::log::{LogError, RunLog};
 use super::loss::Objective;
@@ -65,12 +65,18 @@ pub struct StepReport {
 }
 
 /// How to start.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Start {
     /// A fresh run.
     Fresh,
-    /// Continue from `RUN/checkpoint.bin`, optionally to a new total step count.
-    Resume(Option<u64>),
+    /// Continue from `RUN/checkpoint.bin`, optionally to a new total step count and with a new
+    /// learning-rate decay (both otherwise as saved).
+    Resume {
+        /// New total steps.
+        steps: Option<u64>,
+        /// New learning-rate decay.
+        lr_decay: Option<LrDecay>,
+    },
 }
 
 /// Runtime knobs that do not change results (up to floating-point differences between
@@ -116,10 +122,13 @@ pub fn train(
             let models = TrainModels::init(state.depth_config(), state.pose_config(), &device);
             (state, models, adam())
         }
-        Start::Resume(steps) => {
+        Start::Resume { steps, lr_decay } => {
             let (mut state, models, optim) = load_checkpoint(run, &device, adam())?;
             if let Some(s) = steps {
                 state.config.steps = s;
+            }
+            if lr_decay.is_some() {
+                state.config.lr_decay = lr_decay;
             }
             (state, models, optim)
         }
@@ -170,7 +179,13 @@ pub fn train(
             .next_batch()
             .ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
         let batch = to_batch(samples, cfg.size, &device);
-        let (next, losses) = train_step(models, &mut optim, &objective, &batch, cfg.lr);
+        let (next, losses) = train_step(
+            models,
+            &mut optim,
+            &objective,
+            &batch,
+            cfg.lr_at(state.step),
+        );
         models = next;
         state.step += 1;
         log.write(state.step, "train", losses)?;
