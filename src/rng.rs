@@ -1,7 +1,7 @@
 //! Deterministic randomness: the SplitMix64 generator (Steele, Lea & Flood 2014) and stateless
 //! hashes built on its finaliser. The crate's one source of pseudo-randomness: the synthetic
 //! data ([`crate::synth`]), the training sample order ([`crate::train::order`]) and the
-//! ground-plane RANSAC ([`crate::mesh::scale`]) all draw from here, so every result is
+//! ground-plane RANSAC ([`crate::mesh::estimate_scale`]) all draw from here, so every result is
 //! reproducible.
 //!
 //! In the synthetic data, generators are seeded by [`Rng::derive`]`(seed, stream)`, so each

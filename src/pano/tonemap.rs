@@ -44,7 +44,7 @@ pub fn srgb_to_linear(v: f32) -> f32 {
 }
 
 /// Tone-maps scene-linear radiance to sRGB-encoded `[0, 1]` with the operator above.
-/// NaN and negative radiance is treated as black, `+∞` as [`MAX_RADIANCE`].
+/// NaN and negative radiance is treated as black, `+∞` as `MAX_RADIANCE` (65504).
 pub fn reinhard_tonemap(linear: &Rgb32FImage) -> Rgb32FImage {
     let clean = |v: f32| if v > 0.0 { v.min(MAX_RADIANCE) } else { 0.0 };
     let lums: Vec<f32> = linear

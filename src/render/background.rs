@@ -50,7 +50,7 @@ impl<'a> Backdrop<'a> {
     }
 
     /// Weight of the rendered mesh along `dir`: 1 inside a cylindrical band (and everywhere for
-    /// equirectangular sources), falling linearly to 0 across the last [`BAND_BLEND`] of the
+    /// equirectangular sources), falling linearly to 0 across the last `BAND_BLEND` of the
     /// band at its top and bottom edges, 0 outside.
     pub fn mesh_weight(&self, dir: DVec3) -> f32 {
         let PanoCamera::Cylinder(c) = self.pano.camera else {

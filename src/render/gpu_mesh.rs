@@ -9,7 +9,7 @@ use wgpu::util::DeviceExt;
 /// texture of one mesh.
 #[derive(Debug)]
 pub struct GpuMesh {
-    /// Interleaved [`GpuVertex`] array.
+    /// Interleaved vertex array (position, colour; `GpuVertex`).
     pub vertices: wgpu::Buffer,
     /// The mesh's triangle indices.
     pub indices: wgpu::Buffer,

@@ -1,7 +1,7 @@
 //! Band-limited procedural patterns: the building blocks of every texture.
 //!
 //! A pixel sees a patch of surface `fw` metres wide (its *footprint*, see
-//! [`crate::synth::render`]). Each pattern here is box-filtered over that footprint, either
+//! [`mod@crate::synth::render`]). Each pattern here is box-filtered over that footprint, either
 //! exactly (pulse trains) or by fading octaves finer than the footprint towards their mean
 //! (noise). One sample per pixel then gives images without texture aliasing, which keeps
 //! neighbouring frames photometrically consistent after warping.
