@@ -111,6 +111,17 @@ impl TapConv {
 
     /// A `k × k` convolution with padding `(k−1)/2` (zero rows, wrapped or zero columns) from
     /// weights in burn's `[out, in, k, k]` layout, which already is the packed layout.
+    ///
+    /// ```
+    /// use cylstereo::depth::cpu::{Epilogue, FeatureMap, TapConv};
+    /// // "Take the left neighbour" on a 1×4 ring: column 0 reads column 3 across the seam.
+    /// let x = FeatureMap::from_vec(1, 1, 4, vec![1.0, 2.0, 3.0, 4.0]);
+    /// let kernel = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    /// let wrap = TapConv::square(1, 3, 1, true, kernel.clone(), vec![0.0]);
+    /// assert_eq!(wrap.forward(&[&x], Epilogue::Identity).data, [4.0, 1.0, 2.0, 3.0]);
+    /// let zero = TapConv::square(1, 3, 1, false, kernel, vec![0.0]);
+    /// assert_eq!(zero.forward(&[&x], Epilogue::Identity).data, [0.0, 1.0, 2.0, 3.0]);
+    /// ```
     pub fn square(
         in_channels: usize,
         kernel: usize,
