@@ -25,25 +25,10 @@ fn main() -> anyhow::Result<()> {
     let dir = tempfile::tempdir()?;
     let out = dir.path().join("out");
     let s = |p: &std::path::Path| p.to_str().expect("UTF-8 path").to_owned();
-    let mut args = vec![
-        "cylstereo".to_owned(),
-        "stereo".into(),
-        s(&photo),
-        "-o".into(),
-        s(&out),
-    ];
+    let mut args = vec!["cylstereo".to_owned(), "stereo".into(), s(&photo), "-o".into(), s(&out)];
     if cylstereo::depth::BUNDLED.is_none() {
         let w = dir.path().join("untrained.safetensors");
-        cylstereo::cli::run_args([
-            "cylstereo",
-            "init-weights",
-            "-o",
-            &s(&w),
-            "--width",
-            "0.25",
-            "--size",
-            "512x128",
-        ])?;
+        cylstereo::cli::run_args(["cylstereo", "init-weights", "-o", &s(&w), "--width", "0.25", "--size", "512x128"])?;
         args.extend(["--weights".into(), s(&w)]);
         println!("no bundled model: untrained weights of the same architecture");
     }
@@ -61,24 +46,12 @@ fn main() -> anyhow::Result<()> {
     cylstereo::cli::run_args(&args)?;
     let total = t.elapsed().as_secs_f64();
     let peak = peak_rss().unwrap_or(0) as f64;
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("report.json"))?)?;
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json"))?)?;
     println!("adapter: {}", report["adapter"]);
     for stage in ["read", "depth", "mesh", "render", "composite", "write"] {
-        println!(
-            "  {stage:<10} {:.3} s",
-            report["timings_s"][stage].as_f64().unwrap_or(0.0)
-        );
+        println!("  {stage:<10} {:.3} s", report["timings_s"][stage].as_f64().unwrap_or(0.0));
     }
-    println!(
-        "main job: {total:.2} s wall ({:.2}× the 10 s target; {:.1}× the decode+encode reference of {reference:.2} s)",
-        total / 10.0,
-        total / reference
-    );
-    println!(
-        "peak memory: {:.0} MB ({:.2}× the 2 GB target)",
-        peak / 1e6,
-        peak / 2e9
-    );
+    println!("main job: {total:.2} s wall ({:.2}× the 10 s target; {:.1}× the decode+encode reference of {reference:.2} s)", total / 10.0, total / reference);
+    println!("peak memory: {:.0} MB ({:.2}× the 2 GB target)", peak / 1e6, peak / 2e9);
     Ok(())
 }

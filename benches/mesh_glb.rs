@@ -47,11 +47,7 @@ fn main() {
     let pano = pano.reprojected(cyl);
     // A room with a foreground object, so the cut tests do real work.
     let depth = DepthMap::from_fn(w, h, |x, y| {
-        if (900..1100).contains(&x) && (200..400).contains(&y) {
-            1.5
-        } else {
-            4.0 + (x % 256) as f32 / 128.0
-        }
+        if (900..1100).contains(&x) && (200..400).contains(&y) { 1.5 } else { 4.0 + (x % 256) as f32 / 128.0 }
     });
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bench.glb");
@@ -81,24 +77,9 @@ fn main() {
         floor = floor.min(t.elapsed().as_secs_f64());
     }
 
-    println!(
-        "mesh + GLB write, {w}x{h}, {} threads, best of {RUNS}",
-        rayon::current_num_threads()
-    );
-    println!(
-        "  time        {:8.1} ms   (target 300 ms: {:.2}x of budget)",
-        best * 1e3,
-        best / 0.3
-    );
-    println!(
-        "  peak heap   {peak_mb:8.1} MB   (target 300 MB: {:.2}x of budget)",
-        peak_mb / 300.0
-    );
+    println!("mesh + GLB write, {w}x{h}, {} threads, best of {RUNS}", rayon::current_num_threads());
+    println!("  time        {:8.1} ms   (target 300 ms: {:.2}x of budget)", best * 1e3, best / 0.3);
+    println!("  peak heap   {peak_mb:8.1} MB   (target 300 MB: {:.2}x of budget)", peak_mb / 300.0);
     println!("  GLB size    {:8.1} MB", bytes as f64 / 1e6);
-    println!(
-        "  reference: writing {:.1} MB raw takes {:.1} ms -> mesh+GLB is {:.1}x the I/O floor",
-        bytes as f64 / 1e6,
-        floor * 1e3,
-        best / floor
-    );
+    println!("  reference: writing {:.1} MB raw takes {:.1} ms -> mesh+GLB is {:.1}x the I/O floor", bytes as f64 / 1e6, floor * 1e3, best / floor);
 }

@@ -5,10 +5,7 @@
 //! and after, and every number is measured in this run.
 
 use cylstereo::camera::Cylinder;
-use cylstereo::synth::{
-    DatasetConfig, DriveConfig, RenderOptions, Rig, Scene, Town, TownConfig, render, simulate,
-    write_dataset,
-};
+use cylstereo::synth::{DatasetConfig, DriveConfig, RenderOptions, Rig, Scene, Town, TownConfig, render, simulate, write_dataset};
 use std::time::Instant;
 
 /// Frames of the full training set: 4 towns × 5 drives × 1000 frames.
@@ -17,32 +14,19 @@ const TRAINING_FRAMES: f64 = 4.0 * 5.0 * 1000.0;
 const TARGET_S: f64 = 30.0 * 60.0;
 
 fn load() -> String {
-    std::fs::read_to_string("/proc/loadavg").map_or_else(
-        |_| "n/a".into(),
-        |s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "),
-    )
+    std::fs::read_to_string("/proc/loadavg").map_or_else(|_| "n/a".into(), |s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
 }
 
 /// Best-of-three frames per second of rendering `frames` poses of one drive at `w×h`.
 fn render_fps(scene: &Scene, w: u32, h: u32, frames: usize) -> f64 {
     let cam = Cylinder::new(w, h, 1.0).unwrap();
-    let cfg = DriveConfig {
-        rig: Rig::Car,
-        frames,
-        fps: 5.0,
-        stop_probability: 0.0,
-        stop_duration: (0.0, 0.0),
-    };
+    let cfg = DriveConfig { rig: Rig::Car, frames, fps: 5.0, stop_probability: 0.0, stop_duration: (0.0, 0.0) };
     let drive = simulate(&scene.town.streets, &cfg, 11);
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let t = Instant::now();
         for (i, s) in drive.iter().enumerate() {
-            let opts = RenderOptions {
-                noise: 0.0,
-                seed: 1,
-                frame: i as u64,
-            };
+            let opts = RenderOptions { noise: 0.0, seed: 1, frame: i as u64 };
             std::hint::black_box(render(&scene.at(s.time), &cam, &s.pose, &opts));
         }
         best = best.min(t.elapsed().as_secs_f64());
@@ -51,11 +35,7 @@ fn render_fps(scene: &Scene, w: u32, h: u32, frames: usize) -> f64 {
 }
 
 fn main() {
-    println!(
-        "threads: {}, load average before: {}",
-        rayon::current_num_threads(),
-        load()
-    );
+    println!("threads: {}, load average before: {}", rayon::current_num_threads(), load());
     let t = Instant::now();
     let scene = Scene::new(Town::generate(&TownConfig::default(), 5));
     println!(
@@ -65,23 +45,12 @@ fn main() {
         t.elapsed().as_secs_f64()
     );
     let small = render_fps(&scene, 512, 128, 50);
-    println!(
-        "render 512x128:   {small:.1} frames/s (target ≥ 20 on 2 cores; ratio {:.2})",
-        small / 20.0
-    );
+    println!("render 512x128:   {small:.1} frames/s (target ≥ 20 on 2 cores; ratio {:.2})", small / 20.0);
     let large = render_fps(&scene, 2048, 512, 4);
-    println!(
-        "render 2048x512:  {large:.2} frames/s ({:.1}× the time of a 512x128 frame for 16× the pixels)",
-        small / large
-    );
+    println!("render 2048x512:  {large:.2} frames/s ({:.1}× the time of a 512x128 frame for 16× the pixels)", small / large);
 
     let dir = tempfile::tempdir().unwrap();
-    let cfg = DatasetConfig {
-        towns: 2,
-        drives: 1,
-        frames: 60,
-        ..DatasetConfig::default()
-    };
+    let cfg = DatasetConfig { towns: 2, drives: 1, frames: 60, ..DatasetConfig::default() };
     let t = Instant::now();
     let summary = write_dataset(&cfg, dir.path(), false, &|| {}).unwrap();
     let secs = t.elapsed().as_secs_f64();

@@ -16,9 +16,7 @@ fn main() -> std::process::ExitCode {
 /// twice although rendering works. Without a session there is no display GPU to prefer, so the
 /// layer is switched off (`NODEVICE_SELECT=1`) unless the user set it.
 fn quiet_headless_vulkan() {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
-        && std::env::var_os("NODEVICE_SELECT").is_none()
-    {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() && std::env::var_os("NODEVICE_SELECT").is_none() {
         // SAFETY: the first thing `main` does, before any other thread exists.
         unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }

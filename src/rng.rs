@@ -21,9 +21,7 @@ pub fn mix64(mut z: u64) -> u64 {
 
 /// A stateless hash of a list of integers (each word mixed in turn).
 pub fn hash(words: &[u64]) -> u64 {
-    words
-        .iter()
-        .fold(GOLDEN, |h, &w| mix64(h ^ mix64(w.wrapping_add(GOLDEN))))
+    words.iter().fold(GOLDEN, |h, &w| mix64(h ^ mix64(w.wrapping_add(GOLDEN))))
 }
 
 /// `hash` mapped to `[0, 1)` with 53 random bits.

@@ -18,12 +18,7 @@ impl Case {
             image::Rgb([(x * 4) as u8, (y * 16) as u8, 90])
         });
         img.save(dir.path().join("img.png")).unwrap();
-        write_depth_exr(
-            &dir.path().join("depth.exr"),
-            &DepthMap::filled(64, 16, 2.0),
-            false,
-        )
-        .unwrap();
+        write_depth_exr(&dir.path().join("depth.exr"), &DepthMap::filled(64, 16, 2.0), false).unwrap();
         Self { dir }
     }
 
@@ -37,17 +32,7 @@ impl Case {
 
     fn mesh(&self, image: &str, depth: &str, out: &str, extra: &[&str]) -> (bool, String) {
         let (i, d, o) = (self.s(image), self.s(depth), self.s(out));
-        let mut args = vec![
-            "mesh",
-            "--image",
-            &i,
-            "--depth",
-            &d,
-            "-o",
-            &o,
-            "--projection",
-            "cylinder",
-        ];
+        let mut args = vec!["mesh", "--image", &i, "--depth", &d, "-o", &o, "--projection", "cylinder"];
         args.extend_from_slice(extra);
         let out = common::run(&args);
         let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
@@ -74,10 +59,7 @@ fn expect_error(case: &Case, image: &str, depth: &str, extra: &[&str], needles: 
     for n in needles {
         assert!(stderr.contains(n), "error should mention {n:?}: {stderr}");
     }
-    assert!(
-        !case.path("out.glb").exists(),
-        "no output may be left behind"
-    );
+    assert!(!case.path("out.glb").exists(), "no output may be left behind");
 }
 
 #[test]
@@ -87,21 +69,9 @@ fn valid_input_works_and_existing_output_needs_force() {
     assert!(ok, "{stderr}");
     let before = std::fs::read(c.path("out.glb")).unwrap();
     let (ok, stderr) = c.mesh("img.png", "depth.exr", "out.glb", &["--step", "2"]);
-    assert!(
-        !ok && stderr.contains("out.glb") && stderr.contains("--force"),
-        "{stderr}"
-    );
-    assert_eq!(
-        std::fs::read(c.path("out.glb")).unwrap(),
-        before,
-        "untouched without --force"
-    );
-    let (ok, _) = c.mesh(
-        "img.png",
-        "depth.exr",
-        "out.glb",
-        &["--step", "2", "--force"],
-    );
+    assert!(!ok && stderr.contains("out.glb") && stderr.contains("--force"), "{stderr}");
+    assert_eq!(std::fs::read(c.path("out.glb")).unwrap(), before, "untouched without --force");
+    let (ok, _) = c.mesh("img.png", "depth.exr", "out.glb", &["--step", "2", "--force"]);
     assert!(ok);
     assert_ne!(std::fs::read(c.path("out.glb")).unwrap(), before);
     c.holds_only(&["img.png", "depth.exr", "out.glb"]);
@@ -132,24 +102,13 @@ fn corrupt_and_truncated_depth() {
 fn mismatched_sizes() {
     let c = Case::new();
     write_depth_exr(&c.path("small.exr"), &DepthMap::filled(32, 16, 2.0), false).unwrap();
-    expect_error(
-        &c,
-        "img.png",
-        "small.exr",
-        &[],
-        &["small.exr", "32x16", "64x16"],
-    );
+    expect_error(&c, "img.png", "small.exr", &[], &["small.exr", "32x16", "64x16"]);
 }
 
 #[test]
 fn bad_depth_values() {
     let c = Case::new();
-    for (name, v) in [
-        ("nan.exr", f32::NAN),
-        ("inf.exr", f32::INFINITY),
-        ("neg.exr", -1.0),
-        ("zero.exr", 0.0),
-    ] {
+    for (name, v) in [("nan.exr", f32::NAN), ("inf.exr", f32::INFINITY), ("neg.exr", -1.0), ("zero.exr", 0.0)] {
         let mut d = DepthMap::filled(64, 16, 2.0);
         d.data[5 * 64 + 7] = v;
         write_depth_exr(&c.path(name), &d, false).unwrap();
@@ -165,22 +124,9 @@ fn bad_depth_values() {
 fn unwritable_output_and_unknown_format() {
     let c = Case::new();
     let (i, d) = (c.s("img.png"), c.s("depth.exr"));
-    let out = common::run(&[
-        "mesh",
-        "--image",
-        &i,
-        "--depth",
-        &d,
-        "-o",
-        "/nonexistent-dir/x.glb",
-        "--projection",
-        "cylinder",
-    ]);
+    let out = common::run(&["mesh", "--image", &i, "--depth", &d, "-o", "/nonexistent-dir/x.glb", "--projection", "cylinder"]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("/nonexistent-dir/x.glb"),
-        "{err}"
-    );
+    assert!(!out.status.success() && err.contains("/nonexistent-dir/x.glb"), "{err}");
     let (ok, err) = c.mesh("img.png", "depth.exr", "x.ply", &[]);
     assert!(!ok && err.contains("x.ply"), "{err}");
     // A folder where the file should go.
@@ -196,11 +142,7 @@ fn png_header_only(path: &Path, w: u32, h: u32) {
         for &b in bytes {
             c ^= u32::from(b);
             for _ in 0..8 {
-                c = if c & 1 != 0 {
-                    0xEDB8_8320 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
+                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
             }
         }
         !c
@@ -226,21 +168,9 @@ fn png_header_only(path: &Path, w: u32, h: u32) {
 fn absurd_sizes_are_refused_before_allocating() {
     let c = Case::new();
     png_header_only(&c.path("huge.png"), 200_000, 100_000);
-    expect_error(
-        &c,
-        "huge.png",
-        "depth.exr",
-        &[],
-        &["huge.png", "memory budget"],
-    );
+    expect_error(&c, "huge.png", "depth.exr", &[], &["huge.png", "memory budget"]);
     // The budget is configurable: with none, even the small input is refused.
-    expect_error(
-        &c,
-        "img.png",
-        "depth.exr",
-        &["--memory-budget-mib", "0"],
-        &["memory budget"],
-    );
+    expect_error(&c, "img.png", "depth.exr", &["--memory-budget-mib", "0"], &["memory budget"]);
 }
 
 #[test]
@@ -249,10 +179,7 @@ fn non_panoramic_aspect_needs_a_projection() {
     let (i, d, o) = (c.s("img.png"), c.s("depth.exr"), c.s("o.glb"));
     let out = common::run(&["mesh", "--image", &i, "--depth", &d, "-o", &o]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("img.png") && err.contains("--projection"),
-        "{err}"
-    );
+    assert!(!out.status.success() && err.contains("img.png") && err.contains("--projection"), "{err}");
 }
 
 #[test]

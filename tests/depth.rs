@@ -75,10 +75,7 @@ impl Case {
         for n in needles {
             assert!(err.contains(n), "error should mention {n:?}: {err}");
         }
-        assert!(
-            !self.path("depth.exr").exists(),
-            "no output may be left behind"
-        );
+        assert!(!self.path("depth.exr").exists(), "no output may be left behind");
     }
 }
 
@@ -86,10 +83,7 @@ impl Case {
 fn split(path: &Path) -> (serde_json::Map<String, Value>, Vec<u8>) {
     let bytes = std::fs::read(path).unwrap();
     let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-    (
-        serde_json::from_slice(&bytes[8..8 + n]).unwrap(),
-        bytes[8 + n..].to_vec(),
-    )
+    (serde_json::from_slice(&bytes[8..8 + n]).unwrap(), bytes[8 + n..].to_vec())
 }
 
 /// Writes a safetensors file from a header and data bytes.
@@ -140,44 +134,27 @@ fn weights_round_trip_through_files() {
     let (model, info) = load_weights(&case.path("w.safetensors"), &dev).unwrap();
     assert_eq!(info.config, DispNetConfig::new(0.125));
     assert_eq!(info.input_size, (256, 64));
-    assert!(
-        (info.h_max - std::f64::consts::PI / 4.0).abs() < 1e-12,
-        "square-pixel default h_max"
-    );
-    assert!(
-        info.training_data.contains("untrained"),
-        "{}",
-        info.training_data
-    );
+    assert!((info.h_max - std::f64::consts::PI / 4.0).abs() < 1e-12, "square-pixel default h_max");
+    assert!(info.training_data.contains("untrained"), "{}", info.training_data);
     save_weights(&case.path("again.safetensors"), &model, &info, false).unwrap();
     let (again, info2) = load_weights(&case.path("again.safetensors"), &dev).unwrap();
     assert_eq!(info, info2);
     let x = Tensor::<4>::random([1, 3, 64, 256], Distribution::Uniform(0.0, 1.0), &dev);
-    let d = (model.forward(x.clone()).finest().clone() - again.forward(x).finest().clone())
-        .abs()
-        .max();
+    let d =
+        (model.forward(x.clone()).finest().clone() - again.forward(x).finest().clone()).abs().max();
     assert_eq!(d.into_scalar::<f32>(), 0.0, "reloaded network differs");
     // A different seed gives a different network; the same seed the same file.
     case.init_weights("same.safetensors", &["--seed", "7"]);
     case.init_weights("other.safetensors", &["--seed", "8"]);
-    assert_eq!(
-        split(&case.path("w.safetensors")).1,
-        split(&case.path("same.safetensors")).1
-    );
-    assert_ne!(
-        split(&case.path("w.safetensors")).1,
-        split(&case.path("other.safetensors")).1
-    );
+    assert_eq!(split(&case.path("w.safetensors")).1, split(&case.path("same.safetensors")).1);
+    assert_ne!(split(&case.path("w.safetensors")).1, split(&case.path("other.safetensors")).1);
 }
 
 #[test]
 fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
     let case = Case::new();
     case.init_weights("w.safetensors", &[]);
-    let (ok, err) = case.depth(
-        Some("w.safetensors"),
-        &["--preview", &case.s("preview.png")],
-    );
+    let (ok, err) = case.depth(Some("w.safetensors"), &["--preview", &case.s("preview.png")]);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
     assert_eq!((depth.width, depth.height), (256, 128));
@@ -197,21 +174,12 @@ fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
             );
         } else if h.abs() > info.h_max + margin {
             outside += 1;
-            assert!(
-                row.iter().all(|d| d.is_nan()),
-                "row {y} (h = {h}) is outside the band"
-            );
+            assert!(row.iter().all(|d| d.is_nan()), "row {y} (h = {h}) is outside the band");
         }
     }
     assert!(inside > 40 && outside > 40, "band split {inside}/{outside}");
     // Disparity ∈ (0.01, 10.01), so depth ∈ (1/10.01, 100).
-    assert!(
-        depth
-            .data
-            .iter()
-            .filter(|d| d.is_finite())
-            .all(|&d| d > 0.0999 && d < 100.0)
-    );
+    assert!(depth.data.iter().filter(|d| d.is_finite()).all(|&d| d > 0.0999 && d < 100.0));
     let preview = image::open(case.path("preview.png")).unwrap();
     assert_eq!((preview.width(), preview.height()), (256, 128));
 }
@@ -220,10 +188,7 @@ fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
 fn cylinder_flag_writes_the_network_cylinder_at_the_input_width() {
     let case = Case::new();
     case.init_weights("w.safetensors", &[]);
-    let (ok, err) = case.depth(
-        Some("w.safetensors"),
-        &["--cylinder", "--net-size", "128x64"],
-    );
+    let (ok, err) = case.depth(Some("w.safetensors"), &["--cylinder", "--net-size", "128x64"]);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
     // Network aspect 128:64 at the input's width 256.
@@ -242,24 +207,10 @@ fn cylindrical_input_gets_depth_of_its_own_size() {
         image::Rgb([(x % 200) as u8, (y * 5) as u8, 60])
     });
     img.save(case.path("cyl.png")).unwrap();
-    let (i, o, w) = (
-        case.s("cyl.png"),
-        case.s("depth.exr"),
-        case.s("w.safetensors"),
-    );
+    let (i, o, w) = (case.s("cyl.png"), case.s("depth.exr"), case.s("w.safetensors"));
     // A narrower band (h_max 0.5) than the network's (π/4): every row is inside.
-    let args = [
-        "depth",
-        &i,
-        "-o",
-        &o,
-        "--weights",
-        &w,
-        "--projection",
-        "cylinder",
-        "--h-max",
-        "0.5",
-    ];
+    let args =
+        ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "0.5"];
     let (ok, err) = case.run(&args);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
@@ -267,18 +218,8 @@ fn cylindrical_input_gets_depth_of_its_own_size() {
     assert!(depth.data.iter().all(|d| d.is_finite() && *d > 0.0));
     // A taller band (h_max 1.5): the top and bottom rows lie outside the network's and are NaN.
     std::fs::remove_file(case.path("depth.exr")).unwrap();
-    let args = [
-        "depth",
-        &i,
-        "-o",
-        &o,
-        "--weights",
-        &w,
-        "--projection",
-        "cylinder",
-        "--h-max",
-        "1.5",
-    ];
+    let args =
+        ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "1.5"];
     let (ok, err) = case.run(&args);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
@@ -301,17 +242,9 @@ fn depth_without_weights_uses_the_bundled_model() {
     let depth = cylstereo::pano::read_depth(&case.path("depth.exr"), Default::default()).unwrap();
     assert_eq!((depth.width, depth.height), (256, 128));
     assert!(depth.get(128, 64).is_finite() && depth.get(128, 64) > 0.0);
-    let (_, info) = cylstereo::depth::load_weights_bytes(
-        Path::new(model.name),
-        model.bytes.to_vec(),
-        &Device::flex(),
-    )
-    .unwrap();
-    assert!(
-        info.training_data.contains("retrain: cylstereo train"),
-        "{}",
-        info.training_data
-    );
+    let (_, info) =
+        cylstereo::depth::load_weights_bytes(Path::new(model.name), model.bytes.to_vec(), &Device::flex()).unwrap();
+    assert!(info.training_data.contains("retrain: cylstereo train"), "{}", info.training_data);
 }
 
 #[test]
@@ -320,17 +253,9 @@ fn truncated_and_corrupt_weights_are_reported() {
     case.init_weights("w.safetensors", &[]);
     let bytes = std::fs::read(case.path("w.safetensors")).unwrap();
     std::fs::write(case.path("cut.safetensors"), &bytes[..bytes.len() / 2]).unwrap();
-    case.expect_depth_error(
-        Some("cut.safetensors"),
-        &[],
-        &["cut.safetensors", "truncated"],
-    );
+    case.expect_depth_error(Some("cut.safetensors"), &[], &["cut.safetensors", "truncated"]);
     std::fs::write(case.path("tiny.safetensors"), &bytes[..5]).unwrap();
-    case.expect_depth_error(
-        Some("tiny.safetensors"),
-        &[],
-        &["tiny.safetensors", "truncated"],
-    );
+    case.expect_depth_error(Some("tiny.safetensors"), &[], &["tiny.safetensors", "truncated"]);
     let mut padded = bytes.clone();
     padded.extend_from_slice(&[0; 16]);
     std::fs::write(case.path("long.safetensors"), &padded).unwrap();
@@ -342,11 +267,7 @@ fn truncated_and_corrupt_weights_are_reported() {
     let mut garbled = bytes.clone();
     garbled[8..40].fill(b'#');
     std::fs::write(case.path("bad.safetensors"), &garbled).unwrap();
-    case.expect_depth_error(
-        Some("bad.safetensors"),
-        &[],
-        &["bad.safetensors", "corrupt"],
-    );
+    case.expect_depth_error(Some("bad.safetensors"), &[], &["bad.safetensors", "corrupt"]);
     case.expect_depth_error(
         Some("absent.safetensors"),
         &[],
@@ -363,11 +284,7 @@ fn wrong_architecture_and_missing_tensors_are_reported() {
     let mut other = header.clone();
     other["__metadata__"]["cylstereo.architecture"] = Value::from("resnet18");
     join(&case.path("arch.safetensors"), &other, &data);
-    case.expect_depth_error(
-        Some("arch.safetensors"),
-        &[],
-        &["wrong architecture", "resnet18"],
-    );
+    case.expect_depth_error(Some("arch.safetensors"), &[], &["wrong architecture", "resnet18"]);
 
     let mut bare = header.clone();
     bare.remove("__metadata__");
@@ -386,11 +303,7 @@ fn wrong_architecture_and_missing_tensors_are_reported() {
     let mut wider = header.clone();
     wider["__metadata__"]["cylstereo.width"] = Value::from("0.25");
     join(&case.path("wider.safetensors"), &wider, &data);
-    case.expect_depth_error(
-        Some("wider.safetensors"),
-        &[],
-        &["do not fit", "Shape mismatch"],
-    );
+    case.expect_depth_error(Some("wider.safetensors"), &[], &["do not fit", "Shape mismatch"]);
 }
 
 #[test]
@@ -412,18 +325,9 @@ fn bad_options_are_refused() {
     ]);
     assert!(!ok && err.contains(".exr"), "{err}");
     #[cfg(not(feature = "gpu"))]
-    case.expect_depth_error(
-        Some("w.safetensors"),
-        &["--device", "gpu"],
-        &["--features gpu"],
-    );
-    let (ok, err) = case.run(&[
-        "init-weights",
-        "-o",
-        &case.s("x.safetensors"),
-        "--size",
-        "500x128",
-    ]);
+    case.expect_depth_error(Some("w.safetensors"), &["--device", "gpu"], &["--features gpu"]);
+    let (ok, err) =
+        case.run(&["init-weights", "-o", &case.s("x.safetensors"), "--size", "500x128"]);
     assert!(!ok && err.contains("128"), "{err}");
     assert!(!case.path("x.safetensors").exists());
 }
@@ -442,12 +346,7 @@ fn bundled_model_orders_the_analytic_floor_by_depth() {
         return;
     }
     let case = Case::new();
-    let (ok, err) = case.run(&[
-        "depth",
-        common::sample("objects.png").to_str().unwrap(),
-        "-o",
-        &case.s("pred.exr"),
-    ]);
+    let (ok, err) = case.run(&["depth", common::sample("objects.png").to_str().unwrap(), "-o", &case.s("pred.exr")]);
     assert!(ok, "{err}");
     let pred = read_depth(&case.path("pred.exr"), MemoryBudget::default()).unwrap();
     let gt = read_depth(

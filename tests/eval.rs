@@ -15,11 +15,7 @@ fn eval(args: &[&str]) -> (bool, String, String) {
     let out = common::run(&all);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr,
-    )
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), stderr)
 }
 
 fn s(p: &Path) -> String {
@@ -43,27 +39,11 @@ fn depth_metrics_match_hand_computed_values() {
     std::fs::create_dir_all(&pred).unwrap();
     // Image a: gt (2, 4, NaN, 90) – NaN and 90 > 80 are not evaluated; pred (1, 4, 7, 7).
     // Median scaling: median(2, 4) / median(1, 4) = 3 / 2.5 = 1.2 → pred (1.2, 4.8).
-    let a_gt = DepthMap {
-        width: 2,
-        height: 2,
-        data: vec![2.0, 4.0, f32::NAN, 90.0],
-    };
-    let a_pred = DepthMap {
-        width: 2,
-        height: 2,
-        data: vec![1.0, 4.0, 7.0, 7.0],
-    };
+    let a_gt = DepthMap { width: 2, height: 2, data: vec![2.0, 4.0, f32::NAN, 90.0] };
+    let a_pred = DepthMap { width: 2, height: 2, data: vec![1.0, 4.0, 7.0, 7.0] };
     // Image b: prediction = 3 × ground truth everywhere (perfect after scaling).
-    let b_gt = DepthMap {
-        width: 2,
-        height: 1,
-        data: vec![5.0, 10.0],
-    };
-    let b_pred = DepthMap {
-        width: 2,
-        height: 1,
-        data: vec![15.0, 30.0],
-    };
+    let b_gt = DepthMap { width: 2, height: 1, data: vec![5.0, 10.0] };
+    let b_pred = DepthMap { width: 2, height: 1, data: vec![15.0, 30.0] };
     write_depth_exr(&gt.join("a.exr"), &a_gt, false).unwrap();
     write_depth_exr(&pred.join("a.exr"), &a_pred, false).unwrap();
     write_depth_exr(&gt.join("b.exr"), &b_gt, false).unwrap();
@@ -72,10 +52,7 @@ fn depth_metrics_match_hand_computed_values() {
     let (gtd, pd) = (s(&tmp.path().join("gt")), s(&tmp.path().join("pred")));
     let (ok, stdout, err) = eval(&["depth", "--pred", &pd, "--gt", &gtd, "--json", &s(&out)]);
     assert!(ok, "{err}");
-    assert!(
-        stdout.contains("abs_rel") && stdout.contains("2 images"),
-        "{stdout}"
-    );
+    assert!(stdout.contains("abs_rel") && stdout.contains("2 images"), "{stdout}");
     let j = json(&out);
     let img = &j["per_image"][0];
     assert_eq!(img["file"], "seq/a.exr");
@@ -85,10 +62,7 @@ fn depth_metrics_match_hand_computed_values() {
     close(&img["abs_rel"], (0.4 + 0.2) / 2.0);
     close(&img["sq_rel"], (0.64 / 2.0 + 0.64 / 4.0) / 2.0);
     close(&img["rmse"], 0.8);
-    close(
-        &img["rmse_log"],
-        (((2.0f64 / 1.2).ln().powi(2) + (4.0f64 / 4.8).ln().powi(2)) / 2.0).sqrt(),
-    );
+    close(&img["rmse_log"], (((2.0f64 / 1.2).ln().powi(2) + (4.0f64 / 4.8).ln().powi(2)) / 2.0).sqrt());
     // δ = 1.667 and 1.2: one below 1.25, one below 1.5625, both below 1.953.
     close(&img["a1"], 0.5);
     close(&img["a2"], 0.5);
@@ -100,35 +74,14 @@ fn depth_metrics_match_hand_computed_values() {
     close(&j["mean"]["a1"], 0.75);
     // Without scaling b is off by 3×: abs_rel = 2, δ = 3 everywhere.
     let out2 = tmp.path().join("raw.json");
-    let (ok, _, err) = eval(&[
-        "depth",
-        "--pred",
-        &pd,
-        "--gt",
-        &gtd,
-        "--no-median-scaling",
-        "--json",
-        &s(&out2),
-    ]);
+    let (ok, _, err) = eval(&["depth", "--pred", &pd, "--gt", &gtd, "--no-median-scaling", "--json", &s(&out2)]);
     assert!(ok, "{err}");
     let b = &json(&out2)["per_image"][1];
     close(&b["abs_rel"], 2.0);
     close(&b["a3"], 0.0);
     // Caps of 3..6 m drop gt = 2 and 90 of a and 10 of b.
     let out3 = tmp.path().join("caps.json");
-    let (ok, _, err) = eval(&[
-        "depth",
-        "--pred",
-        &pd,
-        "--gt",
-        &gtd,
-        "--min-depth",
-        "3",
-        "--max-depth",
-        "6",
-        "--json",
-        &s(&out3),
-    ]);
+    let (ok, _, err) = eval(&["depth", "--pred", &pd, "--gt", &gtd, "--min-depth", "3", "--max-depth", "6", "--json", &s(&out3)]);
     assert!(ok, "{err}");
     let a = &json(&out3)["per_image"][0];
     assert_eq!(a["pixels"], 1);
@@ -146,35 +99,13 @@ fn depth_errors_name_the_files() {
     std::fs::create_dir_all(&pred).unwrap();
     write_depth_exr(&gt.join("000001.exr"), &DepthMap::filled(4, 2, 3.0), false).unwrap();
     write_depth_exr(&gt.join("000002.exr"), &DepthMap::filled(4, 2, 3.0), false).unwrap();
-    write_depth_exr(
-        &pred.join("000001.exr"),
-        &DepthMap::filled(4, 2, 1.0),
-        false,
-    )
-    .unwrap();
+    write_depth_exr(&pred.join("000001.exr"), &DepthMap::filled(4, 2, 1.0), false).unwrap();
     let (ok, _, err) = eval(&["depth", "--pred", &s(&pred), "--gt", &s(&gt)]);
-    assert!(
-        !ok && err.contains("1 of 2") && err.contains("000002.exr"),
-        "{err}"
-    );
-    write_depth_exr(
-        &pred.join("000002.exr"),
-        &DepthMap::filled(2, 2, 1.0),
-        false,
-    )
-    .unwrap();
+    assert!(!ok && err.contains("1 of 2") && err.contains("000002.exr"), "{err}");
+    write_depth_exr(&pred.join("000002.exr"), &DepthMap::filled(2, 2, 1.0), false).unwrap();
     let (ok, _, err) = eval(&["depth", "--pred", &s(&pred), "--gt", &s(&gt)]);
-    assert!(
-        !ok && err.contains("000002.exr") && err.contains("2x2") && err.contains("4x2"),
-        "{err}"
-    );
-    let (ok, _, err) = eval(&[
-        "depth",
-        "--pred",
-        &s(&pred),
-        "--gt",
-        &s(&tmp.path().join("nope")),
-    ]);
+    assert!(!ok && err.contains("000002.exr") && err.contains("2x2") && err.contains("4x2"), "{err}");
+    let (ok, _, err) = eval(&["depth", "--pred", &s(&pred), "--gt", &s(&tmp.path().join("nope"))]);
     assert!(!ok && err.contains("not a folder"), "{err}");
     std::fs::write(pred.join("000002.exr"), b"not an exr").unwrap();
     let (ok, _, err) = eval(&["depth", "--pred", &s(&pred), "--gt", &s(&gt)]);
@@ -186,15 +117,8 @@ fn trajectory() -> Vec<StampedPose> {
     (0..12)
         .map(|i| {
             let t = i as f64 * 0.2;
-            let pos = DVec3::new(
-                3.0 * (0.3 * t).sin(),
-                -1.6 + 0.02 * (5.0 * t).sin(),
-                2.0 * t + 0.5 * t * t,
-            );
-            StampedPose {
-                time: t,
-                pose: Pose::from_yaw_pitch_roll(0.2 * t, 0.01 * (3.0 * t).cos(), 0.0, pos),
-            }
+            let pos = DVec3::new(3.0 * (0.3 * t).sin(), -1.6 + 0.02 * (5.0 * t).sin(), 2.0 * t + 0.5 * t * t);
+            StampedPose { time: t, pose: Pose::from_yaw_pitch_roll(0.2 * t, 0.01 * (3.0 * t).cos(), 0.0, pos) }
         })
         .collect()
 }
@@ -207,25 +131,13 @@ fn perturbed(poses: &[StampedPose], scale: f64) -> Vec<StampedPose> {
         .map(|(i, p)| {
             let k = i as f64;
             let noise = DVec3::new((1.7 * k).sin(), (2.3 * k).cos(), (0.9 * k).sin()) * 0.05;
-            StampedPose {
-                time: p.time,
-                pose: Pose::new(p.pose.rotation, (p.pose.translation + noise) * scale),
-            }
+            StampedPose { time: p.time, pose: Pose::new(p.pose.rotation, (p.pose.translation + noise) * scale) }
         })
         .collect()
 }
 
 fn ate(gt: &Path, pred: &Path, out: &Path) -> serde_json::Value {
-    let (ok, stdout, err) = eval(&[
-        "pose",
-        "--pred",
-        &s(pred),
-        "--gt",
-        &s(gt),
-        "--json",
-        &s(out),
-        "--force",
-    ]);
+    let (ok, stdout, err) = eval(&["pose", "--pred", &s(pred), "--gt", &s(gt), "--json", &s(out), "--force"]);
     assert!(ok, "{err}");
     assert!(stdout.contains("ATE mean"), "{stdout}");
     json(out)
@@ -237,22 +149,12 @@ fn ate_ignores_a_global_scale_and_catches_errors() {
     let (gt, pred) = (tmp.path().join("gt/d0"), tmp.path().join("pred/d0"));
     std::fs::create_dir_all(&gt).unwrap();
     std::fs::create_dir_all(&pred).unwrap();
-    let (gtd, pd, out) = (
-        tmp.path().join("gt"),
-        tmp.path().join("pred"),
-        tmp.path().join("pose.json"),
-    );
+    let (gtd, pd, out) = (tmp.path().join("gt"), tmp.path().join("pred"), tmp.path().join("pose.json"));
     let truth = trajectory();
     write_tum(&gt.join("poses.txt"), &truth, false).unwrap();
     // The truth itself, moved rigidly: zero error on all 12 − 5 + 1 = 8 snippets.
     let moved = Pose::from_yaw_pitch_roll(1.0, 0.1, 0.05, DVec3::new(5.0, 1.0, -3.0));
-    let rigid: Vec<StampedPose> = truth
-        .iter()
-        .map(|p| StampedPose {
-            time: p.time,
-            pose: moved.compose(&p.pose),
-        })
-        .collect();
+    let rigid: Vec<StampedPose> = truth.iter().map(|p| StampedPose { time: p.time, pose: moved.compose(&p.pose) }).collect();
     write_tum(&pred.join("poses.txt"), &rigid, true).unwrap();
     let j = ate(&gtd, &pd, &out);
     assert_eq!(j["snippets"], 8);
@@ -268,29 +170,15 @@ fn ate_ignores_a_global_scale_and_catches_errors() {
         write_tum(&pred.join("poses.txt"), &perturbed(&truth, scale), true).unwrap();
         let j = ate(&gtd, &pd, &out);
         same(j["ate_mean"].as_f64().unwrap(), m);
-        same(
-            j["ate_std"].as_f64().unwrap(),
-            base["ate_std"].as_f64().unwrap(),
-        );
+        same(j["ate_std"].as_f64().unwrap(), base["ate_std"].as_f64().unwrap());
     }
     // Longer snippets are fewer.
-    let (ok, _, err) = eval(&[
-        "pose",
-        "--pred",
-        &s(&pd),
-        "--gt",
-        &s(&gtd),
-        "--snippet",
-        "3",
-    ]);
+    let (ok, _, err) = eval(&["pose", "--pred", &s(&pd), "--gt", &s(&gtd), "--snippet", "3"]);
     assert!(ok && !err.contains("error"), "{err}");
     // Mismatched frames are errors naming both files.
     write_tum(&pred.join("poses.txt"), &perturbed(&truth[..11], 1.0), true).unwrap();
     let (ok, _, err) = eval(&["pose", "--pred", &s(&pd), "--gt", &s(&gtd)]);
-    assert!(
-        !ok && err.contains("11 predicted poses for 12") && err.contains("gt/d0/poses.txt"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("11 predicted poses for 12") && err.contains("gt/d0/poses.txt"), "{err}");
     let mut late = perturbed(&truth, 1.0);
     late[4].time += 0.05;
     write_tum(&pred.join("poses.txt"), &late, true).unwrap();
@@ -298,8 +186,5 @@ fn ate_ignores_a_global_scale_and_catches_errors() {
     assert!(!ok && err.contains("pose 5"), "{err}");
     std::fs::remove_file(pred.join("poses.txt")).unwrap();
     let (ok, _, err) = eval(&["pose", "--pred", &s(&pd), "--gt", &s(&gtd)]);
-    assert!(
-        !ok && err.contains("no prediction") && err.contains("d0/poses.txt"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("no prediction") && err.contains("d0/poses.txt"), "{err}");
 }

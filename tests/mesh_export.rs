@@ -11,11 +11,7 @@ use cylstereo::pano::{DepthMap, Panorama, ReadOptions, read_panorama};
 fn cyl_pano(w: u32, h: u32, h_max: f64) -> Panorama {
     let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max }, w, h).unwrap();
     let img = image::Rgb32FImage::from_fn(w, h, |x, y| {
-        image::Rgb([
-            x as f32 / w as f32,
-            y as f32 / h as f32,
-            ((x + y) % 7) as f32 / 7.0,
-        ])
+        image::Rgb([x as f32 / w as f32, y as f32 / h as f32, ((x + y) % 7) as f32 / 7.0])
     });
     Panorama::from_srgb(cam, img)
 }
@@ -24,16 +20,8 @@ fn cyl_pano(w: u32, h: u32, h_max: f64) -> Panorama {
 fn box_room_d(theta: f64, a: f64, b: f64) -> f64 {
     let (s, c) = theta.sin_cos();
     // The ray (sin θ, cos θ) hits x = ±a at t = a/|s| and z = ±b at t = b/|c|; d = t.
-    let tx = if s.abs() > 1e-12 {
-        a / s.abs()
-    } else {
-        f64::INFINITY
-    };
-    let tz = if c.abs() > 1e-12 {
-        b / c.abs()
-    } else {
-        f64::INFINITY
-    };
+    let tx = if s.abs() > 1e-12 { a / s.abs() } else { f64::INFINITY };
+    let tz = if c.abs() > 1e-12 { b / c.abs() } else { f64::INFINITY };
     tx.min(tz)
 }
 
@@ -84,10 +72,7 @@ fn uncut_mesh_is_closed_and_cut_mesh_drops_edges() {
     // A foreground block at 1 m in front of a 10 m background.
     let fg = |x: u32, y: u32| (28..36).contains(&x) && (10..20).contains(&y);
     let depth = DepthMap::from_fn(w, h, |x, y| if fg(x, y) { 1.0 } else { 10.0 });
-    let none = MeshOptions {
-        cut: CutOptions::NONE,
-        ..Default::default()
-    };
+    let none = MeshOptions { cut: CutOptions::NONE, ..Default::default() };
     let mesh = build_mesh(&pano, &depth, &none).unwrap();
     assert_eq!(mesh.triangle_count(), (2 * w * (h - 1)) as usize);
     // Closed seam and no cracks: every interior edge is shared by exactly two triangles.
@@ -98,34 +83,18 @@ fn uncut_mesh_is_closed_and_cut_mesh_drops_edges() {
         }
     }
     let boundary = edges.values().filter(|&&n| n == 1).count();
-    assert_eq!(
-        boundary,
-        2 * w as usize,
-        "only the top and bottom rings are open"
-    );
+    assert_eq!(boundary, 2 * w as usize, "only the top and bottom rings are open");
     assert!(edges.values().all(|&n| n <= 2));
 
     let cut = build_mesh(&pano, &depth, &MeshOptions::default()).unwrap();
     for t in cut.indices.chunks_exact(3) {
-        let ds: Vec<f32> = t
-            .iter()
-            .map(|&i| {
-                let p = cut.positions[i as usize];
-                p[0].hypot(p[2])
-            })
-            .collect();
-        let (lo, hi) = (
-            ds.iter().cloned().fold(f32::MAX, f32::min),
-            ds.iter().cloned().fold(0.0, f32::max),
-        );
+        let ds: Vec<f32> = t.iter().map(|&i| { let p = cut.positions[i as usize]; p[0].hypot(p[2]) }).collect();
+        let (lo, hi) = (ds.iter().cloned().fold(f32::MAX, f32::min), ds.iter().cloned().fold(0.0, f32::max));
         assert!(hi / lo < 1.3, "a triangle spans the depth edge: {ds:?}");
     }
     // The block's edges are gone (its outline rows/columns), nothing else.
     let dropped = mesh.triangle_count() - cut.triangle_count();
-    assert!(
-        dropped > 0 && dropped < 2 * 2 * (8 + 10) + 8,
-        "dropped {dropped}"
-    );
+    assert!(dropped > 0 && dropped < 2 * 2 * (8 + 10) + 8, "dropped {dropped}");
 }
 
 #[test]
@@ -136,20 +105,12 @@ fn equirect_depth_meshes_only_the_band() {
     // NaN outside ±45° as the depth command writes for equirectangular output.
     let depth = DepthMap::from_fn(w, h, |_, y| {
         let phi = cam.pixel_to_theta_h(0.0, f64::from(y)).1.atan();
-        if phi.abs() <= std::f64::consts::FRAC_PI_4 {
-            2.0
-        } else {
-            f32::NAN
-        }
+        if phi.abs() <= std::f64::consts::FRAC_PI_4 { 2.0 } else { f32::NAN }
     });
     let mesh = build_mesh(&pano, &depth, &MeshOptions::default()).unwrap();
     let valid = depth.data.iter().filter(|d| d.is_finite()).count();
     assert_eq!(mesh.positions.len(), valid);
-    assert!(
-        mesh.positions
-            .iter()
-            .all(|p| (p[0].hypot(p[2]) - 2.0).abs() < 1e-5)
-    );
+    assert!(mesh.positions.iter().all(|p| (p[0].hypot(p[2]) - 2.0).abs() < 1e-5));
 }
 
 fn sample_mesh(color: ColorMode, caps: bool) -> cylstereo::mesh::Mesh {
@@ -157,16 +118,7 @@ fn sample_mesh(color: ColorMode, caps: bool) -> cylstereo::mesh::Mesh {
     let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 256, 64).unwrap();
     let pano = pano.reprojected(cyl);
     let depth = DepthMap::from_fn(256, 64, |x, y| 2.0 + ((x / 16 + y / 16) % 3) as f32);
-    build_mesh(
-        &pano,
-        &depth,
-        &MeshOptions {
-            color,
-            caps,
-            ..Default::default()
-        },
-    )
-    .unwrap()
+    build_mesh(&pano, &depth, &MeshOptions { color, caps, ..Default::default() }).unwrap()
 }
 
 #[test]
@@ -211,11 +163,7 @@ fn obj_reads_back_with_tobj() {
         let path = dir.path().join(format!("{color:?}.obj"));
         let mesh = sample_mesh(color, false);
         write_obj(&path, &mesh, false).unwrap();
-        let opts = tobj::LoadOptions {
-            triangulate: true,
-            single_index: false,
-            ..Default::default()
-        };
+        let opts = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
         let (models, materials) = tobj::load_obj(&path, &opts).unwrap();
         let m = &models[0].mesh;
         assert_eq!(m.positions.len() / 3, mesh.positions.len());
@@ -224,16 +172,9 @@ fn obj_reads_back_with_tobj() {
         for (k, (&ours, &theirs)) in mesh.indices.iter().zip(&m.indices).enumerate() {
             let p = mesh.positions[ours as usize];
             let t = theirs as usize;
-            let back = from_gltf_frame([
-                m.positions[3 * t],
-                m.positions[3 * t + 1],
-                m.positions[3 * t + 2],
-            ]);
+            let back = from_gltf_frame([m.positions[3 * t], m.positions[3 * t + 1], m.positions[3 * t + 2]]);
             for c in 0..3 {
-                assert!(
-                    (back[c] - p[c]).abs() < 1e-5,
-                    "{color:?} corner {k}: {back:?} vs {p:?}"
-                );
+                assert!((back[c] - p[c]).abs() < 1e-5, "{color:?} corner {k}: {back:?} vs {p:?}");
             }
         }
         match color {
@@ -263,19 +204,10 @@ fn threejs_sees_the_glb_the_right_way_up_and_not_mirrored() {
     let (ndc, indices) = common::threejs_project(&glb);
     let [a, b, c] = [0, 1, 2].map(|i| ndc[indices[i] as usize]);
     // Ahead is the image centre, in front of the camera (NDC z inside [−1, 1]).
-    assert!(
-        a[0].abs() < 1e-6 && a[1].abs() < 1e-6 && a[2].abs() < 1.0,
-        "{a:?}"
-    );
+    assert!(a[0].abs() < 1e-6 && a[1].abs() < 1e-6 && a[2].abs() < 1.0, "{a:?}");
     // Right is right and up is up: not mirrored, not upside down. 90° FOV: tan 26.6° = 0.5.
-    assert!(
-        (b[0] - 0.5).abs() < 1e-6 && (b[1] - 0.5).abs() < 1e-6,
-        "{b:?}"
-    );
-    assert!(
-        (c[0] + 0.5).abs() < 1e-6 && (c[1] - 0.5).abs() < 1e-6,
-        "{c:?}"
-    );
+    assert!((b[0] - 0.5).abs() < 1e-6 && (b[1] - 0.5).abs() < 1e-6, "{b:?}");
+    assert!((c[0] + 0.5).abs() < 1e-6 && (c[1] - 0.5).abs() < 1e-6, "{c:?}");
     // Counter-clockwise on screen: three.js' front face, so single-sided materials show it.
     let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     assert!(area > 0.0, "triangle faces away from three.js' camera");

@@ -27,10 +27,7 @@ const EYE: (u32, u32) = (1024, 512);
 fn scenes() -> Vec<(&'static str, AnalyticScene)> {
     vec![
         ("cylinder room", AnalyticScene::cylinder_room(2.5, 1.5, 1.0)),
-        (
-            "box room",
-            AnalyticScene::box_room(DVec3::new(-2.0, -1.2, -3.0), DVec3::new(3.5, 1.6, 2.5)),
-        ),
+        ("box room", AnalyticScene::box_room(DVec3::new(-2.0, -1.2, -3.0), DVec3::new(3.5, 1.6, 2.5))),
         ("floor and objects", AnalyticScene::floor_and_objects()),
     ]
 }
@@ -44,23 +41,14 @@ fn capture(scene: &AnalyticScene) -> (Panorama, Mesh) {
     let cam = PanoCamera::Equirect(Equirect::new(SRC.0, SRC.1).unwrap());
     let (img, depth) = scene.render_panorama(&cam);
     let pano = Panorama::from_srgb(cam, img);
-    let mesh = build_mesh(
-        &pano,
-        &depth,
-        &MeshOptions {
-            allow_missing: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let mesh = build_mesh(&pano, &depth, &MeshOptions { allow_missing: true, ..Default::default() }).unwrap();
     (pano, mesh)
 }
 
 /// An equirectangular frame composited over the panorama at infinity.
 fn finish(pano: &Panorama, frame: &Frame) -> RgbImage {
     let eq = Equirect::new(frame.width, frame.height).unwrap();
-    Backdrop::new(pano, Fill::Backdrop)
-        .composite(frame, |x, y| eq.direction(f64::from(x), f64::from(y)))
+    Backdrop::new(pano, Fill::Backdrop).composite(frame, |x, y| eq.direction(f64::from(x), f64::from(y)))
 }
 
 /// `mask` shrunk by one pixel (8-neighbourhood; x wraps for panoramas and clamps otherwise is
@@ -93,10 +81,7 @@ fn ods_eyes_match_the_ray_caster() {
             let truth = rgb8(scene.render_ods(&ods, eye));
             let mask = erode(&scene.ods_visibility_mask(&ods, eye), ods.width, ods.height);
             let db = psnr(&finish(&pano, frame), &truth, Some(&mask)).unwrap();
-            assert!(
-                db >= 30.0,
-                "{name}, {eye:?} eye: {db:.1} dB vs the ray caster"
-            );
+            assert!(db >= 30.0, "{name}, {eye:?} eye: {db:.1} dB vs the ray caster");
         }
     }
 }
@@ -106,12 +91,7 @@ fn pinhole_views_match_the_ray_caster() {
     // 2.2 px per degree, below the source's 2.8: the view shows what the mesh resolves.
     let cam = Pinhole::from_hfov(200, 150, 90.0).unwrap();
     // Moved 20 cm right, 10 cm up and 15 cm forward, turned 30° right and 10° down.
-    let pose = Pose::from_yaw_pitch_roll(
-        30f64.to_radians(),
-        -10f64.to_radians(),
-        0.0,
-        DVec3::new(0.2, -0.1, 0.15),
-    );
+    let pose = Pose::from_yaw_pitch_roll(30f64.to_radians(), -10f64.to_radians(), 0.0, DVec3::new(0.2, -0.1, 0.15));
     for (name, scene) in scenes() {
         let (pano, mesh) = capture(&scene);
         let gpu = Scene::new(&mesh).unwrap();
@@ -122,16 +102,9 @@ fn pinhole_views_match_the_ray_caster() {
         };
         let img = Backdrop::new(&pano, Fill::Backdrop).composite(&frame, dir);
         let truth = rgb8(scene.render_pinhole(&cam, &pose));
-        let mask = erode(
-            &scene.pinhole_visibility_mask(&cam, &pose),
-            cam.width,
-            cam.height,
-        );
+        let mask = erode(&scene.pinhole_visibility_mask(&cam, &pose), cam.width, cam.height);
         let db = psnr(&img, &truth, Some(&mask)).unwrap();
-        assert!(
-            db >= 30.0,
-            "{name}: pinhole view {db:.1} dB vs the ray caster"
-        );
+        assert!(db >= 30.0, "{name}: pinhole view {db:.1} dB vs the ray caster");
     }
 }
 
@@ -158,17 +131,11 @@ fn zero_ipd_gives_identical_eyes_equal_to_the_mono_panorama() {
         let (pano, mesh) = capture(&scene);
         let gpu = Scene::new(&mesh).unwrap();
         let [l, r] = render_eyes(&gpu, &ods, OdsMethod::Fast).unwrap();
-        let mono = finish(
-            &pano,
-            &render_panorama(&gpu, &mono_cam, &Pose::IDENTITY).unwrap(),
-        );
+        let mono = finish(&pano, &render_panorama(&gpu, &mono_cam, &Pose::IDENTITY).unwrap());
         let (l, r) = (finish(&pano, &l), finish(&pano, &r));
         assert_eq!(l, r, "{name}: eyes differ at zero IPD");
         let db = psnr(&l, &mono, None).unwrap();
-        assert!(
-            db >= 35.0,
-            "{name}: zero-IPD eye vs mono re-render {db:.1} dB"
-        );
+        assert!(db >= 35.0, "{name}: zero-IPD eye vs mono re-render {db:.1} dB");
         // And the mono re-render is the source panorama itself.
         let src = rgb8(pano.image.clone());
         let db = psnr(&mono, &src, None).unwrap();
@@ -181,27 +148,14 @@ fn near_objects_shift_the_right_way_in_each_eye() {
     let mesh = common::marker_mesh();
     let gpu = Scene::new(&mesh).unwrap();
     let ods = OdsCamera::with_default_merge(512, 256, 0.064).unwrap();
-    for method in [
-        OdsMethod::Fast,
-        OdsMethod::Columns(ColumnOptions::default()),
-    ] {
+    for method in [OdsMethod::Fast, OdsMethod::Columns(ColumnOptions::default())] {
         let [l, r] = render_eyes(&gpu, &ods, method).unwrap();
-        let (xl, xr) = (
-            common::red_centroid(&l.to_rgb()),
-            common::red_centroid(&r.to_rgb()),
-        );
+        let (xl, xr) = (common::red_centroid(&l.to_rgb()), common::red_centroid(&r.to_rgb()));
         // The left eye sits to the left, so it sees the marker further right: its tangent ray
         // through the marker turns by asin(0.032 / 0.5) = 3.7° = 5.2 columns.
         let expected = 2.0 * (0.032f64 / 0.5).asin() * 512.0 / std::f64::consts::TAU;
-        assert!(
-            xl > xr,
-            "{method:?}: left eye x {xl:.1} ≤ right eye x {xr:.1}: eyes swapped"
-        );
-        assert!(
-            (xl - xr - expected).abs() < 1.5,
-            "{method:?}: disparity {:.1} px, expected {expected:.1}",
-            xl - xr
-        );
+        assert!(xl > xr, "{method:?}: left eye x {xl:.1} ≤ right eye x {xr:.1}: eyes swapped");
+        assert!((xl - xr - expected).abs() < 1.5, "{method:?}: disparity {:.1} px, expected {expected:.1}", xl - xr);
     }
 }
 
@@ -230,30 +184,19 @@ fn the_seam_column_is_continuous() {
             .sum::<f64>()
             / f64::from(h)
     };
-    for method in [
-        OdsMethod::Fast,
-        OdsMethod::Columns(ColumnOptions::default()),
-    ] {
+    for method in [OdsMethod::Fast, OdsMethod::Columns(ColumnOptions::default())] {
         let eyes = render_eyes(&gpu, &ods, method).unwrap();
         for (eye, f) in [Eye::Left, Eye::Right].into_iter().zip(&eyes) {
             let img = finish(&pano, f);
             let truth = rgb8(scene.render_ods(&ods, eye));
             let eq = Equirect::new(w, h).unwrap();
             for y in (0..h).filter(|&y| eq.y_to_phi(f64::from(y)).abs() < 80f64.to_radians()) {
-                assert!(
-                    f.covered(0, y) && f.covered(w - 1, y),
-                    "{method:?} {eye:?}: seam crack at row {y}"
-                );
+                assert!(f.covered(0, y) && f.covered(w - 1, y), "{method:?} {eye:?}: seam crack at row {y}");
             }
-            let worst_inside = (2..w - 2)
-                .map(|x| column_error(&img, &truth, x))
-                .fold(0.0, f64::max);
+            let worst_inside = (2..w - 2).map(|x| column_error(&img, &truth, x)).fold(0.0, f64::max);
             for x in [0, 1, w - 2, w - 1] {
                 let e = column_error(&img, &truth, x);
-                assert!(
-                    e <= worst_inside,
-                    "{method:?} {eye:?}: column {x} error {e:.2} > worst inside {worst_inside:.2}"
-                );
+                assert!(e <= worst_inside, "{method:?} {eye:?}: column {x} error {e:.2} > worst inside {worst_inside:.2}");
             }
         }
     }

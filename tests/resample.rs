@@ -19,8 +19,7 @@ fn equirect_to_cylinder_and_back_keeps_35_db_inside_the_band() {
         let half = h_max.atan();
         let mask: Vec<bool> = (0..h)
             .flat_map(|y| {
-                let phi = (std::f64::consts::PI * (f64::from(y) + 0.5) / f64::from(h))
-                    - std::f64::consts::FRAC_PI_2;
+                let phi = (std::f64::consts::PI * (f64::from(y) + 0.5) / f64::from(h)) - std::f64::consts::FRAC_PI_2;
                 let inside = phi.abs() < half - std::f64::consts::PI / f64::from(h);
                 std::iter::repeat_n(inside, 3 * w as usize)
             })
@@ -40,10 +39,6 @@ fn cylinder_sizes_and_h_max_are_free() {
         let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max }, w, h).unwrap();
         let out = resample_rgb(&pano.image, &pano.camera, &cyl, Interp::Bilinear);
         assert_eq!(out.dimensions(), (w, h));
-        assert!(
-            out.as_raw()
-                .iter()
-                .all(|v| v.is_finite() && (0.0..=1.0).contains(v))
-        );
+        assert!(out.as_raw().iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
     }
 }

@@ -12,29 +12,14 @@ use cylstereo::render::raycast::AnalyticScene;
 fn the_analytic_sample_is_the_ray_casters_scene() {
     let cam = PanoCamera::Equirect(Equirect::new(2048, 1024).unwrap());
     let (img, depth) = AnalyticScene::floor_and_objects().render_panorama(&cam);
-    let (png, exr) = (
-        common::sample("objects.png"),
-        common::sample("objects_depth.exr"),
-    );
+    let (png, exr) = (common::sample("objects.png"), common::sample("objects_depth.exr"));
     if std::env::var_os("CYLSTEREO_REGENERATE").is_some() {
         write_png(&png, true, &srgb8(&img)).unwrap();
         write_depth_exr(&exr, &depth, true).unwrap();
     }
     let bundled = image::open(&png).unwrap().to_rgb8();
-    assert!(
-        bundled == srgb8(&img).to_rgb8(),
-        "{} differs from the ray caster's image",
-        png.display()
-    );
+    assert!(bundled == srgb8(&img).to_rgb8(), "{} differs from the ray caster's image", png.display());
     let bundled = read_depth(&exr, MemoryBudget::default()).unwrap();
-    let same = bundled
-        .data
-        .iter()
-        .zip(&depth.data)
-        .all(|(a, b)| a == b || (a.is_nan() && b.is_nan()));
-    assert!(
-        same && bundled.width == 2048,
-        "{} differs from the exact depth",
-        exr.display()
-    );
+    let same = bundled.data.iter().zip(&depth.data).all(|(a, b)| a == b || (a.is_nan() && b.is_nan()));
+    assert!(same && bundled.width == 2048, "{} differs from the exact depth", exr.display());
 }

@@ -43,22 +43,9 @@ fn load(p: &Path) -> RgbImage {
 #[test]
 fn stereo_writes_every_output_with_the_left_eye_on_top() {
     let dir = tempfile::tempdir().unwrap();
-    let (pano, depth) = write_scene(
-        dir.path(),
-        PanoCamera::Equirect(Equirect::new(256, 128).unwrap()),
-    );
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let out = dir.path().join("out");
-    let stdout = ok(&[
-        "stereo",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "-o",
-        s(&out),
-        "--side-by-side",
-    ]);
+    let stdout = ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--side-by-side"]);
     // The scene's floor is 1.6 m below the camera, and the default camera height is 1.6 m.
     assert!(stdout.contains("ground plane"), "{stdout}");
     let (l, r) = (load(&out.join("left.png")), load(&out.join("right.png")));
@@ -66,18 +53,11 @@ fn stereo_writes_every_output_with_the_left_eye_on_top() {
     let ou = load(&out.join("stereo_over_under.png"));
     assert_eq!(ou.dimensions(), (256, 256));
     assert_eq!(image::imageops::crop_imm(&ou, 0, 0, 256, 128).to_image(), l);
-    assert_eq!(
-        image::imageops::crop_imm(&ou, 0, 128, 256, 128).to_image(),
-        r
-    );
+    assert_eq!(image::imageops::crop_imm(&ou, 0, 128, 256, 128).to_image(), r);
     let sbs = load(&out.join("stereo_side_by_side.png"));
-    assert_eq!(
-        image::imageops::crop_imm(&sbs, 0, 0, 256, 128).to_image(),
-        l
-    );
+    assert_eq!(image::imageops::crop_imm(&sbs, 0, 0, 256, 128).to_image(), l);
     assert_eq!(load(&out.join("anaglyph.png")).dimensions(), (256, 128));
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
     let scale = report["scale_m_per_unit"].as_f64().unwrap();
     assert!((scale - 1.0).abs() < 0.02, "ground-plane scale {scale}");
     assert!(report["timings_s"]["render"].as_f64().unwrap() > 0.0);
@@ -88,36 +68,10 @@ fn stereo_writes_every_output_with_the_left_eye_on_top() {
 
     // Existing outputs are kept without --force, and nothing is rewritten.
     let before = std::fs::read(out.join("left.png")).unwrap();
-    let err = fails(&[
-        "stereo",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "-o",
-        s(&out),
-        "--ipd",
-        "0.1",
-    ]);
-    assert!(
-        err.contains("already exists") && err.contains("--force"),
-        "{err}"
-    );
+    let err = fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1"]);
+    assert!(err.contains("already exists") && err.contains("--force"), "{err}");
     assert_eq!(std::fs::read(out.join("left.png")).unwrap(), before);
-    ok(&[
-        "stereo",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "-o",
-        s(&out),
-        "--ipd",
-        "0.1",
-        "--force",
-    ]);
+    ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1", "--force"]);
     assert_ne!(std::fs::read(out.join("left.png")).unwrap(), before);
 }
 
@@ -128,33 +82,16 @@ fn any_mesh_file_is_a_scene_and_the_eyes_are_not_swapped() {
     write_glb(&glb, &common::marker_mesh(), false).unwrap();
     for method in ["fast", "columns"] {
         let out = dir.path().join(format!("out-{method}"));
-        let stdout = ok(&[
-            "stereo",
-            "--mesh",
-            s(&glb),
-            "-o",
-            s(&out),
-            "--size",
-            "512x256",
-            "--method",
-            method,
-        ]);
+        let stdout = ok(&["stereo", "--mesh", s(&glb), "-o", s(&out), "--size", "512x256", "--method", method]);
         assert!(stdout.contains("given"), "mesh units are metres: {stdout}");
         let ou = load(&out.join("stereo_over_under.png"));
         let top = image::imageops::crop_imm(&ou, 0, 0, 512, 256).to_image();
         let bottom = image::imageops::crop_imm(&ou, 0, 256, 512, 256).to_image();
         // The left eye (top) sits left of centre, so the near marker appears further right.
         let (xl, xr) = (common::red_centroid(&top), common::red_centroid(&bottom));
-        assert!(
-            xl > xr + 3.0,
-            "{method}: left-eye marker at {xl:.1}, right-eye at {xr:.1}"
-        );
+        assert!(xl > xr + 3.0, "{method}: left-eye marker at {xl:.1}, right-eye at {xr:.1}");
         // The marker is straight ahead: centred between the eyes.
-        assert!(
-            ((xl + xr) / 2.0 - 255.5).abs() < 1.0,
-            "{method}: marker centre {:.1}",
-            (xl + xr) / 2.0
-        );
+        assert!(((xl + xr) / 2.0 - 255.5).abs() < 1.0, "{method}: marker centre {:.1}", (xl + xr) / 2.0);
     }
 }
 
@@ -167,77 +104,27 @@ fn glb_and_obj_of_one_mesh_render_the_same_view() {
     write_obj(&obj, &mesh, false).unwrap();
     let mut views = Vec::new();
     for file in [&glb, &obj] {
-        let png = dir.path().join(format!(
-            "{}.png",
-            file.extension().unwrap().to_str().unwrap()
-        ));
-        ok(&[
-            "render",
-            "--mesh",
-            s(file),
-            "--pose",
-            "0.05,0,0,10,5,0",
-            "--fov",
-            "60",
-            "--size",
-            "160x120",
-            "-o",
-            s(&png),
-        ]);
+        let png = dir.path().join(format!("{}.png", file.extension().unwrap().to_str().unwrap()));
+        ok(&["render", "--mesh", s(file), "--pose", "0.05,0,0,10,5,0", "--fov", "60", "--size", "160x120", "-o", s(&png)]);
         views.push(load(&png));
     }
     let db = psnr(&views[0], &views[1], None).unwrap();
     assert!(db > 40.0, "GLB and OBJ views differ: {db:.1} dB");
     // Turned 10° right and moved 5 cm right, the marker ahead sits left of the image centre.
-    assert!(
-        common::red_centroid(&views[0]) < 79.5,
-        "marker at {:.1}",
-        common::red_centroid(&views[0])
-    );
+    assert!(common::red_centroid(&views[0]) < 79.5, "marker at {:.1}", common::red_centroid(&views[0]));
 }
 
 #[test]
 fn render_from_the_centre_reproduces_the_panorama() {
     let dir = tempfile::tempdir().unwrap();
-    let (pano, depth) = write_scene(
-        dir.path(),
-        PanoCamera::Equirect(Equirect::new(256, 128).unwrap()),
-    );
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let out = dir.path().join("same.png");
-    ok(&[
-        "render",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "--view",
-        "equirect",
-        "--size",
-        "256x128",
-        "-o",
-        s(&out),
-    ]);
+    ok(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--view", "equirect", "--size", "256x128", "-o", s(&out)]);
     let db = psnr(&load(&out), &load(&pano), None).unwrap();
     assert!(db >= 35.0, "re-rendered panorama {db:.1} dB");
     // A moved centre changes the view.
     let moved = dir.path().join("moved.png");
-    ok(&[
-        "render",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "--view",
-        "equirect",
-        "--size",
-        "256x128",
-        "--pose",
-        "0.3,0,0.3",
-        "-o",
-        s(&moved),
-    ]);
+    ok(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--view", "equirect", "--size", "256x128", "--pose", "0.3,0,0.3", "-o", s(&moved)]);
     assert!(psnr(&load(&moved), &load(&pano), None).unwrap() < db - 5.0);
 }
 
@@ -261,22 +148,7 @@ fn cylinder_band_edges_are_filled_unless_black_is_asked_for() {
     };
     for (fill, expect_black) in [("backdrop", false), ("black", true)] {
         let out = dir.path().join(fill);
-        ok(&[
-            "stereo",
-            "--image",
-            s(&pano),
-            "--depth",
-            s(&depth),
-            "--allow-missing",
-            "--projection",
-            "cylinder",
-            "--fill",
-            fill,
-            "--size",
-            "256x128",
-            "-o",
-            s(&out),
-        ]);
+        ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--projection", "cylinder", "--fill", fill, "--size", "256x128", "-o", s(&out)]);
         let l = load(&out.join("left.png"));
         // Row 2 looks 86° up, far above the ±45° band.
         assert_eq!(top_row(&l) == 0, expect_black, "{fill}");
@@ -286,82 +158,29 @@ fn cylinder_band_edges_are_filled_unless_black_is_asked_for() {
 #[test]
 fn bad_render_inputs_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let (pano, depth) = write_scene(
-        dir.path(),
-        PanoCamera::Equirect(Equirect::new(64, 32).unwrap()),
-    );
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(64, 32).unwrap()));
     let out = dir.path().join("o");
     // A scene file that is not one.
     let bad = dir.path().join("bad.glb");
     std::fs::write(&bad, b"glTF garbage").unwrap();
     let err = fails(&["stereo", "--mesh", s(&bad), "-o", s(&out)]);
     assert!(err.contains("bad.glb") && err.contains("glTF"), "{err}");
-    let err = fails(&[
-        "render",
-        "--mesh",
-        s(&dir.path().join("missing.obj")),
-        "-o",
-        s(&dir.path().join("v.png")),
-    ]);
+    let err = fails(&["render", "--mesh", s(&dir.path().join("missing.obj")), "-o", s(&dir.path().join("v.png"))]);
     assert!(err.contains("missing.obj"), "{err}");
     // Both a mesh and an image.
-    fails(&[
-        "stereo",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--mesh",
-        s(&bad),
-        "-o",
-        s(&out),
-    ]);
+    fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--mesh", s(&bad), "-o", s(&out)]);
     // Output folder that is a file.
-    let err = fails(&[
-        "stereo",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "-o",
-        s(&pano),
-    ]);
+    let err = fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&pano)]);
     assert!(err.contains("not a folder"), "{err}");
     // Impossible parameters.
-    for (flag, value) in [
-        ("--ipd", "-1"),
-        ("--merge-from", "80"),
-        ("--scale", "0"),
-        ("--camera-height", "nan"),
-    ] {
-        let mut a = vec![
-            "stereo",
-            "--image",
-            s(&pano),
-            "--depth",
-            s(&depth),
-            "--allow-missing",
-            "-o",
-            s(&out),
-        ];
+    for (flag, value) in [("--ipd", "-1"), ("--merge-from", "80"), ("--scale", "0"), ("--camera-height", "nan")] {
+        let mut a = vec!["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out)];
         let arg = format!("{flag}={value}");
         a.push(&arg);
         let err = fails(&a);
         assert!(err.contains(flag), "{flag}={value}: {err}");
     }
-    let err = fails(&[
-        "render",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "--pose",
-        "1,2",
-        "-o",
-        s(&dir.path().join("v.png")),
-    ]);
+    let err = fails(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--pose", "1,2", "-o", s(&dir.path().join("v.png"))]);
     assert!(err.contains("X,Y,Z"), "{err}");
     // Nothing was left behind by the failures.
     assert!(!dir.path().join("v.png").exists());
@@ -371,46 +190,15 @@ fn bad_render_inputs_are_clear_errors() {
 #[test]
 fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
     let dir = tempfile::tempdir().unwrap();
-    let (pano, depth) = write_scene(
-        dir.path(),
-        PanoCamera::Equirect(Equirect::new(256, 128).unwrap()),
-    );
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let direct = dir.path().join("direct.png");
-    let view = [
-        "--view",
-        "equirect",
-        "--size",
-        "256x128",
-        "--pose",
-        "0.2,0,0.1",
-        "--black",
-    ];
-    let mut a = vec![
-        "render",
-        "--image",
-        s(&pano),
-        "--depth",
-        s(&depth),
-        "--allow-missing",
-        "--scale",
-        "1",
-        "-o",
-        s(&direct),
-    ];
+    let view = ["--view", "equirect", "--size", "256x128", "--pose", "0.2,0,0.1", "--black"];
+    let mut a = vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--scale", "1", "-o", s(&direct)];
     a.extend(view);
     ok(&a);
     for (texture, ext) in [(false, "glb"), (true, "glb"), (false, "obj"), (true, "obj")] {
         let glb = dir.path().join(format!("m{texture}.{ext}"));
-        let mut m = vec![
-            "mesh",
-            "--image",
-            s(&pano),
-            "--depth",
-            s(&depth),
-            "--allow-missing",
-            "-o",
-            s(&glb),
-        ];
+        let mut m = vec!["mesh", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&glb)];
         if texture {
             m.push("--texture");
         }
@@ -420,10 +208,7 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
         a.extend(view);
         ok(&a);
         let db = psnr(&load(&png), &load(&direct), None).unwrap();
-        assert!(
-            db >= 30.0,
-            "{ext}, texture={texture}: mesh-file render vs direct render {db:.1} dB"
-        );
+        assert!(db >= 30.0, "{ext}, texture={texture}: mesh-file render vs direct render {db:.1} dB");
     }
 }
 
@@ -440,11 +225,7 @@ fn no_adapter_says_how_to_get_one() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(
-        err.contains("no GPU adapter")
-            && err.contains("apt-get install mesa-vulkan-drivers libvulkan1"),
-        "{err}"
-    );
+    assert!(err.contains("no GPU adapter") && err.contains("apt-get install mesa-vulkan-drivers libvulkan1"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -453,38 +234,17 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
     let dir = tempfile::tempdir().unwrap();
     let weights = dir.path().join("w.safetensors");
     // Untrained weights: this checks the pipeline and its outputs, not the depth's quality.
-    ok(&[
-        "init-weights",
-        "-o",
-        s(&weights),
-        "--width",
-        "0.125",
-        "--size",
-        "256x64",
-    ]);
+    ok(&["init-weights", "-o", s(&weights), "--width", "0.125", "--size", "256x64"]);
     let out = dir.path().join("out");
     let photo = common::sample("venice.exr");
     ok(&["stereo", s(&photo), "--weights", s(&weights), "-o", s(&out)]);
-    for name in [
-        "left.png",
-        "right.png",
-        "stereo_over_under.png",
-        "anaglyph.png",
-        "depth.exr",
-        "depth_preview.png",
-        "mesh.glb",
-        "report.json",
-    ] {
+    for name in ["left.png", "right.png", "stereo_over_under.png", "anaglyph.png", "depth.exr", "depth_preview.png", "mesh.glb", "report.json"] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["depth"], "estimated by the depth network");
     for stage in ["read", "depth", "mesh", "render", "composite", "write"] {
-        assert!(
-            report["timings_s"][stage].as_f64().is_some(),
-            "stage {stage} not timed: {report}"
-        );
+        assert!(report["timings_s"][stage].as_f64().is_some(), "stage {stage} not timed: {report}");
     }
     // The depth map is the photo's own projection and size, in metres, NaN outside the band.
     let depth = cylstereo::pano::read_depth(&out.join("depth.exr"), Default::default()).unwrap();
@@ -498,15 +258,8 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
     if cylstereo::depth::BUNDLED.is_some() {
         ok(&["stereo", s(&photo), "-o", s(&bundled_out)]);
         let report: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(bundled_out.join("report.json")).unwrap())
-                .unwrap();
-        assert!(
-            report["weights"]
-                .as_str()
-                .unwrap()
-                .contains("assets/model/default.safetensors"),
-            "{report}"
-        );
+            serde_json::from_slice(&std::fs::read(bundled_out.join("report.json")).unwrap()).unwrap();
+        assert!(report["weights"].as_str().unwrap().contains("assets/model/default.safetensors"), "{report}");
     } else {
         let err = fails(&["stereo", s(&photo), "-o", s(&bundled_out)]);
         assert!(err.contains("--weights"), "{err}");
@@ -534,23 +287,8 @@ fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
         inputs.push((p, (512, 256), vec![]));
     }
     let cyl = dir.path().join("venice_cyl.png");
-    ok(&[
-        "convert",
-        s(&venice),
-        "--to",
-        "cylinder",
-        "--out-h-max",
-        "1",
-        "--size",
-        "512x128",
-        "-o",
-        s(&cyl),
-    ]);
-    inputs.push((
-        cyl,
-        (512, 128),
-        vec!["--projection", "cylinder", "--h-max", "1"],
-    ));
+    ok(&["convert", s(&venice), "--to", "cylinder", "--out-h-max", "1", "--size", "512x128", "-o", s(&cyl)]);
+    inputs.push((cyl, (512, 128), vec!["--projection", "cylinder", "--h-max", "1"]));
     for (i, (photo, size, flags)) in inputs.iter().enumerate() {
         let out = dir.path().join(format!("out{i}"));
         let mut args = vec!["stereo", s(photo), "-o", s(&out)];
@@ -558,23 +296,10 @@ fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
         args.extend(extra.iter().map(String::as_str));
         let stdout = ok(&args);
         assert!(stdout.contains("scale: "), "{}: {stdout}", photo.display());
-        for name in [
-            "left.png",
-            "right.png",
-            "stereo_over_under.png",
-            "anaglyph.png",
-            "depth_preview.png",
-            "mesh.glb",
-            "report.json",
-        ] {
-            assert!(
-                out.join(name).is_file(),
-                "{}: {name} missing",
-                photo.display()
-            );
+        for name in ["left.png", "right.png", "stereo_over_under.png", "anaglyph.png", "depth_preview.png", "mesh.glb", "report.json"] {
+            assert!(out.join(name).is_file(), "{}: {name} missing", photo.display());
         }
-        let depth =
-            cylstereo::pano::read_depth(&out.join("depth.exr"), Default::default()).unwrap();
+        let depth = cylstereo::pano::read_depth(&out.join("depth.exr"), Default::default()).unwrap();
         assert_eq!((depth.width, depth.height), *size, "{}", photo.display());
     }
 }

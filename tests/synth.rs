@@ -39,10 +39,7 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
             if p.is_dir() {
                 stack.push(p);
             } else {
-                out.insert(
-                    p.strip_prefix(dir).unwrap().to_owned(),
-                    std::fs::read(&p).unwrap(),
-                );
+                out.insert(p.strip_prefix(dir).unwrap().to_owned(), std::fs::read(&p).unwrap());
             }
         }
     }
@@ -50,25 +47,13 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 }
 
 fn rgb(path: &Path) -> (u32, u32, Vec<f32>) {
-    let img = image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgb8();
+    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
     let (w, h) = img.dimensions();
-    (
-        w,
-        h,
-        img.as_raw().iter().map(|&v| f32::from(v) / 255.0).collect(),
-    )
+    (w, h, img.as_raw().iter().map(|&v| f32::from(v) / 255.0).collect())
 }
 
 fn mask(path: &Path) -> Vec<bool> {
-    image::open(path)
-        .unwrap()
-        .to_luma8()
-        .as_raw()
-        .iter()
-        .map(|&v| v > 127)
-        .collect()
+    image::open(path).unwrap().to_luma8().as_raw().iter().map(|&v| v > 127).collect()
 }
 
 fn depth(path: &Path) -> DepthMap {
@@ -78,10 +63,7 @@ fn depth(path: &Path) -> DepthMap {
 #[test]
 fn same_seed_gives_identical_files_on_any_thread_count_and_another_seed_does_not() {
     let tmp = tempfile::tempdir().unwrap();
-    let flags = [
-        "--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x32", "--fov", "360,100",
-        "--noise", "0.02",
-    ];
+    let flags = ["--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x32", "--fov", "360,100", "--noise", "0.02"];
     let run = |name: &str, seed: &str, threads: Option<usize>| {
         let dir = tmp.path().join(name);
         let mut f = flags.to_vec();
@@ -95,11 +77,7 @@ fn same_seed_gives_identical_files_on_any_thread_count_and_another_seed_does_not
     assert!(a.len() > 20, "{} files", a.len());
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     for (k, v) in &a {
-        assert!(
-            *v == b[k],
-            "{} differs between two runs with the same seed",
-            k.display()
-        );
+        assert!(*v == b[k], "{} differs between two runs with the same seed", k.display());
     }
     let c = run("c", "8", None);
     let frame = Path::new("train/town00_drive00/fov360/rgb/000000.png");
@@ -110,34 +88,12 @@ fn same_seed_gives_identical_files_on_any_thread_count_and_another_seed_does_not
 fn layout_split_and_static_frames_follow_the_manifest() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("ds");
-    let (ok, err) = synth(
-        &dir,
-        &[
-            "--towns",
-            "3",
-            "--drives",
-            "2",
-            "--frames",
-            "12",
-            "--size",
-            "96x24",
-            "--min-step",
-            "0.5",
-        ],
-    );
+    let (ok, err) =
+        synth(&dir, &["--towns", "3", "--drives", "2", "--frames", "12", "--size", "96x24", "--min-step", "0.5"]);
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
-    assert_eq!(
-        (m.camera.width, m.camera.height, m.camera.h_max, m.fps),
-        (96, 24, 1.0, 5.0)
-    );
-    assert_eq!(
-        m.crops
-            .iter()
-            .map(|c| (c.fov_deg, c.width))
-            .collect::<Vec<_>>(),
-        [(360, 96), (270, 72), (180, 48), (100, 26)]
-    );
+    assert_eq!((m.camera.width, m.camera.height, m.camera.h_max, m.fps), (96, 24, 1.0, 5.0));
+    assert_eq!(m.crops.iter().map(|c| (c.fov_deg, c.width)).collect::<Vec<_>>(), [(360, 96), (270, 72), (180, 48), (100, 26)]);
     assert_eq!(m.split.test_towns, ["town02"]);
     assert_eq!(m.split.train_towns, ["town00", "town01"]);
     // Lists: test only from the held-out town, train and val never share a drive.
@@ -152,22 +108,10 @@ fn layout_split_and_static_frames_follow_the_manifest() {
             .collect()
     };
     let (train, val, test) = (lines("train.txt"), lines("val.txt"), lines("test.txt"));
-    assert_eq!(
-        (train.len(), val.len(), test.len()),
-        (
-            m.split.counts.train,
-            m.split.counts.val,
-            m.split.counts.test
-        )
-    );
+    assert_eq!((train.len(), val.len(), test.len()), (m.split.counts.train, m.split.counts.val, m.split.counts.test));
     assert!(!train.is_empty() && !val.is_empty() && !test.is_empty());
     assert!(test.iter().all(|(d, _)| d.starts_with("test/town02_")));
-    assert!(
-        train
-            .iter()
-            .chain(&val)
-            .all(|(d, _)| d.starts_with("train/") && !d.contains("town02"))
-    );
+    assert!(train.iter().chain(&val).all(|(d, _)| d.starts_with("train/") && !d.contains("town02")));
     assert!(train.iter().all(|(d, _)| val.iter().all(|(v, _)| v != d)));
     for town in &m.towns {
         for drive in &town.drives {
@@ -202,10 +146,7 @@ fn layout_split_and_static_frames_follow_the_manifest() {
                     assert_eq!((w, h), (c.width, c.height));
                     let d = depth(&base.join(format!("depth/{i:06}.exr")));
                     assert_eq!((d.width, d.height), (c.width, c.height));
-                    assert_eq!(
-                        mask(&base.join(format!("moving/{i:06}.png"))).len(),
-                        (w * h) as usize
-                    );
+                    assert_eq!(mask(&base.join(format!("moving/{i:06}.png"))).len(), (w * h) as usize);
                 }
             }
         }
@@ -227,14 +168,9 @@ fn layout_split_and_static_frames_follow_the_manifest() {
 fn refuses_a_non_empty_folder_without_force() {
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(tmp.path().join("keep.txt"), b"mine").unwrap();
-    let flags = [
-        "--towns", "2", "--drives", "1", "--frames", "3", "--size", "64x16", "--fov", "360",
-    ];
+    let flags = ["--towns", "2", "--drives", "1", "--frames", "3", "--size", "64x16", "--fov", "360"];
     let (ok, err) = synth(tmp.path(), &flags);
-    assert!(
-        !ok && err.contains("not empty") && err.contains("--force"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("not empty") && err.contains("--force"), "{err}");
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
     let mut forced = flags.to_vec();
     forced.push("--force");
@@ -251,14 +187,8 @@ fn warp_psnr(drive: &Path, poses: &[Pose], cyl: &Cylinder, t: usize, s: usize) -
     let base = drive.join("fov360");
     let (w, h, target) = rgb(&base.join(format!("rgb/{t:06}.png")));
     let (_, _, source) = rgb(&base.join(format!("rgb/{s:06}.png")));
-    let (dt, ds) = (
-        depth(&base.join(format!("depth/{t:06}.exr"))),
-        depth(&base.join(format!("depth/{s:06}.exr"))),
-    );
-    let (mt, ms) = (
-        mask(&base.join(format!("moving/{t:06}.png"))),
-        mask(&base.join(format!("moving/{s:06}.png"))),
-    );
+    let (dt, ds) = (depth(&base.join(format!("depth/{t:06}.exr"))), depth(&base.join(format!("depth/{s:06}.exr"))));
+    let (mt, ms) = (mask(&base.join(format!("moving/{t:06}.png"))), mask(&base.join(format!("moving/{s:06}.png"))));
     let t_to_s = poses[s].inverse().compose(&poses[t]);
     let (mut warped, mut keep) = (vec![0.0f32; target.len()], vec![false; target.len()]);
     for y in 0..h {
@@ -280,15 +210,10 @@ fn warp_psnr(drive: &Path, poses: &[Pose], cyl: &Cylinder, t: usize, s: usize) -
             // bilinear blending on smooth surfaces, not across edges); moving things in the
             // source break the static-scene model.
             let [seen] = sample_bilinear::<1>(&ds.data, w, h, xs, ys);
-            let moving = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
-                .iter()
-                .any(|(ox, oy)| {
-                    let (xi, yi) = (
-                        ((xs.floor() + ox) as i64).rem_euclid(i64::from(w)),
-                        ((ys.floor() + oy) as u32).min(h - 1),
-                    );
-                    ms[(yi * w) as usize + xi as usize]
-                });
+            let moving = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)].iter().any(|(ox, oy)| {
+                let (xi, yi) = (((xs.floor() + ox) as i64).rem_euclid(i64::from(w)), ((ys.floor() + oy) as u32).min(h - 1));
+                ms[(yi * w) as usize + xi as usize]
+            });
             if !(f64::from(seen) - d_s).abs().lt(&(0.01 * d_s)) || moving {
                 continue;
             }
@@ -298,46 +223,26 @@ fn warp_psnr(drive: &Path, poses: &[Pose], cyl: &Cylinder, t: usize, s: usize) -
         }
     }
     let mask3: Vec<bool> = keep.iter().flat_map(|&k| [k, k, k]).collect();
-    (
-        common::psnr(&target, &warped, 1.0, Some(&mask3)),
-        keep.iter().filter(|&&k| k).count(),
-    )
+    (common::psnr(&target, &warped, 1.0, Some(&mask3)), keep.iter().filter(|&&k| k).count())
 }
 
 #[test]
 fn gt_depth_and_pose_warp_each_frame_onto_the_next() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("ds");
-    let (ok, err) = synth(
-        &dir,
-        &[
-            "--towns", "2", "--drives", "2", "--frames", "4", "--size", "512x128", "--fov", "360",
-            "--seed", "3",
-        ],
-    );
+    let (ok, err) =
+        synth(&dir, &["--towns", "2", "--drives", "2", "--frames", "4", "--size", "512x128", "--fov", "360", "--seed", "3"]);
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
     let cyl = Cylinder::new(m.camera.width, m.camera.height, m.camera.h_max).unwrap();
     for town in &m.towns {
         for drive in &town.drives {
             let path = dir.join(&drive.dir);
-            let poses: Vec<Pose> = read_tum(&path.join("poses.txt"))
-                .unwrap()
-                .iter()
-                .map(|p| p.pose)
-                .collect();
+            let poses: Vec<Pose> = read_tum(&path.join("poses.txt")).unwrap().iter().map(|p| p.pose).collect();
             for t in 0..3 {
                 let (db, n) = warp_psnr(&path, &poses, &cyl, t, t + 1);
-                eprintln!(
-                    "{} frame {t} ← {}: {db:.1} dB over {n} pixels",
-                    drive.dir,
-                    t + 1
-                );
-                assert!(
-                    n > 512 * 128 / 4,
-                    "{}: only {n} static visible pixels",
-                    drive.dir
-                );
+                eprintln!("{} frame {t} ← {}: {db:.1} dB over {n} pixels", drive.dir, t + 1);
+                assert!(n > 512 * 128 / 4, "{}: only {n} static visible pixels", drive.dir);
                 assert!(db >= 30.0, "{} frame {t}: {db:.1} dB", drive.dir);
             }
         }

@@ -297,18 +297,8 @@ fn exported_weights_run_in_the_depth_command() {
     ]);
     // The metadata records how to retrain: the run's options with the steps done.
     let info = read_weights_info(&w).unwrap();
-    for part in [
-        "for 2 steps",
-        "retrain: cylstereo train --data ",
-        "--steps 2 ",
-        "--seed 3 ",
-        "on a test machine",
-    ] {
-        assert!(
-            info.training_data.contains(part),
-            "{part:?} not in {}",
-            info.training_data
-        );
+    for part in ["for 2 steps", "retrain: cylstereo train --data ", "--steps 2 ", "--seed 3 ", "on a test machine"] {
+        assert!(info.training_data.contains(part), "{part:?} not in {}", info.training_data);
     }
     // Refuses to overwrite without --force.
     let again = run(&[
@@ -384,11 +374,7 @@ fn write_repeated_frames(dir: &Path) {
     for (i, k) in [0u32, 1, 1, 2, 2, 3].iter().enumerate() {
         let img = image::RgbImage::from_fn(256, 128, |x, y| {
             let band = (x + 32 * k) % 256 < 64;
-            image::Rgb(if band {
-                [230, 200, 60]
-            } else {
-                [20, (y * 2) as u8, 90]
-            })
+            image::Rgb(if band { [230, 200, 60] } else { [20, (y * 2) as u8, 90] })
         });
         img.save(dir.join(format!("f{i:02}.png"))).unwrap();
     }
@@ -506,27 +492,14 @@ fn predictions_are_laid_out_for_eval() {
     let data = tmp.path().join("synth");
     synth_data(&data);
     let r = tmp.path().join("run");
-    train(
-        &data,
-        &r,
-        &["--steps", "1", "--batch", "1", "--val-every", "0"],
-    );
+    train(&data, &r, &["--steps", "1", "--batch", "1", "--val-every", "0"]);
     let pred = tmp.path().join("pred");
     let s = |p: &Path| p.to_str().unwrap().to_owned();
     run_ok(&["predict", &s(&r), "-o", &s(&pred)]);
-    let drive = std::fs::read_dir(data.join("test"))
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .file_name();
+    let drive = std::fs::read_dir(data.join("test")).unwrap().next().unwrap().unwrap().file_name();
     let pred_drive = pred.join("test").join(&drive);
     for i in 0..6 {
-        let d = read_depth_exr(
-            &pred_drive.join(format!("fov360/depth/{i:06}.exr")),
-            MemoryBudget::default(),
-        )
-        .unwrap();
+        let d = read_depth_exr(&pred_drive.join(format!("fov360/depth/{i:06}.exr")), MemoryBudget::default()).unwrap();
         assert_eq!((d.width, d.height), (256, 32));
         assert!(d.data.iter().all(|v| v.is_finite() && *v > 0.0));
     }
@@ -534,43 +507,16 @@ fn predictions_are_laid_out_for_eval() {
     let poses = read_tum(&pred_drive.join("poses.txt")).unwrap();
     let times = |p: &[cylstereo::camera::StampedPose]| p.iter().map(|p| p.time).collect::<Vec<_>>();
     assert_eq!(times(&poses), times(&gt_poses));
-    assert!(
-        poses[0].pose.translation.length() < 1e-12,
-        "the chain starts at the identity"
-    );
+    assert!(poses[0].pose.translation.length() < 1e-12, "the chain starts at the identity");
     let gt = data.join("test");
     let pred_test = s(&pred.join("test"));
-    run_ok(&[
-        "eval",
-        "depth",
-        "--gt",
-        &s(&gt),
-        "--pred",
-        &pred_test,
-        "--within",
-        "fov360",
-    ]);
+    run_ok(&["eval", "depth", "--gt", &s(&gt), "--pred", &pred_test, "--within", "fov360"]);
     // Without the filter the 180° crop's ground truth has no predictions.
-    assert_stderr_has(
-        &run(&["eval", "depth", "--gt", &s(&gt), "--pred", &pred_test]),
-        "fov180",
-    );
-    run_ok(&[
-        "eval",
-        "pose",
-        "--gt",
-        &s(&gt),
-        "--pred",
-        &pred_test,
-        "--snippet",
-        "3",
-    ]);
+    assert_stderr_has(&run(&["eval", "depth", "--gt", &s(&gt), "--pred", &pred_test]), "fov180");
+    run_ok(&["eval", "pose", "--gt", &s(&gt), "--pred", &pred_test, "--snippet", "3"]);
     // Existing outputs are kept unless --force; a folder without a run is named.
     assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&pred)]), "exists");
-    assert_stderr_has(
-        &run(&["predict", &s(&tmp.path().join("none")), "-o", &s(&pred)]),
-        "checkpoint.bin",
-    );
+    assert_stderr_has(&run(&["predict", &s(&tmp.path().join("none")), "-o", &s(&pred)]), "checkpoint.bin");
 }
 
 /// A real video file goes through the system ffmpeg: frames 0, 1, 1, 2, 2, 3 encoded
@@ -592,25 +538,10 @@ fn prepare_video_decodes_a_video_file_with_ffmpeg() {
         .arg(&video)
         .output()
         .unwrap();
-    assert!(
-        enc.status.success(),
-        "{}",
-        String::from_utf8_lossy(&enc.stderr)
-    );
+    assert!(enc.status.success(), "{}", String::from_utf8_lossy(&enc.stderr));
     let out_dir = tmp.path().join("ds");
-    run_ok(&[
-        "prepare-video",
-        video.to_str().unwrap(),
-        "--fps",
-        "5",
-        "--size",
-        "128x32",
-        "-o",
-        out_dir.to_str().unwrap(),
-    ]);
-    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb"))
-        .unwrap()
-        .count();
+    run_ok(&["prepare-video", video.to_str().unwrap(), "--fps", "5", "--size", "128x32", "-o", out_dir.to_str().unwrap()]);
+    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
     assert_eq!(kept, 4, "static frames of the video were not skipped");
 }
 
@@ -624,19 +555,7 @@ fn gpu_training_without_the_feature_is_a_clear_error() {
     let data = tmp.path().join("toy");
     toy_data(&data);
     let run_dir = tmp.path().join("run");
-    let out = run(&[
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "-o",
-        run_dir.to_str().unwrap(),
-        "--size",
-        "128x32",
-        "--steps",
-        "1",
-        "--device",
-        "gpu",
-    ]);
+    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", run_dir.to_str().unwrap(), "--size", "128x32", "--steps", "1", "--device", "gpu"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--features gpu"), "{err}");

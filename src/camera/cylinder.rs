@@ -35,11 +35,7 @@ impl Cylinder {
         if !(h_max.is_finite() && h_max > 0.0) {
             return Err(CameraError::BadHMax(h_max));
         }
-        Ok(Self {
-            width,
-            height,
-            h_max,
-        })
+        Ok(Self { width, height, h_max })
     }
 
     /// Vertical half field of view in radians, `atan(h_max)`.

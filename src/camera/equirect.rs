@@ -77,11 +77,7 @@ pub(crate) fn direction_to_angles(p: DVec3) -> Option<(f64, f64)> {
     if r == 0.0 || !r.is_finite() {
         return None;
     }
-    let theta = if p.x == 0.0 && p.z == 0.0 {
-        0.0
-    } else {
-        wrap_angle(p.x.atan2(p.z))
-    };
+    let theta = if p.x == 0.0 && p.z == 0.0 { 0.0 } else { wrap_angle(p.x.atan2(p.z)) };
     Some((theta, (p.y / r).clamp(-1.0, 1.0).asin()))
 }
 

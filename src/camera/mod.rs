@@ -24,9 +24,7 @@ mod trajectory;
 
 pub use cylinder::{Cylinder, cyl_to_point, point_to_cyl};
 pub use equirect::Equirect;
-pub use ods::{
-    DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, Eye, OdsCamera, OdsError,
-};
+pub use ods::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, Eye, OdsCamera, OdsError};
 pub use pinhole::Pinhole;
 pub use pose::Pose;
 pub use projection::{PanoCamera, ProjectionKind};

@@ -107,47 +107,26 @@ impl OdsCamera {
         }
         let ok = merge_from_deg >= 0.0 && merge_from_deg < merge_to_deg && merge_to_deg <= 90.0;
         if !ok {
-            return Err(OdsError::BadMerge {
-                from: merge_from_deg,
-                to: merge_to_deg,
-            });
+            return Err(OdsError::BadMerge { from: merge_from_deg, to: merge_to_deg });
         }
-        Ok(Self {
-            width,
-            height,
-            ipd,
-            merge_from_deg,
-            merge_to_deg,
-        })
+        Ok(Self { width, height, ipd, merge_from_deg, merge_to_deg })
     }
 
     /// An ODS camera with the default pole merge
     /// ([`DEFAULT_MERGE_FROM_DEG`]→[`DEFAULT_MERGE_TO_DEG`]).
     pub fn with_default_merge(width: u32, height: u32, ipd: f64) -> Result<Self, OdsError> {
-        Self::new(
-            width,
-            height,
-            ipd,
-            DEFAULT_MERGE_FROM_DEG,
-            DEFAULT_MERGE_TO_DEG,
-        )
+        Self::new(width, height, ipd, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG)
     }
 
     /// The equirectangular pixel grid both eyes share.
     pub fn equirect(&self) -> Equirect {
-        Equirect {
-            width: self.width,
-            height: self.height,
-        }
+        Equirect { width: self.width, height: self.height }
     }
 
     /// Viewing-circle radius at elevation `phi` (radians):
     /// `ipd/2 · clamp((to − |φ|)/(to − from), 0, 1)`.
     pub fn radius(&self, phi: f64) -> f64 {
-        let (from, to) = (
-            self.merge_from_deg.to_radians(),
-            self.merge_to_deg.to_radians(),
-        );
+        let (from, to) = (self.merge_from_deg.to_radians(), self.merge_to_deg.to_radians());
         0.5 * self.ipd * ((to - phi.abs()) / (to - from)).clamp(0.0, 1.0)
     }
 
@@ -200,20 +179,12 @@ impl OdsCamera {
             // Keep fixed-point steps while each is at most half the previous one; otherwise
             // bisect. Either way the bracket keeps shrinking geometrically.
             let step = (next - r).abs();
-            r = if step <= 0.5 * last_step {
-                next.clamp(lo, hi)
-            } else {
-                0.5 * (lo + hi)
-            };
+            r = if step <= 0.5 * last_step { next.clamp(lo, hi) } else { 0.5 * (lo + hi) };
             last_step = step;
         }
         let r = 0.5 * (lo + hi);
         let phi = phi_at(r);
-        let theta = if rho == 0.0 {
-            0.0
-        } else {
-            p.x.atan2(p.z) - eye.sign() * (r / rho).asin()
-        };
+        let theta = if rho == 0.0 { 0.0 } else { p.x.atan2(p.z) - eye.sign() * (r / rho).asin() };
         Some(e.angles_to_pixel(wrap_angle(theta), phi))
     }
 }
@@ -235,26 +206,11 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        assert_eq!(
-            OdsCamera::new(8, 4, -0.1, 60.0, 75.0),
-            Err(OdsError::BadIpd(-0.1))
-        );
-        assert!(matches!(
-            OdsCamera::new(8, 4, f64::NAN, 60.0, 75.0),
-            Err(OdsError::BadIpd(_))
-        ));
-        assert!(matches!(
-            OdsCamera::new(8, 4, 0.06, 75.0, 75.0),
-            Err(OdsError::BadMerge { .. })
-        ));
-        assert!(matches!(
-            OdsCamera::new(8, 4, 0.06, 60.0, 91.0),
-            Err(OdsError::BadMerge { .. })
-        ));
-        assert!(matches!(
-            OdsCamera::new(0, 4, 0.06, 60.0, 75.0),
-            Err(OdsError::Camera(_))
-        ));
+        assert_eq!(OdsCamera::new(8, 4, -0.1, 60.0, 75.0), Err(OdsError::BadIpd(-0.1)));
+        assert!(matches!(OdsCamera::new(8, 4, f64::NAN, 60.0, 75.0), Err(OdsError::BadIpd(_))));
+        assert!(matches!(OdsCamera::new(8, 4, 0.06, 75.0, 75.0), Err(OdsError::BadMerge { .. })));
+        assert!(matches!(OdsCamera::new(8, 4, 0.06, 60.0, 91.0), Err(OdsError::BadMerge { .. })));
+        assert!(matches!(OdsCamera::new(0, 4, 0.06, 60.0, 75.0), Err(OdsError::Camera(_))));
     }
 
     #[test]
@@ -270,10 +226,7 @@ mod tests {
     fn eyes_sit_on_the_right_vector() {
         let c = cam(0.064);
         // Column of θ = +90° looks along +X; its right vector is −Z.
-        let x = c
-            .equirect()
-            .angles_to_pixel(std::f64::consts::FRAC_PI_2, 0.0)
-            .0;
+        let x = c.equirect().angles_to_pixel(std::f64::consts::FRAC_PI_2, 0.0).0;
         let (o, d) = c.ray(x, 127.5, Eye::Right);
         assert!((d - DVec3::X).length() < 1e-9);
         assert!((o - DVec3::new(0.0, 0.0, -0.032)).length() < 1e-9);

@@ -66,11 +66,7 @@ impl Pinhole {
         if p.z <= MIN_Z {
             return None;
         }
-        Some((
-            self.fx * p.x / p.z + self.cx,
-            self.fy * p.y / p.z + self.cy,
-            p.z,
-        ))
+        Some((self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy, p.z))
     }
 }
 

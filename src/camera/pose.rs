@@ -23,17 +23,11 @@ impl Default for Pose {
 
 impl Pose {
     /// The identity transform.
-    pub const IDENTITY: Self = Self {
-        rotation: DQuat::IDENTITY,
-        translation: DVec3::ZERO,
-    };
+    pub const IDENTITY: Self = Self { rotation: DQuat::IDENTITY, translation: DVec3::ZERO };
 
     /// A pose from rotation and translation.
     pub fn new(rotation: DQuat, translation: DVec3) -> Self {
-        Self {
-            rotation: rotation.normalize(),
-            translation,
-        }
+        Self { rotation: rotation.normalize(), translation }
     }
 
     /// Camera orientation from yaw, pitch and roll in radians, composed `R = R_yaw·R_pitch·R_roll`:
@@ -69,18 +63,12 @@ impl Pose {
     /// The inverse transform `p ↦ Rᵀ(p − t)`.
     pub fn inverse(&self) -> Self {
         let r = self.rotation.conjugate();
-        Self {
-            rotation: r,
-            translation: -(r * self.translation),
-        }
+        Self { rotation: r, translation: -(r * self.translation) }
     }
 
     /// Composition `self ∘ other`: first `other`, then `self`.
     pub fn compose(&self, other: &Self) -> Self {
-        Self::new(
-            self.rotation * other.rotation,
-            self.transform_point(other.translation),
-        )
+        Self::new(self.rotation * other.rotation, self.transform_point(other.translation))
     }
 
     /// Rotation matrix `R`.

@@ -42,10 +42,8 @@ pub enum TrajectoryError {
 
 /// Reads a TUM trajectory; quaternions are normalised (a zero quaternion is an error).
 pub fn read_tum(path: &Path) -> Result<Vec<StampedPose>, TrajectoryError> {
-    let text = std::fs::read_to_string(path).map_err(|source| TrajectoryError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| TrajectoryError::Io { path: path.to_owned(), source })?;
     parse_tum(&text, path)
 }
 
@@ -57,11 +55,7 @@ pub fn parse_tum(text: &str, path: &Path) -> Result<Vec<StampedPose>, Trajectory
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let err = |message: String| TrajectoryError::Parse {
-            path: path.to_owned(),
-            line: i + 1,
-            message,
-        };
+        let err = |message: String| TrajectoryError::Parse { path: path.to_owned(), line: i + 1, message };
         let v: Vec<f64> = line
             .split_whitespace()
             .map(|w| {
@@ -80,10 +74,7 @@ pub fn parse_tum(text: &str, path: &Path) -> Result<Vec<StampedPose>, Trajectory
         if q.length() < 1e-9 {
             return Err(err("zero quaternion".into()));
         }
-        out.push(StampedPose {
-            time: v[0],
-            pose: Pose::new(q, DVec3::new(v[1], v[2], v[3])),
-        });
+        out.push(StampedPose { time: v[0], pose: Pose::new(q, DVec3::new(v[1], v[2], v[3])) });
     }
     Ok(out)
 }
@@ -116,22 +107,14 @@ mod tests {
     #[test]
     fn round_trip_and_errors() {
         let poses = vec![
-            StampedPose {
-                time: 0.0,
-                pose: Pose::IDENTITY,
-            },
-            StampedPose {
-                time: 0.2,
-                pose: Pose::from_yaw_pitch_roll(0.3, 0.01, -0.02, DVec3::new(1.0, -1.6, 2.0)),
-            },
+            StampedPose { time: 0.0, pose: Pose::IDENTITY },
+            StampedPose { time: 0.2, pose: Pose::from_yaw_pitch_roll(0.3, 0.01, -0.02, DVec3::new(1.0, -1.6, 2.0)) },
         ];
         let back = parse_tum(&format_tum(&poses), Path::new("t.txt")).unwrap();
         assert_eq!(back.len(), 2);
         assert!((back[1].pose.translation - poses[1].pose.translation).length() < 1e-8);
         assert!(back[1].pose.rotation.angle_between(poses[1].pose.rotation) < 1e-8);
-        let e = parse_tum("0 1 2 3\n", Path::new("t.txt"))
-            .unwrap_err()
-            .to_string();
+        let e = parse_tum("0 1 2 3\n", Path::new("t.txt")).unwrap_err().to_string();
         assert!(e.contains("t.txt:1") && e.contains("4 values"), "{e}");
         assert!(parse_tum("0 0 0 0 0 0 0 0", Path::new("t")).is_err());
         assert!(parse_tum("0 0 0 x 0 0 0 1", Path::new("t")).is_err());

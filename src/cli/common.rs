@@ -45,10 +45,7 @@ impl InputArgs {
 
     /// Options for [`crate::pano::read_panorama`].
     pub fn read_options(&self) -> ReadOptions {
-        ReadOptions {
-            projection: self.projection_kind(),
-            budget: self.budget(),
-        }
+        ReadOptions { projection: self.projection_kind(), budget: self.budget() }
     }
 }
 
@@ -117,11 +114,7 @@ pub struct Stages {
 impl Stages {
     /// A bar for `count` stages of `what`.
     pub fn new(count: u64, what: &str) -> Self {
-        Self {
-            bar: progress_bar(count, what),
-            started: std::time::Instant::now(),
-            timings: Vec::new(),
-        }
+        Self { bar: progress_bar(count, what), started: std::time::Instant::now(), timings: Vec::new() }
     }
 
     /// Shows `name` as the stage now running.
@@ -132,8 +125,7 @@ impl Stages {
     /// Ends the running stage as `name`, recording its time since the previous stage ended.
     pub fn done(&mut self, name: &str) {
         let now = std::time::Instant::now();
-        self.timings
-            .push((name.to_owned(), (now - self.started).as_secs_f64()));
+        self.timings.push((name.to_owned(), (now - self.started).as_secs_f64()));
         self.started = now;
         self.bar.inc(1);
     }
@@ -150,11 +142,7 @@ impl Stages {
 
     /// The timings as a JSON object `{stage: seconds}`.
     pub fn timings_json(&self) -> serde_json::Value {
-        self.timings
-            .iter()
-            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
-            .collect::<serde_json::Map<_, _>>()
-            .into()
+        self.timings.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>().into()
     }
 }
 

@@ -41,9 +41,7 @@ pub struct ConvertArgs {
 fn target_camera(args: &ConvertArgs, in_width: u32) -> Result<PanoCamera> {
     let kind = match args.to {
         ProjectionArg::Equirect => ProjectionKind::Equirect,
-        ProjectionArg::Cylinder => ProjectionKind::Cylinder {
-            h_max: args.out_h_max,
-        },
+        ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: args.out_h_max },
     };
     let (w, h) = args.size.unwrap_or_else(|| match kind {
         ProjectionKind::Equirect => (in_width, (in_width / 2).max(1)),
@@ -57,10 +55,7 @@ fn target_camera(args: &ConvertArgs, in_width: u32) -> Result<PanoCamera> {
 }
 
 fn extension(path: &Path) -> String {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase()
+    path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase()
 }
 
 /// Runs `convert`.
@@ -72,10 +67,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
     if let Ok(depth) = read_depth(&args.input, args.input_args.budget()) {
         bar.inc(1);
         if ext != "exr" {
-            bail!(
-                "{}: a depth map converts to .exr only",
-                args.output.display()
-            );
+            bail!("{}: a depth map converts to .exr only", args.output.display());
         }
         let kind = detect_projection(
             &args.input,
@@ -89,13 +81,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         bar.inc(1);
         write_depth_exr(&args.output, &out, args.out.force)?;
         bar.finish_and_clear();
-        println!(
-            "{}: depth {}x{} ({})",
-            args.output.display(),
-            out.width,
-            out.height,
-            dst.kind()
-        );
+        println!("{}: depth {}x{} ({})", args.output.display(), out.width, out.height, dst.kind());
         return Ok(());
     }
     let pano = read_panorama(&args.input, &args.input_args.read_options())?;
@@ -113,11 +99,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
                 l.iter_mut().for_each(|v| *v = srgb_to_linear(*v));
                 l
             });
-            let format = if ext == "exr" {
-                ImageFormat::OpenExr
-            } else {
-                ImageFormat::Hdr
-            };
+            let format = if ext == "exr" { ImageFormat::OpenExr } else { ImageFormat::Hdr };
             (DynamicImage::ImageRgb32F(linear), format)
         }
         other => bail!(

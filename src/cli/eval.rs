@@ -84,13 +84,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
                 max_depth: a.max_depth,
                 median_scaling: !a.no_median_scaling,
             };
-            let report = evaluate_depth_dirs(
-                &a.gt,
-                &a.pred,
-                &opts,
-                a.within.as_deref(),
-                MemoryBudget::default(),
-            )?;
+            let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, a.within.as_deref(), MemoryBudget::default())?;
             print!("{}", report.table());
             write_json(a.json.as_deref(), a.force, &report)
         }

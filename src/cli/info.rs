@@ -24,18 +24,8 @@ pub fn run(args: InfoArgs) -> Result<()> {
     }
     // A single-channel EXR or a 16-bit gray PNG is a depth map; anything else a panorama.
     if let Ok(depth) = read_depth(path, args.input.budget()) {
-        let valid: Vec<f32> = depth
-            .data
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        println!(
-            "{}: depth map {}x{}",
-            path.display(),
-            depth.width,
-            depth.height
-        );
+        let valid: Vec<f32> = depth.data.iter().copied().filter(|v| v.is_finite()).collect();
+        println!("{}: depth map {}x{}", path.display(), depth.width, depth.height);
         println!("  valid pixels: {} of {}", valid.len(), depth.data.len());
         if let Some(med) = depth.median() {
             let lo = valid.iter().copied().fold(f32::INFINITY, f32::min);
@@ -50,11 +40,7 @@ pub fn run(args: InfoArgs) -> Result<()> {
     println!("  projection: {}", pano.camera.kind());
     println!(
         "  dynamic range: {}",
-        if pano.linear.is_some() {
-            "HDR (scene-linear kept, Reinhard tone-mapped for display)"
-        } else {
-            "LDR (sRGB)"
-        }
+        if pano.linear.is_some() { "HDR (scene-linear kept, Reinhard tone-mapped for display)" } else { "LDR (sRGB)" }
     );
     Ok(())
 }

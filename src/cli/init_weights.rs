@@ -37,9 +37,7 @@ pub fn run(args: InitWeightsArgs) -> Result<()> {
     let (w, h) = args.net.size;
     check_input_size(w as usize, h as usize).map_err(|e| anyhow::anyhow!("--size: {e}"))?;
     // Square pixels at the equator: 2·h_max/H = 2π/W.
-    let h_max = args
-        .h_max
-        .unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
+    let h_max = args.h_max.unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
     if !(h_max.is_finite() && h_max > 0.0) {
         bail!("--h-max {h_max} must be positive");
     }

@@ -44,30 +44,18 @@ pub struct MeshArgs {
 /// Runs `mesh`.
 pub fn run(args: MeshArgs) -> Result<()> {
     let Some(format) = MeshFormat::from_path(&args.output) else {
-        bail!(
-            "{}: unknown mesh format (use .glb or .obj)",
-            args.output.display()
-        );
+        bail!("{}: unknown mesh format (use .glb or .obj)", args.output.display());
     };
     check_output(&args.output, args.out.force)?;
     let cut = args.cut.options()?;
     let bar = progress_bar(4, "mesh");
-    let (pano, depth) = read_pano_and_depth(
-        &args.image,
-        &args.depth,
-        &args.input,
-        args.cut.allow_missing,
-    )?;
+    let (pano, depth) = read_pano_and_depth(&args.image, &args.depth, &args.input, args.cut.allow_missing)?;
     bar.inc(2);
     let opts = MeshOptions {
         step: args.step,
         cut,
         caps: args.caps,
-        color: if args.texture {
-            ColorMode::Texture
-        } else {
-            ColorMode::Vertex
-        },
+        color: if args.texture { ColorMode::Texture } else { ColorMode::Vertex },
         allow_missing: args.cut.allow_missing,
     };
     let mesh = build_mesh(&pano, &depth, &opts)?;

@@ -17,9 +17,7 @@ mod stereo;
 mod synth;
 mod train;
 
-pub use common::{
-    InputArgs, NetShapeArgs, OutputArgs, Stages, parse_size, progress_bar, with_progress,
-};
+pub use common::{InputArgs, NetShapeArgs, OutputArgs, Stages, parse_size, progress_bar, with_progress};
 
 use clap::{Parser, Subcommand};
 

@@ -57,17 +57,9 @@ pub fn parse_pose(s: &str) -> Result<PoseArg, String> {
         return Err(format!("pose '{s}': values must be finite"));
     }
     match v[..] {
-        [x, y, z] => Ok(PoseArg {
-            position: DVec3::new(x, y, z),
-            angles_deg: [0.0; 3],
-        }),
-        [x, y, z, yaw, pitch, roll] => Ok(PoseArg {
-            position: DVec3::new(x, y, z),
-            angles_deg: [yaw, pitch, roll],
-        }),
-        _ => Err(format!(
-            "pose '{s}' must be X,Y,Z or X,Y,Z,YAW,PITCH,ROLL (metres, degrees)"
-        )),
+        [x, y, z] => Ok(PoseArg { position: DVec3::new(x, y, z), angles_deg: [0.0; 3] }),
+        [x, y, z, yaw, pitch, roll] => Ok(PoseArg { position: DVec3::new(x, y, z), angles_deg: [yaw, pitch, roll] }),
+        _ => Err(format!("pose '{s}' must be X,Y,Z or X,Y,Z,YAW,PITCH,ROLL (metres, degrees)")),
     }
 }
 
@@ -139,10 +131,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             } else {
                 let w = args.size.map_or(2048, |s| s.0);
                 // Square pixels at the horizon: H/W = 2·h_max / 2π.
-                let h = args.size.map_or(
-                    (f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32,
-                    |s| s.1,
-                );
+                let h = args.size.map_or((f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32, |s| s.1);
                 PanoCamera::Cylinder(Cylinder::new(w, h.max(1), args.out_h_max)?)
             };
             let f = render_panorama(&scene, &cam, &pose)?;
@@ -156,11 +145,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
     stages.done("render");
     stages.start("write");
-    let fill = if args.black {
-        Fill::Black
-    } else {
-        Fill::Backdrop
-    };
+    let fill = if args.black { Fill::Black } else { Fill::Backdrop };
     let img = match &loaded.pano {
         Some((p, _)) => Backdrop::new(p, fill).composite(&frame, direction),
         None => frame.to_rgb(),
@@ -168,12 +153,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     write_png(&args.output, args.out.force, &DynamicImage::ImageRgb8(img))?;
     stages.done("write");
     stages.finish();
-    println!(
-        "{}: {}x{}",
-        args.output.display(),
-        frame.width,
-        frame.height
-    );
+    println!("{}: {}x{}", args.output.display(), frame.width, frame.height);
     Ok(())
 }
 

@@ -5,8 +5,8 @@ use super::depth::DeviceArg;
 use super::{InputArgs, Stages, parse_size};
 use crate::depth::{InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth};
 use crate::mesh::{
-    ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh,
-    estimate_scale, load_mesh,
+    ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh, estimate_scale,
+    load_mesh,
 };
 use crate::pano::{DepthMap, Panorama, read_depth, read_panorama};
 use anyhow::{Result, bail};
@@ -21,12 +21,7 @@ const MESH_BYTES_PER_PIXEL: u64 = 96;
 pub fn read_pano_for_mesh(image: &Path, input: &InputArgs) -> Result<Panorama> {
     let pano = read_panorama(image, &input.read_options())?;
     let (w, h) = pano.size();
-    input.budget().check(
-        image,
-        "the mesh",
-        u64::from(w) * u64::from(h),
-        MESH_BYTES_PER_PIXEL,
-    )?;
+    input.budget().check(image, "the mesh", u64::from(w) * u64::from(h), MESH_BYTES_PER_PIXEL)?;
     Ok(pano)
 }
 
@@ -67,24 +62,15 @@ impl CutArgs {
     /// The checked cut options.
     pub fn options(&self) -> Result<CutOptions> {
         if self.max_depth_ratio.is_nan() || self.max_depth_ratio <= 1.0 {
-            bail!(
-                "--max-depth-ratio must be > 1 (got {})",
-                self.max_depth_ratio
-            );
+            bail!("--max-depth-ratio must be > 1 (got {})", self.max_depth_ratio);
         }
         if !(0.0..=90.0).contains(&self.max_grazing_deg) || self.max_grazing_deg == 0.0 {
-            bail!(
-                "--max-grazing-deg must be in (0, 90] (got {})",
-                self.max_grazing_deg
-            );
+            bail!("--max-grazing-deg must be in (0, 90] (got {})", self.max_grazing_deg);
         }
         Ok(if self.no_cut {
             CutOptions::NONE
         } else {
-            CutOptions {
-                max_depth_ratio: Some(self.max_depth_ratio),
-                max_grazing_deg: Some(self.max_grazing_deg),
-            }
+            CutOptions { max_depth_ratio: Some(self.max_depth_ratio), max_grazing_deg: Some(self.max_grazing_deg) }
         })
     }
 }
@@ -108,11 +94,7 @@ impl ScaleArgs {
     /// The checked scale options.
     pub fn options(&self) -> Result<ScaleOptions> {
         let positive = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                bail!("{name} must be a positive number of metres (got {v})")
-            }
+            if v.is_finite() && v > 0.0 { Ok(v) } else { bail!("{name} must be a positive number of metres (got {v})") }
         };
         Ok(ScaleOptions {
             scale: self.scale.map(|s| positive("--scale", s)).transpose()?,
@@ -222,25 +204,14 @@ impl SceneArgs {
             let s = scale_opts.scale.unwrap_or(1.0);
             mesh.scale(s as f32);
             stages.done("read");
-            let scale = Scale {
-                metres_per_unit: s,
-                source: ScaleSource::Given,
-            };
-            return Ok(LoadedScene {
-                mesh,
-                pano: None,
-                weights: None,
-                scale,
-            });
+            let scale = Scale { metres_per_unit: s, source: ScaleSource::Given };
+            return Ok(LoadedScene { mesh, pano: None, weights: None, scale });
         }
-        let Some(image) = self.image_path() else {
-            bail!("give a PHOTO (or --image), or --mesh")
-        };
+        let Some(image) = self.image_path() else { bail!("give a PHOTO (or --image), or --mesh") };
         stages.start("read");
         let (pano, mut depth, weights) = match &self.depth {
             Some(depth_path) => {
-                let (pano, depth) =
-                    read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?;
+                let (pano, depth) = read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?;
                 (pano, depth, None)
             }
             None => {
@@ -251,11 +222,7 @@ impl SceneArgs {
                 (pano, depth, Some(weights))
             }
         };
-        stages.done(if self.depth.is_some() {
-            "read"
-        } else {
-            "depth"
-        });
+        stages.done(if self.depth.is_some() { "read" } else { "depth" });
         stages.start("mesh");
         let Some(scale) = estimate_scale(&pano.camera, &depth, &scale_opts) else {
             bail!(
@@ -271,16 +238,8 @@ impl SceneArgs {
         };
         let mut mesh = build_mesh(&pano, &depth, &opts)?;
         mesh.scale(scale.metres_per_unit as f32);
-        depth
-            .data
-            .iter_mut()
-            .for_each(|d| *d *= scale.metres_per_unit as f32);
+        depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
         stages.done("mesh");
-        Ok(LoadedScene {
-            mesh,
-            pano: Some((pano, depth)),
-            weights,
-            scale,
-        })
+        Ok(LoadedScene { mesh, pano: Some((pano, depth)), weights, scale })
     }
 }

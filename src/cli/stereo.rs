@@ -118,8 +118,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         bail!("{}: exists and is not a folder", dir.display());
     }
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
     for p in &paths {
         check_output(p, args.out.force)?;
     }
@@ -165,10 +164,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
     };
     let ana = anaglyph(&left, &right, mode)?;
     let ou = over_under(&left, &right)?;
-    let sbs = args
-        .side_by_side
-        .then(|| side_by_side(&left, &right))
-        .transpose()?;
+    let sbs = args.side_by_side.then(|| side_by_side(&left, &right)).transpose()?;
     stages.done("composite");
 
     stages.start("write");

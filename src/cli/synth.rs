@@ -99,7 +99,6 @@ fn is_empty_or_missing(dir: &Path) -> Result<bool> {
     if !dir.is_dir() {
         bail!("{}: output exists and is not a folder", dir.display());
     }
-    let mut entries =
-        std::fs::read_dir(dir).with_context(|| format!("{}: cannot list folder", dir.display()))?;
+    let mut entries = std::fs::read_dir(dir).with_context(|| format!("{}: cannot list folder", dir.display()))?;
     Ok(entries.next().is_none())
 }

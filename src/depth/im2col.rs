@@ -38,10 +38,7 @@ pub fn conv2d_im2col(
     let mut taps = Vec::with_capacity(k * k);
     for u in 0..k {
         for v in 0..k {
-            taps.push(
-                x.clone()
-                    .slice(s![.., .., u..u + rows;stride, v..v + cols;stride]),
-            );
+            taps.push(x.clone().slice(s![.., .., u..u + rows;stride, v..v + cols;stride]));
         }
     }
     let columns: Tensor<5> = Tensor::stack(taps, 2);

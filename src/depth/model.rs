@@ -57,10 +57,7 @@ pub struct DispNetConfig {
 
 impl Default for DispNetConfig {
     fn default() -> Self {
-        Self {
-            width: 1.0,
-            wrap: true,
-        }
+        Self { width: 1.0, wrap: true }
     }
 }
 
@@ -85,10 +82,7 @@ impl DispNetConfig {
     /// # Panics
     /// If `width` is not finite and positive (validated by the weights loader and the CLI).
     pub fn init(&self, device: &Device) -> DispNet {
-        assert!(
-            self.width.is_finite() && self.width > 0.0,
-            "width multiplier must be positive"
-        );
+        assert!(self.width.is_finite() && self.width > 0.0, "width multiplier must be positive");
         let wrap = self.wrap;
         let enc = ENCODER_CHANNELS.map(|c| self.scaled(c));
         let dec = DECODER_CHANNELS.map(|c| self.scaled(c));
@@ -98,9 +92,7 @@ impl DispNetConfig {
             .zip(ENCODER_KERNELS)
             .map(|(&c, k)| {
                 let stage = EncoderStage {
-                    down: WrapConv2dConfig::new([c_in, c], k, wrap)
-                        .with_stride(2)
-                        .init(device),
+                    down: WrapConv2dConfig::new([c_in, c], k, wrap).with_stride(2).init(device),
                     conv: WrapConv2dConfig::new([c, c], k, wrap).init(device),
                 };
                 c_in = c;
@@ -113,11 +105,7 @@ impl DispNetConfig {
                 let skip = if d < 6 { enc[5 - d] } else { 0 };
                 let disp = usize::from(d > FIRST_HEAD_STAGE);
                 let stage = DecoderStage {
-                    up: WrapUpConv2dConfig {
-                        channels: [c_in, dec[d]],
-                        wrap,
-                    }
-                    .init(device),
+                    up: WrapUpConv2dConfig { channels: [c_in, dec[d]], wrap }.init(device),
                     iconv: WrapConv2dConfig::new(
                         [dec[d] + skip + disp, dec[d]],
                         DECODER_KERNEL,
@@ -133,12 +121,7 @@ impl DispNetConfig {
             .iter()
             .map(|&c| WrapConv2dConfig::new([c, 1], DECODER_KERNEL, wrap).init(device))
             .collect();
-        DispNet {
-            encoder,
-            decoder,
-            heads,
-            wrap,
-        }
+        DispNet { encoder, decoder, heads, wrap }
     }
 }
 
@@ -307,19 +290,11 @@ mod tests {
     #[test]
     fn zero_padding_breaks_roll_equivariance_at_the_seam() {
         let (err, col) = roll_error(false);
-        assert!(
-            err > 1e-3,
-            "zero-padded DispNet unexpectedly roll-equivariant: {err}"
-        );
+        assert!(err > 1e-3, "zero-padded DispNet unexpectedly roll-equivariant: {err}");
         // The mismatch comes from the seams of the rolled and unrolled inputs, which after
         // rolling back sit at columns 0 and k = 128 (±the receptive field of the last layers).
-        let near_seam = [0, TOTAL_STRIDE, 2 * TOTAL_STRIDE]
-            .iter()
-            .any(|&s| col.abs_diff(s) <= 16);
-        assert!(
-            near_seam,
-            "largest mismatch at column {col}, far from the seams"
-        );
+        let near_seam = [0, TOTAL_STRIDE, 2 * TOTAL_STRIDE].iter().any(|&s| col.abs_diff(s) <= 16);
+        assert!(near_seam, "largest mismatch at column {col}, far from the seams");
     }
 
     #[test]

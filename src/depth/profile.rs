@@ -24,14 +24,7 @@ pub enum Op {
 }
 
 /// The kinds of [`Op`], in report order.
-pub const OPS: [Op; 6] = [
-    Op::Conv,
-    Op::UpConv,
-    Op::Pad,
-    Op::Upsample,
-    Op::Concat,
-    Op::Pointwise,
-];
+pub const OPS: [Op; 6] = [Op::Conv, Op::UpConv, Op::Pad, Op::Upsample, Op::Concat, Op::Pointwise];
 
 /// Accumulated time per [`Op`] (or nothing, when disabled).
 #[derive(Debug, Clone, Default)]
@@ -43,10 +36,7 @@ pub struct OpProfile {
 impl OpProfile {
     /// A profile that records.
     pub fn enabled() -> Self {
-        Self {
-            enabled: true,
-            ..Self::default()
-        }
+        Self { enabled: true, ..Self::default() }
     }
 
     /// A profile that records nothing.

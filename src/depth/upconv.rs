@@ -43,10 +43,7 @@ impl WrapUpConv2dConfig {
             .with_padding([1, 1])
             .with_padding_out([1, 1])
             .init(device);
-        WrapUpConv2d {
-            conv,
-            wrap: self.wrap,
-        }
+        WrapUpConv2d { conv, wrap: self.wrap }
     }
 }
 
@@ -95,11 +92,7 @@ mod tests {
     #[test]
     fn doubles_the_size_and_commutes_with_rolls() {
         let dev = Device::flex();
-        let up = WrapUpConv2dConfig {
-            channels: [2, 3],
-            wrap: true,
-        }
-        .init(&dev);
+        let up = WrapUpConv2dConfig { channels: [2, 3], wrap: true }.init(&dev);
         let x = Tensor::<4>::random([1, 2, 3, 8], Distribution::Normal(0.0, 1.0), &dev);
         let y = up.forward(x.clone());
         assert_eq!(y.dims(), [1, 3, 6, 16]);
@@ -110,15 +103,8 @@ mod tests {
     #[test]
     fn differs_from_zero_padding_only_in_the_last_column() {
         let dev = Device::flex();
-        let wrapped = WrapUpConv2dConfig {
-            channels: [2, 3],
-            wrap: true,
-        }
-        .init(&dev);
-        let zero = WrapUpConv2d {
-            conv: wrapped.conv.clone(),
-            wrap: false,
-        };
+        let wrapped = WrapUpConv2dConfig { channels: [2, 3], wrap: true }.init(&dev);
+        let zero = WrapUpConv2d { conv: wrapped.conv.clone(), wrap: false };
         let x = Tensor::<4>::random([1, 2, 3, 8], Distribution::Normal(0.0, 1.0), &dev);
         let (a, b) = (wrapped.forward(x.clone()), zero.forward(x));
         assert_eq!(a.dims(), b.dims());

@@ -43,22 +43,13 @@ mod tests {
             TensorData::new(vec![0.0f32, 4., 8., 12.], [1, 1, 1, 4]),
             &Device::flex(),
         );
-        let y = upsample2x(x.clone(), true)
-            .into_data()
-            .try_into_vec::<f32>()
-            .unwrap();
+        let y = upsample2x(x.clone(), true).into_data().try_into_vec::<f32>().unwrap();
         // out[0] = ¾·x[0] + ¼·x[3] = 3, out[7] = ¾·x[3] + ¼·x[0] = 9.
         let expect = [3.0, 1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 9.0];
         for (a, b) in y.iter().zip(expect) {
             assert!((a - b).abs() < 1e-5, "{y:?}");
         }
-        let clamped = upsample2x(x, false)
-            .into_data()
-            .try_into_vec::<f32>()
-            .unwrap();
-        assert!(
-            (clamped[0] - 0.0).abs() < 1e-5 && (clamped[7] - 12.0).abs() < 1e-5,
-            "{clamped:?}"
-        );
+        let clamped = upsample2x(x, false).into_data().try_into_vec::<f32>().unwrap();
+        assert!((clamped[0] - 0.0).abs() < 1e-5 && (clamped[7] - 12.0).abs() < 1e-5, "{clamped:?}");
     }
 }

@@ -166,12 +166,11 @@ impl WeightsInfo {
 
     fn from_metadata(path: &Path, meta: &BTreeMap<String, String>) -> Result<Self, WeightsError> {
         let get = |key: &'static str| {
-            meta.get(&format!("{PREFIX}{key}"))
-                .ok_or_else(|| WeightsError::BadMetadata {
-                    path: path.to_path_buf(),
-                    key,
-                    detail: "missing".into(),
-                })
+            meta.get(&format!("{PREFIX}{key}")).ok_or_else(|| WeightsError::BadMetadata {
+                path: path.to_path_buf(),
+                key,
+                detail: "missing".into(),
+            })
         };
         let bad = |key: &'static str, detail: String| WeightsError::BadMetadata {
             path: path.to_path_buf(),
@@ -194,25 +193,16 @@ impl WeightsInfo {
                 format!("version {format}, this build reads {FORMAT_VERSION}"),
             ));
         }
-        let width: f64 = get("width")?
-            .parse()
-            .map_err(|e| bad("width", format!("{e}")))?;
+        let width: f64 = get("width")?.parse().map_err(|e| bad("width", format!("{e}")))?;
         if !(width.is_finite() && width > 0.0) {
-            return Err(bad(
-                "width",
-                format!("{width} is not a positive multiplier"),
-            ));
+            return Err(bad("width", format!("{width} is not a positive multiplier")));
         }
-        let wrap: bool = get("wrap")?
-            .parse()
-            .map_err(|e| bad("wrap", format!("{e}")))?;
+        let wrap: bool = get("wrap")?.parse().map_err(|e| bad("wrap", format!("{e}")))?;
         let size = get("input_size")?;
         let input_size = crate::cli::parse_size(size).map_err(|e| bad("input_size", e))?;
         check_input_size(input_size.0 as usize, input_size.1 as usize)
             .map_err(|e| bad("input_size", e))?;
-        let h_max: f64 = get("h_max")?
-            .parse()
-            .map_err(|e| bad("h_max", format!("{e}")))?;
+        let h_max: f64 = get("h_max")?.parse().map_err(|e| bad("h_max", format!("{e}")))?;
         if !(h_max.is_finite() && h_max > 0.0) {
             return Err(bad("h_max", format!("{h_max} is not positive")));
         }
@@ -233,9 +223,7 @@ pub fn weights_to_bytes(model: &DispNet, info: &WeightsInfo) -> Result<Vec<u8>, 
     for (k, v) in info.to_metadata() {
         store = store.metadata(k, v);
     }
-    model
-        .save_into(&mut store)
-        .map_err(|e| store_err(label, e))?;
+    model.save_into(&mut store).map_err(|e| store_err(label, e))?;
     store.get_bytes().map_err(|e| store_err(label, e))
 }
 
@@ -269,12 +257,8 @@ pub fn load_weights_bytes(
 ) -> Result<(DispNet, WeightsInfo), WeightsError> {
     let info = parse_header(source, &bytes)?;
     let mut model = info.config.init(device);
-    let mut store = SafetensorsStore::from_bytes(Some(bytes))
-        .validate(false)
-        .allow_partial(true);
-    let result = model
-        .load_from(&mut store)
-        .map_err(|e| store_err(source, e))?;
+    let mut store = SafetensorsStore::from_bytes(Some(bytes)).validate(false).allow_partial(true);
+    let result = model.load_from(&mut store).map_err(|e| store_err(source, e))?;
     let path = source.to_path_buf();
     if !result.errors.is_empty() {
         let problems = result.errors.iter().map(ToString::to_string).collect();
@@ -285,10 +269,7 @@ pub fn load_weights_bytes(
         return Err(WeightsError::MissingTensors { path, names });
     }
     if !result.unused.is_empty() {
-        return Err(WeightsError::UnexpectedTensors {
-            path,
-            names: result.unused,
-        });
+        return Err(WeightsError::UnexpectedTensors { path, names: result.unused });
     }
     Ok((model, info))
 }
@@ -299,30 +280,18 @@ pub fn load_weights(path: &Path, device: &Device) -> Result<(DispNet, WeightsInf
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>, WeightsError> {
-    std::fs::read(path).map_err(|source| WeightsError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::read(path).map_err(|source| WeightsError::Io { path: path.to_path_buf(), source })
 }
 
 fn store_err(path: &Path, e: impl std::fmt::Display) -> WeightsError {
-    WeightsError::Store {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
+    WeightsError::Store { path: path.to_path_buf(), message: e.to_string() }
 }
 
 /// Validates the safetensors framing (header length, JSON, tensor byte ranges within the file)
 /// and extracts the cylstereo metadata.
 fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> {
-    let truncated = |detail: String| WeightsError::Truncated {
-        path: path.to_path_buf(),
-        detail,
-    };
-    let corrupt = |detail: String| WeightsError::Corrupt {
-        path: path.to_path_buf(),
-        detail,
-    };
+    let truncated = |detail: String| WeightsError::Truncated { path: path.to_path_buf(), detail };
+    let corrupt = |detail: String| WeightsError::Corrupt { path: path.to_path_buf(), detail };
     let Some(len_bytes) = bytes.get(..LEN_BYTES) else {
         return Err(truncated(format!(
             "{} bytes, shorter than the {LEN_BYTES}-byte header length",
@@ -381,15 +350,10 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
         at = end;
     }
     if at > data_len as u64 {
-        return Err(truncated(format!(
-            "tensor data needs {at} bytes, file has {data_len}"
-        )));
+        return Err(truncated(format!("tensor data needs {at} bytes, file has {data_len}")));
     }
     if at < data_len as u64 {
-        return Err(corrupt(format!(
-            "{} bytes after the last tensor",
-            data_len as u64 - at
-        )));
+        return Err(corrupt(format!("{} bytes after the last tensor", data_len as u64 - at)));
     }
     WeightsInfo::from_metadata(path, &metadata)
 }
@@ -427,10 +391,7 @@ mod tests {
         let bytes = with_metadata("training_data", "town drives v1");
         let (model, info) = load_weights_bytes(Path::new("w"), bytes, &Device::flex()).unwrap();
         assert_eq!(info.training_data, "town drives v1");
-        assert_eq!(
-            (info.input_size, info.config),
-            ((128, 32), DispNetConfig::new(0.03))
-        );
+        assert_eq!((info.input_size, info.config), ((128, 32), DispNetConfig::new(0.03)));
         assert_eq!(model.encoder.len(), 7);
     }
 
@@ -440,10 +401,7 @@ mod tests {
         assert_eq!(bad_key(&with_metadata("width", "-1")), Some("width"));
         assert_eq!(bad_key(&with_metadata("width", "wide")), Some("width"));
         assert_eq!(bad_key(&with_metadata("wrap", "maybe")), Some("wrap"));
-        assert_eq!(
-            bad_key(&with_metadata("input_size", "500x128")),
-            Some("input_size")
-        );
+        assert_eq!(bad_key(&with_metadata("input_size", "500x128")), Some("input_size"));
         assert_eq!(bad_key(&with_metadata("h_max", "0")), Some("h_max"));
         assert_eq!(bad_key(&with_metadata("h_max", "1.0")), None);
     }
@@ -452,9 +410,6 @@ mod tests {
     fn implausible_header_length_is_corrupt_not_an_allocation() {
         let mut bytes = with_metadata("h_max", "1.0");
         bytes[..8].copy_from_slice(&u64::MAX.to_le_bytes());
-        assert!(matches!(
-            parse_header(Path::new("w"), &bytes),
-            Err(WeightsError::Corrupt { .. })
-        ));
+        assert!(matches!(parse_header(Path::new("w"), &bytes), Err(WeightsError::Corrupt { .. })));
     }
 }

@@ -48,10 +48,7 @@ pub fn wrap_pad_w(x: Tensor<4>, left: usize, right: usize) -> Tensor<4> {
         return x;
     }
     let w = x.dims()[3];
-    assert!(
-        left <= w && right <= w,
-        "wrap padding {left}+{right} wider than the tensor ({w})"
-    );
+    assert!(left <= w && right <= w, "wrap padding {left}+{right} wider than the tensor ({w})");
     let mut parts = Vec::with_capacity(3);
     if left > 0 {
         parts.push(x.clone().narrow(3, w - left, left));
@@ -91,12 +88,7 @@ pub struct WrapConv2dConfig {
 impl WrapConv2dConfig {
     /// A stride-1 configuration.
     pub fn new(channels: [usize; 2], kernel: usize, wrap: bool) -> Self {
-        Self {
-            channels,
-            kernel,
-            stride: 1,
-            wrap,
-        }
+        Self { channels, kernel, stride: 1, wrap }
     }
 
     /// The same configuration with stride `stride`.
@@ -110,18 +102,12 @@ impl WrapConv2dConfig {
     /// On an even kernel or a stride other than 1 or 2 (the network only builds valid layers).
     pub fn init(&self, device: &Device) -> WrapConv2d {
         assert!(self.kernel % 2 == 1, "wrap convolutions need an odd kernel");
-        assert!(
-            matches!(self.stride, 1 | 2),
-            "wrap convolutions support stride 1 or 2"
-        );
+        assert!(matches!(self.stride, 1 | 2), "wrap convolutions support stride 1 or 2");
         let conv = Conv2dConfig::new(self.channels, [self.kernel, self.kernel])
             .with_stride([self.stride, self.stride])
             .with_padding(PaddingConfig2d::Valid)
             .init(device);
-        WrapConv2d {
-            conv,
-            wrap: self.wrap,
-        }
+        WrapConv2d { conv, wrap: self.wrap }
     }
 }
 
@@ -185,10 +171,7 @@ mod tests {
             TensorData::new(vec![0.0f32, 1., 2., 3., 4.], [1, 1, 1, 5]),
             &device(),
         );
-        let y = wrap_pad_w(x, 2, 1)
-            .into_data()
-            .try_into_vec::<f32>()
-            .unwrap();
+        let y = wrap_pad_w(x, 2, 1).into_data().try_into_vec::<f32>().unwrap();
         assert_eq!(y, vec![3., 4., 0., 1., 2., 3., 4., 0.]);
     }
 
@@ -198,21 +181,14 @@ mod tests {
         let x = Tensor::<4>::ones([1, 1, 1, 4], &dev).require_grad();
         let g = wrap_pad_w(x.clone(), 1, 1).sum().backward();
         // Columns 0 and 3 appear twice in the padded tensor, 1 and 2 once.
-        let grad = x
-            .grad(&g)
-            .unwrap()
-            .into_data()
-            .try_into_vec::<f32>()
-            .unwrap();
+        let grad = x.grad(&g).unwrap().into_data().try_into_vec::<f32>().unwrap();
         assert_eq!(grad, vec![2., 1., 1., 2.]);
     }
 
     #[test]
     fn strided_wrap_conv_commutes_with_even_rolls() {
         for (k, s) in [(7, 2), (5, 2), (3, 2), (3, 1)] {
-            let layer = WrapConv2dConfig::new([2, 3], k, true)
-                .with_stride(s)
-                .init(&device());
+            let layer = WrapConv2dConfig::new([2, 3], k, true).with_stride(s).init(&device());
             let x = Tensor::<4>::random([1, 2, 6, 16], Distribution::Normal(0.0, 1.0), &device());
             let y = layer.forward(x.clone());
             assert_eq!(y.dims(), [1, 3, 6usize.div_ceil(s), 16 / s]);
@@ -226,25 +202,15 @@ mod tests {
     fn zero_padded_conv_breaks_roll_commutation_at_the_seam() {
         let layer = WrapConv2dConfig::new([2, 3], 3, false).init(&device());
         let x = Tensor::<4>::random([1, 2, 6, 16], Distribution::Normal(0.0, 1.0), &device());
-        let d = max_abs_diff(
-            layer.forward(x.clone().roll_dim(4, 3)),
-            layer.forward(x).roll_dim(4, 3),
-        );
-        assert!(
-            d > 1e-3,
-            "zero padding unexpectedly commuted with a roll ({d})"
-        );
+        let d =
+            max_abs_diff(layer.forward(x.clone().roll_dim(4, 3)), layer.forward(x).roll_dim(4, 3));
+        assert!(d > 1e-3, "zero padding unexpectedly commuted with a roll ({d})");
     }
 
     #[test]
     fn wrap_conv_matches_zero_padding_away_from_the_seam() {
-        let wrapped = WrapConv2dConfig::new([2, 3], 5, true)
-            .with_stride(2)
-            .init(&device());
-        let zero = WrapConv2d {
-            conv: wrapped.conv.clone(),
-            wrap: false,
-        };
+        let wrapped = WrapConv2dConfig::new([2, 3], 5, true).with_stride(2).init(&device());
+        let zero = WrapConv2d { conv: wrapped.conv.clone(), wrap: false };
         let x = Tensor::<4>::random([1, 2, 8, 16], Distribution::Normal(0.0, 1.0), &device());
         let a = wrapped.forward(x.clone()).narrow(3, 1, 6);
         let b = zero.forward(x).narrow(3, 1, 6);

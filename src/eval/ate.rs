@@ -36,21 +36,14 @@ pub fn compute_ate(gt: &[DVec3], pred: &[DVec3]) -> f64 {
     let den: f64 = shifted.iter().map(|p| p.length_squared()).sum();
     // With every shifted position at the origin any scale gives the same error; 0 avoids 0/0.
     let scale = if den > 0.0 { num / den } else { 0.0 };
-    let sq: f64 = gt
-        .iter()
-        .zip(&shifted)
-        .map(|(g, p)| (*p * scale - *g).length_squared())
-        .sum();
+    let sq: f64 = gt.iter().zip(&shifted).map(|(g, p)| (*p * scale - *g).length_squared()).sum();
     sq.sqrt() / gt.len() as f64
 }
 
 /// Camera positions of `poses[start..start + len]` relative to the first of them.
 pub fn snippet_positions(poses: &[Pose], start: usize, len: usize) -> Vec<DVec3> {
     let first = poses[start];
-    poses[start..start + len]
-        .iter()
-        .map(|p| p.relative_to(&first).translation)
-        .collect()
+    poses[start..start + len].iter().map(|p| p.relative_to(&first).translation).collect()
 }
 
 /// ATE of every `len`-pose snippet of two matched trajectories (same length), in order.
@@ -94,11 +87,7 @@ mod tests {
         assert!((compute_ate(&gt, &pred) - 0.5).abs() < 1e-12);
         // gt (0,0,0), (2,0,0), (2,2,0); pred (0,0,0), (1,0,0), (1,0,0):
         // s = (2 + 2) / 2 = 2 → residuals 0, 0, (0,−2,0) → √4 / 3.
-        let gt = [
-            DVec3::ZERO,
-            DVec3::new(2.0, 0.0, 0.0),
-            DVec3::new(2.0, 2.0, 0.0),
-        ];
+        let gt = [DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.0, 2.0, 0.0)];
         let pred = [DVec3::ZERO, DVec3::X, DVec3::X];
         assert!((compute_ate(&gt, &pred) - 2.0 / 3.0).abs() < 1e-12);
         // A still prediction: any scale fits equally badly.

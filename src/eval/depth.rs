@@ -52,11 +52,7 @@ pub struct DepthEvalOptions {
 
 impl Default for DepthEvalOptions {
     fn default() -> Self {
-        Self {
-            min_depth: DEFAULT_MIN_DEPTH,
-            max_depth: DEFAULT_MAX_DEPTH,
-            median_scaling: true,
-        }
+        Self { min_depth: DEFAULT_MIN_DEPTH, max_depth: DEFAULT_MAX_DEPTH, median_scaling: true }
     }
 }
 
@@ -176,12 +172,7 @@ pub fn evaluate_depth(
         return Err(DepthEvalError::BadCaps { min, max });
     }
     if (gt.width, gt.height) != (pred.width, pred.height) {
-        return Err(DepthEvalError::SizeMismatch {
-            pw: pred.width,
-            ph: pred.height,
-            gw: gt.width,
-            gh: gt.height,
-        });
+        return Err(DepthEvalError::SizeMismatch { pw: pred.width, ph: pred.height, gw: gt.width, gh: gt.height });
     }
     let mut g = Vec::new();
     let mut p = Vec::new();
@@ -193,11 +184,7 @@ pub fn evaluate_depth(
         }
         if !(pv.is_finite() && pv > 0.0) {
             let w = gt.width as usize;
-            return Err(DepthEvalError::BadPrediction {
-                x: (i % w) as u32,
-                y: (i / w) as u32,
-                value: pv,
-            });
+            return Err(DepthEvalError::BadPrediction { x: (i % w) as u32, y: (i / w) as u32, value: pv });
         }
         g.push(gv);
         p.push(f64::from(pv));
@@ -205,19 +192,11 @@ pub fn evaluate_depth(
     if g.is_empty() {
         return Err(DepthEvalError::NoValidPixel { min, max });
     }
-    let scale = if opts.median_scaling {
-        median(&mut g.clone()) / median(&mut p.clone())
-    } else {
-        1.0
-    };
+    let scale = if opts.median_scaling { median(&mut g.clone()) / median(&mut p.clone()) } else { 1.0 };
     for v in &mut p {
         *v = (*v * scale).clamp(min, max);
     }
-    Ok(ImageDepthResult {
-        errors: compute_errors(&g, &p),
-        scale,
-        pixels: g.len(),
-    })
+    Ok(ImageDepthResult { errors: compute_errors(&g, &p), scale, pixels: g.len() })
 }
 
 /// The mean of each metric over images (SfMLearner's final numbers); zeros for an empty list.
@@ -241,11 +220,7 @@ mod tests {
     use super::*;
 
     fn map(v: &[f32]) -> DepthMap {
-        DepthMap {
-            width: v.len() as u32,
-            height: 1,
-            data: v.to_vec(),
-        }
+        DepthMap { width: v.len() as u32, height: 1, data: v.to_vec() }
     }
 
     #[test]
@@ -256,10 +231,7 @@ mod tests {
         close(e.abs_rel, (0.5 + 0.25 + 0.0) / 3.0);
         close(e.sq_rel, (1.0 / 2.0 + 1.0 / 4.0 + 0.0) / 3.0);
         close(e.rmse, (2.0f64 / 3.0).sqrt());
-        close(
-            e.rmse_log,
-            (((2f64).ln().powi(2) + (1.25f64).ln().powi(2)) / 3.0).sqrt(),
-        );
+        close(e.rmse_log, (((2f64).ln().powi(2) + (1.25f64).ln().powi(2)) / 3.0).sqrt());
         // δ = 2, 1.25, 1: only 1 is < 1.25 (strictly); 1.25 < 1.5625; 2 ≥ 1.953125.
         close(e.a1, 1.0 / 3.0);
         close(e.a2, 2.0 / 3.0);
@@ -283,11 +255,7 @@ mod tests {
         assert!((r.scale - 2.0).abs() < 1e-12);
         assert!(r.errors.abs_rel.abs() < 1e-12 && r.errors.a1 == 1.0);
         // Clamping: a scaled prediction above the cap counts as the cap.
-        let opts = DepthEvalOptions {
-            max_depth: 3.0,
-            median_scaling: false,
-            ..DepthEvalOptions::default()
-        };
+        let opts = DepthEvalOptions { max_depth: 3.0, median_scaling: false, ..DepthEvalOptions::default() };
         let r = evaluate_depth(&map(&[2.0]), &map(&[50.0]), &opts).unwrap();
         assert!((r.errors.abs_rel - 0.5).abs() < 1e-12);
     }
@@ -295,27 +263,14 @@ mod tests {
     #[test]
     fn bad_inputs_are_errors() {
         let o = DepthEvalOptions::default();
-        assert!(matches!(
-            evaluate_depth(&map(&[1.0]), &map(&[1.0, 2.0]), &o),
-            Err(DepthEvalError::SizeMismatch { .. })
-        ));
+        assert!(matches!(evaluate_depth(&map(&[1.0]), &map(&[1.0, 2.0]), &o), Err(DepthEvalError::SizeMismatch { .. })));
         assert!(matches!(
             evaluate_depth(&map(&[f32::NAN]), &map(&[1.0]), &o),
             Err(DepthEvalError::NoValidPixel { .. })
         ));
         let e = evaluate_depth(&map(&[1.0, 2.0]), &map(&[1.0, f32::NAN]), &o).unwrap_err();
-        assert!(
-            matches!(e, DepthEvalError::BadPrediction { x: 1, y: 0, value } if value.is_nan()),
-            "{e}"
-        );
-        let caps = DepthEvalOptions {
-            min_depth: 5.0,
-            max_depth: 1.0,
-            ..o
-        };
-        assert!(matches!(
-            evaluate_depth(&map(&[1.0]), &map(&[1.0]), &caps),
-            Err(DepthEvalError::BadCaps { .. })
-        ));
+        assert!(matches!(e, DepthEvalError::BadPrediction { x: 1, y: 0, value } if value.is_nan()), "{e}");
+        let caps = DepthEvalOptions { min_depth: 5.0, max_depth: 1.0, ..o };
+        assert!(matches!(evaluate_depth(&map(&[1.0]), &map(&[1.0]), &caps), Err(DepthEvalError::BadCaps { .. })));
     }
 }

@@ -22,24 +22,14 @@ pub struct Pair {
 /// sorted.
 pub fn list_files(dir: &Path, exts: &[&str]) -> Result<Vec<PathBuf>, EvalError> {
     if !dir.is_dir() {
-        return Err(EvalError::NotAFolder {
-            path: dir.to_owned(),
-        });
+        return Err(EvalError::NotAFolder { path: dir.to_owned() });
     }
     let mut out = Vec::new();
     let mut stack = vec![dir.to_owned()];
     while let Some(d) = stack.pop() {
-        let entries = std::fs::read_dir(&d).map_err(|reason| EvalError::Io {
-            path: d.clone(),
-            reason,
-        })?;
+        let entries = std::fs::read_dir(&d).map_err(|reason| EvalError::Io { path: d.clone(), reason })?;
         for e in entries {
-            let path = e
-                .map_err(|reason| EvalError::Io {
-                    path: d.clone(),
-                    reason,
-                })?
-                .path();
+            let path = e.map_err(|reason| EvalError::Io { path: d.clone(), reason })?.path();
             if path.is_dir() {
                 stack.push(path);
             } else if has_ext(&path, exts) {
@@ -69,33 +59,21 @@ pub fn pair_files(
     within: Option<&str>,
 ) -> Result<Vec<Pair>, EvalError> {
     if !pred_dir.is_dir() {
-        return Err(EvalError::NotAFolder {
-            path: pred_dir.to_owned(),
-        });
+        return Err(EvalError::NotAFolder { path: pred_dir.to_owned() });
     }
     let mut names = list_files(gt_dir, gt_exts)?;
     if let Some(folder) = within {
         names.retain(|n| n.parent().is_some_and(|p| p.iter().any(|c| c == folder)));
     }
     if names.is_empty() {
-        return Err(EvalError::NoGroundTruth {
-            path: gt_dir.to_owned(),
-            exts: gt_exts.join(", "),
-        });
+        return Err(EvalError::NoGroundTruth { path: gt_dir.to_owned(), exts: gt_exts.join(", ") });
     }
     let mut pairs = Vec::with_capacity(names.len());
     let mut missing = Vec::new();
     for name in names {
-        let found = pred_exts
-            .iter()
-            .map(|e| pred_dir.join(&name).with_extension(e))
-            .find(|p| p.is_file());
+        let found = pred_exts.iter().map(|e| pred_dir.join(&name).with_extension(e)).find(|p| p.is_file());
         match found {
-            Some(pred) => pairs.push(Pair {
-                gt: gt_dir.join(&name),
-                pred,
-                name,
-            }),
+            Some(pred) => pairs.push(Pair { gt: gt_dir.join(&name), pred, name }),
             None => missing.push(name),
         }
     }
@@ -124,25 +102,18 @@ mod tests {
             std::fs::write(gt.path().join(f), b"").unwrap();
         }
         std::fs::write(pred.path().join("a/1.png"), b"").unwrap();
-        let err = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], None)
-            .unwrap_err()
-            .to_string();
+        let err = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], None).unwrap_err().to_string();
         assert!(err.contains("1 of 2") && err.contains("2.exr"), "{err}");
         std::fs::write(pred.path().join("a/2.exr"), b"").unwrap();
         let pairs = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], None).unwrap();
         assert_eq!(pairs.len(), 2);
         assert_eq!(pairs[0].name, PathBuf::from("a/1.exr"));
         assert!(pairs[0].pred.ends_with("a/1.png"));
-        let only_a =
-            pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], Some("a")).unwrap();
+        let only_a = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], Some("a")).unwrap();
         assert_eq!(only_a.len(), 2);
-        let only_b = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], Some("b"))
-            .unwrap_err()
-            .to_string();
+        let only_b = pair_files(gt.path(), pred.path(), &["exr"], &["exr", "png"], Some("b")).unwrap_err().to_string();
         assert!(only_b.contains("no ground-truth"), "{only_b}");
-        let none = pair_files(pred.path(), gt.path(), &["jpg"], &["jpg"], None)
-            .unwrap_err()
-            .to_string();
+        let none = pair_files(pred.path(), gt.path(), &["jpg"], &["jpg"], None).unwrap_err().to_string();
         assert!(none.contains("no ground-truth"), "{none}");
     }
 }

@@ -13,8 +13,8 @@ pub mod report;
 
 pub use ate::{DEFAULT_SNIPPET, compute_ate, mean_std, snippet_ates};
 pub use depth::{
-    DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH, DepthErrors, DepthEvalError, DepthEvalOptions,
-    compute_errors, evaluate_depth, mean_errors,
+    DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH, DepthErrors, DepthEvalError, DepthEvalOptions, compute_errors,
+    evaluate_depth, mean_errors,
 };
 pub use report::{DepthReport, PoseReport, evaluate_depth_dirs, evaluate_pose_dirs};
 

@@ -87,15 +87,9 @@ pub fn evaluate_depth_dirs(
         .map(|p| {
             let gt = read_depth(&p.gt, budget)?;
             let pred = read_depth(&p.pred, budget)?;
-            let result = evaluate_depth(&gt, &pred, opts).map_err(|reason| EvalError::Depth {
-                pred: p.pred.clone(),
-                gt: p.gt.clone(),
-                reason,
-            })?;
-            Ok(ImageEntry {
-                file: p.name.to_string_lossy().into_owned(),
-                result,
-            })
+            let result = evaluate_depth(&gt, &pred, opts)
+                .map_err(|reason| EvalError::Depth { pred: p.pred.clone(), gt: p.gt.clone(), reason })?;
+            Ok(ImageEntry { file: p.name.to_string_lossy().into_owned(), result })
         })
         .collect::<Result<Vec<_>, EvalError>>()?;
     let all: Vec<DepthErrors> = per_image.iter().map(|e| e.result.errors).collect();
@@ -113,15 +107,9 @@ pub fn evaluate_depth_dirs(
 /// prediction of the same relative path under `pred_dir`: the two must list the same frames
 /// (equal counts, timestamps within [`MAX_TIME_DIFFERENCE`]); each is cut into overlapping
 /// snippets of `snippet` poses.
-pub fn evaluate_pose_dirs(
-    gt_dir: &Path,
-    pred_dir: &Path,
-    snippet: usize,
-) -> Result<PoseReport, EvalError> {
+pub fn evaluate_pose_dirs(gt_dir: &Path, pred_dir: &Path, snippet: usize) -> Result<PoseReport, EvalError> {
     if snippet < 2 {
-        return Err(EvalError::Options(format!(
-            "snippet length {snippet} must be at least 2"
-        )));
+        return Err(EvalError::Options(format!("snippet length {snippet} must be at least 2")));
     }
     let pairs = pair_files(gt_dir, pred_dir, &["txt"], &["txt"], None)?;
     let mut all = Vec::new();
@@ -129,23 +117,12 @@ pub fn evaluate_pose_dirs(
     for p in &pairs {
         let gt = read_tum(&p.gt)?;
         let pred = read_tum(&p.pred)?;
-        let mismatch = |message: String| EvalError::PoseMismatch {
-            pred: p.pred.clone(),
-            gt: p.gt.clone(),
-            message,
-        };
+        let mismatch = |message: String| EvalError::PoseMismatch { pred: p.pred.clone(), gt: p.gt.clone(), message };
         if gt.len() != pred.len() {
-            return Err(mismatch(format!(
-                "{} predicted poses for {} ground-truth poses",
-                pred.len(),
-                gt.len()
-            )));
+            return Err(mismatch(format!("{} predicted poses for {} ground-truth poses", pred.len(), gt.len())));
         }
-        if let Some((i, (g, q))) = gt
-            .iter()
-            .zip(&pred)
-            .enumerate()
-            .find(|(_, (g, q))| (g.time - q.time).abs() > MAX_TIME_DIFFERENCE)
+        if let Some((i, (g, q))) =
+            gt.iter().zip(&pred).enumerate().find(|(_, (g, q))| (g.time - q.time).abs() > MAX_TIME_DIFFERENCE)
         {
             return Err(mismatch(format!(
                 "pose {} is at t = {} s in the prediction but {} s in the ground truth",
@@ -155,31 +132,16 @@ pub fn evaluate_pose_dirs(
             )));
         }
         if gt.len() < snippet {
-            return Err(mismatch(format!(
-                "{} poses: fewer than one {snippet}-pose snippet",
-                gt.len()
-            )));
+            return Err(mismatch(format!("{} poses: fewer than one {snippet}-pose snippet", gt.len())));
         }
-        let poses =
-            |v: &[crate::camera::StampedPose]| v.iter().map(|s| s.pose).collect::<Vec<Pose>>();
+        let poses = |v: &[crate::camera::StampedPose]| v.iter().map(|s| s.pose).collect::<Vec<Pose>>();
         let ates = snippet_ates(&poses(&gt), &poses(&pred), snippet);
         let (m, s) = mean_std(&ates);
-        per_file.push(TrajectoryEntry {
-            file: p.name.to_string_lossy().into_owned(),
-            snippets: ates.len(),
-            ate_mean: m,
-            ate_std: s,
-        });
+        per_file.push(TrajectoryEntry { file: p.name.to_string_lossy().into_owned(), snippets: ates.len(), ate_mean: m, ate_std: s });
         all.extend(ates);
     }
     let (ate_mean, ate_std) = mean_std(&all);
-    Ok(PoseReport {
-        snippets: all.len(),
-        snippet_length: snippet,
-        ate_mean,
-        ate_std,
-        per_file,
-    })
+    Ok(PoseReport { snippets: all.len(), snippet_length: snippet, ate_mean, ate_std, per_file })
 }
 
 impl DepthReport {
@@ -214,34 +176,13 @@ impl DepthReport {
 impl PoseReport {
     /// The ATE as a table, per file and overall.
     pub fn table(&self) -> String {
-        let mut s = format!(
-            "pose: {} snippets of {} frames\n",
-            self.snippets, self.snippet_length
-        );
-        let width = self
-            .per_file
-            .iter()
-            .map(|f| f.file.len())
-            .max()
-            .unwrap_or(4)
-            .max(4);
-        let _ = writeln!(
-            s,
-            "{:<width$}{:>10}{:>12}{:>12}",
-            "file", "snippets", "ATE mean", "ATE std"
-        );
+        let mut s = format!("pose: {} snippets of {} frames\n", self.snippets, self.snippet_length);
+        let width = self.per_file.iter().map(|f| f.file.len()).max().unwrap_or(4).max(4);
+        let _ = writeln!(s, "{:<width$}{:>10}{:>12}{:>12}", "file", "snippets", "ATE mean", "ATE std");
         for f in &self.per_file {
-            let _ = writeln!(
-                s,
-                "{:<width$}{:>10}{:>12.4}{:>12.4}",
-                f.file, f.snippets, f.ate_mean, f.ate_std
-            );
+            let _ = writeln!(s, "{:<width$}{:>10}{:>12.4}{:>12.4}", f.file, f.snippets, f.ate_mean, f.ate_std);
         }
-        let _ = writeln!(
-            s,
-            "{:<width$}{:>10}{:>12.4}{:>12.4}",
-            "all", self.snippets, self.ate_mean, self.ate_std
-        );
+        let _ = writeln!(s, "{:<width$}{:>10}{:>12.4}{:>12.4}", "all", self.snippets, self.ate_mean, self.ate_std);
         s
     }
 }

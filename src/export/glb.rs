@@ -78,9 +78,7 @@ fn push_accessor(
 pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
     use json::accessor::{ComponentType, Type};
     if mesh.indices.is_empty() || mesh.positions.is_empty() {
-        return Err(ExportError::Empty {
-            path: path.to_owned(),
-        });
+        return Err(ExportError::Empty { path: path.to_owned() });
     }
     let mut root = json::Root {
         asset: json::Asset {
@@ -113,41 +111,21 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
     attributes.insert(Valid(json::mesh::Semantic::Positions), pos);
 
     if let Some(colors) = &mesh.colors {
-        let clamped: Vec<[f32; 3]> = colors
-            .iter()
-            .map(|c| c.map(|v| v.clamp(0.0, 1.0)))
-            .collect();
+        let clamped: Vec<[f32; 3]> = colors.iter().map(|c| c.map(|v| v.clamp(0.0, 1.0))).collect();
         let view = push_view(&mut root, &mut bin, bytemuck::cast_slice(&clamped), array);
-        let acc = push_accessor(
-            &mut root,
-            view,
-            clamped.len(),
-            ComponentType::F32,
-            Type::Vec3,
-            None,
-        );
+        let acc = push_accessor(&mut root, view, clamped.len(), ComponentType::F32, Type::Vec3, None);
         attributes.insert(Valid(json::mesh::Semantic::Colors(0)), acc);
     }
     let mut base_color_texture = None;
     if let (Some(uvs), Some(texture)) = (&mesh.uvs, &mesh.texture) {
         let view = push_view(&mut root, &mut bin, bytemuck::cast_slice(uvs), array);
-        let acc = push_accessor(
-            &mut root,
-            view,
-            uvs.len(),
-            ComponentType::F32,
-            Type::Vec2,
-            None,
-        );
+        let acc = push_accessor(&mut root, view, uvs.len(), ComponentType::F32, Type::Vec2, None);
         attributes.insert(Valid(json::mesh::Semantic::TexCoords(0)), acc);
 
         let mut png = std::io::Cursor::new(Vec::new());
         texture
             .write_to(&mut png, image::ImageFormat::Png)
-            .map_err(|e| crate::io::OutputError::Encode {
-                path: path.to_owned(),
-                message: e.to_string(),
-            })?;
+            .map_err(|e| crate::io::OutputError::Encode { path: path.to_owned(), message: e.to_string() })?;
         let view = push_view(&mut root, &mut bin, png.get_ref(), None);
         let image = root.push(json::Image {
             buffer_view: Some(view),
@@ -174,12 +152,8 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
             extensions: None,
             extras: Default::default(),
         });
-        base_color_texture = Some(json::texture::Info {
-            index: tex,
-            tex_coord: 0,
-            extensions: None,
-            extras: Default::default(),
-        });
+        base_color_texture =
+            Some(json::texture::Info { index: tex, tex_coord: 0, extensions: None, extras: Default::default() });
     }
 
     let view = push_view(
@@ -188,14 +162,8 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         bytemuck::cast_slice(&mesh.indices),
         Some(json::buffer::Target::ElementArrayBuffer),
     );
-    let indices = push_accessor(
-        &mut root,
-        view,
-        mesh.indices.len(),
-        ComponentType::U32,
-        Type::Scalar,
-        None,
-    );
+    let indices =
+        push_accessor(&mut root, view, mesh.indices.len(), ComponentType::U32, Type::Scalar, None);
 
     let material = root.push(json::Material {
         name: Some("panorama (unlit)".into()),
@@ -244,16 +212,9 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         extensions: None,
         extras: Default::default(),
     });
-    let mesh_node = root.push(json::Node {
-        mesh: Some(gmesh),
-        name: Some("panorama".into()),
-        ..Default::default()
-    });
-    let camera_node = root.push(json::Node {
-        camera: Some(camera),
-        name: Some("viewer".into()),
-        ..Default::default()
-    });
+    let mesh_node = root.push(json::Node { mesh: Some(gmesh), name: Some("panorama".into()), ..Default::default() });
+    let camera_node =
+        root.push(json::Node { camera: Some(camera), name: Some("viewer".into()), ..Default::default() });
     let scene = root.push(json::Scene {
         extensions: None,
         extras: Default::default(),
@@ -270,17 +231,10 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         extensions: None,
         extras: Default::default(),
     });
-    let json_bytes =
-        json::serialize::to_vec(&root).map_err(|e| crate::io::OutputError::Encode {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })?;
+    let json_bytes = json::serialize::to_vec(&root)
+        .map_err(|e| crate::io::OutputError::Encode { path: path.to_owned(), message: e.to_string() })?;
     let glb = gltf::binary::Glb {
-        header: gltf::binary::Header {
-            magic: *b"glTF",
-            version: 2,
-            length: 0,
-        },
+        header: gltf::binary::Header { magic: *b"glTF", version: 2, length: 0 },
         json: json_bytes.into(),
         bin: Some(bin.into()),
     };

@@ -17,27 +17,17 @@ use std::path::Path;
 /// written atomically; if a later file fails, the earlier ones are removed again.
 pub fn write_obj(path: &Path, mesh: &Mesh, force: bool) -> Result<(), ExportError> {
     if mesh.indices.is_empty() || mesh.positions.is_empty() {
-        return Err(ExportError::Empty {
-            path: path.to_owned(),
-        });
+        return Err(ExportError::Empty { path: path.to_owned() });
     }
     let textured = mesh.uvs.is_some() && mesh.texture.is_some();
-    let stem = path
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("mesh")
-        .to_owned();
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh").to_owned();
     let mtl_path = path.with_extension("mtl");
     let png_path = path.with_extension("png");
     let mut written = Vec::new();
     let result = (|| -> Result<(), ExportError> {
         if textured {
             let tex = mesh.texture.as_ref().expect("checked above");
-            crate::pano::write_png(
-                &png_path,
-                force,
-                &image::DynamicImage::ImageRgb8(tex.clone()),
-            )?;
+            crate::pano::write_png(&png_path, force, &image::DynamicImage::ImageRgb8(tex.clone()))?;
             written.push(png_path.clone());
             write_atomic(&mtl_path, force, |w| {
                 write!(
@@ -63,11 +53,7 @@ pub fn write_obj(path: &Path, mesh: &Mesh, force: bool) -> Result<(), ExportErro
 }
 
 fn write_body(w: &mut dyn Write, mesh: &Mesh, textured: bool, stem: &str) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "# cylstereo {} panorama mesh, Y-up frame",
-        env!("CARGO_PKG_VERSION")
-    )?;
+    writeln!(w, "# cylstereo {} panorama mesh, Y-up frame", env!("CARGO_PKG_VERSION"))?;
     if textured {
         writeln!(w, "mtllib {stem}.mtl")?;
     }

@@ -34,9 +34,7 @@ pub enum OutputError {
 /// Fails early if `path` exists and `force` is false, or its folder does not exist.
 pub fn check_output(path: &Path, force: bool) -> Result<(), OutputError> {
     if path.exists() && !force {
-        return Err(OutputError::Exists {
-            path: path.to_owned(),
-        });
+        return Err(OutputError::Exists { path: path.to_owned() });
     }
     let dir = parent_dir(path);
     if !dir.is_dir() {
@@ -59,22 +57,18 @@ where
     F: FnOnce(&mut dyn Write) -> Result<(), String>,
 {
     check_output(path, force)?;
-    let io_err = |source| OutputError::Io {
-        path: path.to_owned(),
-        source,
-    };
+    let io_err = |source| OutputError::Io { path: path.to_owned(), source };
     let mut builder = tempfile::Builder::new();
     builder.prefix(".cylstereo-").suffix(".partial");
     // Temporary files are owner-only by default; outputs get the usual 0666 minus the umask.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let tmp = builder.tempfile_in(parent_dir(path)).map_err(io_err)?;
+    let tmp = builder
+        .tempfile_in(parent_dir(path))
+        .map_err(io_err)?;
     {
         let mut w = BufWriter::new(tmp.as_file());
-        write(&mut w).map_err(|message| OutputError::Encode {
-            path: path.to_owned(),
-            message,
-        })?;
+        write(&mut w).map_err(|message| OutputError::Encode { path: path.to_owned(), message })?;
         w.flush().map_err(io_err)?;
     }
     if force {
@@ -83,9 +77,7 @@ where
         // Refuses to replace a file that appeared since the check above.
         tmp.persist_noclobber(path).map_err(|e| {
             if e.error.kind() == std::io::ErrorKind::AlreadyExists {
-                OutputError::Exists {
-                    path: path.to_owned(),
-                }
+                OutputError::Exists { path: path.to_owned() }
             } else {
                 io_err(e.error)
             }
@@ -144,10 +136,7 @@ mod tests {
         })
         .unwrap();
         // Group and others can read unless the umask forbids it (CI umasks are 022 or 002).
-        assert_eq!(
-            std::fs::metadata(&out).unwrap().permissions().mode() & 0o044,
-            0o044
-        );
+        assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o044, 0o044);
     }
 
     #[test]

@@ -32,18 +32,14 @@ pub struct MemoryBudget {
 
 impl Default for MemoryBudget {
     fn default() -> Self {
-        Self {
-            bytes: DEFAULT_BUDGET_BYTES,
-        }
+        Self { bytes: DEFAULT_BUDGET_BYTES }
     }
 }
 
 impl MemoryBudget {
     /// A budget of `mib` mebibytes.
     pub fn from_mib(mib: u64) -> Self {
-        Self {
-            bytes: mib.saturating_mul(1 << 20),
-        }
+        Self { bytes: mib.saturating_mul(1 << 20) }
     }
 
     /// Checks that `count` items of `item_bytes` each fit; `what` and `path` name them in the error.

@@ -76,11 +76,7 @@ struct GridVertex {
 /// let mesh = build_mesh(&pano, &depth, &opts).unwrap();
 /// assert_eq!(mesh.triangle_count(), 2 * 16 * 3); // 2·W·(H−1): the seam is closed
 /// ```
-pub fn build_mesh(
-    pano: &Panorama,
-    depth: &DepthMap,
-    opts: &MeshOptions,
-) -> Result<Mesh, MeshError> {
+pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Result<Mesh, MeshError> {
     let (w, h) = pano.size();
     depth.check_size(&pano.source, w, h)?;
     depth.validate_with(&pano.source, opts.allow_missing)?;
@@ -106,11 +102,7 @@ pub fn build_mesh(
                 let d = depth.get(x, y);
                 let valid = d.is_finite() && d > 0.0 && hh.is_finite();
                 let (s, c) = (theta as f32).sin_cos();
-                let p = if valid {
-                    Vec3::new(s, hh as f32, c) * d
-                } else {
-                    Vec3::ZERO
-                };
+                let p = if valid { Vec3::new(s, hh as f32, c) * d } else { Vec3::ZERO };
                 GridVertex { p, d, valid }
             })
         })
@@ -143,11 +135,7 @@ pub fn build_mesh(
             }
             if let Some(t) = uvs.as_mut() {
                 // The duplicated seam column sits one full turn to the right.
-                let xf = if i >= xs.len() {
-                    f64::from(w)
-                } else {
-                    f64::from(x)
-                };
+                let xf = if i >= xs.len() { f64::from(w) } else { f64::from(x) };
                 t.push([
                     ((xf + 0.5) / f64::from(w)) as f32,
                     ((f64::from(y) + 0.5) / f64::from(h)) as f32,
@@ -176,37 +164,14 @@ pub fn build_mesh(
                         .then(|| t.map(|k| remap[k]))
                 };
                 // Wound so the normal faces the origin (see `Mesh`).
-                [tri([a, c, b]), tri([b, c, d])]
-                    .into_iter()
-                    .flatten()
-                    .flatten()
+                [tri([a, c, b]), tri([b, c, d])].into_iter().flatten().flatten()
             })
         })
         .collect();
 
     if opts.caps {
-        add_cap(
-            &grid,
-            &remap,
-            0,
-            nc,
-            false,
-            &mut positions,
-            &mut colors,
-            &mut uvs,
-            &mut indices,
-        );
-        add_cap(
-            &grid,
-            &remap,
-            ys.len() - 1,
-            nc,
-            true,
-            &mut positions,
-            &mut colors,
-            &mut uvs,
-            &mut indices,
-        );
+        add_cap(&grid, &remap, 0, nc, false, &mut positions, &mut colors, &mut uvs, &mut indices);
+        add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
     }
 
     let texture = textured.then(|| image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8());
@@ -262,11 +227,7 @@ fn add_cap(
         let (p, q) = (row * nc + i, row * nc + (i + 1) % nc);
         if grid[p].valid && grid[q].valid {
             let (p, q) = (remap[p], remap[q]);
-            indices.extend_from_slice(&if bottom {
-                [centre, q, p]
-            } else {
-                [centre, p, q]
-            });
+            indices.extend_from_slice(&if bottom { [centre, q, p] } else { [centre, p, q] });
         }
     }
 }

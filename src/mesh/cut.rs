@@ -24,19 +24,13 @@ pub struct CutOptions {
 
 impl Default for CutOptions {
     fn default() -> Self {
-        Self {
-            max_depth_ratio: Some(1.3),
-            max_grazing_deg: Some(88.0),
-        }
+        Self { max_depth_ratio: Some(1.3), max_grazing_deg: Some(88.0) }
     }
 }
 
 impl CutOptions {
     /// No cutting: every grid triangle is kept.
-    pub const NONE: Self = Self {
-        max_depth_ratio: None,
-        max_grazing_deg: None,
-    };
+    pub const NONE: Self = Self { max_depth_ratio: None, max_grazing_deg: None };
 
     /// True when the triangle `(a, b, c)` with axis distances `d` is kept; degenerate
     /// (zero-area) triangles are only kept when no test is enabled.
@@ -71,11 +65,7 @@ mod tests {
     #[test]
     fn frontal_kept_edge_dropped() {
         let o = CutOptions::default();
-        let (a, b, c) = (
-            Vec3::new(-0.1, -0.1, 1.0),
-            Vec3::new(0.1, -0.1, 1.0),
-            Vec3::new(-0.1, 0.1, 1.0),
-        );
+        let (a, b, c) = (Vec3::new(-0.1, -0.1, 1.0), Vec3::new(0.1, -0.1, 1.0), Vec3::new(-0.1, 0.1, 1.0));
         assert!(o.keep(a, b, c, [1.0, 1.0, 1.0]));
         // Same directions, one vertex pushed far behind: a depth edge.
         assert!(!o.keep(a, b * 3.0, c, [1.0, 3.0, 1.0]));
@@ -84,16 +74,9 @@ mod tests {
 
     #[test]
     fn grazing_alone_catches_smooth_ramps() {
-        let o = CutOptions {
-            max_depth_ratio: None,
-            max_grazing_deg: Some(80.0),
-        };
+        let o = CutOptions { max_depth_ratio: None, max_grazing_deg: Some(80.0) };
         // A thin sheet almost along the view ray (+Z).
-        let (a, b, c) = (
-            Vec3::new(0.0, 0.0, 1.0),
-            Vec3::new(0.01, 0.0, 2.0),
-            Vec3::new(0.0, 0.01, 1.0),
-        );
+        let (a, b, c) = (Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.01, 0.0, 2.0), Vec3::new(0.0, 0.01, 1.0));
         assert!(!o.keep(a, b, c, [1.0, 2.0, 1.0]));
     }
 

@@ -74,10 +74,7 @@ struct Part {
 
 /// Loads `path` (`.obj`, `.gltf`, `.glb`) as one mesh in the camera frame.
 pub fn load_mesh(path: &Path) -> Result<Mesh, LoadError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let (parts, images) = match ext.as_deref() {
         Some("obj") => load_obj(path)?,
         Some("gltf" | "glb") => load_gltf(path)?,
@@ -88,15 +85,8 @@ pub fn load_mesh(path: &Path) -> Result<Mesh, LoadError> {
 
 /// Reads an OBJ with its materials; textures are loaded relative to the OBJ's folder.
 fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
-    let err = |reason: String| LoadError::Obj {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
+    let err = |reason: String| LoadError::Obj { path: path.to_path_buf(), reason };
+    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
     let (models, materials) = tobj::load_obj(path, &opts).map_err(|e| err(e.to_string()))?;
     let materials = materials.map_err(|e| err(format!("material library: {e}")))?;
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -122,21 +112,12 @@ fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
         let m = model.mesh;
         let material = m.material_id.and_then(|i| materials.get(i));
         let kd = material.and_then(|mat| mat.diffuse).unwrap_or([1.0; 3]);
-        let texture = m
-            .material_id
-            .and_then(|i| image_of.get(i).copied().flatten());
+        let texture = m.material_id.and_then(|i| image_of.get(i).copied().flatten());
         let n = m.positions.len() / 3;
-        let positions = m
-            .positions
-            .chunks_exact(3)
-            .map(|p| from_gltf_frame([p[0], p[1], p[2]]))
-            .collect();
+        let positions = m.positions.chunks_exact(3).map(|p| from_gltf_frame([p[0], p[1], p[2]])).collect();
         let colors = (0..n)
             .map(|i| {
-                let c = m
-                    .vertex_color
-                    .get(3 * i..3 * i + 3)
-                    .map_or([1.0; 3], |c| [c[0], c[1], c[2]]);
+                let c = m.vertex_color.get(3 * i..3 * i + 3).map_or([1.0; 3], |c| [c[0], c[1], c[2]]);
                 [0, 1, 2].map(|k| srgb_to_linear(c[k]) * kd[k])
             })
             .collect();
@@ -160,10 +141,7 @@ fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
 
 /// Reads a glTF or GLB with its buffers and images, applying the default scene's transforms.
 fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
-    let err = |reason: String| LoadError::Gltf {
-        path: path.to_path_buf(),
-        reason,
-    };
+    let err = |reason: String| LoadError::Gltf { path: path.to_path_buf(), reason };
     let (doc, buffers, gimages) = gltf::import(path).map_err(|e| err(e.to_string()))?;
     let images = gimages
         .iter()
@@ -176,10 +154,7 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let scene = doc
-        .default_scene()
-        .or_else(|| doc.scenes().next())
-        .ok_or_else(|| err("no scene".into()))?;
+    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| err("no scene".into()))?;
     let mut parts = Vec::new();
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     while let Some((node, parent)) = stack.pop() {
@@ -206,29 +181,18 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
                 Some(c) => c.into_rgb_f32().collect(),
                 None => vec![[1.0; 3]; n],
             };
-            let colors = base
-                .iter()
-                .map(|c| [0, 1, 2].map(|k| c[k] * factor[k]))
-                .collect();
+            let colors = base.iter().map(|c| [0, 1, 2].map(|k| c[k] * factor[k])).collect();
             let info = pbr.base_color_texture();
             let texture = info.as_ref().map(|t| t.texture().source().index());
             let uvs = match (&info, texture) {
-                (Some(t), Some(_)) => reader
-                    .read_tex_coords(t.tex_coord())
-                    .map(|u| u.into_f32().collect()),
+                (Some(t), Some(_)) => reader.read_tex_coords(t.tex_coord()).map(|u| u.into_f32().collect()),
                 _ => None,
             };
             let indices = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..n as u32).collect(),
             };
-            parts.push(Part {
-                positions,
-                colors,
-                uvs,
-                texture: texture.filter(|_| info.is_some()),
-                indices,
-            });
+            parts.push(Part { positions, colors, uvs, texture: texture.filter(|_| info.is_some()), indices });
         }
     }
     Ok((parts, images))
@@ -263,16 +227,8 @@ struct LinearTexture {
 
 impl LinearTexture {
     fn new(img: &RgbImage) -> Self {
-        let data = img
-            .as_raw()
-            .iter()
-            .map(|&c| srgb_to_linear(f32::from(c) / 255.0))
-            .collect();
-        Self {
-            width: img.width(),
-            height: img.height(),
-            data,
-        }
+        let data = img.as_raw().iter().map(|&c| srgb_to_linear(f32::from(c) / 255.0)).collect();
+        Self { width: img.width(), height: img.height(), data }
     }
 
     /// Bilinear linear-RGB lookup at `uv` (u wraps, v clamps; texel centres at `(i + ½)/size`).
@@ -285,15 +241,9 @@ impl LinearTexture {
 
 /// Concatenates `parts` into one mesh, checking indices and positions.
 fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, LoadError> {
-    let invalid = |reason: String| LoadError::Invalid {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let textures: std::collections::BTreeSet<usize> = parts
-        .iter()
-        .filter(|p| p.uvs.is_some())
-        .filter_map(|p| p.texture)
-        .collect();
+    let invalid = |reason: String| LoadError::Invalid { path: path.to_path_buf(), reason };
+    let textures: std::collections::BTreeSet<usize> =
+        parts.iter().filter(|p| p.uvs.is_some()).filter_map(|p| p.texture).collect();
     // One shared texture is kept as a texture (only if every part uses it); else bake.
     let keep = match (textures.len(), parts.iter().all(|p| p.uvs.is_some())) {
         (1, true) => textures.first().copied(),
@@ -311,41 +261,32 @@ fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, Loa
             .then(|| LinearTexture::new(img))
         })
         .collect();
-    let mut mesh = Mesh {
-        colors: Some(Vec::new()),
-        ..Default::default()
-    };
+    let mut mesh = Mesh { colors: Some(Vec::new()), ..Default::default() };
     let mut uvs = Vec::new();
     for part in parts {
         let base = mesh.positions.len() as u32;
         let n = part.positions.len();
         if let Some(&bad) = part.indices.iter().find(|&&i| i as usize >= n) {
-            return Err(invalid(format!(
-                "index {bad} points past the {n} vertices of its primitive"
-            )));
+            return Err(invalid(format!("index {bad} points past the {n} vertices of its primitive")));
         }
         if part.positions.iter().flatten().any(|v| !v.is_finite()) {
             return Err(invalid("a vertex position is not finite".into()));
         }
         let colors = mesh.colors.as_mut().expect("set above");
-        match (
-            &part.uvs,
-            part.texture
-                .and_then(|t| linear.get(t))
-                .and_then(Option::as_ref),
-        ) {
-            (Some(t), Some(tex)) => colors.extend(part.colors.iter().zip(t).map(|(c, &uv)| {
-                let s = tex.sample(uv);
-                [c[0] * s[0], c[1] * s[1], c[2] * s[2]]
-            })),
+        match (&part.uvs, part.texture.and_then(|t| linear.get(t)).and_then(Option::as_ref)) {
+            (Some(t), Some(tex)) => colors.extend(
+                part.colors.iter().zip(t).map(|(c, &uv)| {
+                    let s = tex.sample(uv);
+                    [c[0] * s[0], c[1] * s[1], c[2] * s[2]]
+                }),
+            ),
             _ => colors.extend(&part.colors),
         }
         if keep.is_some() {
             uvs.extend(part.uvs.as_deref().unwrap_or(&[]));
         }
         mesh.positions.extend(part.positions);
-        mesh.indices
-            .extend(part.indices.chunks_exact(3).flatten().map(|i| i + base));
+        mesh.indices.extend(part.indices.chunks_exact(3).flatten().map(|i| i + base));
     }
     if mesh.indices.is_empty() {
         return Err(LoadError::Empty(path.to_path_buf()));
@@ -376,9 +317,6 @@ mod tests {
 
     #[test]
     fn unknown_extension_is_an_error() {
-        assert!(matches!(
-            load_mesh(Path::new("scene.ply")),
-            Err(LoadError::Format(_))
-        ));
+        assert!(matches!(load_mesh(Path::new("scene.ply")), Err(LoadError::Format(_))));
     }
 }

@@ -48,16 +48,12 @@ impl Mesh {
     /// Axis-aligned bounds `(min, max)` of the positions; `None` for an empty mesh.
     pub fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
         let first = *self.positions.first()?;
-        Some(
-            self.positions
-                .iter()
-                .fold((first, first), |(mut lo, mut hi), p| {
-                    for i in 0..3 {
-                        lo[i] = lo[i].min(p[i]);
-                        hi[i] = hi[i].max(p[i]);
-                    }
-                    (lo, hi)
-                }),
-        )
+        Some(self.positions.iter().fold((first, first), |(mut lo, mut hi), p| {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+            (lo, hi)
+        }))
     }
 }

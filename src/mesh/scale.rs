@@ -57,11 +57,7 @@ pub struct ScaleOptions {
 
 impl Default for ScaleOptions {
     fn default() -> Self {
-        Self {
-            scale: None,
-            camera_height: 1.6,
-            median_distance: 4.0,
-        }
+        Self { scale: None, camera_height: 1.6, median_distance: 4.0 }
     }
 }
 
@@ -99,20 +95,14 @@ impl std::fmt::Display for Scale {
         let s = self.metres_per_unit;
         match self.source {
             ScaleSource::Given => write!(f, "{s:.4} m per depth unit (given)"),
-            ScaleSource::Ground {
-                ground_distance,
-                inlier_fraction,
-            } => write!(
+            ScaleSource::Ground { ground_distance, inlier_fraction } => write!(
                 f,
                 "{s:.4} m per depth unit (ground plane {ground_distance:.3} units below the \
                  camera, {:.0}% of ground points fit)",
                 inlier_fraction * 100.0
             ),
             ScaleSource::Median { median } => {
-                write!(
-                    f,
-                    "{s:.4} m per depth unit (no ground found; median depth {median:.3} units)"
-                )
+                write!(f, "{s:.4} m per depth unit (no ground found; median depth {median:.3} units)")
             }
         }
     }
@@ -136,26 +126,16 @@ impl std::fmt::Display for Scale {
 /// ```
 pub fn estimate_scale(camera: &PanoCamera, depth: &DepthMap, opts: &ScaleOptions) -> Option<Scale> {
     if let Some(s) = opts.scale {
-        return Some(Scale {
-            metres_per_unit: s,
-            source: ScaleSource::Given,
-        });
+        return Some(Scale { metres_per_unit: s, source: ScaleSource::Given });
     }
-    if let Some((ground_distance, inlier_fraction)) = fit_ground(&ground_candidates(camera, depth))
-    {
+    if let Some((ground_distance, inlier_fraction)) = fit_ground(&ground_candidates(camera, depth)) {
         return Some(Scale {
             metres_per_unit: opts.camera_height / ground_distance,
-            source: ScaleSource::Ground {
-                ground_distance,
-                inlier_fraction,
-            },
+            source: ScaleSource::Ground { ground_distance, inlier_fraction },
         });
     }
     let median = f64::from(depth.median()?);
-    Some(Scale {
-        metres_per_unit: opts.median_distance / median,
-        source: ScaleSource::Median { median },
-    })
+    Some(Scale { metres_per_unit: opts.median_distance / median, source: ScaleSource::Median { median } })
 }
 
 /// Points of valid depth at least [`MIN_GROUND_H`] below the horizon, evenly subsampled to at
@@ -198,10 +178,7 @@ fn fit_ground(points: &[DVec3]) -> Option<(f64, f64)> {
         if normal.y < max_tilt_cos || g <= 0.0 {
             continue;
         }
-        let count = points
-            .iter()
-            .filter(|p| (normal.dot(**p) - g).abs() < INLIER_REL * g)
-            .count();
+        let count = points.iter().filter(|p| (normal.dot(**p) - g).abs() < INLIER_REL * g).count();
         if best.is_none_or(|(k, _, _)| count > k) {
             best = Some((count, normal, g));
         }
@@ -211,11 +188,7 @@ fn fit_ground(points: &[DVec3]) -> Option<(f64, f64)> {
     if fraction < MIN_INLIER_FRACTION {
         return None;
     }
-    let inliers: Vec<DVec3> = points
-        .iter()
-        .copied()
-        .filter(|p| (normal.dot(*p) - g).abs() < INLIER_REL * g)
-        .collect();
+    let inliers: Vec<DVec3> = points.iter().copied().filter(|p| (normal.dot(*p) - g).abs() < INLIER_REL * g).collect();
     let (normal, g) = refine_plane(&inliers).unwrap_or((normal, g));
     (normal.y >= max_tilt_cos && g > 0.0).then_some((g, fraction))
 }
@@ -262,23 +235,9 @@ mod tests {
     #[test]
     fn given_scale_wins() {
         let cam = Cylinder::new(32, 16, 1.0).unwrap();
-        let opts = ScaleOptions {
-            scale: Some(0.5),
-            ..Default::default()
-        };
-        let s = estimate_scale(
-            &PanoCamera::Cylinder(cam),
-            &floor_depth(&cam, 1.0, 3.0),
-            &opts,
-        )
-        .unwrap();
-        assert_eq!(
-            s,
-            Scale {
-                metres_per_unit: 0.5,
-                source: ScaleSource::Given
-            }
-        );
+        let opts = ScaleOptions { scale: Some(0.5), ..Default::default() };
+        let s = estimate_scale(&PanoCamera::Cylinder(cam), &floor_depth(&cam, 1.0, 3.0), &opts).unwrap();
+        assert_eq!(s, Scale { metres_per_unit: 0.5, source: ScaleSource::Given });
     }
 
     #[test]
@@ -290,8 +249,7 @@ mod tests {
             let h = phi.tan();
             if h > 2.0 / 6.0 { (2.0 / h) as f32 } else { 6.0 }
         });
-        let s =
-            estimate_scale(&PanoCamera::Equirect(eq), &depth, &ScaleOptions::default()).unwrap();
+        let s = estimate_scale(&PanoCamera::Equirect(eq), &depth, &ScaleOptions::default()).unwrap();
         assert!((s.metres_per_unit - 0.8).abs() < 1e-3, "{s}");
     }
 
@@ -306,8 +264,7 @@ mod tests {
             let t = 1.0 / n.dot(ray);
             if t > 0.0 && t < 20.0 { t as f32 } else { 20.0 }
         });
-        let s =
-            estimate_scale(&PanoCamera::Cylinder(cam), &depth, &ScaleOptions::default()).unwrap();
+        let s = estimate_scale(&PanoCamera::Cylinder(cam), &depth, &ScaleOptions::default()).unwrap();
         assert!(matches!(s.source, ScaleSource::Median { .. }), "{s}");
         let median = f64::from(depth.median().unwrap());
         assert!((s.metres_per_unit - 4.0 / median).abs() < 1e-9);
@@ -317,20 +274,14 @@ mod tests {
     fn no_valid_depth_gives_none() {
         let cam = Cylinder::new(8, 4, 1.0).unwrap();
         let depth = DepthMap::filled(8, 4, f32::NAN);
-        assert!(
-            estimate_scale(&PanoCamera::Cylinder(cam), &depth, &ScaleOptions::default()).is_none()
-        );
+        assert!(estimate_scale(&PanoCamera::Cylinder(cam), &depth, &ScaleOptions::default()).is_none());
     }
 
     #[test]
     fn too_few_ground_points_fall_back() {
         // 8×4 pixels leave fewer than MIN_POINTS below 20°.
         let cam = Cylinder::new(8, 4, 1.0).unwrap();
-        let s = estimate_scale(
-            &PanoCamera::Cylinder(cam),
-            &floor_depth(&cam, 1.0, 3.0),
-            &ScaleOptions::default(),
-        );
+        let s = estimate_scale(&PanoCamera::Cylinder(cam), &floor_depth(&cam, 1.0, 3.0), &ScaleOptions::default());
         assert!(matches!(s.unwrap().source, ScaleSource::Median { .. }));
     }
 }

@@ -61,11 +61,7 @@ pub struct DepthMap {
 impl DepthMap {
     /// A map filled with `value`.
     pub fn filled(width: u32, height: u32, value: f32) -> Self {
-        Self {
-            width,
-            height,
-            data: vec![value; width as usize * height as usize],
-        }
+        Self { width, height, data: vec![value; width as usize * height as usize] }
     }
 
     /// A map from a function of the pixel `(x, y)`.
@@ -76,11 +72,7 @@ impl DepthMap {
                 data.push(f(x, y));
             }
         }
-        Self {
-            width,
-            height,
-            data,
-        }
+        Self { width, height, data }
     }
 
     /// The value at `(x, y)`.
@@ -99,19 +91,10 @@ impl DepthMap {
     pub fn validate_with(&self, path: &Path, allow_missing: bool) -> Result<(), DepthError> {
         let bad = |i: usize, value: f32| {
             let w = self.width as usize;
-            Err(DepthError::BadValue {
-                path: path.to_owned(),
-                x: (i % w) as u32,
-                y: (i / w) as u32,
-                value,
-            })
+            Err(DepthError::BadValue { path: path.to_owned(), x: (i % w) as u32, y: (i / w) as u32, value })
         };
         let mut any = false;
-        for (r, row) in self
-            .data
-            .chunks_exact(self.width.max(1) as usize)
-            .enumerate()
-        {
+        for (r, row) in self.data.chunks_exact(self.width.max(1) as usize).enumerate() {
             let base = r * self.width as usize;
             let nan_row = row.iter().all(|v| v.is_nan());
             for (i, &v) in row.iter().enumerate() {
@@ -127,13 +110,7 @@ impl DepthMap {
                 any = true;
             }
         }
-        if any {
-            Ok(())
-        } else {
-            Err(DepthError::Empty {
-                path: path.to_owned(),
-            })
-        }
+        if any { Ok(()) } else { Err(DepthError::Empty { path: path.to_owned() }) }
     }
 
     /// Checks the map is `width×height`.
@@ -152,12 +129,7 @@ impl DepthMap {
 
     /// Median of the valid values (`None` if there is none).
     pub fn median(&self) -> Option<f32> {
-        let mut v: Vec<f32> = self
-            .data
-            .iter()
-            .copied()
-            .filter(|d| d.is_finite())
-            .collect();
+        let mut v: Vec<f32> = self.data.iter().copied().filter(|d| d.is_finite()).collect();
         if v.is_empty() {
             return None;
         }
@@ -175,15 +147,7 @@ mod tests {
         let mut d = DepthMap::filled(3, 2, 1.0);
         d.data[4] = -2.0;
         let e = d.validate(Path::new("d.exr")).unwrap_err();
-        assert_eq!(
-            e,
-            DepthError::BadValue {
-                path: "d.exr".into(),
-                x: 1,
-                y: 1,
-                value: -2.0
-            }
-        );
+        assert_eq!(e, DepthError::BadValue { path: "d.exr".into(), x: 1, y: 1, value: -2.0 });
         d.data[4] = f32::INFINITY;
         assert!(d.validate(Path::new("d.exr")).is_err());
         d.data[4] = f32::NAN;
@@ -191,14 +155,7 @@ mod tests {
         assert!(d.validate_with(Path::new("d.exr"), true).is_ok());
         d.data[3] = f32::NAN;
         d.data[5] = f32::NAN;
-        assert!(
-            d.validate(Path::new("d.exr")).is_ok(),
-            "a whole NaN row is allowed"
-        );
-        assert!(
-            DepthMap::filled(2, 2, f32::NAN)
-                .validate(Path::new("d"))
-                .is_err()
-        );
+        assert!(d.validate(Path::new("d.exr")).is_ok(), "a whole NaN row is allowed");
+        assert!(DepthMap::filled(2, 2, f32::NAN).validate(Path::new("d")).is_err());
     }
 }

@@ -12,8 +12,7 @@ use super::write_png;
 use crate::io::{MemoryBudget, OutputError, write_atomic};
 use exr::prelude::traits::*;
 use exr::prelude::{
-    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, MetaData,
-    SmallVec,
+    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, MetaData, SmallVec,
 };
 use std::path::Path;
 
@@ -40,44 +39,25 @@ pub enum DepthReadError {
 }
 
 fn decode_err(path: &Path, message: impl std::fmt::Display) -> DepthReadError {
-    DepthReadError::Decode {
-        path: path.to_owned(),
-        message: message.to_string(),
-    }
+    DepthReadError::Decode { path: path.to_owned(), message: message.to_string() }
 }
 
 /// Reads a depth map, choosing the format by extension (`.exr` or `.png`).
 pub fn read_depth(path: &Path, budget: MemoryBudget) -> Result<DepthMap, DepthReadError> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("exr") => read_depth_exr(path, budget),
         Some("png") => read_depth_png16(path, budget),
-        _ => Err(decode_err(
-            path,
-            "unknown depth format: use a .exr (float32) or 16-bit .png file",
-        )),
+        _ => Err(decode_err(path, "unknown depth format: use a .exr (float32) or 16-bit .png file")),
     }
 }
 
 /// Reads a single-channel float EXR depth map.
 pub fn read_depth_exr(path: &Path, budget: MemoryBudget) -> Result<DepthMap, DepthReadError> {
     let meta = MetaData::read_from_file(path, false).map_err(|e| decode_err(path, e))?;
-    let header = meta
-        .headers
-        .first()
-        .ok_or_else(|| decode_err(path, "no image layer"))?;
+    let header = meta.headers.first().ok_or_else(|| decode_err(path, "no image layer"))?;
     let size = header.layer_size;
     let channels = header.channels.list.len() as u64;
-    budget.check(
-        path,
-        "the depth map",
-        (size.0 * size.1) as u64,
-        4 * channels.max(1) + 4,
-    )?;
+    budget.check(path, "the depth map", (size.0 * size.1) as u64, 4 * channels.max(1) + 4)?;
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -100,16 +80,9 @@ pub fn read_depth_exr(path: &Path, budget: MemoryBudget) -> Result<DepthMap, Dep
     let (w, h) = (image.layer_data.size.0, image.layer_data.size.1);
     let data: Vec<f32> = channel.sample_data.values_as_f32().collect();
     if data.len() != w * h || w == 0 || h == 0 {
-        return Err(decode_err(
-            path,
-            "channel size does not match the layer size",
-        ));
+        return Err(decode_err(path, "channel size does not match the layer size"));
     }
-    Ok(DepthMap {
-        width: w as u32,
-        height: h as u32,
-        data,
-    })
+    Ok(DepthMap { width: w as u32, height: h as u32, data })
 }
 
 /// Writes `depth` as a float32 EXR with one channel `Z` (atomic; `force` allows overwriting).
@@ -124,10 +97,7 @@ pub fn write_depth_exr(path: &Path, depth: &DepthMap, force: bool) -> Result<(),
             AnyChannels::sort(SmallVec::from_vec(vec![channel])),
         );
         let mut buf = std::io::Cursor::new(Vec::new());
-        Image::from_layer(layer)
-            .write()
-            .to_buffered(&mut buf)
-            .map_err(|e| e.to_string())?;
+        Image::from_layer(layer).write().to_buffered(&mut buf).map_err(|e| e.to_string())?;
         w.write_all(buf.get_ref()).map_err(|e| e.to_string())
     })
 }
@@ -141,10 +111,7 @@ pub fn read_depth_png16(path: &Path, budget: MemoryBudget) -> Result<DepthMap, D
     let image::DynamicImage::ImageLuma16(gray) = img else {
         return Err(decode_err(
             path,
-            format!(
-                "expected a 16-bit grayscale PNG depth map, found {:?}",
-                img.color()
-            ),
+            format!("expected a 16-bit grayscale PNG depth map, found {:?}", img.color()),
         ));
     };
     let data = gray
@@ -158,11 +125,7 @@ pub fn read_depth_png16(path: &Path, budget: MemoryBudget) -> Result<DepthMap, D
             }
         })
         .collect();
-    Ok(DepthMap {
-        width: w,
-        height: h,
-        data,
-    })
+    Ok(DepthMap { width: w, height: h, data })
 }
 
 /// Writes `depth` as a 16-bit PNG (`value = round(d · 256)`, saturating; unknown → 0).
@@ -191,22 +154,15 @@ pub fn write_depth_preview(path: &Path, depth: &DepthMap, force: bool) -> Result
 
 /// The preview image: Turbo colour map of `1/d` normalised between its 2nd and 98th percentiles.
 pub fn depth_preview(depth: &DepthMap) -> image::RgbImage {
-    let mut inv: Vec<f32> = depth
-        .data
-        .iter()
-        .filter(|d| d.is_finite() && **d > 0.0)
-        .map(|d| 1.0 / d)
-        .collect();
+    let mut inv: Vec<f32> =
+        depth.data.iter().filter(|d| d.is_finite() && **d > 0.0).map(|d| 1.0 / d).collect();
     let (lo, hi) = if inv.is_empty() {
         (0.0, 1.0)
     } else {
         let n = inv.len() - 1;
-        let lo = *inv
-            .select_nth_unstable_by((n as f64 * PREVIEW_CLIP) as usize, f32::total_cmp)
-            .1;
-        let hi = *inv
-            .select_nth_unstable_by((n as f64 * (1.0 - PREVIEW_CLIP)) as usize, f32::total_cmp)
-            .1;
+        let lo = *inv.select_nth_unstable_by((n as f64 * PREVIEW_CLIP) as usize, f32::total_cmp).1;
+        let hi =
+            *inv.select_nth_unstable_by((n as f64 * (1.0 - PREVIEW_CLIP)) as usize, f32::total_cmp).1;
         (lo, if hi > lo { hi } else { lo + 1e-6 })
     };
     let mut img = image::RgbImage::new(depth.width, depth.height);
@@ -228,18 +184,9 @@ fn turbo(t: f32) -> [f32; 3] {
         a.iter().zip(&v4).map(|(x, y)| x * y).sum::<f32>() + b[0] * v2[0] + b[1] * v2[1]
     };
     [
-        dot(
-            [0.135_721_38, 4.615_392_6, -42.660_324, 132.131_08],
-            [-152.942_4, 59.286_38],
-        ),
-        dot(
-            [0.091_402_61, 2.194_188_4, 4.842_966_6, -14.185_033],
-            [4.277_298_6, 2.829_566],
-        ),
-        dot(
-            [0.106_673_3, 12.641_946, -60.582_05, 110.362_77],
-            [-89.903_11, 27.348_25],
-        ),
+        dot([0.135_721_38, 4.615_392_6, -42.660_324, 132.131_08], [-152.942_4, 59.286_38]),
+        dot([0.091_402_61, 2.194_188_4, 4.842_966_6, -14.185_033], [4.277_298_6, 2.829_566]),
+        dot([0.106_673_3, 12.641_946, -60.582_05, 110.362_77], [-89.903_11, 27.348_25]),
     ]
 }
 

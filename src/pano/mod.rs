@@ -43,12 +43,7 @@ pub struct Panorama {
 impl Panorama {
     /// Wraps an sRGB image already in memory (no HDR data).
     pub fn from_srgb(camera: PanoCamera, image: Rgb32FImage) -> Self {
-        Self {
-            camera,
-            image,
-            linear: None,
-            source: PathBuf::from("<memory>"),
-        }
+        Self { camera, image, linear: None, source: PathBuf::from("<memory>") }
     }
 
     /// `(width, height)`.

@@ -92,39 +92,21 @@ pub fn detect_projection(
     if (aspect / 2.0 - 1.0).abs() <= EQUIRECT_ASPECT_TOLERANCE {
         Ok(ProjectionKind::Equirect)
     } else {
-        Err(PanoError::Aspect {
-            path: path.to_owned(),
-            width,
-            height,
-            aspect,
-        })
+        Err(PanoError::Aspect { path: path.to_owned(), width, height, aspect })
     }
 }
 
 /// Reads and decodes a panorama, checking the memory budget before decoding pixels.
 pub fn read_panorama(path: &Path, opts: &ReadOptions) -> Result<Panorama, PanoError> {
-    let decode_err = |message: String| PanoError::Decode {
-        path: path.to_owned(),
-        message,
-    };
+    let decode_err = |message: String| PanoError::Decode { path: path.to_owned(), message };
     let reader = image::ImageReader::open(path)
-        .map_err(|source| PanoError::Open {
-            path: path.to_owned(),
-            source,
-        })?
+        .map_err(|source| PanoError::Open { path: path.to_owned(), source })?
         .with_guessed_format()
-        .map_err(|source| PanoError::Open {
-            path: path.to_owned(),
-            source,
-        })?;
+        .map_err(|source| PanoError::Open { path: path.to_owned(), source })?;
     if reader.format().is_none() {
-        return Err(decode_err(
-            "not a JPEG, PNG, EXR or Radiance HDR file".into(),
-        ));
+        return Err(decode_err("not a JPEG, PNG, EXR or Radiance HDR file".into()));
     }
-    let mut decoder = reader
-        .into_decoder()
-        .map_err(|e| decode_err(e.to_string()))?;
+    let mut decoder = reader.into_decoder().map_err(|e| decode_err(e.to_string()))?;
     let (width, height) = decoder.dimensions();
     if width == 0 || height == 0 {
         return Err(decode_err(format!("image is {width}x{height}")));
@@ -138,28 +120,19 @@ pub fn read_panorama(path: &Path, opts: &ReadOptions) -> Result<Panorama, PanoEr
     let kind = detect_projection(path, width, height, opts.projection)?;
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(opts.budget.bytes);
-    decoder
-        .set_limits(limits)
-        .map_err(|e| decode_err(e.to_string()))?;
+    decoder.set_limits(limits).map_err(|e| decode_err(e.to_string()))?;
     let is_float = matches!(
         decoder.color_type(),
         image::ColorType::Rgb32F | image::ColorType::Rgba32F
     );
     let img = DynamicImage::from_decoder(decoder).map_err(|e| decode_err(e.to_string()))?;
-    let camera = PanoCamera::new(kind, width, height).map_err(|source| PanoError::Camera {
-        path: path.to_owned(),
-        source,
-    })?;
+    let camera = PanoCamera::new(kind, width, height)
+        .map_err(|source| PanoError::Camera { path: path.to_owned(), source })?;
     let (image, linear) = if is_float {
         let linear = img.to_rgb32f();
         (reinhard_tonemap(&linear), Some(linear))
     } else {
         (img.to_rgb32f(), None)
     };
-    Ok(Panorama {
-        camera,
-        image,
-        linear,
-        source: path.to_owned(),
-    })
+    Ok(Panorama { camera, image, linear, source: path.to_owned() })
 }

@@ -128,14 +128,6 @@ pub fn resample_depth(
 ) -> super::DepthMap {
     let (dw, dh) = dst.size();
     let mut out = super::DepthMap::filled(dw, dh, f32::NAN);
-    resample_into::<1>(
-        &depth.data,
-        src,
-        dst,
-        interp,
-        false,
-        f32::NAN,
-        &mut out.data,
-    );
+    resample_into::<1>(&depth.data, src, dst, interp, false, f32::NAN, &mut out.data);
     out
 }

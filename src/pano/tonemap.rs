@@ -26,21 +26,13 @@ fn luminance(p: &[f32]) -> f32 {
 /// sRGB OETF: linear `[0, 1]` → encoded `[0, 1]`.
 pub fn linear_to_srgb(v: f32) -> f32 {
     let v = v.clamp(0.0, 1.0);
-    if v <= 0.003_130_8 {
-        12.92 * v
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    }
+    if v <= 0.003_130_8 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
 }
 
 /// sRGB EOTF: encoded `[0, 1]` → linear `[0, 1]`.
 pub fn srgb_to_linear(v: f32) -> f32 {
     let v = v.clamp(0.0, 1.0);
-    if v <= 0.040_45 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
+    if v <= 0.040_45 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
 }
 
 /// Tone-maps scene-linear radiance to sRGB-encoded `[0, 1]` with the operator above.
@@ -53,12 +45,7 @@ pub fn reinhard_tonemap(linear: &Rgb32FImage) -> Rgb32FImage {
         .map(|p| luminance(&[clean(p[0]), clean(p[1]), clean(p[2])]))
         .collect();
     let n = lums.len().max(1) as f64;
-    let log_avg = (lums
-        .iter()
-        .map(|&l| f64::from((LOG_DELTA + l).ln()))
-        .sum::<f64>()
-        / n)
-        .exp();
+    let log_avg = (lums.iter().map(|&l| f64::from((LOG_DELTA + l).ln())).sum::<f64>() / n).exp();
     let scale = KEY / log_avg as f32;
     let mut scaled: Vec<f32> = lums.iter().map(|&l| l * scale).collect();
     let white = if scaled.is_empty() {
@@ -70,12 +57,7 @@ pub fn reinhard_tonemap(linear: &Rgb32FImage) -> Rgb32FImage {
     };
     let white2 = white * white;
     let mut out = Rgb32FImage::new(linear.width(), linear.height());
-    for ((o, p), &l) in out
-        .as_mut()
-        .chunks_exact_mut(3)
-        .zip(linear.as_raw().chunks_exact(3))
-        .zip(&lums)
-    {
+    for ((o, p), &l) in out.as_mut().chunks_exact_mut(3).zip(linear.as_raw().chunks_exact(3)).zip(&lums) {
         let ls = l * scale;
         let ld = ls * (1.0 + ls / white2) / (1.0 + ls);
         let ratio = if l > 0.0 { ld / l } else { 0.0 };
@@ -109,10 +91,7 @@ mod tests {
         let t = reinhard_tonemap(&img);
         let g: Vec<f32> = t.pixels().map(|p| p[1]).collect();
         // Monotonic; strictly below the white point, which the brightest pixels reach.
-        assert!(
-            g.windows(2).all(|w| w[0] <= w[1]) && g[0] < g[1] && g[1] < g[2],
-            "{g:?}"
-        );
+        assert!(g.windows(2).all(|w| w[0] <= w[1]) && g[0] < g[1] && g[1] < g[2], "{g:?}");
         assert!((g[3] - 1.0).abs() < 1e-5, "above white saturates: {g:?}");
         assert!(g.iter().all(|&v| (0.0..=1.0).contains(&v)));
     }
@@ -126,9 +105,6 @@ mod tests {
         let t = reinhard_tonemap(&img);
         assert_eq!(t.get_pixel(0, 0).0, [0.0, 0.0, 0.0]);
         let sun = t.get_pixel(2, 0).0;
-        assert!(
-            sun[0] > 0.9 && sun[1] > 0.9,
-            "an overflowed sun stays bright: {sun:?}"
-        );
+        assert!(sun[0] > 0.9 && sun[1] > 0.9, "an overflowed sun stays bright: {sun:?}");
     }
 }

@@ -69,11 +69,7 @@ impl<'a> Backdrop<'a> {
     /// [`Self::mesh_weight`], the backdrop where uncovered. `direction(x, y)` is the viewing
     /// direction of output pixel `(x, y)` in the source camera frame. With [`Fill::Black`]
     /// uncovered pixels are black and nothing is blended.
-    pub fn composite(
-        &self,
-        frame: &Frame,
-        direction: impl Fn(u32, u32) -> DVec3 + Sync,
-    ) -> RgbImage {
+    pub fn composite(&self, frame: &Frame, direction: impl Fn(u32, u32) -> DVec3 + Sync) -> RgbImage {
         let w = frame.width;
         let mut out = frame.to_rgb();
         out.par_chunks_mut(3).enumerate().for_each(|(i, px)| {
@@ -107,8 +103,7 @@ mod tests {
 
     fn striped_cylinder() -> Panorama {
         let cam = PanoCamera::Cylinder(Cylinder::new(16, 8, 1.0).unwrap());
-        let img =
-            image::Rgb32FImage::from_fn(16, 8, |x, _| image::Rgb([x as f32 / 15.0, 0.5, 0.25]));
+        let img = image::Rgb32FImage::from_fn(16, 8, |x, _| image::Rgb([x as f32 / 15.0, 0.5, 0.25]));
         Panorama::from_srgb(cam, img)
     }
 
@@ -125,11 +120,7 @@ mod tests {
     #[test]
     fn uncovered_pixels_take_the_backdrop_or_black() {
         let pano = striped_cylinder();
-        let frame = Frame {
-            width: 2,
-            height: 1,
-            rgba: vec![10, 20, 30, 255, 0, 0, 0, 0],
-        };
+        let frame = Frame { width: 2, height: 1, rgba: vec![10, 20, 30, 255, 0, 0, 0, 0] };
         let eq = Equirect::new(2, 1).unwrap();
         let dir = |x: u32, y: u32| eq.direction(f64::from(x), f64::from(y));
         let filled = Backdrop::new(&pano, Fill::Backdrop).composite(&frame, dir);

@@ -61,10 +61,7 @@ pub enum AnaglyphMode {
 
 fn check_same(a: &RgbImage, b: &RgbImage) -> Result<(u32, u32), ComposeError> {
     if a.dimensions() != b.dimensions() {
-        return Err(ComposeError::SizeMismatch {
-            a: a.dimensions(),
-            b: b.dimensions(),
-        });
+        return Err(ComposeError::SizeMismatch { a: a.dimensions(), b: b.dimensions() });
     }
     Ok(a.dimensions())
 }
@@ -92,11 +89,7 @@ pub fn side_by_side(left: &RgbImage, right: &RgbImage) -> Result<RgbImage, Compo
     let (w, h) = check_same(left, right)?;
     let row = w as usize * 3;
     let mut raw = Vec::with_capacity(left.as_raw().len() * 2);
-    for (l, r) in left
-        .as_raw()
-        .chunks_exact(row)
-        .zip(right.as_raw().chunks_exact(row))
-    {
+    for (l, r) in left.as_raw().chunks_exact(row).zip(right.as_raw().chunks_exact(row)) {
         raw.extend_from_slice(l);
         raw.extend_from_slice(r);
     }
@@ -119,9 +112,7 @@ pub fn anaglyph(
             }
         }
         AnaglyphMode::Dubois => {
-            let lut: Vec<f32> = (0..=255u8)
-                .map(|v| srgb_to_linear(f32::from(v) / 255.0))
-                .collect();
+            let lut: Vec<f32> = (0..=255u8).map(|v| srgb_to_linear(f32::from(v) / 255.0)).collect();
             for (o, (l, r)) in pixels {
                 let (l, r) = (l.0.map(|v| lut[v as usize]), r.0.map(|v| lut[v as usize]));
                 for c in 0..3 {
@@ -155,10 +146,7 @@ pub fn psnr(a: &RgbImage, b: &RgbImage, mask: Option<&[bool]>) -> Result<f64, Co
     if let Some(m) = mask
         && m.len() != n
     {
-        return Err(ComposeError::MaskLength {
-            expected: n,
-            got: m.len(),
-        });
+        return Err(ComposeError::MaskLength { expected: n, got: m.len() });
     }
     let (mut sum, mut count) = (0.0f64, 0usize);
     for (i, (p, q)) in a.pixels().zip(b.pixels()).enumerate() {
@@ -175,11 +163,7 @@ pub fn psnr(a: &RgbImage, b: &RgbImage, mask: Option<&[bool]>) -> Result<f64, Co
         return Err(ComposeError::NothingToCompare);
     }
     let mse = sum / count as f64;
-    Ok(if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (PEAK * PEAK / mse).log10()
-    })
+    Ok(if mse == 0.0 { f64::INFINITY } else { 10.0 * (PEAK * PEAK / mse).log10() })
 }
 
 #[cfg(test)]
@@ -210,10 +194,7 @@ mod tests {
     fn size_mismatch_is_an_error() {
         let (l, _) = pair();
         let r = RgbImage::new(2, 2);
-        let e = ComposeError::SizeMismatch {
-            a: (3, 2),
-            b: (2, 2),
-        };
+        let e = ComposeError::SizeMismatch { a: (3, 2), b: (2, 2) };
         assert_eq!(over_under(&l, &r), Err(e.clone()));
         assert_eq!(side_by_side(&l, &r), Err(e.clone()));
         assert_eq!(anaglyph(&l, &r, AnaglyphMode::Color), Err(e.clone()));
@@ -232,18 +213,11 @@ mod tests {
         // White in both eyes stays close to white: the rows of M_L + M_R sum to about 1.
         let w = RgbImage::from_pixel(1, 1, Rgb([255, 255, 255]));
         let a = anaglyph(&w, &w, AnaglyphMode::Dubois).unwrap();
-        assert!(
-            a.get_pixel(0, 0).0.iter().all(|&v| v >= 250),
-            "{:?}",
-            a.get_pixel(0, 0)
-        );
+        assert!(a.get_pixel(0, 0).0.iter().all(|&v| v >= 250), "{:?}", a.get_pixel(0, 0));
         // Red in the left eye only reaches the red channel; blue in the right eye only blue.
         let red = RgbImage::from_pixel(1, 1, Rgb([255, 0, 0]));
         let blue = RgbImage::from_pixel(1, 1, Rgb([0, 0, 255]));
-        let a = anaglyph(&red, &blue, AnaglyphMode::Dubois)
-            .unwrap()
-            .get_pixel(0, 0)
-            .0;
+        let a = anaglyph(&red, &blue, AnaglyphMode::Dubois).unwrap().get_pixel(0, 0).0;
         assert!(a[0] > 150 && a[1] == 0 && a[2] > 250, "{a:?}");
     }
 

@@ -34,8 +34,7 @@ impl GpuContext {
     /// Requests a high-performance adapter (a software one only as the fallback) and a device
     /// with the adapter's own limits, so large meshes fit in one buffer.
     async fn create() -> Result<GpuContext, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let mut adapter = None;
         for force_fallback_adapter in [false, true] {
             let options = wgpu::RequestAdapterOptions {
@@ -73,10 +72,7 @@ impl GpuContext {
 
     /// Human-readable adapter description, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
     pub fn describe(&self) -> String {
-        format!(
-            "{} ({:?}, {:?})",
-            self.info.name, self.info.backend, self.info.device_type
-        )
+        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
     }
 
     /// Blocks until all submitted work has finished.

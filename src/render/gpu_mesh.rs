@@ -37,13 +37,11 @@ impl GpuMesh {
                 uv: mesh.uvs.as_ref().map_or([0.0; 2], |t| t[i]),
             })
             .collect();
-        let vertices = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh vertices"),
-                contents: bytemuck::cast_slice(&vertices),
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
-            });
+        let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
+        });
         let indices = index_buffer(renderer, &mesh.indices, "mesh indices");
         let (w, h, rgba) = match (&mesh.texture, &mesh.uvs) {
             (Some(t), Some(_)) => {
@@ -56,11 +54,7 @@ impl GpuMesh {
             &ctx.queue,
             &wgpu::TextureDescriptor {
                 label: Some("base colour"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -86,19 +80,12 @@ impl GpuMesh {
 /// by their own count.
 pub(crate) fn index_buffer(renderer: &Renderer, indices: &[u32], label: &str) -> wgpu::Buffer {
     let placeholder = [0u32; 3];
-    let contents = if indices.is_empty() {
-        &placeholder[..]
-    } else {
-        indices
-    };
-    renderer
-        .ctx
-        .device
-        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(contents),
-            usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
-        })
+    let contents = if indices.is_empty() { &placeholder[..] } else { indices };
+    renderer.ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(contents),
+        usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
+    })
 }
 
 /// Rejects meshes the GPU cannot draw: no triangles, indices out of range, attribute arrays of
@@ -107,10 +94,7 @@ fn check_mesh(mesh: &Mesh) -> Result<(), RenderError> {
     let n = mesh.positions.len();
     let bad = |why: String| Err(RenderError::BadMesh(why));
     if mesh.indices.is_empty() || !mesh.indices.len().is_multiple_of(3) {
-        return bad(format!(
-            "{} indices is not a positive multiple of 3",
-            mesh.indices.len()
-        ));
+        return bad(format!("{} indices is not a positive multiple of 3", mesh.indices.len()));
     }
     if let Some(&i) = mesh.indices.iter().find(|&&i| i as usize >= n) {
         return bad(format!("index {i} out of range for {n} vertices"));
@@ -136,34 +120,15 @@ mod tests {
 
     #[test]
     fn rejects_broken_meshes() {
-        let tri = Mesh {
-            positions: vec![[0.0; 3]; 3],
-            indices: vec![0, 1, 2],
-            ..Default::default()
-        };
+        let tri = Mesh { positions: vec![[0.0; 3]; 3], indices: vec![0, 1, 2], ..Default::default() };
         assert!(check_mesh(&tri).is_ok());
-        let out_of_range = Mesh {
-            indices: vec![0, 1, 3],
-            ..tri.clone()
-        };
-        assert!(matches!(
-            check_mesh(&out_of_range),
-            Err(RenderError::BadMesh(_))
-        ));
-        let no_triangles = Mesh {
-            indices: vec![],
-            ..tri.clone()
-        };
+        let out_of_range = Mesh { indices: vec![0, 1, 3], ..tri.clone() };
+        assert!(matches!(check_mesh(&out_of_range), Err(RenderError::BadMesh(_))));
+        let no_triangles = Mesh { indices: vec![], ..tri.clone() };
         assert!(check_mesh(&no_triangles).is_err());
-        let nan = Mesh {
-            positions: vec![[f32::NAN; 3]; 3],
-            ..tri.clone()
-        };
+        let nan = Mesh { positions: vec![[f32::NAN; 3]; 3], ..tri.clone() };
         assert!(check_mesh(&nan).is_err());
-        let colours = Mesh {
-            colors: Some(vec![[1.0; 3]; 2]),
-            ..tri
-        };
+        let colours = Mesh { colors: Some(vec![[1.0; 3]; 2]), ..tri };
         assert!(check_mesh(&colours).is_err());
     }
 }

@@ -78,11 +78,7 @@ impl<'a> Scene<'a> {
     /// Uploads `mesh` with the shared renderer (created on first use).
     pub fn new(mesh: &'a Mesh) -> Result<Self, RenderError> {
         let renderer = Renderer::shared()?;
-        Ok(Self {
-            mesh,
-            gpu: GpuMesh::upload(renderer, mesh)?,
-            renderer,
-        })
+        Ok(Self { mesh, gpu: GpuMesh::upload(renderer, mesh)?, renderer })
     }
 }
 

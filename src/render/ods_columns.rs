@@ -50,13 +50,7 @@ pub(crate) struct Sectors {
 
 /// Sorts `scene`'s triangles into sectors of `sector_width` columns for `eye` of `ods` centred
 /// at `pose`. Triangles around the axis, or inside the viewing circle, go to every sector.
-pub(crate) fn sort_into_sectors(
-    scene: &Scene,
-    ods: &OdsCamera,
-    pose: &Pose,
-    eye: Eye,
-    sector_width: u32,
-) -> Sectors {
+pub(crate) fn sort_into_sectors(scene: &Scene, ods: &OdsCamera, pose: &Pose, eye: Eye, sector_width: u32) -> Sectors {
     let mesh = scene.mesh;
     let width = ods.width;
     let sectors = width.div_ceil(sector_width) as i64;
@@ -70,19 +64,17 @@ pub(crate) fn sort_into_sectors(
     let ranges: Vec<(i64, i64)> = mesh
         .indices
         .par_chunks_exact(3)
-        .map(
-            |t| match triangle_interval(&angles, [t[0], t[1], t[2]], left, right) {
-                Some((lo, hi)) => {
-                    let x0 = theta_to_x(lo, width);
-                    let c0 = x0.floor() as i64 - PAD_COLUMNS;
-                    let c1 = (x0 + (hi - lo) * per_px).ceil() as i64 + PAD_COLUMNS;
-                    let s0 = c0.div_euclid(i64::from(sector_width));
-                    let s1 = c1.div_euclid(i64::from(sector_width));
-                    (s0, (s1 - s0 + 1).min(sectors))
-                }
-                None => (0, sectors),
-            },
-        )
+        .map(|t| match triangle_interval(&angles, [t[0], t[1], t[2]], left, right) {
+            Some((lo, hi)) => {
+                let x0 = theta_to_x(lo, width);
+                let c0 = x0.floor() as i64 - PAD_COLUMNS;
+                let c1 = (x0 + (hi - lo) * per_px).ceil() as i64 + PAD_COLUMNS;
+                let s0 = c0.div_euclid(i64::from(sector_width));
+                let s1 = c1.div_euclid(i64::from(sector_width));
+                (s0, (s1 - s0 + 1).min(sectors))
+            }
+            None => (0, sectors),
+        })
         .collect();
     let mut counts = vec![0u32; sectors as usize + 1];
     for &(s0, n) in &ranges {

@@ -60,11 +60,7 @@ pub(crate) fn render_exact(
 }
 
 /// Renders both eyes of `ods` (left first) centred at `pose`; the triangle split is shared.
-pub fn render_ods_fast(
-    scene: &Scene,
-    ods: &OdsCamera,
-    pose: &Pose,
-) -> Result<[Frame; 2], RenderError> {
+pub fn render_ods_fast(scene: &Scene, ods: &OdsCamera, pose: &Pose) -> Result<[Frame; 2], RenderError> {
     let split = SplitBuffers::new(scene, pose, 0.5 * ods.ipd);
     let eye = |e| {
         render_exact(

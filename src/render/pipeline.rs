@@ -116,10 +116,7 @@ impl Renderer {
                         multisampled: false,
                     },
                 ),
-                entry(
-                    4,
-                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                ),
+                entry(4, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -136,10 +133,7 @@ impl Renderer {
         };
         let pinhole_module = module("pinhole.wgsl", include_str!("../../shaders/pinhole.wgsl"));
         let ods_module = module("ods.wgsl", include_str!("../../shaders/ods.wgsl"));
-        let columns_module = module(
-            "ods_columns.wgsl",
-            include_str!("../../shaders/ods_columns.wgsl"),
-        );
+        let columns_module = module("ods_columns.wgsl", include_str!("../../shaders/ods_columns.wgsl"));
 
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
         let vertex_layout = wgpu::VertexBufferLayout {
@@ -188,13 +182,7 @@ impl Renderer {
         let pinhole = build("pinhole", &pinhole_module, "vs_pinhole", "fs_main", false);
         let ods = build("ods", &ods_module, "vs_ods", "fs_main", false);
         let ods_seam = build("ods seam", &ods_module, "vs_ods_seam", "fs_main", true);
-        let columns = build(
-            "ods columns",
-            &columns_module,
-            "vs_column",
-            "fs_column",
-            false,
-        );
+        let columns = build("ods columns", &columns_module, "vs_column", "fs_column", false);
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("base colour"),
             // Panorama textures wrap in longitude (the mesh's seam column has u > 1).
@@ -204,15 +192,7 @@ impl Renderer {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        Ok(Renderer {
-            ctx,
-            layout,
-            sampler,
-            pinhole,
-            ods,
-            ods_seam,
-            columns,
-        })
+        Ok(Renderer { ctx, layout, sampler, pinhole, ods, ods_seam, columns })
     }
 
     /// The pipeline for `kind`.

@@ -29,11 +29,7 @@ pub(crate) fn vertex_angles(mesh: &Mesh, view: &Pose, radius: f64) -> Vec<(f64, 
         .map(|p| {
             let q = to_view.transform_point(DVec3::from(p.map(f64::from)));
             let rho = q.x.hypot(q.z);
-            let shift = if rho > radius {
-                (radius / rho).asin()
-            } else {
-                FRAC_PI_2
-            };
+            let shift = if rho > radius { (radius / rho).asin() } else { FRAC_PI_2 };
             (q.x.atan2(q.z), shift)
         })
         .collect()
@@ -71,21 +67,14 @@ pub(crate) fn split_at_seam(mesh: &Mesh, view: &Pose, radius: f64) -> SeamSplit 
     let flags: Vec<bool> = mesh
         .indices
         .par_chunks_exact(3)
-        .map(
-            |t| match triangle_interval(&angles, [t[0], t[1], t[2]], 1.0, 1.0) {
-                Some((lo, hi)) => lo <= -PI || hi >= PI,
-                None => true,
-            },
-        )
+        .map(|t| match triangle_interval(&angles, [t[0], t[1], t[2]], 1.0, 1.0) {
+            Some((lo, hi)) => lo <= -PI || hi >= PI,
+            None => true,
+        })
         .collect();
     let mut split = SeamSplit::default();
     for (t, &seam) in mesh.indices.chunks_exact(3).zip(&flags) {
-        if seam {
-            &mut split.seam
-        } else {
-            &mut split.direct
-        }
-        .extend_from_slice(t);
+        if seam { &mut split.seam } else { &mut split.direct }.extend_from_slice(t);
     }
     split
 }
@@ -96,26 +85,16 @@ mod tests {
 
     fn mesh(positions: Vec<[f32; 3]>) -> Mesh {
         let indices = (0..positions.len() as u32).collect();
-        Mesh {
-            positions,
-            indices,
-            ..Default::default()
-        }
+        Mesh { positions, indices, ..Default::default() }
     }
 
     #[test]
     fn triangles_behind_go_to_the_seam_pass() {
         // In front, straddling the back (θ = ±π), and one around the axis (the floor below).
         let m = mesh(vec![
-            [-0.1, 0.0, 1.0],
-            [0.1, 0.0, 1.0],
-            [0.0, 0.1, 1.0],
-            [-0.1, 0.0, -1.0],
-            [0.1, 0.0, -1.0],
-            [0.0, 0.1, -1.0],
-            [-1.0, 1.0, -1.0],
-            [1.0, 1.0, -1.0],
-            [0.0, 1.0, 1.0],
+            [-0.1, 0.0, 1.0], [0.1, 0.0, 1.0], [0.0, 0.1, 1.0],
+            [-0.1, 0.0, -1.0], [0.1, 0.0, -1.0], [0.0, 0.1, -1.0],
+            [-1.0, 1.0, -1.0], [1.0, 1.0, -1.0], [0.0, 1.0, 1.0],
         ]);
         let split = split_at_seam(&m, &Pose::IDENTITY, 0.0);
         assert_eq!(split.direct, vec![0, 1, 2]);
@@ -126,11 +105,7 @@ mod tests {
     fn eye_shift_widens_the_seam_zone() {
         // 0.05 rad from the seam: direct in mono, seam candidate once eyes shift by ~0.1 rad.
         let (s, c) = (PI - 0.05).sin_cos();
-        let m = mesh(vec![
-            [s as f32, 0.0, c as f32],
-            [s as f32, 0.1, c as f32],
-            [s as f32 * 0.9, 0.0, c as f32 * 0.9],
-        ]);
+        let m = mesh(vec![[s as f32, 0.0, c as f32], [s as f32, 0.1, c as f32], [s as f32 * 0.9, 0.0, c as f32 * 0.9]]);
         assert!(split_at_seam(&m, &Pose::IDENTITY, 0.0).seam.is_empty());
         assert_eq!(split_at_seam(&m, &Pose::IDENTITY, 0.1).seam.len(), 3);
     }

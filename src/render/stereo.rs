@@ -27,11 +27,7 @@ pub struct StereoPair {
 }
 
 /// Renders both eyes of `ods` (centred at the mesh's origin) with `method`, without backdrop.
-pub fn render_eyes(
-    scene: &Scene,
-    ods: &OdsCamera,
-    method: OdsMethod,
-) -> Result<[Frame; 2], RenderError> {
+pub fn render_eyes(scene: &Scene, ods: &OdsCamera, method: OdsMethod) -> Result<[Frame; 2], RenderError> {
     match method {
         OdsMethod::Fast => render_ods_fast(scene, ods, &Pose::IDENTITY),
         OdsMethod::Columns(opts) => render_ods_columns(scene, ods, &Pose::IDENTITY, &opts),
@@ -49,8 +45,5 @@ pub fn render_stereo(
     let [left, right] = render_eyes(scene, ods, method)?;
     let eq = ods.equirect();
     let dir = |x: u32, y: u32| eq.direction(f64::from(x), f64::from(y));
-    Ok(StereoPair {
-        left: backdrop.composite(&left, dir),
-        right: backdrop.composite(&right, dir),
-    })
+    Ok(StereoPair { left: backdrop.composite(&left, dir), right: backdrop.composite(&right, dir) })
 }

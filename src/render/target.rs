@@ -27,11 +27,7 @@ impl Frame {
 
     /// The colour channels as an 8-bit sRGB image (uncovered pixels black).
     pub fn to_rgb(&self) -> RgbImage {
-        let rgb = self
-            .rgba
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect();
+        let rgb = self.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
         RgbImage::from_raw(self.width, self.height, rgb).expect("RGBA8 frame has w·h pixels")
     }
 }
@@ -53,11 +49,7 @@ pub(crate) fn render_frame(
     if width == 0 || height == 0 || width > max || height > max {
         return Err(RenderError::Size { width, height, max });
     }
-    let size = wgpu::Extent3d {
-        width,
-        height,
-        depth_or_array_layers: 1,
-    };
+    let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
     let texture = |label, format, usage| {
         device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
@@ -75,11 +67,7 @@ pub(crate) fn render_frame(
         COLOR_FORMAT,
         wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
     );
-    let depth = texture(
-        "depth",
-        DEPTH_FORMAT,
-        wgpu::TextureUsages::RENDER_ATTACHMENT,
-    );
+    let depth = texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
     let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("params"),
         contents: bytemuck::bytes_of(params),
@@ -89,14 +77,8 @@ pub(crate) fn render_frame(
         label: Some("scene"),
         layout: &renderer.layout,
         entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: mesh.vertices.as_entire_binding(),
-            },
+            wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: mesh.vertices.as_entire_binding() },
             wgpu::BindGroupEntry {
                 binding: 2,
                 resource: pulled.unwrap_or(&mesh.no_pulled).as_entire_binding(),
@@ -143,8 +125,7 @@ pub(crate) fn render_frame(
         encode(&mut pass);
     }
     let unpadded = width * 4;
-    let padded =
-        unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size: u64::from(padded) * u64::from(height),
@@ -185,9 +166,5 @@ pub(crate) fn render_frame(
     for row in view.chunks_exact(padded as usize) {
         rgba.extend_from_slice(&row[..unpadded as usize]);
     }
-    Ok(Frame {
-        width,
-        height,
-        rgba,
-    })
+    Ok(Frame { width, height, rgba })
 }

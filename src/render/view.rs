@@ -12,29 +12,18 @@ pub fn render_pinhole(scene: &Scene, camera: &Pinhole, pose: &Pose) -> Result<Fr
     let mut params = Params::new(pose, camera.width, camera.height);
     params.intrinsics = [camera.fx, camera.fy, camera.cx, camera.cy].map(|v| v as f32);
     let gpu = &scene.gpu;
-    render_frame(
-        scene.renderer,
-        gpu,
-        (camera.width, camera.height),
-        &params,
-        None,
-        |pass| {
-            pass.set_pipeline(scene.renderer.pipeline(PipelineKind::Pinhole));
-            pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-            pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..gpu.index_count, 0, 0..1);
-        },
-    )
+    render_frame(scene.renderer, gpu, (camera.width, camera.height), &params, None, |pass| {
+        pass.set_pipeline(scene.renderer.pipeline(PipelineKind::Pinhole));
+        pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+        pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+    })
 }
 
 /// Renders the full panorama `camera` seen from `pose` (a translated and/or rotated centre):
 /// each vertex goes to the pixel of its direction from the centre, exactly as
 /// [`PanoCamera::project`], with the seam handled as in [`ods_fast`].
-pub fn render_panorama(
-    scene: &Scene,
-    camera: &PanoCamera,
-    pose: &Pose,
-) -> Result<Frame, RenderError> {
+pub fn render_panorama(scene: &Scene, camera: &PanoCamera, pose: &Pose) -> Result<Frame, RenderError> {
     let (w, h) = camera.size();
     let mut params = Params::new(pose, w, h);
     if let PanoCamera::Cylinder(c) = camera {
@@ -55,12 +44,7 @@ mod tests {
     /// A red unit-ish quad 2 units ahead, spanning x ∈ [−0.5, 0.5], y ∈ [−0.5, 0.5].
     fn quad(z: f32) -> Mesh {
         Mesh {
-            positions: vec![
-                [-0.5, -0.5, z],
-                [0.5, -0.5, z],
-                [-0.5, 0.5, z],
-                [0.5, 0.5, z],
-            ],
+            positions: vec![[-0.5, -0.5, z], [0.5, -0.5, z], [-0.5, 0.5, z], [0.5, 0.5, z]],
             colors: Some(vec![[1.0, 0.0, 0.0]; 4]),
             indices: vec![0, 2, 1, 1, 2, 3],
             ..Default::default()

@@ -88,43 +88,20 @@ impl Actor {
     pub fn car(body: u16, cabin: u16, motion: Motion, object: u32) -> Self {
         let hl = CAR_LENGTH * 0.5;
         let hw = CAR_WIDTH * 0.5;
-        let body_box = YawBox::from_corners(
-            DVec3::new(-hw, -CAR_BODY_TOP, -hl),
-            DVec3::new(hw, -0.15, hl),
-        );
+        let body_box = YawBox::from_corners(DVec3::new(-hw, -CAR_BODY_TOP, -hl), DVec3::new(hw, -0.15, hl));
         // The cabin sits slightly behind the middle, narrower than the body.
         let cabin_box = YawBox::from_corners(
             DVec3::new(-hw + 0.1, -CAR_ROOF, -hl + 0.7),
             DVec3::new(hw - 0.1, -CAR_BODY_TOP, hl - 1.3),
         );
-        Self {
-            parts: vec![(Shape::Box(body_box), body), (Shape::Box(cabin_box), cabin)],
-            motion,
-            object,
-        }
+        Self { parts: vec![(Shape::Box(body_box), body), (Shape::Box(cabin_box), cabin)], motion, object }
     }
 
     /// A person (clothes material `body`, skin material `head`).
     pub fn person(body: u16, head: u16, motion: Motion, object: u32) -> Self {
-        let torso = VCylinder {
-            x: 0.0,
-            z: 0.0,
-            radius: PERSON_RADIUS,
-            y0: -PERSON_SHOULDER,
-            y1: 0.0,
-        };
-        let skull = Ellipsoid {
-            centre: DVec3::new(0.0, -HEAD_CENTRE, 0.0),
-            radii: DVec3::new(0.11, 0.14, 0.12),
-        };
-        Self {
-            parts: vec![
-                (Shape::Cylinder(torso), body),
-                (Shape::Ellipsoid(skull), head),
-            ],
-            motion,
-            object,
-        }
+        let torso = VCylinder { x: 0.0, z: 0.0, radius: PERSON_RADIUS, y0: -PERSON_SHOULDER, y1: 0.0 };
+        let skull = Ellipsoid { centre: DVec3::new(0.0, -HEAD_CENTRE, 0.0), radii: DVec3::new(0.11, 0.14, 0.12) };
+        Self { parts: vec![(Shape::Cylinder(torso), body), (Shape::Ellipsoid(skull), head)], motion, object }
     }
 
     /// Its primitives in the world at time `t`.
@@ -152,23 +129,12 @@ impl Actor {
                 }
                 Shape::Cylinder(c) => {
                     let p = to_world(DVec3::new(c.x, 0.0, c.z));
-                    Shape::Cylinder(VCylinder {
-                        x: p.x,
-                        z: p.z,
-                        ..c
-                    })
+                    Shape::Cylinder(VCylinder { x: p.x, z: p.z, ..c })
                 }
                 // Heads are nearly round: their small X/Z asymmetry is not turned with the body.
-                Shape::Ellipsoid(e) => Shape::Ellipsoid(Ellipsoid {
-                    centre: to_world(e.centre),
-                    ..e
-                }),
+                Shape::Ellipsoid(e) => Shape::Ellipsoid(Ellipsoid { centre: to_world(e.centre), ..e }),
             };
-            out.push(Primitive {
-                shape,
-                material,
-                object: self.object,
-            });
+            out.push(Primitive { shape, material, object: self.object });
         }
     }
 }
@@ -179,12 +145,7 @@ mod tests {
 
     #[test]
     fn walker_goes_back_and_forth() {
-        let m = Motion::Walk {
-            a: DVec2::ZERO,
-            b: DVec2::new(10.0, 0.0),
-            speed: 1.0,
-            phase: 0.0,
-        };
+        let m = Motion::Walk { a: DVec2::ZERO, b: DVec2::new(10.0, 0.0), speed: 1.0, phase: 0.0 };
         assert!((m.at(5.0).0.x - 5.0).abs() < 1e-9);
         assert!((m.at(15.0).0.x - 5.0).abs() < 1e-9);
         assert!((m.at(20.0).0.x).abs() < 1e-9);
@@ -192,15 +153,7 @@ mod tests {
 
     #[test]
     fn car_faces_its_heading() {
-        let car = Actor::car(
-            0,
-            1,
-            Motion::Parked {
-                pos: DVec2::new(5.0, 5.0),
-                heading: std::f64::consts::FRAC_PI_2,
-            },
-            3,
-        );
+        let car = Actor::car(0, 1, Motion::Parked { pos: DVec2::new(5.0, 5.0), heading: std::f64::consts::FRAC_PI_2 }, 3);
         let mut prims = Vec::new();
         car.place(0.0, &mut prims);
         // Facing east, the car is long in X.

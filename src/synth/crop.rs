@@ -37,11 +37,7 @@ impl Crop {
         let parity = full_width % 2;
         let n = (((exact - f64::from(parity)) / 2.0).round() * 2.0) as u32 + parity;
         let n = n.min(full_width);
-        (n > 0).then(|| Self {
-            fov_deg,
-            x0: (full_width - n) / 2,
-            width: n,
-        })
+        (n > 0).then(|| Self { fov_deg, x0: (full_width - n) / 2, width: n })
     }
 
     /// Folder name of the crop inside a drive (`fov360`, `fov270`, …).
@@ -53,13 +49,8 @@ impl Crop {
     /// columns wide.
     pub fn apply<T: Copy>(&self, data: &[T], full_width: u32, channels: usize) -> Vec<T> {
         let row_len = full_width as usize * channels;
-        let (a, b) = (
-            self.x0 as usize * channels,
-            (self.x0 + self.width) as usize * channels,
-        );
-        data.chunks_exact(row_len)
-            .flat_map(|row| row[a..b].iter().copied())
-            .collect()
+        let (a, b) = (self.x0 as usize * channels, (self.x0 + self.width) as usize * channels);
+        data.chunks_exact(row_len).flat_map(|row| row[a..b].iter().copied()).collect()
     }
 }
 
@@ -69,22 +60,8 @@ mod tests {
 
     #[test]
     fn crops_are_centred_and_cover_the_fov() {
-        assert_eq!(
-            Crop::centred(512, 360),
-            Some(Crop {
-                fov_deg: 360,
-                x0: 0,
-                width: 512
-            })
-        );
-        assert_eq!(
-            Crop::centred(512, 270),
-            Some(Crop {
-                fov_deg: 270,
-                x0: 64,
-                width: 384
-            })
-        );
+        assert_eq!(Crop::centred(512, 360), Some(Crop { fov_deg: 360, x0: 0, width: 512 }));
+        assert_eq!(Crop::centred(512, 270), Some(Crop { fov_deg: 270, x0: 64, width: 384 }));
         let odd = Crop::centred(101, 100).unwrap();
         assert_eq!(odd.width % 2, 1);
         assert_eq!(odd.x0 * 2 + odd.width, 101);
@@ -96,9 +73,6 @@ mod tests {
     fn apply_keeps_the_middle_columns() {
         let c = Crop::centred(4, 180).unwrap();
         let rgb: Vec<u8> = (0..24).collect(); // 4×2 pixels, 3 channels
-        assert_eq!(
-            c.apply(&rgb, 4, 3),
-            vec![3, 4, 5, 6, 7, 8, 15, 16, 17, 18, 19, 20]
-        );
+        assert_eq!(c.apply(&rgb, 4, 3), vec![3, 4, 5, 6, 7, 8, 15, 16, 17, 18, 19, 20]);
     }
 }

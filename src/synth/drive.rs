@@ -135,12 +135,7 @@ impl Wobble {
     }
 
     fn at(&self, t: f64) -> f64 {
-        self.terms
-            .iter()
-            .map(|(w, p)| (w * t + p).sin())
-            .sum::<f64>()
-            * self.amp
-            / 3.0
+        self.terms.iter().map(|(w, p)| (w * t + p).sin()).sum::<f64>() * self.amp / 3.0
     }
 }
 
@@ -167,18 +162,10 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
         legs.push((j.s, rng.range(p.speed.0, p.speed.1)));
         let stop_at = (j.s - (hw + 4.5)).min(j.arc_start);
         if rng.chance(cfg.stop_probability) {
-            limits.push(Limit {
-                s: stop_at,
-                v: 0.0,
-                stop: Some(rng.range(cfg.stop_duration.0, cfg.stop_duration.1)),
-            });
+            limits.push(Limit { s: stop_at, v: 0.0, stop: Some(rng.range(cfg.stop_duration.0, cfg.stop_duration.1)) });
         }
         if j.radius.is_finite() {
-            limits.push(Limit {
-                s: j.arc_start,
-                v: (p.lateral * j.radius).sqrt(),
-                stop: None,
-            });
+            limits.push(Limit { s: j.arc_start, v: (p.lateral * j.radius).sqrt(), stop: None });
         }
     }
     limits.sort_by(|a, b| a.s.total_cmp(&b.s));
@@ -189,15 +176,10 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
             .map_or(last_cruise, |l| l.1)
     };
     let in_corner = |s: f64| {
-        route
-            .junctions
-            .iter()
-            .find(|j| j.radius.is_finite() && s >= j.arc_start && s <= j.arc_end)
-            .map(|j| (p.lateral * j.radius).sqrt())
+        route.junctions.iter().find(|j| j.radius.is_finite() && s >= j.arc_start && s <= j.arc_end).map(|j| (p.lateral * j.radius).sqrt())
     };
     let wobbles: Vec<Wobble> = p.jitter.iter().map(|&a| Wobble::new(&mut rng, a)).collect();
-    let (mut s, mut v, mut wait, mut next_limit) =
-        (start, 0.5 * (p.speed.0 + p.speed.1), 0.0f64, 0usize);
+    let (mut s, mut v, mut wait, mut next_limit) = (start, 0.5 * (p.speed.0 + p.speed.1), 0.0f64, 0usize);
     let mut accel = 0.0;
     let mut samples = Vec::with_capacity(cfg.frames);
     let mut step = 0u64;
@@ -206,20 +188,12 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
         if step.is_multiple_of(steps_per_frame) {
             let t = step as f64 * DT;
             let rp = route.at(s);
-            let lean = if p.leans {
-                (v * v * rp.curvature / G).atan()
-            } else {
-                0.0
-            };
+            let lean = if p.leans { (v * v * rp.curvature / G).atan() } else { 0.0 };
             let yaw = rp.heading + wobbles[0].at(t);
             let pitch = wobbles[1].at(t) + p.pitch_per_accel * accel;
             let roll = wobbles[2].at(t) + lean;
             let pos = DVec3::new(rp.pos.x, -(p.height + wobbles[3].at(t)), rp.pos.y);
-            samples.push(DriveSample {
-                time: t,
-                pose: Pose::from_yaw_pitch_roll(yaw, pitch, roll, pos),
-                speed: v,
-            });
+            samples.push(DriveSample { time: t, pose: Pose::from_yaw_pitch_roll(yaw, pitch, roll, pos), speed: v });
         }
         step += 1;
         while next_limit < limits.len() && limits[next_limit].s < s - 1.0 {
@@ -251,11 +225,7 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
             accel = 0.0;
             continue;
         }
-        let v_new = if v < target {
-            (v + p.accel * DT).min(target)
-        } else {
-            (v - 1.5 * p.decel * DT).max(target)
-        };
+        let v_new = if v < target { (v + p.accel * DT).min(target) } else { (v - 1.5 * p.decel * DT).max(target) };
         accel = (v_new - v) / DT;
         v = v_new;
         s += v * DT;
@@ -268,33 +238,17 @@ mod tests {
     use super::*;
 
     fn grid() -> StreetGrid {
-        StreetGrid {
-            xs: vec![40.0, 100.0, 160.0],
-            zs: vec![40.0, 100.0, 160.0],
-            road_width: 12.0,
-        }
+        StreetGrid { xs: vec![40.0, 100.0, 160.0], zs: vec![40.0, 100.0, 160.0], road_width: 12.0 }
     }
 
     #[test]
     fn drive_moves_stops_and_stays_level() {
-        let cfg = DriveConfig {
-            rig: Rig::Car,
-            frames: 300,
-            fps: 5.0,
-            stop_probability: 1.0,
-            stop_duration: (2.0, 3.0),
-        };
+        let cfg = DriveConfig { rig: Rig::Car, frames: 300, fps: 5.0, stop_probability: 1.0, stop_duration: (2.0, 3.0) };
         let d = simulate(&grid(), &cfg, 4);
         assert_eq!(d.len(), 300);
         assert!((d[1].time - 0.2).abs() < 1e-9);
-        let stopped = d
-            .windows(2)
-            .filter(|w| (w[1].pose.translation - w[0].pose.translation).length() < 0.05)
-            .count();
-        assert!(
-            stopped >= 5,
-            "a stop of ≥ 2 s gives ≥ 10 still frames, found {stopped}"
-        );
+        let stopped = d.windows(2).filter(|w| (w[1].pose.translation - w[0].pose.translation).length() < 0.05).count();
+        assert!(stopped >= 5, "a stop of ≥ 2 s gives ≥ 10 still frames, found {stopped}");
         for s in &d {
             let up = s.pose.transform_vector(DVec3::NEG_Y);
             assert!(up.y < -0.99, "camera tilted: {up:?}");
@@ -305,13 +259,7 @@ mod tests {
 
     #[test]
     fn same_seed_same_drive() {
-        let cfg = DriveConfig {
-            rig: Rig::Bike,
-            frames: 50,
-            fps: 5.0,
-            stop_probability: 0.3,
-            stop_duration: (1.0, 2.0),
-        };
+        let cfg = DriveConfig { rig: Rig::Bike, frames: 50, fps: 5.0, stop_probability: 0.3, stop_duration: (1.0, 2.0) };
         assert_eq!(simulate(&grid(), &cfg, 9), simulate(&grid(), &cfg, 9));
         assert_ne!(simulate(&grid(), &cfg, 9), simulate(&grid(), &cfg, 10));
     }

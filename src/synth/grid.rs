@@ -36,13 +36,7 @@ impl GridLayout {
     pub fn covering(bounds: Footprint, cell: f64) -> Self {
         let nx = (((bounds[2] - bounds[0]) / cell).ceil() as usize).max(1);
         let nz = (((bounds[3] - bounds[1]) / cell).ceil() as usize).max(1);
-        Self {
-            x0: bounds[0],
-            z0: bounds[1],
-            cell,
-            nx,
-            nz,
-        }
+        Self { x0: bounds[0], z0: bounds[1], cell, nx, nz }
     }
 
     /// Number of cells.
@@ -64,20 +58,13 @@ impl GridLayout {
     /// Visits the cells `ray` crosses for `t ∈ [t_start, t_end]`, nearest first, as
     /// `visit(cell, t_exit)`; stops when `visit` returns true. Parts of the ray outside the grid
     /// are skipped.
-    pub fn walk(
-        &self,
-        ray: &Ray,
-        t_start: f64,
-        t_end: f64,
-        mut visit: impl FnMut(usize, f64) -> bool,
-    ) {
+    pub fn walk(&self, ray: &Ray, t_start: f64, t_end: f64, mut visit: impl FnMut(usize, f64) -> bool) {
         let x1 = self.x0 + self.cell * self.nx as f64;
         let z1 = self.z0 + self.cell * self.nz as f64;
         let (mut t0, mut t1) = (t_start, t_end);
-        for (o, inv, lo, hi) in [
-            (ray.origin.x, ray.inv_dir.x, self.x0, x1),
-            (ray.origin.z, ray.inv_dir.z, self.z0, z1),
-        ] {
+        for (o, inv, lo, hi) in
+            [(ray.origin.x, ray.inv_dir.x, self.x0, x1), (ray.origin.z, ray.inv_dir.z, self.z0, z1)]
+        {
             if inv.is_infinite() {
                 if o < lo || o > hi {
                     return;
@@ -96,17 +83,9 @@ impl GridLayout {
         let mut iz = (((p.z - self.z0) / self.cell).floor().max(0.0) as usize).min(self.nz - 1);
         let axis = |d: f64, inv: f64, o: f64, i: usize, origin: f64| -> (f64, f64, isize) {
             if d > 0.0 {
-                (
-                    (origin + (i + 1) as f64 * self.cell - o) * inv,
-                    self.cell * inv,
-                    1,
-                )
+                ((origin + (i + 1) as f64 * self.cell - o) * inv, self.cell * inv, 1)
             } else if d < 0.0 {
-                (
-                    (origin + i as f64 * self.cell - o) * inv,
-                    -self.cell * inv,
-                    -1,
-                )
+                ((origin + i as f64 * self.cell - o) * inv, -self.cell * inv, -1)
             } else {
                 (f64::INFINITY, f64::INFINITY, 0)
             }
@@ -140,10 +119,7 @@ impl GridLayout {
 impl CellLists {
     /// Lists for `layout` from `(index, footprint)` pairs; each index goes into every cell its
     /// footprint overlaps.
-    pub fn build(
-        layout: &GridLayout,
-        footprints: impl Iterator<Item = (u32, Footprint)> + Clone,
-    ) -> Self {
+    pub fn build(layout: &GridLayout, footprints: impl Iterator<Item = (u32, Footprint)> + Clone) -> Self {
         let mut counts = vec![0u32; layout.len() + 1];
         let cells = |f: Footprint| {
             let (ax, bx) = layout.cell_range(f[0], f[2], layout.x0, layout.nx);
@@ -166,10 +142,7 @@ impl CellLists {
                 fill[c] += 1;
             }
         }
-        Self {
-            starts: counts,
-            items,
-        }
+        Self { starts: counts, items }
     }
 
     /// The indices listed in `cell`.
@@ -206,23 +179,13 @@ mod tests {
         assert_eq!(*seen.last().unwrap(), 5);
         // A vertical ray visits only its own cell; a ray outside the grid visits none.
         let mut n = 0;
-        g.walk(
-            &Ray::new(DVec3::new(2.5, -5.0, 1.5), DVec3::Y),
-            0.0,
-            9.0,
-            |c, _| {
-                n += 1;
-                assert_eq!(c, 6);
-                false
-            },
-        );
+        g.walk(&Ray::new(DVec3::new(2.5, -5.0, 1.5), DVec3::Y), 0.0, 9.0, |c, _| {
+            n += 1;
+            assert_eq!(c, 6);
+            false
+        });
         assert_eq!(n, 1);
-        g.walk(
-            &Ray::new(DVec3::new(9.0, 0.0, 9.0), DVec3::X),
-            0.0,
-            9.0,
-            |_, _| panic!("outside"),
-        );
+        g.walk(&Ray::new(DVec3::new(9.0, 0.0, 9.0), DVec3::X), 0.0, 9.0, |_, _| panic!("outside"));
     }
 
     #[test]

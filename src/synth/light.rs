@@ -34,20 +34,12 @@ impl Lighting {
     pub fn random(rng: &mut Rng) -> Self {
         let azimuth = rng.range(0.0, std::f64::consts::TAU);
         let elevation = rng.range(25f64.to_radians(), 65f64.to_radians());
-        let sun = DVec3::new(
-            azimuth.sin() * elevation.cos(),
-            -elevation.sin(),
-            azimuth.cos() * elevation.cos(),
-        );
+        let sun = DVec3::new(azimuth.sin() * elevation.cos(), -elevation.sin(), azimuth.cos() * elevation.cos());
         let warm = rng.range(0.0, 0.15);
         let strength = rng.range(0.55, 0.8);
         Self {
             sun,
-            sun_color: [
-                strength,
-                strength * (1.0 - 0.3 * warm),
-                strength * (1.0 - warm),
-            ],
+            sun_color: [strength, strength * (1.0 - 0.3 * warm), strength * (1.0 - warm)],
             ambient: [0.25, 0.28, 0.33],
             horizon: [0.65, 0.72, 0.8],
             zenith: mix([0.12, 0.3, 0.65], [0.35, 0.4, 0.5], rng.range(0.0, 0.6)),

@@ -190,20 +190,10 @@ impl Manifest {
     /// Reads `dataset.json` from a dataset folder.
     pub fn read(dir: &Path) -> Result<Self, ManifestError> {
         let path = dir.join(MANIFEST_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|reason| ManifestError::Io {
-            path: path.clone(),
-            reason,
-        })?;
-        let m: Self = serde_json::from_str(&text).map_err(|reason| ManifestError::Parse {
-            path: path.clone(),
-            reason,
-        })?;
+        let text = std::fs::read_to_string(&path).map_err(|reason| ManifestError::Io { path: path.clone(), reason })?;
+        let m: Self = serde_json::from_str(&text).map_err(|reason| ManifestError::Parse { path: path.clone(), reason })?;
         if m.format != FORMAT || m.version != VERSION {
-            return Err(ManifestError::Version {
-                path,
-                format: m.format,
-                version: m.version,
-            });
+            return Err(ManifestError::Version { path, format: m.format, version: m.version });
         }
         Ok(m)
     }
@@ -216,14 +206,8 @@ mod tests {
     #[test]
     fn read_rejects_missing_garbled_and_foreign_manifests() {
         let dir = tempfile::tempdir().unwrap();
-        assert!(matches!(
-            Manifest::read(dir.path()),
-            Err(ManifestError::Io { .. })
-        ));
+        assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Io { .. })));
         std::fs::write(dir.path().join(MANIFEST_FILE), "{").unwrap();
-        assert!(matches!(
-            Manifest::read(dir.path()),
-            Err(ManifestError::Parse { .. })
-        ));
+        assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Parse { .. })));
     }
 }

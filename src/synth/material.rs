@@ -121,13 +121,7 @@ impl Material {
                     facade_albedo(facade, s, fw)
                 }
             }
-            Material::Block {
-                bounds,
-                sidewalk,
-                tile,
-                inner,
-                salt,
-            } => {
+            Material::Block { bounds, sidewalk, tile, inner, salt } => {
                 if !s.top {
                     return scale(*tile, 0.8 + 0.15 * fbm(*salt, s.u, s.v, 0.5, 3, fw));
                 }
@@ -180,11 +174,7 @@ impl Material {
 
 /// Facade: bays of windows per storey, frames, cornices, a door, over brick or plaster.
 fn facade_albedo(f: &Facade, s: &Surface, fw: f64) -> Rgb {
-    let wall = if f.brick {
-        brick(f, s.u, s.v, fw)
-    } else {
-        plaster(f, s.u, s.v, fw)
-    };
+    let wall = if f.brick { brick(f, s.u, s.v, fw) } else { plaster(f, s.u, s.v, fw) };
     let bays = (s.width / f.bay).round().max(1.0);
     let bay = if s.width > 0.0 { s.width / bays } else { f.bay };
     let fh = f.floor_height;
@@ -200,17 +190,8 @@ fn facade_albedo(f: &Facade, s: &Surface, fw: f64) -> Rgb {
     }
     let ww = f.window_width;
     let (w0, frame_pad) = ((1.0 - ww) * 0.5, 0.08);
-    let frame = pulse(
-        s.u - (w0 * bay - frame_pad),
-        bay,
-        ww + 2.0 * frame_pad / bay,
-        fw,
-    ) * pulse(
-        s.v - (0.28 * fh - frame_pad),
-        fh,
-        0.55 + 2.0 * frame_pad / fh,
-        fw,
-    );
+    let frame = pulse(s.u - (w0 * bay - frame_pad), bay, ww + 2.0 * frame_pad / bay, fw)
+        * pulse(s.v - (0.28 * fh - frame_pad), fh, 0.55 + 2.0 * frame_pad / fh, fw);
     let glass_cov = pulse(s.u - w0 * bay, bay, ww, fw) * pulse(s.v - 0.28 * fh, fh, 0.55, fw);
     // Each window has its own shade (blinds, reflections), fading out once windows are finer
     // than a pixel.
@@ -227,10 +208,7 @@ fn brick(f: &Facade, u: f64, v: f64, fw: f64) -> Rgb {
     let joint_v = 1.0 - pulse(v, bh, 1.0 - MORTAR / bh, fw);
     let joint_u = (1.0 - pulse(u + shift, bw, 1.0 - MORTAR / bw, fw)) * detail(bh, fw);
     let joint = joint_v.max(joint_u);
-    let tint = 1.0
-        + 0.25
-            * cell_random(f.salt, ((u + shift) / bw).floor() as i64, row as i64)
-            * detail(bw, fw);
+    let tint = 1.0 + 0.25 * cell_random(f.salt, ((u + shift) / bw).floor() as i64, row as i64) * detail(bw, fw);
     let base = scale(f.wall, tint * (1.0 + 0.15 * fbm(f.salt, u, v, 3.0, 3, fw)));
     mix(base, [0.55, 0.53, 0.5], joint)
 }
@@ -261,17 +239,7 @@ mod tests {
     fn facade_has_windows_and_walls() {
         let f = facade();
         let at = |u: f64, v: f64| {
-            facade_albedo(
-                &f,
-                &Surface {
-                    normal: DVec3::X,
-                    u,
-                    v,
-                    width: 30.0,
-                    top: false,
-                },
-                0.0,
-            )
+            facade_albedo(&f, &Surface { normal: DVec3::X, u, v, width: 30.0, top: false }, 0.0)
         };
         // Centre of a first-floor window is glass-dark; between windows it is wall or brick.
         let glass = at(1.5 + 3.0 * 4.0, 3.0 + 1.7);
@@ -284,13 +252,7 @@ mod tests {
     fn distant_facade_averages_smoothly() {
         // With a footprint much larger than a brick, neighbouring points look alike.
         let f = facade();
-        let s = |u| Surface {
-            normal: DVec3::X,
-            u,
-            v: 10.0,
-            width: 30.0,
-            top: false,
-        };
+        let s = |u| Surface { normal: DVec3::X, u, v: 10.0, width: 30.0, top: false };
         let a = facade_albedo(&f, &s(0.40), 0.5);
         let b = facade_albedo(&f, &s(0.43), 0.5);
         assert!((a[0] - b[0]).abs() < 0.05, "{a:?} {b:?}");

@@ -48,11 +48,7 @@ pub fn smoothstep(a: f64, b: f64, x: f64) -> f64 {
 
 /// Linear interpolation of colours.
 pub fn mix(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
-    [
-        a[0] + (b[0] - a[0]) * t,
-        a[1] + (b[1] - a[1]) * t,
-        a[2] + (b[2] - a[2]) * t,
-    ]
+    [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
 }
 
 /// Colour scaled by `s`.

@@ -21,11 +21,7 @@ pub struct Ray {
 impl Ray {
     /// A ray from `origin` along `dir`.
     pub fn new(origin: DVec3, dir: DVec3) -> Self {
-        Self {
-            origin,
-            dir,
-            inv_dir: DVec3::ONE / dir,
-        }
+        Self { origin, dir, inv_dir: DVec3::ONE / dir }
     }
 
     /// The point at parameter `t`.
@@ -122,30 +118,17 @@ impl YawBox {
     /// A box with the given centre, half extents and yaw (radians).
     pub fn new(centre: DVec3, half: DVec3, yaw: f64) -> Self {
         let (sin, cos) = yaw.sin_cos();
-        Self {
-            centre,
-            half,
-            cos,
-            sin,
-        }
+        Self { centre, half, cos, sin }
     }
 
     /// World → box frame.
     fn to_local(self, v: DVec3) -> DVec3 {
-        DVec3::new(
-            self.cos * v.x - self.sin * v.z,
-            v.y,
-            self.sin * v.x + self.cos * v.z,
-        )
+        DVec3::new(self.cos * v.x - self.sin * v.z, v.y, self.sin * v.x + self.cos * v.z)
     }
 
     /// Box frame → world (vectors).
     fn to_world(self, v: DVec3) -> DVec3 {
-        DVec3::new(
-            self.cos * v.x + self.sin * v.z,
-            v.y,
-            -self.sin * v.x + self.cos * v.z,
-        )
+        DVec3::new(self.cos * v.x + self.sin * v.z, v.y, -self.sin * v.x + self.cos * v.z)
     }
 }
 
@@ -156,19 +139,9 @@ impl Shape {
             Shape::Box(b) => {
                 let ex = b.half.x * b.cos.abs() + b.half.z * b.sin.abs();
                 let ez = b.half.x * b.sin.abs() + b.half.z * b.cos.abs();
-                [
-                    b.centre.x - ex,
-                    b.centre.z - ez,
-                    b.centre.x + ex,
-                    b.centre.z + ez,
-                ]
+                [b.centre.x - ex, b.centre.z - ez, b.centre.x + ex, b.centre.z + ez]
             }
-            Shape::Cylinder(c) => [
-                c.x - c.radius,
-                c.z - c.radius,
-                c.x + c.radius,
-                c.z + c.radius,
-            ],
+            Shape::Cylinder(c) => [c.x - c.radius, c.z - c.radius, c.x + c.radius, c.z + c.radius],
             Shape::Ellipsoid(e) => [
                 e.centre.x - e.radii.x,
                 e.centre.z - e.radii.z,
@@ -207,13 +180,7 @@ impl Shape {
                 } else {
                     let n = DVec3::new(p.x - c.x, 0.0, p.z - c.z) / c.radius;
                     let angle = n.x.atan2(n.z) + std::f64::consts::PI;
-                    Surface {
-                        normal: n,
-                        u: angle * c.radius,
-                        v: -p.y,
-                        width: 0.0,
-                        top: false,
-                    }
+                    Surface { normal: n, u: angle * c.radius, v: -p.y, width: 0.0, top: false }
                 }
             }
             Shape::Ellipsoid(e) => {
@@ -233,13 +200,7 @@ impl Shape {
 }
 
 fn top_surface(p: DVec3) -> Surface {
-    Surface {
-        normal: DVec3::NEG_Y,
-        u: p.x,
-        v: p.z,
-        width: 0.0,
-        top: true,
-    }
+    Surface { normal: DVec3::NEG_Y, u: p.x, v: p.z, width: 0.0, top: true }
 }
 
 fn intersect_box(b: &YawBox, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, u8)> {
@@ -273,27 +234,9 @@ fn box_surface(b: &YawBox, p: DVec3, face: u8) -> Surface {
     n_local[axis] = if face.is_multiple_of(2) { -1.0 } else { 1.0 };
     let normal = b.to_world(n_local);
     match axis {
-        0 => Surface {
-            normal,
-            u: l.z + b.half.z,
-            v: -p.y,
-            width: 2.0 * b.half.z,
-            top: false,
-        },
-        2 => Surface {
-            normal,
-            u: l.x + b.half.x,
-            v: -p.y,
-            width: 2.0 * b.half.x,
-            top: false,
-        },
-        _ => Surface {
-            normal,
-            u: p.x,
-            v: p.z,
-            width: 0.0,
-            top: face == 2,
-        },
+        0 => Surface { normal, u: l.z + b.half.z, v: -p.y, width: 2.0 * b.half.z, top: false },
+        2 => Surface { normal, u: l.x + b.half.x, v: -p.y, width: 2.0 * b.half.x, top: false },
+        _ => Surface { normal, u: p.x, v: p.z, width: 0.0, top: face == 2 },
     }
 }
 
@@ -349,81 +292,39 @@ mod tests {
 
     #[test]
     fn box_hit_distance_face_and_inside_origin() {
-        let b = Shape::Box(YawBox::from_corners(
-            DVec3::new(2.0, -3.0, -1.0),
-            DVec3::new(4.0, 0.0, 1.0),
-        ));
-        let (t, face) = b
-            .intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0)
-            .unwrap();
+        let b = Shape::Box(YawBox::from_corners(DVec3::new(2.0, -3.0, -1.0), DVec3::new(4.0, 0.0, 1.0)));
+        let (t, face) = b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0).unwrap();
         assert!((t - 2.0).abs() < 1e-12);
         let s = b.surface(DVec3::new(2.0, -1.0, 0.0), face);
         assert!((s.normal - DVec3::NEG_X).length() < 1e-12 && (s.v - 1.0).abs() < 1e-12);
-        assert!(
-            b.intersect(&ray([3.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0)
-                .is_none()
-        );
-        assert!(
-            b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 1.5)
-                .is_none()
-        );
+        assert!(b.intersect(&ray([3.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0).is_none());
+        assert!(b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 1.5).is_none());
     }
 
     #[test]
     fn yawed_box_footprint_and_normal() {
-        let b = YawBox::new(
-            DVec3::ZERO,
-            DVec3::new(1.0, 1.0, 2.0),
-            std::f64::consts::FRAC_PI_2,
-        );
+        let b = YawBox::new(DVec3::ZERO, DVec3::new(1.0, 1.0, 2.0), std::f64::consts::FRAC_PI_2);
         let fp = Shape::Box(b).footprint();
         assert!((fp[0] + 2.0).abs() < 1e-12 && (fp[3] - 1.0).abs() < 1e-12);
-        let (t, face) = Shape::Box(b)
-            .intersect(&ray([5.0, 0.0, 0.0], [-1.0, 0.0, 0.0]), 0.0, 9.0)
-            .unwrap();
+        let (t, face) = Shape::Box(b).intersect(&ray([5.0, 0.0, 0.0], [-1.0, 0.0, 0.0]), 0.0, 9.0).unwrap();
         assert!((t - 3.0).abs() < 1e-12);
-        assert!(
-            (Shape::Box(b)
-                .surface(DVec3::new(2.0, 0.0, 0.0), face)
-                .normal
-                - DVec3::X)
-                .length()
-                < 1e-12
-        );
+        assert!((Shape::Box(b).surface(DVec3::new(2.0, 0.0, 0.0), face).normal - DVec3::X).length() < 1e-12);
     }
 
     #[test]
     fn cylinder_side_cap_and_miss() {
-        let c = Shape::Cylinder(VCylinder {
-            x: 0.0,
-            z: 5.0,
-            radius: 1.0,
-            y0: -4.0,
-            y1: 0.0,
-        });
-        let (t, _) = c
-            .intersect(&ray([0.0, -2.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0)
-            .unwrap();
+        let c = Shape::Cylinder(VCylinder { x: 0.0, z: 5.0, radius: 1.0, y0: -4.0, y1: 0.0 });
+        let (t, _) = c.intersect(&ray([0.0, -2.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0).unwrap();
         assert!((t - 4.0).abs() < 1e-12);
-        let (t, face) = c
-            .intersect(&ray([0.0, -6.0, 5.0], [0.0, 1.0, 0.0]), 0.0, 99.0)
-            .unwrap();
+        let (t, face) = c.intersect(&ray([0.0, -6.0, 5.0], [0.0, 1.0, 0.0]), 0.0, 99.0).unwrap();
         assert!((t - 2.0).abs() < 1e-12 && face == 1);
-        assert!(
-            c.intersect(&ray([0.0, -5.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0)
-                .is_none()
-        );
+        assert!(c.intersect(&ray([0.0, -5.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0).is_none());
     }
 
     #[test]
     fn ellipsoid_hit() {
-        let e = Shape::Ellipsoid(Ellipsoid {
-            centre: DVec3::new(0.0, 0.0, 10.0),
-            radii: DVec3::new(1.0, 2.0, 3.0),
-        });
-        let (t, _) = e
-            .intersect(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0)
-            .unwrap();
+        let e = Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(0.0, 0.0, 10.0), radii: DVec3::new(1.0, 2.0, 3.0) });
+        let (t, _) = e.intersect(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0).unwrap();
         assert!((t - 7.0).abs() < 1e-9);
         let s = e.surface(DVec3::new(0.0, 0.0, 7.0), 0);
         assert!((s.normal - DVec3::NEG_Z).length() < 1e-9);

@@ -64,11 +64,7 @@ pub struct Frame {
 impl Frame {
     /// The colour as an 8-bit image.
     pub fn to_rgb8(&self) -> image::RgbImage {
-        let raw = self
-            .rgb
-            .iter()
-            .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
-            .collect();
+        let raw = self.rgb.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect();
         image::RgbImage::from_raw(self.width, self.height, raw).expect("buffer matches the size")
     }
 }
@@ -83,8 +79,8 @@ struct Pixel {
 pub fn render(snap: &Snapshot<'_>, camera: &Cylinder, pose: &Pose, opts: &RenderOptions) -> Frame {
     let (w, h) = (camera.width, camera.height);
     // Angle subtended by the prefilter: one pixel's larger side, times the filter width.
-    let pixel_angle = FILTER_PIXELS
-        * (std::f64::consts::TAU / f64::from(w)).max(2.0 * camera.h_max / f64::from(h));
+    let pixel_angle =
+        FILTER_PIXELS * (std::f64::consts::TAU / f64::from(w)).max(2.0 * camera.h_max / f64::from(h));
     let world_to_cam = pose.inverse();
     let mut pixels: Vec<Pixel> = Vec::with_capacity(w as usize * h as usize);
     (0..w as usize * h as usize)
@@ -102,17 +98,7 @@ pub fn render(snap: &Snapshot<'_>, camera: &Cylinder, pose: &Pose, opts: &Render
         depth.push(p.depth);
         moving.push(p.moving);
     }
-    Frame {
-        width: w,
-        height: h,
-        rgb,
-        depth: DepthMap {
-            width: w,
-            height: h,
-            data: depth,
-        },
-        moving,
-    }
+    Frame { width: w, height: h, rgb, depth: DepthMap { width: w, height: h, data: depth }, moving }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -139,31 +125,17 @@ fn shade_pixel(
             let (albedo, normal, moving) = match hit.target {
                 Target::Ground => {
                     let fw = (dist * pixel_angle / unit.y.abs().max(MIN_COS)).max(near_fw);
-                    (
-                        ground_albedo(&town.streets, &town.road, &town.extent, p.x, p.z, fw),
-                        DVec3::NEG_Y,
-                        false,
-                    )
+                    (ground_albedo(&town.streets, &town.road, &town.extent, p.x, p.z, fw), DVec3::NEG_Y, false)
                 }
                 Target::Primitive { prim, face, moving } => {
                     let s = prim.shape.surface(p, face);
-                    let fw =
-                        (dist * pixel_angle / s.normal.dot(unit).abs().max(MIN_COS)).max(near_fw);
-                    (
-                        town.materials[usize::from(prim.material)].albedo(&s, p, fw),
-                        s.normal,
-                        moving,
-                    )
+                    let fw = (dist * pixel_angle / s.normal.dot(unit).abs().max(MIN_COS)).max(near_fw);
+                    (town.materials[usize::from(prim.material)].albedo(&s, p, fw), s.normal, moving)
                 }
             };
             let e = town.light.irradiance(normal);
-            let d = point_to_cyl(world_to_cam.transform_point(p))
-                .map_or(f32::NAN, |(_, _, d)| d as f32);
-            (
-                [albedo[0] * e[0], albedo[1] * e[1], albedo[2] * e[2]],
-                d,
-                moving,
-            )
+            let d = point_to_cyl(world_to_cam.transform_point(p)).map_or(f32::NAN, |(_, _, d)| d as f32);
+            ([albedo[0] * e[0], albedo[1] * e[1], albedo[2] * e[2]], d, moving)
         }
     };
     let mut rgb = linear.map(|v| linear_to_srgb(v as f32));
@@ -171,9 +143,7 @@ fn shade_pixel(
         for (c, v) in rgb.iter_mut().enumerate() {
             let key = [opts.seed, opts.frame, u64::from(y), u64::from(x), c as u64];
             // Sum of two uniforms (triangular, variance 1/6) scaled to the requested deviation.
-            let n = hash_unit(&key)
-                + hash_unit(&[key[0] ^ 0x5bd1_e995, key[1], key[2], key[3], key[4]])
-                - 1.0;
+            let n = hash_unit(&key) + hash_unit(&[key[0] ^ 0x5bd1_e995, key[1], key[2], key[3], key[4]]) - 1.0;
             *v = (*v + (n * opts.noise * 6f64.sqrt()) as f32).clamp(0.0, 1.0);
         }
     }

@@ -44,25 +44,12 @@ fn nearest(values: &[f64], v: f64) -> f64 {
 }
 
 /// Albedo of the ground at `(x, z)` with footprint `fw` (m).
-pub fn ground_albedo(
-    grid: &StreetGrid,
-    style: &RoadStyle,
-    extent: &Footprint,
-    x: f64,
-    z: f64,
-    fw: f64,
-) -> Rgb {
+pub fn ground_albedo(grid: &StreetGrid, style: &RoadStyle, extent: &Footprint, x: f64, z: f64, fw: f64) -> Rgb {
     let inside = x >= extent[0] && x <= extent[2] && z >= extent[1] && z <= extent[3];
     if !inside {
-        return scale(
-            style.field,
-            1.0 + 0.3 * fbm(style.salt + 9, x, z, 6.0, 6, fw),
-        );
+        return scale(style.field, 1.0 + 0.3 * fbm(style.salt + 9, x, z, 6.0, 6, fw));
     }
-    let asphalt = scale(
-        style.asphalt,
-        1.0 + 0.25 * fbm(style.salt, x, z, 3.0, 7, fw),
-    );
+    let asphalt = scale(style.asphalt, 1.0 + 0.25 * fbm(style.salt, x, z, 3.0, 7, fw));
     let hw = 0.5 * grid.road_width;
     let (dx, dz) = (nearest(&grid.xs, x), nearest(&grid.zs, z));
     let (in_ns, in_ew) = (dx.abs() < hw, dz.abs() < hw);
@@ -84,12 +71,10 @@ pub fn ground_albedo(
         * window(a, 0.0, LANE_WIDTH, fw)
         * pulse(across + 0.25, 1.0, 0.5, fw);
     // A 0.4 m stop line across the lane that approaches the crossing.
-    let stop =
-        window(along, stop_from, lines_from, fw) * window(across * approach, 0.0, LANE_WIDTH, fw);
+    let stop = window(along, stop_from, lines_from, fw) * window(across * approach, 0.0, LANE_WIDTH, fw);
     // Past the stop line: dashed centre line (3 m dash, 3 m gap), solid line at each parking lane.
     let lines = window(along, lines_from, f64::INFINITY, fw);
-    let centre =
-        lines * window(across, -0.5 * LINE, 0.5 * LINE, fw) * pulse(along_coord, 6.0, 0.5, fw);
+    let centre = lines * window(across, -0.5 * LINE, 0.5 * LINE, fw) * pulse(along_coord, 6.0, 0.5, fw);
     let edge = lines * window(a, LANE_WIDTH, LANE_WIDTH + LINE, fw);
     let white = mix(asphalt, style.paint, 0.9 * (zebra + stop + edge).min(1.0));
     mix(white, style.centre_paint, 0.9 * centre)
@@ -111,11 +96,7 @@ mod tests {
 
     #[test]
     fn markings_on_streets_only() {
-        let grid = StreetGrid {
-            xs: vec![50.0],
-            zs: vec![50.0],
-            road_width: 12.0,
-        };
+        let grid = StreetGrid { xs: vec![50.0], zs: vec![50.0], road_width: 12.0 };
         let style = RoadStyle {
             asphalt: [0.08; 3],
             centre_paint: [0.8, 0.7, 0.1],

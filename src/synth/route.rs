@@ -26,12 +26,7 @@ enum Piece {
     Line { a: DVec2, b: DVec2 },
     /// Circular arc around `centre`: points `centre + r·(sin φ, cos φ)` for `φ` from `start`
     /// over `sweep` (positive sweep = right turn).
-    Arc {
-        centre: DVec2,
-        radius: f64,
-        start: f64,
-        sweep: f64,
-    },
+    Arc { centre: DVec2, radius: f64, start: f64, sweep: f64 },
 }
 
 impl Piece {
@@ -49,12 +44,7 @@ impl Piece {
                 let d = (b - a) / self.length();
                 (a + d * s, d.x.atan2(d.y), 0.0)
             }
-            Piece::Arc {
-                centre,
-                radius,
-                start,
-                sweep,
-            } => {
+            Piece::Arc { centre, radius, start, sweep } => {
                 let phi = start + sweep.signum() * s / radius;
                 let p = centre + DVec2::new(phi.sin(), phi.cos()) * radius;
                 let heading = phi + sweep.signum() * std::f64::consts::FRAC_PI_2;
@@ -140,11 +130,7 @@ impl Route {
             let len_in = offset[k % n].distance(offset[(k + n - 1) % n]);
             let len_out = offset[(k + 1) % n].distance(offset[k % n]);
             let tan_half = (turn.abs() * 0.5).tan();
-            let r = if tan_half > 1e-9 {
-                radius.min(0.45 * len_in.min(len_out) / tan_half)
-            } else {
-                f64::INFINITY
-            };
+            let r = if tan_half > 1e-9 { radius.min(0.45 * len_in.min(len_out) / tan_half) } else { f64::INFINITY };
             let l = if tan_half > 1e-9 { r * tan_half } else { 0.0 };
             fillets.push((v, a, b, turn, r, l));
         }
@@ -152,11 +138,7 @@ impl Route {
             let (v, _, b, _, _, l) = fillets[0];
             cursor = Some(v + b * l);
         }
-        let order: Vec<usize> = if closed {
-            (1..=corner_count).map(|c| c % corner_count).collect()
-        } else {
-            (0..corner_count).collect()
-        };
+        let order: Vec<usize> = if closed { (1..=corner_count).map(|c| c % corner_count).collect() } else { (0..corner_count).collect() };
         for &c in &order {
             let (v, a, b, turn, r, l) = fillets[c];
             let from = cursor.expect("route cursor");
@@ -170,37 +152,19 @@ impl Route {
                 let centre = t1 + side * r;
                 let rel = t1 - centre;
                 let start = rel.x.atan2(rel.y);
-                let arc = Piece::Arc {
-                    centre,
-                    radius: r,
-                    start,
-                    sweep: turn,
-                };
-                junctions.push(Junction {
-                    s: s + arc.length() * 0.5,
-                    arc_start: s,
-                    arc_end: s + arc.length(),
-                    radius: r,
-                });
+                let arc = Piece::Arc { centre, radius: r, start, sweep: turn };
+                junctions.push(Junction { s: s + arc.length() * 0.5, arc_start: s, arc_end: s + arc.length(), radius: r });
                 s += arc.length();
                 pieces.push(arc);
                 cursor = Some(v + b * l);
             } else {
-                junctions.push(Junction {
-                    s,
-                    arc_start: s,
-                    arc_end: s,
-                    radius: f64::INFINITY,
-                });
+                junctions.push(Junction { s, arc_start: s, arc_end: s, radius: f64::INFINITY });
                 cursor = Some(t1);
             }
         }
         if !closed {
             let from = cursor.expect("route cursor");
-            pieces.push(Piece::Line {
-                a: from,
-                b: offset[n - 1],
-            });
+            pieces.push(Piece::Line { a: from, b: offset[n - 1] });
         }
         let mut ends = Vec::with_capacity(pieces.len());
         let mut acc = 0.0;
@@ -208,12 +172,7 @@ impl Route {
             acc += p.length();
             ends.push(acc);
         }
-        Self {
-            pieces,
-            ends,
-            closed,
-            junctions,
-        }
+        Self { pieces, ends, closed, junctions }
     }
 
     /// Total length (m).
@@ -224,22 +183,11 @@ impl Route {
     /// The point at arc length `s` (wrapped on closed routes, clamped on open ones).
     pub fn at(&self, s: f64) -> RoutePoint {
         let total = self.length();
-        let s = if self.closed {
-            s.rem_euclid(total)
-        } else {
-            s.clamp(0.0, total)
-        };
-        let i = self
-            .ends
-            .partition_point(|&e| e < s)
-            .min(self.pieces.len() - 1);
+        let s = if self.closed { s.rem_euclid(total) } else { s.clamp(0.0, total) };
+        let i = self.ends.partition_point(|&e| e < s).min(self.pieces.len() - 1);
         let start = if i == 0 { 0.0 } else { self.ends[i - 1] };
         let (pos, heading, curvature) = self.pieces[i].at(s - start);
-        RoutePoint {
-            pos,
-            heading,
-            curvature,
-        }
+        RoutePoint { pos, heading, curvature }
     }
 }
 
@@ -270,11 +218,7 @@ impl StreetGrid {
                 .filter(|d| *d != (-heading.0, -heading.1) && inside((at.0 + d.0, at.1 + d.1)))
                 .collect();
             let straight = options.contains(&heading) && rng.chance(0.5);
-            heading = if straight {
-                heading
-            } else {
-                *rng.pick(&options)
-            };
+            heading = if straight { heading } else { *rng.pick(&options) };
             at = (at.0 + heading.0, at.1 + heading.1);
             let next = self.node(at.0 as usize, at.1 as usize);
             length += next.distance(*nodes.last().expect("walk has a start"));
@@ -291,12 +235,7 @@ mod tests {
     use super::*;
 
     fn square() -> Vec<DVec2> {
-        vec![
-            DVec2::new(0.0, 0.0),
-            DVec2::new(0.0, 50.0),
-            DVec2::new(50.0, 50.0),
-            DVec2::new(50.0, 0.0),
-        ]
+        vec![DVec2::new(0.0, 0.0), DVec2::new(0.0, 50.0), DVec2::new(50.0, 50.0), DVec2::new(50.0, 0.0)]
     }
 
     #[test]
@@ -304,33 +243,21 @@ mod tests {
         let r = Route::through(&square(), true, 2.0, 5.0);
         // Driving north on x = 0 with the lane 2 m to the right (east).
         let p = r.at(10.0);
-        assert!(
-            (p.pos.x - 2.0).abs() < 1e-9 && p.heading.abs() < 1e-9,
-            "{p:?}"
-        );
+        assert!((p.pos.x - 2.0).abs() < 1e-9 && p.heading.abs() < 1e-9, "{p:?}");
         assert_eq!(r.junctions.len(), 4);
         let j = r.junctions[0];
         let mid = r.at(j.s);
         assert!(mid.curvature > 0.0);
         // Inner square side 46 m minus two fillet tangents, plus four quarter circles.
         let expect = 4.0 * (46.0 - 10.0) + 2.0 * std::f64::consts::PI * 5.0;
-        assert!(
-            (r.length() - expect).abs() < 1e-6,
-            "{} {expect}",
-            r.length()
-        );
+        assert!((r.length() - expect).abs() < 1e-6, "{} {expect}", r.length());
         // Wraps around.
         assert!((r.at(r.length() + 10.0).pos - p.pos).length() < 1e-9);
     }
 
     #[test]
     fn open_route_is_continuous() {
-        let nodes = vec![
-            DVec2::new(0.0, 0.0),
-            DVec2::new(0.0, 40.0),
-            DVec2::new(-40.0, 40.0),
-            DVec2::new(-40.0, 80.0),
-        ];
+        let nodes = vec![DVec2::new(0.0, 0.0), DVec2::new(0.0, 40.0), DVec2::new(-40.0, 40.0), DVec2::new(-40.0, 80.0)];
         let r = Route::through(&nodes, false, 1.5, 6.0);
         let mut prev = r.at(0.0);
         let mut s = 0.1;
@@ -346,11 +273,7 @@ mod tests {
 
     #[test]
     fn random_walk_never_reverses() {
-        let g = StreetGrid {
-            xs: vec![0.0, 50.0, 100.0],
-            zs: vec![0.0, 60.0],
-            road_width: 12.0,
-        };
+        let g = StreetGrid { xs: vec![0.0, 50.0, 100.0], zs: vec![0.0, 60.0], road_width: 12.0 };
         let mut rng = Rng::new(9);
         let w = g.random_walk(&mut rng, 1000.0);
         for k in 2..w.len() {

@@ -61,16 +61,9 @@ impl Scene {
         let layout = GridLayout::covering(town.extent, CELL);
         let statics = CellLists::build(
             &layout,
-            town.statics
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (i as u32, p.shape.footprint())),
+            town.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
         );
-        Self {
-            town,
-            layout,
-            statics,
-        }
+        Self { town, layout, statics }
     }
 
     /// The scene with the moving actors placed at time `t` (s).
@@ -81,16 +74,9 @@ impl Scene {
         }
         let mover_lists = CellLists::build(
             &self.layout,
-            movers
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (i as u32, p.shape.footprint())),
+            movers.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
         );
-        Snapshot {
-            scene: self,
-            movers,
-            mover_lists,
-        }
+        Snapshot { scene: self, movers, mover_lists }
     }
 }
 
@@ -98,18 +84,10 @@ impl<'a> Snapshot<'a> {
     /// The nearest hit along `ray` (origin above the ground), or `None` for the sky.
     pub fn trace(&'a self, ray: &Ray) -> Option<Hit<'a>> {
         let town = &self.scene.town;
-        let t_ground = if ray.dir.y > 0.0 {
-            -ray.origin.y / ray.dir.y
-        } else {
-            f64::INFINITY
-        };
+        let t_ground = if ray.dir.y > 0.0 { -ray.origin.y / ray.dir.y } else { f64::INFINITY };
         // Above the tallest object nothing but sky: leave the walk once the ray climbs past it.
         let top = -(town.max_height + 0.5);
-        let t_top = if ray.dir.y < 0.0 {
-            (top - ray.origin.y) / ray.dir.y
-        } else {
-            f64::INFINITY
-        };
+        let t_top = if ray.dir.y < 0.0 { (top - ray.origin.y) / ray.dir.y } else { f64::INFINITY };
         let t_end = t_ground.min(t_top.max(T_MIN));
         let mut best: Option<Hit<'a>> = None;
         let mut best_t = t_end;
@@ -122,10 +100,7 @@ impl<'a> Snapshot<'a> {
                     let prim = &prims[i as usize];
                     if let Some((t, face)) = prim.shape.intersect(ray, T_MIN, best_t) {
                         best_t = t;
-                        best = Some(Hit {
-                            t,
-                            target: Target::Primitive { prim, face, moving },
-                        });
+                        best = Some(Hit { t, target: Target::Primitive { prim, face, moving } });
                     }
                 }
             }
@@ -159,18 +134,11 @@ mod tests {
             let fast = snap.trace(&ray).map(|h| h.t);
             let mut slow: Option<f64> = None;
             for p in scene.town.statics.iter().chain(&snap.movers) {
-                if let Some((t, _)) = p
-                    .shape
-                    .intersect(&ray, T_MIN, slow.unwrap_or(f64::INFINITY))
-                {
+                if let Some((t, _)) = p.shape.intersect(&ray, T_MIN, slow.unwrap_or(f64::INFINITY)) {
                     slow = Some(t);
                 }
             }
-            let ground = if dir.y > 0.0 {
-                Some(-origin.y / dir.y)
-            } else {
-                None
-            };
+            let ground = if dir.y > 0.0 { Some(-origin.y / dir.y) } else { None };
             let slow = match (slow, ground) {
                 (Some(a), Some(g)) => Some(a.min(g)),
                 (a, g) => a.or(g),

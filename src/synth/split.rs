@@ -61,11 +61,7 @@ mod tests {
 
     #[test]
     fn short_drives_have_no_targets() {
-        let s = DriveSample {
-            time: 0.0,
-            pose: Pose::new(DQuat::IDENTITY, DVec3::ZERO),
-            speed: 0.0,
-        };
+        let s = DriveSample { time: 0.0, pose: Pose::new(DQuat::IDENTITY, DVec3::ZERO), speed: 0.0 };
         assert!(moving_targets(&[s, s], 0.0).is_empty());
         assert_eq!(moving_targets(&[s, s, s], 0.0), vec![1]);
         assert!(moving_targets(&[s, s, s], 0.1).is_empty());

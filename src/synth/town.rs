@@ -127,11 +127,7 @@ struct Palette {
 
 fn jitter(rng: &mut Rng, c: Rgb, amount: f64) -> Rgb {
     let s = 1.0 + rng.range(-amount, amount);
-    [
-        c[0] * s * rng.range(0.92, 1.08),
-        c[1] * s * rng.range(0.92, 1.08),
-        c[2] * s * rng.range(0.92, 1.08),
-    ]
+    [c[0] * s * rng.range(0.92, 1.08), c[1] * s * rng.range(0.92, 1.08), c[2] * s * rng.range(0.92, 1.08)]
 }
 
 impl Palette {
@@ -153,9 +149,7 @@ impl Palette {
                 jitter(rng, bases[i], 0.2)
             })
             .collect();
-        let trims = (0..3)
-            .map(|_| jitter(rng, [0.75, 0.73, 0.68], 0.25))
-            .collect();
+        let trims = (0..3).map(|_| jitter(rng, [0.75, 0.73, 0.68], 0.25)).collect();
         let grass = rng.chance(0.6);
         Self {
             walls,
@@ -163,11 +157,7 @@ impl Palette {
             trims,
             glass: jitter(rng, [0.06, 0.09, 0.12], 0.3),
             tile: jitter(rng, [0.45, 0.43, 0.4], 0.2),
-            inner: if grass {
-                jitter(rng, [0.08, 0.2, 0.04], 0.2)
-            } else {
-                jitter(rng, [0.35, 0.3, 0.25], 0.2)
-            },
+            inner: if grass { jitter(rng, [0.08, 0.2, 0.04], 0.2) } else { jitter(rng, [0.35, 0.3, 0.25], 0.2) },
             foliage: jitter(rng, [0.06, 0.16, 0.04], 0.3),
             cars: (0..6)
                 .map(|_| {
@@ -221,11 +211,7 @@ impl Builder<'_> {
 
     fn add(&mut self, shape: Shape, material: u16, object: u32) {
         self.max_height = self.max_height.max(-shape.top_y());
-        self.statics.push(Primitive {
-            shape,
-            material,
-            object,
-        });
+        self.statics.push(Primitive { shape, material, object });
     }
 
     fn add_actor(&mut self, actor: Actor) {
@@ -243,13 +229,7 @@ impl Builder<'_> {
     fn tree(&mut self, x: f64, z: f64, base: f64) {
         let id = self.object();
         let trunk_h = self.rng.range(2.0, 3.5);
-        let trunk = VCylinder {
-            x,
-            z,
-            radius: self.rng.range(0.12, 0.25),
-            y0: -(base + trunk_h + 0.5),
-            y1: -base,
-        };
+        let trunk = VCylinder { x, z, radius: self.rng.range(0.12, 0.25), y0: -(base + trunk_h + 0.5), y1: -base };
         self.add(Shape::Cylinder(trunk), self.bark, id);
         let r = self.rng.range(1.5, 3.0);
         let crown = Ellipsoid {
@@ -265,17 +245,7 @@ impl Builder<'_> {
     fn pole(&mut self, x: f64, z: f64, base: f64, arm: DVec2) {
         let id = self.object();
         let h = self.rng.range(5.0, 7.0);
-        self.add(
-            Shape::Cylinder(VCylinder {
-                x,
-                z,
-                radius: 0.08,
-                y0: -(base + h),
-                y1: -base,
-            }),
-            self.metal,
-            id,
-        );
+        self.add(Shape::Cylinder(VCylinder { x, z, radius: 0.08, y0: -(base + h), y1: -base }), self.metal, id);
         // The lamp arm reaches 1.2 m over the road.
         let c = DVec3::new(x + arm.x * 0.6, -(base + h - 0.1), z + arm.y * 0.6);
         let half = DVec3::new(0.6 * arm.x.abs() + 0.12, 0.1, 0.6 * arm.y.abs() + 0.12);
@@ -286,10 +256,7 @@ impl Builder<'_> {
         let id = self.object();
         let shirt = *self.rng.pick(&self.palette.clothes);
         let trousers = *self.rng.pick(&self.palette.clothes);
-        let m = self.material(Material::Person {
-            shirt,
-            trousers: scale(trousers, 0.6),
-        });
+        let m = self.material(Material::Person { shirt, trousers: scale(trousers, 0.6) });
         self.add_actor(Actor::person(m, self.skin, motion, id));
     }
 
@@ -316,10 +283,7 @@ impl Builder<'_> {
             window_width: rng.range(0.35, 0.65),
             salt: rng.next_u64(),
         };
-        Material::Building {
-            facade,
-            roof: jitter(rng, [0.2, 0.2, 0.2], 0.3),
-        }
+        Material::Building { facade, roof: jitter(rng, [0.2, 0.2, 0.2], 0.3) }
     }
 
     /// A lot of the side of a block: `front` is the lot's kerb-side edge (a segment along
@@ -330,54 +294,26 @@ impl Builder<'_> {
             let fence_id = self.object();
             let mid = (a + b) * 0.5 + inward * 0.05;
             let len = a.distance(b);
-            let half = DVec3::new(
-                (along.x * len * 0.5).abs() + 0.03,
-                0.6,
-                (along.y * len * 0.5).abs() + 0.03,
-            );
-            self.add(
-                Shape::Box(YawBox::new(
-                    DVec3::new(mid.x, -(base + 0.6), mid.y),
-                    half,
-                    0.0,
-                )),
-                self.fence,
-                fence_id,
-            );
+            let half = DVec3::new((along.x * len * 0.5).abs() + 0.03, 0.6, (along.y * len * 0.5).abs() + 0.03);
+            self.add(Shape::Box(YawBox::new(DVec3::new(mid.x, -(base + 0.6), mid.y), half, 0.0)), self.fence, fence_id);
             let n = (len / 7.0).floor() as usize;
             for k in 0..n {
-                let p = a
-                    + along * (3.5 + 7.0 * k as f64)
-                    + inward * self.rng.range(3.0, room.clamp(3.5, 12.0));
+                let p = a + along * (3.5 + 7.0 * k as f64) + inward * self.rng.range(3.0, room.clamp(3.5, 12.0));
                 self.tree(p.x, p.y, base);
             }
             return;
         }
         let id = self.object();
-        let setback = if self.rng.chance(0.3) {
-            self.rng.range(0.5, 3.0)
-        } else {
-            0.0
-        };
-        let gap = if self.rng.chance(0.25) {
-            self.rng.range(0.5, 2.0)
-        } else {
-            0.0
-        };
-        let depth = self
-            .rng
-            .range(self.cfg.building_depth.0, self.cfg.building_depth.1)
-            .min(room);
+        let setback = if self.rng.chance(0.3) { self.rng.range(0.5, 3.0) } else { 0.0 };
+        let gap = if self.rng.chance(0.25) { self.rng.range(0.5, 2.0) } else { 0.0 };
+        let depth = self.rng.range(self.cfg.building_depth.0, self.cfg.building_depth.1).min(room);
         let height = self.rng.range(self.cfg.height.0, self.cfg.height.1);
         let p0 = a + along * gap * 0.5 + inward * setback;
         let p1 = b - along * gap * 0.5 + inward * depth;
         let (lo, hi) = (p0.min(p1), p0.max(p1));
         let m = self.facade();
         let mat = self.material(m);
-        let shape = YawBox::from_corners(
-            DVec3::new(lo.x, -(base + height), lo.y),
-            DVec3::new(hi.x, -base, hi.y),
-        );
+        let shape = YawBox::from_corners(DVec3::new(lo.x, -(base + height), lo.y), DVec3::new(hi.x, -base, hi.y));
         self.add(Shape::Box(shape), mat, id);
     }
 
@@ -388,21 +324,8 @@ impl Builder<'_> {
         let salt = self.rng.next_u64();
         let tile = jitter(&mut self.rng, self.palette.tile, 0.05);
         let inner = self.palette.inner;
-        let m = self.material(Material::Block {
-            bounds: bx,
-            sidewalk: cfg.sidewalk,
-            tile,
-            inner,
-            salt,
-        });
-        self.add(
-            Shape::Box(YawBox::from_corners(
-                DVec3::new(bx[0], -base, bx[1]),
-                DVec3::new(bx[2], 0.0, bx[3]),
-            )),
-            m,
-            id,
-        );
+        let m = self.material(Material::Block { bounds: bx, sidewalk: cfg.sidewalk, tile, inner, salt });
+        self.add(Shape::Box(YawBox::from_corners(DVec3::new(bx[0], -base, bx[1]), DVec3::new(bx[2], 0.0, bx[3]))), m, id);
         let s = cfg.sidewalk;
         let inner_rect = [bx[0] + s, bx[1] + s, bx[2] - s, bx[3] - s];
         let (w, d) = (inner_rect[2] - inner_rect[0], inner_rect[3] - inner_rect[1]);
@@ -411,39 +334,13 @@ impl Builder<'_> {
             return;
         }
         // South and north sides span the full width; west and east fit between them.
-        let dep_s = self
-            .rng
-            .range(cfg.building_depth.0, cfg.building_depth.1)
-            .min(d * 0.5);
-        let dep_n = self
-            .rng
-            .range(cfg.building_depth.0, cfg.building_depth.1)
-            .min(d * 0.5);
+        let dep_s = self.rng.range(cfg.building_depth.0, cfg.building_depth.1).min(d * 0.5);
+        let dep_n = self.rng.range(cfg.building_depth.0, cfg.building_depth.1).min(d * 0.5);
         let sides = [
-            (
-                DVec2::new(inner_rect[0], inner_rect[1]),
-                DVec2::new(inner_rect[2], inner_rect[1]),
-                DVec2::Y,
-                dep_s,
-            ),
-            (
-                DVec2::new(inner_rect[0], inner_rect[3]),
-                DVec2::new(inner_rect[2], inner_rect[3]),
-                DVec2::NEG_Y,
-                dep_n,
-            ),
-            (
-                DVec2::new(inner_rect[0], inner_rect[1] + dep_s),
-                DVec2::new(inner_rect[0], inner_rect[3] - dep_n),
-                DVec2::X,
-                w * 0.5,
-            ),
-            (
-                DVec2::new(inner_rect[2], inner_rect[1] + dep_s),
-                DVec2::new(inner_rect[2], inner_rect[3] - dep_n),
-                DVec2::NEG_X,
-                w * 0.5,
-            ),
+            (DVec2::new(inner_rect[0], inner_rect[1]), DVec2::new(inner_rect[2], inner_rect[1]), DVec2::Y, dep_s),
+            (DVec2::new(inner_rect[0], inner_rect[3]), DVec2::new(inner_rect[2], inner_rect[3]), DVec2::NEG_Y, dep_n),
+            (DVec2::new(inner_rect[0], inner_rect[1] + dep_s), DVec2::new(inner_rect[0], inner_rect[3] - dep_n), DVec2::X, w * 0.5),
+            (DVec2::new(inner_rect[2], inner_rect[1] + dep_s), DVec2::new(inner_rect[2], inner_rect[3] - dep_n), DVec2::NEG_X, w * 0.5),
         ];
         for (a, b, inward, room) in sides {
             let len = a.distance(b);
@@ -470,19 +367,9 @@ impl Builder<'_> {
         let cfg = self.cfg;
         // Each kerb: start corner, direction along it, outward direction (towards the road).
         let kerbs = [
-            (
-                DVec2::new(bx[0], bx[1]),
-                DVec2::X,
-                DVec2::NEG_Y,
-                bx[2] - bx[0],
-            ),
+            (DVec2::new(bx[0], bx[1]), DVec2::X, DVec2::NEG_Y, bx[2] - bx[0]),
             (DVec2::new(bx[0], bx[3]), DVec2::X, DVec2::Y, bx[2] - bx[0]),
-            (
-                DVec2::new(bx[0], bx[1]),
-                DVec2::Y,
-                DVec2::NEG_X,
-                bx[3] - bx[1],
-            ),
+            (DVec2::new(bx[0], bx[1]), DVec2::Y, DVec2::NEG_X, bx[3] - bx[1]),
             (DVec2::new(bx[2], bx[1]), DVec2::Y, DVec2::X, bx[3] - bx[1]),
         ];
         // Furniture keeps clear of block corners where the kerbs meet (m).
@@ -518,11 +405,7 @@ impl Town {
         let mut style_rng = Rng::derive(seed, 2);
         let road = RoadStyle {
             asphalt: jitter(&mut style_rng, [0.07, 0.07, 0.075], 0.25),
-            centre_paint: if style_rng.chance(0.5) {
-                [0.75, 0.55, 0.05]
-            } else {
-                [0.75, 0.75, 0.72]
-            },
+            centre_paint: if style_rng.chance(0.5) { [0.75, 0.55, 0.05] } else { [0.75, 0.75, 0.72] },
             paint: [0.75, 0.75, 0.72],
             field: jitter(&mut style_rng, [0.12, 0.15, 0.06], 0.2),
             salt: style_rng.next_u64(),
@@ -542,11 +425,7 @@ impl Town {
         let zs = positions(cfg.streets.1.max(1), &mut layout_rng);
         let width = xs.last().copied().unwrap_or(0.0) + hw + cfg.border;
         let depth = zs.last().copied().unwrap_or(0.0) + hw + cfg.border;
-        let streets = StreetGrid {
-            xs,
-            zs,
-            road_width: cfg.road_width,
-        };
+        let streets = StreetGrid { xs, zs, road_width: cfg.road_width };
         let mut b = Builder {
             cfg,
             rng: Rng::derive(seed, 4),
@@ -561,23 +440,11 @@ impl Town {
             fence: 0,
             skin: 0,
         };
-        b.bark = b.material(Material::Bark {
-            color: [0.12, 0.07, 0.04],
-        });
-        b.metal = b.material(Material::Plain {
-            color: [0.25, 0.26, 0.28],
-            noise: 0.1,
-            salt: 4,
-        });
+        b.bark = b.material(Material::Bark { color: [0.12, 0.07, 0.04] });
+        b.metal = b.material(Material::Plain { color: [0.25, 0.26, 0.28], noise: 0.1, salt: 4 });
         let fence_colour = jitter(&mut b.rng, [0.3, 0.2, 0.1], 0.4);
-        b.fence = b.material(Material::Fence {
-            color: fence_colour,
-        });
-        b.skin = b.material(Material::Plain {
-            color: [0.45, 0.3, 0.22],
-            noise: 0.1,
-            salt: 5,
-        });
+        b.fence = b.material(Material::Fence { color: fence_colour });
+        b.skin = b.material(Material::Plain { color: [0.45, 0.3, 0.22], noise: 0.1, salt: 5 });
         let cuts = |v: &[f64], end: f64| {
             let mut c = vec![0.0];
             for &s in v {
@@ -620,41 +487,22 @@ impl Builder<'_> {
         let mut runs = Vec::new();
         for &x in &streets.xs {
             for side in [-1.0, 1.0] {
-                runs.push((
-                    DVec2::new(x + side * offset, 0.0),
-                    DVec2::Y,
-                    depth,
-                    &streets.zs,
-                ));
+                runs.push((DVec2::new(x + side * offset, 0.0), DVec2::Y, depth, &streets.zs));
             }
         }
         for &z in &streets.zs {
             for side in [-1.0, 1.0] {
-                runs.push((
-                    DVec2::new(0.0, z + side * offset),
-                    DVec2::X,
-                    width,
-                    &streets.xs,
-                ));
+                runs.push((DVec2::new(0.0, z + side * offset), DVec2::X, width, &streets.xs));
             }
         }
         for (start, dir, len, crossings) in runs {
             let mut s = slot * 0.5;
             while s < len - slot * 0.5 {
-                let coord = if dir.x > 0.0 {
-                    start.x + s
-                } else {
-                    start.y + s
-                };
+                let coord = if dir.x > 0.0 { start.x + s } else { start.y + s };
                 let near = crossings.iter().any(|&c| (coord - c).abs() < clear);
                 if !near && self.rng.chance(self.cfg.parking_probability) {
                     let p = start + dir * s;
-                    let heading = dir.x.atan2(dir.y)
-                        + if self.rng.chance(0.5) {
-                            0.0
-                        } else {
-                            std::f64::consts::PI
-                        };
+                    let heading = dir.x.atan2(dir.y) + if self.rng.chance(0.5) { 0.0 } else { std::f64::consts::PI };
                     self.car(Motion::Parked { pos: p, heading });
                 }
                 s += slot;
@@ -671,12 +519,7 @@ impl Builder<'_> {
                 let i1 = i0 + 1 + self.rng.below(nx - 1 - i0);
                 let j0 = self.rng.below(nz - 1);
                 let j1 = j0 + 1 + self.rng.below(nz - 1 - j0);
-                let mut nodes = vec![
-                    streets.node(i0, j0),
-                    streets.node(i0, j1),
-                    streets.node(i1, j1),
-                    streets.node(i1, j0),
-                ];
+                let mut nodes = vec![streets.node(i0, j0), streets.node(i0, j1), streets.node(i1, j1), streets.node(i1, j0)];
                 if self.rng.chance(0.5) {
                     nodes.reverse();
                 }
@@ -692,34 +535,18 @@ impl Builder<'_> {
         for k in 0..self.cfg.walkers + self.cfg.standers {
             let along_x = self.rng.chance(0.5);
             let (a, b) = if along_x {
-                let z =
-                    *self.rng.pick(&streets.zs) + if self.rng.chance(0.5) { walk } else { -walk };
+                let z = *self.rng.pick(&streets.zs) + if self.rng.chance(0.5) { walk } else { -walk };
                 let x = self.rng.range(0.0, width - 30.0);
-                (
-                    DVec2::new(x, z),
-                    DVec2::new(x + self.rng.range(10.0, 30.0), z),
-                )
+                (DVec2::new(x, z), DVec2::new(x + self.rng.range(10.0, 30.0), z))
             } else {
-                let x =
-                    *self.rng.pick(&streets.xs) + if self.rng.chance(0.5) { walk } else { -walk };
+                let x = *self.rng.pick(&streets.xs) + if self.rng.chance(0.5) { walk } else { -walk };
                 let z = self.rng.range(0.0, depth - 30.0);
-                (
-                    DVec2::new(x, z),
-                    DVec2::new(x, z + self.rng.range(10.0, 30.0)),
-                )
+                (DVec2::new(x, z), DVec2::new(x, z + self.rng.range(10.0, 30.0)))
             };
             let motion = if k < self.cfg.walkers {
-                Motion::Walk {
-                    a,
-                    b,
-                    speed: self.rng.range(1.0, 1.6),
-                    phase: self.rng.unit(),
-                }
+                Motion::Walk { a, b, speed: self.rng.range(1.0, 1.6), phase: self.rng.unit() }
             } else {
-                Motion::Parked {
-                    pos: a,
-                    heading: 0.0,
-                }
+                Motion::Parked { pos: a, heading: 0.0 }
             };
             self.person(motion);
         }
@@ -745,34 +572,18 @@ mod tests {
 
     #[test]
     fn parked_cars_stay_out_of_the_driving_lanes() {
-        let cfg = TownConfig {
-            moving_cars: 0,
-            walkers: 0,
-            standers: 0,
-            ..TownConfig::default()
-        };
+        let cfg = TownConfig { moving_cars: 0, walkers: 0, standers: 0, ..TownConfig::default() };
         let t = Town::generate(&cfg, 5);
         let mut cars = 0;
         for p in &t.statics {
-            if let (Shape::Box(bx), Material::CarBody { .. }) =
-                (&p.shape, &t.materials[usize::from(p.material)])
-            {
+            if let (Shape::Box(bx), Material::CarBody { .. }) = (&p.shape, &t.materials[usize::from(p.material)]) {
                 cars += 1;
                 let fp = Shape::Box(*bx).footprint();
                 let north_south = fp[3] - fp[1] > fp[2] - fp[0];
-                let (c, streets) = if north_south {
-                    (bx.centre.x, &t.streets.xs)
-                } else {
-                    (bx.centre.z, &t.streets.zs)
-                };
-                let off = streets
-                    .iter()
-                    .map(|s| (c - s).abs())
-                    .fold(f64::INFINITY, f64::min);
-                assert!(
-                    off - 0.9 >= LANE_WIDTH - 1e-9,
-                    "car at {off} m from the centre line"
-                );
+                let (c, streets) =
+                    if north_south { (bx.centre.x, &t.streets.xs) } else { (bx.centre.z, &t.streets.zs) };
+                let off = streets.iter().map(|s| (c - s).abs()).fold(f64::INFINITY, f64::min);
+                assert!(off - 0.9 >= LANE_WIDTH - 1e-9, "car at {off} m from the centre line");
             }
         }
         assert!(cars > 10);

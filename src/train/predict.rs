@@ -132,10 +132,7 @@ fn stack(frames: &[&[f32]], (w, h): (u32, u32), device: &Device) -> Tensor<4> {
 /// across the seam when `wrap`, i.e. for a full 360° frame, else clamped at the crop's edges).
 fn depth_at(disp: &[f32], (w, h): (u32, u32), out: (u32, u32), wrap: bool) -> DepthMap {
     let depth: Vec<f32> = disp.iter().map(|d| d.recip()).collect();
-    let (sx, sy) = (
-        f64::from(w) / f64::from(out.0),
-        f64::from(h) / f64::from(out.1),
-    );
+    let (sx, sy) = (f64::from(w) / f64::from(out.0), f64::from(h) / f64::from(out.1));
     DepthMap::from_fn(out.0, out.1, |x, y| {
         let mut u = (f64::from(x) + 0.5) * sx - 0.5;
         if !wrap {
@@ -223,10 +220,7 @@ fn consecutive_motions(
         let sources = [stack(&pick(0), size, device), stack(&pick(2), size, device)];
         let out = run.models.pose.forward(target, &sources);
         let rows = |p: &Tensor<2>| -> Vec<f32> {
-            p.clone()
-                .into_data()
-                .try_into_vec::<f32>()
-                .expect("f32 poses")
+            p.clone().into_data().try_into_vec::<f32>().expect("f32 poses")
         };
         let (prev, next) = (rows(&out.poses[0]), rows(&out.poses[1]));
         for k in 0..chunk.len() {
@@ -370,11 +364,7 @@ mod tests {
         let wrapped = depth_at(&disp, (2, 2), (4, 2), true);
         assert_eq!((wrapped.width, wrapped.height), (4, 2));
         // Output column 0 (input x = −0.25) blends the last column into the first.
-        assert!(
-            (wrapped.get(0, 0) - 1.25).abs() < 1e-6,
-            "{}",
-            wrapped.get(0, 0)
-        );
+        assert!((wrapped.get(0, 0) - 1.25).abs() < 1e-6, "{}", wrapped.get(0, 0));
         assert!((wrapped.get(1, 1) - 1.25).abs() < 1e-6);
         let crop = depth_at(&disp, (2, 2), (4, 2), false);
         assert_eq!(crop.get(0, 0), 1.0);

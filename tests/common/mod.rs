@@ -7,28 +7,18 @@ use std::process::{Command, Output};
 /// The binary under test: `$CYLSTEREO_BIN` when set (a copy keeps a run consistent while
 /// another checkout sharing the target folder rebuilds it), else Cargo's.
 pub fn bin() -> PathBuf {
-    std::env::var_os("CYLSTEREO_BIN").map_or_else(
-        || PathBuf::from(env!("CARGO_BIN_EXE_cylstereo")),
-        PathBuf::from,
-    )
+    std::env::var_os("CYLSTEREO_BIN").map_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_cylstereo")), PathBuf::from)
 }
 
 /// Runs the binary with `args`.
 pub fn run(args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .output()
-        .expect("binary runs")
+    Command::new(bin()).args(args).output().expect("binary runs")
 }
 
 /// Runs the binary with `args` and fails the test, showing its stderr, unless it succeeds.
 pub fn run_ok(args: &[&str]) -> Output {
     let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
     out
 }
 
@@ -51,23 +41,11 @@ pub fn validate_gltf(file: &Path) -> (u64, u64, String) {
         root().join("scripts/node_modules/gltf-validator").is_dir(),
         "gltf-validator is not installed: run `npm ci --prefix scripts` (done by .ci/run)"
     );
-    let out = Command::new("node")
-        .arg(&script)
-        .arg(file)
-        .output()
-        .expect("node runs");
-    assert!(
-        out.status.success(),
-        "validator failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = Command::new("node").arg(&script).arg(file).output().expect("node runs");
+    assert!(out.status.success(), "validator failed: {}", String::from_utf8_lossy(&out.stderr));
     let report = String::from_utf8(out.stdout).unwrap();
     let v: serde_json::Value = serde_json::from_str(&report).unwrap();
-    (
-        v["numErrors"].as_u64().unwrap(),
-        v["numWarnings"].as_u64().unwrap(),
-        report,
-    )
+    (v["numErrors"].as_u64().unwrap(), v["numWarnings"].as_u64().unwrap(), report)
 }
 
 /// PSNR in dB between two equally long sample slices with peak `peak`, over `mask` (all if None).
@@ -93,29 +71,11 @@ pub fn threejs_project(glb: &Path) -> (Vec<[f64; 3]>, Vec<u32>) {
         root().join("scripts/node_modules/three").is_dir(),
         "three.js is not installed: run `npm ci --prefix scripts` (done by .ci/run)"
     );
-    let out = Command::new("node")
-        .arg(root().join("scripts/threejs-project.mjs"))
-        .arg(glb)
-        .output()
-        .expect("node runs");
-    assert!(
-        out.status.success(),
-        "three.js failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = Command::new("node").arg(root().join("scripts/threejs-project.mjs")).arg(glb).output().expect("node runs");
+    assert!(out.status.success(), "three.js failed: {}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let ndc = v["ndc"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| [0, 1, 2].map(|k| p[k].as_f64().unwrap()))
-        .collect();
-    let indices = v["indices"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|i| i.as_u64().unwrap() as u32)
-        .collect();
+    let ndc = v["ndc"].as_array().unwrap().iter().map(|p| [0, 1, 2].map(|k| p[k].as_f64().unwrap())).collect();
+    let indices = v["indices"].as_array().unwrap().iter().map(|i| i.as_u64().unwrap() as u32).collect();
     (ndc, indices)
 }
 
@@ -124,10 +84,7 @@ pub fn threejs_project(glb: &Path) -> (Vec<[f64; 3]>, Vec<u32>) {
 pub fn marker_mesh() -> cylstereo::mesh::Mesh {
     let (w, h) = (64u32, 16u32);
     let cyl = cylstereo::camera::Cylinder::new(w, h, 1.0).unwrap();
-    let mut m = cylstereo::mesh::Mesh {
-        colors: Some(Vec::new()),
-        ..Default::default()
-    };
+    let mut m = cylstereo::mesh::Mesh { colors: Some(Vec::new()), ..Default::default() };
     for y in 0..h {
         for x in 0..w {
             let p = cyl.unproject(f64::from(x), f64::from(y), 20.0);
@@ -142,15 +99,9 @@ pub fn marker_mesh() -> cylstereo::mesh::Mesh {
         }
     }
     let base = m.positions.len() as u32;
-    m.positions.extend([
-        [-0.1, -0.1, 0.5],
-        [0.1, -0.1, 0.5],
-        [-0.1, 0.1, 0.5],
-        [0.1, 0.1, 0.5],
-    ]);
+    m.positions.extend([[-0.1, -0.1, 0.5], [0.1, -0.1, 0.5], [-0.1, 0.1, 0.5], [0.1, 0.1, 0.5]]);
     m.colors.as_mut().unwrap().extend([[1.0, 0.0, 0.0]; 4]);
-    m.indices
-        .extend([base, base + 2, base + 1, base + 1, base + 2, base + 3]);
+    m.indices.extend([base, base + 2, base + 1, base + 1, base + 2, base + 3]);
     m
 }
 

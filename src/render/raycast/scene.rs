@@ -78,21 +78,13 @@ pub struct AnalyticScene {
 fn seamless_checker(radius: f64, cell: f64, a: [f32; 3], b: [f32; 3]) -> Texture {
     let around = TAU * radius;
     let n = (2.0 * (around / cell / 2.0).round()).max(2.0);
-    Texture::Checker {
-        cell: around / n,
-        a,
-        b,
-    }
+    Texture::Checker { cell: around / n, a, b }
 }
 
 impl AnalyticScene {
     /// A scene of `objects` with the default sky and antialiasing.
     pub fn new(objects: Vec<Object>) -> Self {
-        Self {
-            objects,
-            background: SKY,
-            subsamples: DEFAULT_SUBSAMPLES,
-        }
+        Self { objects, background: SKY, subsamples: DEFAULT_SUBSAMPLES }
     }
 
     /// The same scene rendered with `k×k` rays per pixel (`k` ≥ 1; 1 = pixel centres only).
@@ -107,33 +99,16 @@ impl AnalyticScene {
     pub fn cylinder_room(radius: f64, floor_below: f64, ceiling_above: f64) -> Self {
         Self::new(vec![
             Object {
-                shape: Shape::Tube {
-                    centre: DVec2::ZERO,
-                    radius,
-                },
+                shape: Shape::Tube { centre: DVec2::ZERO, radius },
                 texture: seamless_checker(radius, WALL_CELL_M, WARM, COOL),
             },
             Object {
-                shape: Shape::Plane {
-                    normal: DVec3::Y,
-                    offset: floor_below,
-                },
-                texture: Texture::Checker {
-                    cell: FLOOR_CELL_M,
-                    a: LIGHT,
-                    b: DARK,
-                },
+                shape: Shape::Plane { normal: DVec3::Y, offset: floor_below },
+                texture: Texture::Checker { cell: FLOOR_CELL_M, a: LIGHT, b: DARK },
             },
             Object {
-                shape: Shape::Plane {
-                    normal: DVec3::Y,
-                    offset: -ceiling_above,
-                },
-                texture: Texture::Stripes {
-                    period: STRIPE_PERIOD_M,
-                    a: LIGHT,
-                    b: COOL,
-                },
+                shape: Shape::Plane { normal: DVec3::Y, offset: -ceiling_above },
+                texture: Texture::Stripes { period: STRIPE_PERIOD_M, a: LIGHT, b: COOL },
             },
         ])
     }
@@ -143,11 +118,7 @@ impl AnalyticScene {
     pub fn box_room(min: DVec3, max: DVec3) -> Self {
         Self::new(vec![Object {
             shape: Shape::Cuboid { min, max },
-            texture: Texture::Checker {
-                cell: WALL_CELL_M,
-                a: WARM,
-                b: COOL,
-            },
+            texture: Texture::Checker { cell: WALL_CELL_M, a: WARM, b: COOL },
         }])
     }
 
@@ -157,26 +128,15 @@ impl AnalyticScene {
     pub fn floor_and_objects() -> Self {
         let floor = FLOOR_SCENE_CAMERA_HEIGHT_M;
         let sphere = |x: f64, z: f64, r: f64| Object {
-            shape: Shape::Sphere {
-                centre: DVec3::new(x, floor - r, z),
-                radius: r,
-            },
-            texture: Texture::Stripes {
-                period: STRIPE_PERIOD_M * r,
-                a: WARM,
-                b: LIGHT,
-            },
+            shape: Shape::Sphere { centre: DVec3::new(x, floor - r, z), radius: r },
+            texture: Texture::Stripes { period: STRIPE_PERIOD_M * r, a: WARM, b: LIGHT },
         };
         let cuboid = |x: f64, z: f64, half: f64, height: f64, a: [f32; 3]| Object {
             shape: Shape::Cuboid {
                 min: DVec3::new(x - half, floor - height, z - half),
                 max: DVec3::new(x + half, floor, z + half),
             },
-            texture: Texture::Checker {
-                cell: WALL_CELL_M,
-                a,
-                b: LIGHT,
-            },
+            texture: Texture::Checker { cell: WALL_CELL_M, a, b: LIGHT },
         };
         Self::new(vec![
             Object {
@@ -185,11 +145,7 @@ impl AnalyticScene {
                     half_u: DVec3::X * OPEN_FLOOR_HALF_M,
                     half_v: DVec3::Z * OPEN_FLOOR_HALF_M,
                 },
-                texture: Texture::Checker {
-                    cell: OPEN_FLOOR_CELL_M,
-                    a: LIGHT,
-                    b: GREEN,
-                },
+                texture: Texture::Checker { cell: OPEN_FLOOR_CELL_M, a: LIGHT, b: GREEN },
             },
             sphere(0.3, 2.0, 0.5),
             sphere(-3.0, 3.5, 0.8),

@@ -92,11 +92,7 @@ impl Shape {
                 let (t1, t2) = tangents(normal);
                 Some((t, DVec2::new(p.dot(t1), p.dot(t2))))
             }
-            Self::Rect {
-                centre,
-                half_u,
-                half_v,
-            } => {
+            Self::Rect { centre, half_u, half_v } => {
                 let normal = half_u.cross(half_v).normalize();
                 let t = plane_t(normal, normal.dot(centre), origin, dir)?;
                 let q = origin + dir * t - centre;
@@ -140,10 +136,7 @@ impl Shape {
                 let s = disc.sqrt();
                 let t = first_positive(-b - s, -b + s)?;
                 let n = (origin + dir * t - centre) / radius;
-                Some((
-                    t,
-                    DVec2::new(n.x.atan2(n.z), n.y.clamp(-1.0, 1.0).asin()) * radius,
-                ))
+                Some((t, DVec2::new(n.x.atan2(n.z), n.y.clamp(-1.0, 1.0).asin()) * radius))
             }
             Self::Tube { centre, radius } => {
                 let (ox, oz) = (origin.x - centre.x, origin.z - centre.y);
@@ -182,17 +175,11 @@ mod tests {
 
     #[test]
     fn solids_are_hit_from_outside_and_inside() {
-        let s = Shape::Sphere {
-            centre: DVec3::new(0.0, 0.0, 5.0),
-            radius: 1.0,
-        };
+        let s = Shape::Sphere { centre: DVec3::new(0.0, 0.0, 5.0), radius: 1.0 };
         assert!((s.intersect(DVec3::ZERO, DVec3::Z).unwrap().0 - 4.0).abs() < 1e-12);
         assert!((s.intersect(DVec3::new(0.0, 0.0, 5.0), DVec3::Z).unwrap().0 - 1.0).abs() < 1e-12);
         assert!(s.intersect(DVec3::ZERO, -DVec3::Z).is_none());
-        let b = Shape::Cuboid {
-            min: DVec3::new(-1.0, -2.0, -3.0),
-            max: DVec3::new(4.0, 5.0, 6.0),
-        };
+        let b = Shape::Cuboid { min: DVec3::new(-1.0, -2.0, -3.0), max: DVec3::new(4.0, 5.0, 6.0) };
         let (t, uv) = b.intersect(DVec3::ZERO, DVec3::X).unwrap();
         assert!((t - 4.0).abs() < 1e-12 && uv == DVec2::ZERO);
         assert!((b.intersect(DVec3::ZERO, -DVec3::Z).unwrap().0 - 3.0).abs() < 1e-12);
@@ -202,28 +189,16 @@ mod tests {
 
     #[test]
     fn planes_rects_and_tubes() {
-        let floor = Shape::Plane {
-            normal: DVec3::Y,
-            offset: 1.6,
-        };
+        let floor = Shape::Plane { normal: DVec3::Y, offset: 1.6 };
         let d = DVec3::new(0.0, 1.0, 1.0).normalize();
         assert!((floor.intersect(DVec3::ZERO, d).unwrap().0 - 1.6 * 2f64.sqrt()).abs() < 1e-12);
         assert!(floor.intersect(DVec3::ZERO, -d).is_none());
         assert!(floor.intersect(DVec3::ZERO, DVec3::X).is_none());
-        let r = Shape::Rect {
-            centre: DVec3::new(0.0, 0.0, 2.0),
-            half_u: DVec3::X,
-            half_v: DVec3::Y,
-        };
+        let r =
+            Shape::Rect { centre: DVec3::new(0.0, 0.0, 2.0), half_u: DVec3::X, half_v: DVec3::Y };
         assert!(r.intersect(DVec3::ZERO, DVec3::Z).is_some());
-        assert!(
-            r.intersect(DVec3::ZERO, DVec3::new(0.6, 0.0, 1.0).normalize())
-                .is_none()
-        );
-        let t = Shape::Tube {
-            centre: DVec2::ZERO,
-            radius: 2.0,
-        };
+        assert!(r.intersect(DVec3::ZERO, DVec3::new(0.6, 0.0, 1.0).normalize()).is_none());
+        let t = Shape::Tube { centre: DVec2::ZERO, radius: 2.0 };
         let dir = DVec3::new(1.0, -3.0, 1.0).normalize();
         let (tt, uv) = t.intersect(DVec3::ZERO, dir).unwrap();
         let p = dir * tt;
