@@ -36,9 +36,7 @@ fn main() -> anyhow::Result<()> {
     // Reference: decode the photo, encode a 2048×2048 PNG.
     let t = Instant::now();
     let img = image::open(&photo)?.to_rgb8();
-    let stacked = image::RgbImage::from_fn(img.width(), 2 * img.height(), |x, y| {
-        *img.get_pixel(x, y % img.height())
-    });
+    let stacked = image::RgbImage::from_fn(img.width(), 2 * img.height(), |x, y| *img.get_pixel(x, y % img.height()));
     stacked.save(dir.path().join("reference.png"))?;
     let reference = t.elapsed().as_secs_f64();
 

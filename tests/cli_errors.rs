@@ -14,9 +14,7 @@ impl Case {
     /// A valid 64×16 cylindrical image and matching depth in a fresh folder.
     fn new() -> Self {
         let dir = tempfile::tempdir().unwrap();
-        let img = image::RgbImage::from_fn(64, 16, |x, y| {
-            image::Rgb([(x * 4) as u8, (y * 16) as u8, 90])
-        });
+        let img = image::RgbImage::from_fn(64, 16, |x, y| image::Rgb([(x * 4) as u8, (y * 16) as u8, 90]));
         img.save(dir.path().join("img.png")).unwrap();
         write_depth_exr(&dir.path().join("depth.exr"), &DepthMap::filled(64, 16, 2.0), false).unwrap();
         Self { dir }

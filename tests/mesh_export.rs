@@ -6,7 +6,7 @@ mod common;
 use cylstereo::camera::{Cylinder, PanoCamera, ProjectionKind, from_gltf_frame};
 use cylstereo::export::{write_glb, write_obj};
 use cylstereo::mesh::{ColorMode, CutOptions, MeshOptions, build_mesh};
-use cylstereo::pano::{DepthMap, Panorama, ReadOptions, read_panorama};
+use cylstereo::pano::{DepthMap, Panorama, read_panorama, ReadOptions};
 
 fn cyl_pano(w: u32, h: u32, h_max: f64) -> Panorama {
     let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max }, w, h).unwrap();

@@ -96,10 +96,7 @@ fn pinhole_views_match_the_ray_caster() {
         let (pano, mesh) = capture(&scene);
         let gpu = Scene::new(&mesh).unwrap();
         let frame = render_pinhole(&gpu, &cam, &pose).unwrap();
-        let dir = |x: u32, y: u32| {
-            pose.transform_vector(cam.ray(f64::from(x), f64::from(y)))
-                .normalize()
-        };
+        let dir = |x: u32, y: u32| pose.transform_vector(cam.ray(f64::from(x), f64::from(y))).normalize();
         let img = Backdrop::new(&pano, Fill::Backdrop).composite(&frame, dir);
         let truth = rgb8(scene.render_pinhole(&cam, &pose));
         let mask = erode(&scene.pinhole_visibility_mask(&cam, &pose), cam.width, cam.height);
@@ -172,17 +169,7 @@ fn the_seam_column_is_continuous() {
     let ods = OdsCamera::with_default_merge(EYE.0, EYE.1, 0.064).unwrap();
     let (w, h) = EYE;
     let column_error = |a: &RgbImage, b: &RgbImage, x: u32| -> f64 {
-        (0..h)
-            .map(|y| {
-                a.get_pixel(x, y)
-                    .0
-                    .iter()
-                    .zip(b.get_pixel(x, y).0)
-                    .map(|(p, q)| (f64::from(*p) - f64::from(q)).abs())
-                    .sum::<f64>()
-            })
-            .sum::<f64>()
-            / f64::from(h)
+        (0..h).map(|y| a.get_pixel(x, y).0.iter().zip(b.get_pixel(x, y).0).map(|(p, q)| (f64::from(*p) - f64::from(q)).abs()).sum::<f64>()).sum::<f64>() / f64::from(h)
     };
     for method in [OdsMethod::Fast, OdsMethod::Columns(ColumnOptions::default())] {
         let eyes = render_eyes(&gpu, &ods, method).unwrap();

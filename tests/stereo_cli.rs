@@ -131,21 +131,8 @@ fn render_from_the_centre_reproduces_the_panorama() {
 #[test]
 fn cylinder_band_edges_are_filled_unless_black_is_asked_for() {
     let dir = tempfile::tempdir().unwrap();
-    let (pano, depth) = write_scene(
-        dir.path(),
-        PanoCamera::Cylinder(Cylinder::new(256, 82, 1.0).unwrap()),
-    );
-    let top_row = |img: &RgbImage| {
-        (0..img.width())
-            .map(|x| {
-                img.get_pixel(x, 2)
-                    .0
-                    .iter()
-                    .map(|&c| u32::from(c))
-                    .sum::<u32>()
-            })
-            .sum::<u32>()
-    };
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Cylinder(Cylinder::new(256, 82, 1.0).unwrap()));
+    let top_row = |img: &RgbImage| (0..img.width()).map(|x| img.get_pixel(x, 2).0.iter().map(|&c| u32::from(c)).sum::<u32>()).sum::<u32>();
     for (fill, expect_black) in [("backdrop", false), ("black", true)] {
         let out = dir.path().join(fill);
         ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--projection", "cylinder", "--fill", fill, "--size", "256x128", "-o", s(&out)]);

@@ -121,22 +121,10 @@ fn layout_split_and_static_frames_follow_the_manifest() {
                 assert!((p.time - i as f64 / 5.0).abs() < 1e-9);
             }
             // A frame is a target exactly when the camera moved ≥ 0.5 m on both sides of it.
-            let step = |a: usize, b: usize| {
-                poses[a]
-                    .pose
-                    .translation
-                    .distance(poses[b].pose.translation)
-            };
-            let listed: Vec<usize> = train
-                .iter()
-                .chain(&val)
-                .chain(&test)
-                .filter(|(d, _)| *d == drive.dir)
-                .map(|(_, t)| *t)
-                .collect();
-            let expect: Vec<usize> = (1..11)
-                .filter(|&t| step(t - 1, t) >= 0.5 && step(t, t + 1) >= 0.5)
-                .collect();
+            let step = |a: usize, b: usize| poses[a].pose.translation.distance(poses[b].pose.translation);
+            let listed: Vec<usize> =
+                train.iter().chain(&val).chain(&test).filter(|(d, _)| *d == drive.dir).map(|(_, t)| *t).collect();
+            let expect: Vec<usize> = (1..11).filter(|&t| step(t - 1, t) >= 0.5 && step(t, t + 1) >= 0.5).collect();
             assert_eq!(listed, expect, "{}", drive.dir);
             assert_eq!(drive.samples, expect.len());
             for c in &m.crops {
@@ -199,9 +187,7 @@ fn warp_psnr(drive: &Path, poses: &[Pose], cyl: &Cylinder, t: usize, s: usize) -
                 continue;
             }
             let p = t_to_s.transform_point(cyl.unproject(f64::from(x), f64::from(y), d));
-            let Some((xs, ys, d_s)) = cyl.project(p) else {
-                continue;
-            };
+            let Some((xs, ys, d_s)) = cyl.project(p) else { continue };
             // Bilinear needs both rows inside the image.
             if ys < 0.0 || ys > f64::from(h - 1) {
                 continue;

@@ -58,10 +58,7 @@ pub fn parse_tum(text: &str, path: &Path) -> Result<Vec<StampedPose>, Trajectory
         let err = |message: String| TrajectoryError::Parse { path: path.to_owned(), line: i + 1, message };
         let v: Vec<f64> = line
             .split_whitespace()
-            .map(|w| {
-                w.parse::<f64>()
-                    .map_err(|_| err(format!("`{w}` is not a number")))
-            })
+            .map(|w| w.parse::<f64>().map_err(|_| err(format!("`{w}` is not a number"))))
             .collect::<Result<_, _>>()?;
         if v.len() != 8 {
             return Err(err(format!("{} values", v.len())));
@@ -95,9 +92,7 @@ pub fn format_tum(poses: &[StampedPose]) -> String {
 /// Writes a TUM trajectory atomically.
 pub fn write_tum(path: &Path, poses: &[StampedPose], force: bool) -> Result<(), OutputError> {
     let text = format_tum(poses);
-    write_atomic(path, force, |w| {
-        w.write_all(text.as_bytes()).map_err(|e| e.to_string())
-    })
+    write_atomic(path, force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))
 }
 
 #[cfg(test)]

@@ -151,11 +151,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("size '{s}' must look like WIDTHxHEIGHT, e.g. 2048x1024"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .map_err(|e| format!("size '{s}': {e}"))
-    };
+    let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("size '{s}': {e}"));
     let (w, h) = (parse(w)?, parse(h)?);
     if w == 0 || h == 0 {
         return Err(format!("size '{s}' must be at least 1x1"));

@@ -1,11 +1,11 @@
 //! `cylstereo convert`: reproject a panorama or depth map between equirectangular and cylindrical.
 
-use super::common::ProjectionArg;
 use super::{InputArgs, OutputArgs, parse_size, progress_bar};
+use super::common::ProjectionArg;
 use crate::camera::{PanoCamera, ProjectionKind};
 use crate::io::check_output;
 use crate::pano::{
-    Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb_to_linear, srgb8,
+    Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb8, srgb_to_linear,
     write_depth_exr, write_image,
 };
 use anyhow::{Result, bail};
@@ -46,10 +46,9 @@ fn target_camera(args: &ConvertArgs, in_width: u32) -> Result<PanoCamera> {
     let (w, h) = args.size.unwrap_or_else(|| match kind {
         ProjectionKind::Equirect => (in_width, (in_width / 2).max(1)),
         // Square pixels at the equator: H/W = 2·h_max / 2π.
-        ProjectionKind::Cylinder { h_max } => (
-            in_width,
-            ((f64::from(in_width) * h_max / std::f64::consts::PI).round() as u32).max(1),
-        ),
+        ProjectionKind::Cylinder { h_max } => {
+            (in_width, ((f64::from(in_width) * h_max / std::f64::consts::PI).round() as u32).max(1))
+        }
     });
     Ok(PanoCamera::new(kind, w, h)?)
 }

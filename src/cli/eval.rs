@@ -99,9 +99,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
 fn write_json(path: Option<&Path>, force: bool, value: &impl Serialize) -> Result<()> {
     if let Some(path) = path {
         let text = serde_json::to_string_pretty(value)? + "\n";
-        write_atomic(path, force, |w| {
-            w.write_all(text.as_bytes()).map_err(|e| e.to_string())
-        })?;
+        write_atomic(path, force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
     }
     Ok(())
 }

@@ -2,8 +2,8 @@
 //! weights format ([`crate::depth::save_weights`]).
 
 use super::OutputArgs;
-use super::train::command_line;
 use crate::depth::{WeightsInfo, save_weights};
+use super::train::command_line;
 use crate::train::checkpoint::{TrainState, load_checkpoint};
 use crate::train::config::TrainConfig;
 use anyhow::Result;

@@ -55,9 +55,7 @@ pub fn run(args: PredictArgs) -> Result<()> {
         poses: !args.depth_only,
         force: args.out.force,
     };
-    let summary = with_progress("predict", |progress| {
-        predict(&run, &data, &args.output, &opts, &device, progress)
-    })?;
+    let summary = with_progress("predict", |progress| predict(&run, &data, &args.output, &opts, &device, progress))?;
     eprintln!(
         "{}: {} depth maps and {} trajectories of {} drives ({} split of {}, run {} after {} steps)",
         args.output.display(),

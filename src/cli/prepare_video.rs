@@ -48,9 +48,7 @@ pub fn run(args: PrepareVideoArgs) -> Result<()> {
         min_diff: args.min_diff,
         force: args.out.force,
     };
-    let summary = with_progress("frames", |progress| {
-        prepare_video(&args.input, &args.output, &cfg, progress)
-    })?;
+    let summary = with_progress("frames", |progress| prepare_video(&args.input, &args.output, &cfg, progress))?;
     println!(
         "{}: {} of {} frames kept (static ones skipped), {} training samples",
         args.output.display(),

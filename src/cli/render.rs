@@ -47,11 +47,7 @@ impl PoseArg {
 pub fn parse_pose(s: &str) -> Result<PoseArg, String> {
     let v: Vec<f64> = s
         .split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<f64>()
-                .map_err(|e| format!("pose '{s}': '{t}': {e}"))
-        })
+        .map(|t| t.trim().parse::<f64>().map_err(|e| format!("pose '{s}': '{t}': {e}")))
         .collect::<Result<_, _>>()?;
     if v.iter().any(|x| !x.is_finite()) {
         return Err(format!("pose '{s}': values must be finite"));
@@ -116,13 +112,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             let (w, h) = args.size.unwrap_or((1024, 768));
             let cam = Pinhole::from_hfov(w, h, args.fov).context("--fov/--size")?;
             let f = render_pinhole(&scene, &cam, &pose)?;
-            (
-                f,
-                Box::new(move |x, y| {
-                    pose.transform_vector(cam.ray(f64::from(x), f64::from(y)))
-                        .normalize()
-                }),
-            )
+            (f, Box::new(move |x, y| pose.transform_vector(cam.ray(f64::from(x), f64::from(y))).normalize()))
         }
         ViewArg::Equirect | ViewArg::Cylinder => {
             let cam = if args.view == ViewArg::Equirect {
@@ -135,12 +125,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 PanoCamera::Cylinder(Cylinder::new(w, h.max(1), args.out_h_max)?)
             };
             let f = render_panorama(&scene, &cam, &pose)?;
-            (
-                f,
-                Box::new(move |x, y| {
-                    pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))
-                }),
-            )
+            (f, Box::new(move |x, y| pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))))
         }
     };
     stages.done("render");

@@ -6,8 +6,8 @@
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
 use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
-use crate::export::write_glb;
 use crate::io::{check_output, write_atomic};
+use crate::export::write_glb;
 use crate::pano::{write_depth_exr, write_depth_preview, write_png};
 use crate::render::background::{Backdrop, Fill};
 use crate::render::ods_columns::ColumnOptions;
@@ -152,9 +152,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
     };
     let eq = ods.equirect();
     let finish = |f: &Frame| match &loaded.pano {
-        Some((p, _)) => {
-            Backdrop::new(p, fill).composite(f, |x, y| eq.direction(f64::from(x), f64::from(y)))
-        }
+        Some((p, _)) => Backdrop::new(p, fill).composite(f, |x, y| eq.direction(f64::from(x), f64::from(y))),
         None => f.to_rgb(),
     };
     let (left, right) = (finish(&left), finish(&right));
@@ -169,9 +167,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
 
     stages.start("write");
     let force = args.out.force;
-    let write = |name: &str, img: RgbImage| {
-        write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img))
-    };
+    let write = |name: &str, img: RgbImage| write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img));
     write(LEFT, left)?;
     write(RIGHT, right)?;
     write(OVER_UNDER, ou)?;
@@ -213,8 +209,6 @@ pub fn run(args: StereoArgs) -> Result<()> {
 
 /// Writes `report` as pretty JSON, atomically.
 pub fn write_report(path: &Path, report: &serde_json::Value, force: bool) -> Result<()> {
-    write_atomic(path, force, |w| {
-        serde_json::to_writer_pretty(&mut *w, report).map_err(|e| e.to_string())
-    })?;
+    write_atomic(path, force, |w| serde_json::to_writer_pretty(&mut *w, report).map_err(|e| e.to_string()))?;
     Ok(())
 }

@@ -87,17 +87,10 @@ mod tests {
             Tensor::<4>::random([1, 3, 7, 10], Distribution::Normal(0.0, 1.0), &dev).require_grad();
         let w =
             Tensor::<4>::random([2, 3, 3, 3], Distribution::Normal(0.0, 1.0), &dev).require_grad();
-        let g_ref = conv2d(
-            x.clone(),
-            w.clone(),
-            None,
-            ConvOptions::new([2, 2], [0, 0], [1, 1], 1),
-        )
-        .sum()
-        .backward();
-        let g = conv2d_im2col(x.clone(), w.clone(), None, 2)
+        let g_ref = conv2d(x.clone(), w.clone(), None, ConvOptions::new([2, 2], [0, 0], [1, 1], 1))
             .sum()
             .backward();
+        let g = conv2d_im2col(x.clone(), w.clone(), None, 2).sum().backward();
         assert!(max_abs_diff(x.grad(&g).unwrap(), x.grad(&g_ref).unwrap()) < 1e-4);
         assert!(max_abs_diff(w.grad(&g).unwrap(), w.grad(&g_ref).unwrap()) < 1e-4);
     }

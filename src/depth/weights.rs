@@ -235,9 +235,7 @@ pub fn save_weights(
     force: bool,
 ) -> Result<(), WeightsError> {
     let bytes = weights_to_bytes(model, info)?;
-    write_atomic(path, force, |f| {
-        std::io::Write::write_all(f, &bytes).map_err(|e| e.to_string())
-    })?;
+    write_atomic(path, force, |f| std::io::Write::write_all(f, &bytes).map_err(|e| e.to_string()))?;
     Ok(())
 }
 
@@ -327,12 +325,7 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
             }
             continue;
         }
-        let offset = |i| {
-            entry
-                .get("data_offsets")
-                .and_then(|o| o.get(i))
-                .and_then(Value::as_u64)
-        };
+        let offset = |i| entry.get("data_offsets").and_then(|o| o.get(i)).and_then(Value::as_u64);
         let (Some(start), Some(end)) = (offset(0), offset(1)) else {
             return Err(corrupt(format!("tensor `{name}` has no data_offsets")));
         };

@@ -142,9 +142,7 @@ impl WrapConv2d {
         let weight = self.conv.weight.val();
         let bias = self.conv.bias.as_ref().map(|b| b.val());
         if h.div_ceil(s) * w.div_ceil(s) <= IM2COL_MAX_PIXELS {
-            let x = profile.time(Op::Pad, || {
-                x.pad([(p, p), horizontal], PadMode::Constant(0.0))
-            });
+            let x = profile.time(Op::Pad, || x.pad([(p, p), horizontal], PadMode::Constant(0.0)));
             return profile.time(Op::Conv, || conv2d_im2col(x, weight, bias, s));
         }
         let options = ConvOptions::new_with_padding([s, s], [(p, p), horizontal], [1, 1], 1);

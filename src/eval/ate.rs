@@ -54,12 +54,7 @@ pub fn snippet_ates(gt: &[Pose], pred: &[Pose], len: usize) -> Vec<f64> {
         return Vec::new();
     }
     (0..=gt.len() - len)
-        .map(|i| {
-            compute_ate(
-                &snippet_positions(gt, i, len),
-                &snippet_positions(pred, i, len),
-            )
-        })
+        .map(|i| compute_ate(&snippet_positions(gt, i, len), &snippet_positions(pred, i, len)))
         .collect()
 }
 
@@ -97,9 +92,7 @@ mod tests {
     #[test]
     fn snippets_are_relative_to_their_first_pose() {
         let poses: Vec<Pose> = (0..7)
-            .map(|i| {
-                Pose::from_yaw_pitch_roll(0.1 * i as f64, 0.0, 0.0, DVec3::new(i as f64, 0.0, 3.0))
-            })
+            .map(|i| Pose::from_yaw_pitch_roll(0.1 * i as f64, 0.0, 0.0, DVec3::new(i as f64, 0.0, 3.0)))
             .collect();
         let s = snippet_positions(&poses, 2, 5);
         assert!(s[0].length() < 1e-12);

@@ -1,9 +1,9 @@
 //! Evaluating folders of predictions: per-file results, their means, a text table and JSON.
 
-use super::EvalError;
 use super::ate::{mean_std, snippet_ates};
 use super::depth::{DepthErrors, DepthEvalOptions, ImageDepthResult, evaluate_depth, mean_errors};
 use super::files::pair_files;
+use super::EvalError;
 use crate::camera::{Pose, read_tum};
 use crate::io::MemoryBudget;
 use crate::pano::read_depth;
@@ -153,17 +153,9 @@ impl DepthReport {
             self.images,
             self.min_depth,
             self.max_depth,
-            if self.median_scaling {
-                "per-image median scaling"
-            } else {
-                "no scaling"
-            }
+            if self.median_scaling { "per-image median scaling" } else { "no scaling" }
         );
-        let _ = writeln!(
-            s,
-            "{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}",
-            "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3"
-        );
+        let _ = writeln!(s, "{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}", "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3");
         let _ = writeln!(
             s,
             "{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}",

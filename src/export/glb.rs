@@ -238,20 +238,13 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         json: json_bytes.into(),
         bin: Some(bin.into()),
     };
-    glb.to_vec().map_err(|e| {
-        crate::io::OutputError::Encode {
-            path: path.to_owned(),
-            message: e.to_string(),
-        }
-        .into()
-    })
+    glb.to_vec()
+        .map_err(|e| crate::io::OutputError::Encode { path: path.to_owned(), message: e.to_string() }.into())
 }
 
 /// Writes `mesh` to `path` as GLB (atomically; `force` allows overwriting).
 pub fn write_glb(path: &Path, mesh: &Mesh, force: bool) -> Result<(), ExportError> {
     let bytes = encode_glb(mesh, path)?;
-    write_atomic(path, force, |w| {
-        w.write_all(&bytes).map_err(|e| e.to_string())
-    })?;
+    write_atomic(path, force, |w| w.write_all(&bytes).map_err(|e| e.to_string()))?;
     Ok(())
 }

@@ -38,9 +38,7 @@ pub fn write_obj(path: &Path, mesh: &Mesh, force: bool) -> Result<(), ExportErro
             })?;
             written.push(mtl_path.clone());
         }
-        write_atomic(path, force, |w| {
-            write_body(w, mesh, textured, &stem).map_err(|e| e.to_string())
-        })?;
+        write_atomic(path, force, |w| write_body(w, mesh, textured, &stem).map_err(|e| e.to_string()))?;
         Ok(())
     })();
     if result.is_err() {

@@ -113,10 +113,7 @@ mod tests {
     fn refuses_existing_without_force() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("x.bin");
-        write_atomic(&out, false, |w| {
-            w.write_all(b"a").map_err(|e| e.to_string())
-        })
-        .unwrap();
+        write_atomic(&out, false, |w| w.write_all(b"a").map_err(|e| e.to_string())).unwrap();
         assert!(matches!(
             write_atomic(&out, false, |_| Ok(())),
             Err(OutputError::Exists { .. })
@@ -131,10 +128,7 @@ mod tests {
         use std::os::unix::fs::PermissionsExt;
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("x.bin");
-        write_atomic(&out, false, |w| {
-            w.write_all(b"a").map_err(|e| e.to_string())
-        })
-        .unwrap();
+        write_atomic(&out, false, |w| w.write_all(b"a").map_err(|e| e.to_string())).unwrap();
         // Group and others can read unless the umask forbids it (CI umasks are 022 or 002).
         assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o044, 0o044);
     }

@@ -174,14 +174,10 @@ pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
         add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
     }
 
-    let texture = textured.then(|| image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8());
-    Ok(Mesh {
-        positions,
-        colors,
-        uvs,
-        texture,
-        indices,
-    })
+    let texture = textured.then(|| {
+        image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8()
+    });
+    Ok(Mesh { positions, colors, uvs, texture, indices })
 }
 
 /// Fans grid row `row` to a new vertex on the axis at the row's mean height. `bottom` flips the

@@ -122,19 +122,9 @@ fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
             })
             .collect();
         // OBJ's v runs up from the image's bottom; glTF's (and ours) runs down from the top.
-        let uvs = (texture.is_some() && m.texcoords.len() == 2 * n).then(|| {
-            m.texcoords
-                .chunks_exact(2)
-                .map(|t| [t[0], 1.0 - t[1]])
-                .collect()
-        });
-        parts.push(Part {
-            positions,
-            colors,
-            uvs,
-            texture,
-            indices: m.indices,
-        });
+        let uvs = (texture.is_some() && m.texcoords.len() == 2 * n)
+            .then(|| m.texcoords.chunks_exact(2).map(|t| [t[0], 1.0 - t[1]]).collect());
+        parts.push(Part { positions, colors, uvs, texture, indices: m.indices });
     }
     Ok((parts, images))
 }
@@ -146,13 +136,11 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
     let images = gimages
         .iter()
         .enumerate()
-        .map(|(i, im)| {
-            gltf_image_to_rgb(im).ok_or_else(|| LoadError::Texture {
-                path: path.to_path_buf(),
-                texture: format!("image {i}"),
-                reason: format!("unsupported pixel format {:?}", im.format),
-            })
-        })
+        .map(|(i, im)| gltf_image_to_rgb(im).ok_or_else(|| LoadError::Texture {
+            path: path.to_path_buf(),
+            texture: format!("image {i}"),
+            reason: format!("unsupported pixel format {:?}", im.format),
+        }))
         .collect::<Result<Vec<_>, _>>()?;
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| err("no scene".into()))?;
     let mut parts = Vec::new();
@@ -168,12 +156,9 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
                 continue;
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-            let Some(pos) = reader.read_positions() else {
-                continue;
-            };
-            let positions: Vec<[f32; 3]> = pos
-                .map(|p| from_gltf_frame(world.transform_point3(Vec3::from(p)).to_array()))
-                .collect();
+            let Some(pos) = reader.read_positions() else { continue };
+            let positions: Vec<[f32; 3]> =
+                pos.map(|p| from_gltf_frame(world.transform_point3(Vec3::from(p)).to_array())).collect();
             let n = positions.len();
             let pbr = prim.material().pbr_metallic_roughness();
             let factor = pbr.base_color_factor();
@@ -253,13 +238,7 @@ fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, Loa
     let linear: Vec<Option<LinearTexture>> = images
         .iter()
         .enumerate()
-        .map(|(i, img)| {
-            (keep.is_none()
-                && parts
-                    .iter()
-                    .any(|p| p.uvs.is_some() && p.texture == Some(i)))
-            .then(|| LinearTexture::new(img))
-        })
+        .map(|(i, img)| (keep.is_none() && parts.iter().any(|p| p.uvs.is_some() && p.texture == Some(i))).then(|| LinearTexture::new(img)))
         .collect();
     let mut mesh = Mesh { colors: Some(Vec::new()), ..Default::default() };
     let mut uvs = Vec::new();
@@ -304,9 +283,7 @@ mod tests {
 
     #[test]
     fn texture_lookup_wraps_in_u_and_clamps_in_v() {
-        let img = RgbImage::from_fn(4, 2, |x, _| {
-            image::Rgb([if x == 0 { 255 } else { 0 }, 0, 0])
-        });
+        let img = RgbImage::from_fn(4, 2, |x, _| image::Rgb([if x == 0 { 255 } else { 0 }, 0, 0]));
         // u = 0 sits between the last and the first column: half red.
         let tex = LinearTexture::new(&img);
         let c = tex.sample([0.0, 0.5]);

@@ -71,12 +71,7 @@ pub fn read_depth_exr(path: &Path, budget: MemoryBudget) -> Result<DepthMap, Dep
         .iter()
         .find(|c| c.name.eq("Z"))
         .or_else(|| if list.len() == 1 { list.first() } else { None })
-        .ok_or_else(|| {
-            decode_err(
-                path,
-                "no depth channel (expected one named Z, or a single channel)",
-            )
-        })?;
+        .ok_or_else(|| decode_err(path, "no depth channel (expected one named Z, or a single channel)"))?;
     let (w, h) = (image.layer_data.size.0, image.layer_data.size.1);
     let data: Vec<f32> = channel.sample_data.values_as_f32().collect();
     if data.len() != w * h || w == 0 || h == 0 {
@@ -117,13 +112,7 @@ pub fn read_depth_png16(path: &Path, budget: MemoryBudget) -> Result<DepthMap, D
     let data = gray
         .as_raw()
         .iter()
-        .map(|&v| {
-            if v == 0 {
-                f32::NAN
-            } else {
-                f32::from(v) / DEPTH_PNG_SCALE
-            }
-        })
+        .map(|&v| if v == 0 { f32::NAN } else { f32::from(v) / DEPTH_PNG_SCALE })
         .collect();
     Ok(DepthMap { width: w, height: h, data })
 }
@@ -133,13 +122,7 @@ pub fn write_depth_png16(path: &Path, depth: &DepthMap, force: bool) -> Result<(
     let raw: Vec<u16> = depth
         .data
         .iter()
-        .map(|&d| {
-            if d.is_finite() && d > 0.0 {
-                (d * DEPTH_PNG_SCALE).round().clamp(1.0, 65535.0) as u16
-            } else {
-                0
-            }
-        })
+        .map(|&d| if d.is_finite() && d > 0.0 { (d * DEPTH_PNG_SCALE).round().clamp(1.0, 65535.0) as u16 } else { 0 })
         .collect();
     let img = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(depth.width, depth.height, raw)
         .expect("buffer length matches the map");

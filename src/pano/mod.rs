@@ -14,14 +14,14 @@ mod write;
 
 pub use depth::{DepthError, DepthMap};
 pub use depth_io::{
-    DEPTH_PNG_SCALE, DepthReadError, depth_preview, read_depth, read_depth_exr, read_depth_png16,
-    write_depth_exr, write_depth_png16, write_depth_preview,
+    read_depth, read_depth_exr, read_depth_png16, write_depth_exr, write_depth_png16,
+    write_depth_preview, DEPTH_PNG_SCALE, DepthReadError, depth_preview,
 };
 pub use read::{PanoError, ReadOptions, detect_projection, read_panorama};
 pub use resample::{Interp, resample_depth, resample_rgb};
 pub use sample::{sample_bilinear, sample_nearest};
-pub use tonemap::{linear_to_srgb, reinhard_tonemap, srgb_to_linear};
 pub use write::{srgb8, write_image, write_png, write_srgb_png};
+pub use tonemap::{linear_to_srgb, reinhard_tonemap, srgb_to_linear};
 
 use crate::camera::PanoCamera;
 use image::Rgb32FImage;

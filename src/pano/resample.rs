@@ -42,55 +42,47 @@ fn resample_into<const C: usize>(
 ) {
     let (sw, sh) = src.size();
     let (dw, _) = dst.size();
-    let k = if supersample {
-        sw.div_ceil(dw).clamp(1, MAX_SUPERSAMPLE)
-    } else {
-        1
-    };
-    out.par_chunks_mut(dw as usize * C)
-        .enumerate()
-        .for_each(|(y, row)| {
-            for x in 0..dw as usize {
-                let mut acc = [0.0f32; C];
-                let mut n = 0u32;
-                for sy in 0..k {
-                    for sx in 0..k {
-                        let ox = (f64::from(sx) + 0.5) / f64::from(k) - 0.5;
-                        let oy = (f64::from(sy) + 0.5) / f64::from(k) - 0.5;
-                        let dir = dst.direction(x as f64 + ox, y as f64 + oy);
-                        let Some((px, py)) = src.project(dir) else {
-                            continue;
-                        };
-                        if !source_covers(src, py) {
-                            continue;
-                        }
-                        let v: [f32; C] = match interp {
-                            Interp::Nearest => sample_nearest(data, sw, sh, px, py),
-                            Interp::Bilinear => {
-                                let b = sample_bilinear(data, sw, sh, px, py);
-                                if b.iter().any(|v| v.is_nan()) {
-                                    sample_nearest(data, sw, sh, px, py)
-                                } else {
-                                    b
-                                }
+    let k = if supersample { sw.div_ceil(dw).clamp(1, MAX_SUPERSAMPLE) } else { 1 };
+    out.par_chunks_mut(dw as usize * C).enumerate().for_each(|(y, row)| {
+        for x in 0..dw as usize {
+            let mut acc = [0.0f32; C];
+            let mut n = 0u32;
+            for sy in 0..k {
+                for sx in 0..k {
+                    let ox = (f64::from(sx) + 0.5) / f64::from(k) - 0.5;
+                    let oy = (f64::from(sy) + 0.5) / f64::from(k) - 0.5;
+                    let dir = dst.direction(x as f64 + ox, y as f64 + oy);
+                    let Some((px, py)) = src.project(dir) else { continue };
+                    if !source_covers(src, py) {
+                        continue;
+                    }
+                    let v: [f32; C] = match interp {
+                        Interp::Nearest => sample_nearest(data, sw, sh, px, py),
+                        Interp::Bilinear => {
+                            let b = sample_bilinear(data, sw, sh, px, py);
+                            if b.iter().any(|v| v.is_nan()) {
+                                sample_nearest(data, sw, sh, px, py)
+                            } else {
+                                b
                             }
-                        };
-                        for c in 0..C {
-                            acc[c] += v[c];
                         }
-                        n += 1;
-                    }
-                }
-                let px = &mut row[x * C..(x + 1) * C];
-                if n == 0 {
-                    px.fill(fill);
-                } else {
+                    };
                     for c in 0..C {
-                        px[c] = acc[c] / n as f32;
+                        acc[c] += v[c];
                     }
+                    n += 1;
                 }
             }
-        });
+            let px = &mut row[x * C..(x + 1) * C];
+            if n == 0 {
+                px.fill(fill);
+            } else {
+                for c in 0..C {
+                    px[c] = acc[c] / n as f32;
+                }
+            }
+        }
+    });
 }
 
 /// Reprojects a colour image from camera `src` to camera `dst` (uncovered pixels black).

@@ -53,12 +53,8 @@ impl<'a> Backdrop<'a> {
     /// equirectangular sources), falling linearly to 0 across the last `BAND_BLEND` of the
     /// band at its top and bottom edges, 0 outside.
     pub fn mesh_weight(&self, dir: DVec3) -> f32 {
-        let PanoCamera::Cylinder(c) = self.pano.camera else {
-            return 1.0;
-        };
-        let Some((_, y)) = self.pano.camera.project(dir) else {
-            return 0.0;
-        };
+        let PanoCamera::Cylinder(c) = self.pano.camera else { return 1.0 };
+        let Some((_, y)) = self.pano.camera.project(dir) else { return 0.0 };
         let rows = f64::from(c.height);
         // Distance (rows) inside the band from its nearer edge, the edges at −0.5 and H − 0.5.
         let inside = (y + 0.5).min(rows - 0.5 - y);

@@ -233,14 +233,8 @@ mod tests {
         assert!(psnr(&l, &m, None).unwrap() < 20.0);
         assert_eq!(
             psnr(&l, &m, Some(&[true; 5])),
-            Err(ComposeError::MaskLength {
-                expected: 6,
-                got: 5
-            })
+            Err(ComposeError::MaskLength { expected: 6, got: 5 })
         );
-        assert_eq!(
-            psnr(&l, &m, Some(&[false; 6])),
-            Err(ComposeError::NothingToCompare)
-        );
+        assert_eq!(psnr(&l, &m, Some(&[false; 6])), Err(ComposeError::NothingToCompare));
     }
 }

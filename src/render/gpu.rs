@@ -60,14 +60,11 @@ impl GpuContext {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         };
-        let (device, queue) = adapter.request_device(&descriptor).await.map_err(|e| {
-            RenderError::NoAdapter(format!("adapter {} refused a device: {e}", info.name))
-        })?;
-        Ok(GpuContext {
-            device,
-            queue,
-            info,
-        })
+        let (device, queue) = adapter
+            .request_device(&descriptor)
+            .await
+            .map_err(|e| RenderError::NoAdapter(format!("adapter {} refused a device: {e}", info.name)))?;
+        Ok(GpuContext { device, queue, info })
     }
 
     /// Human-readable adapter description, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.

@@ -111,27 +111,20 @@ pub fn render_ods_columns_eye(
     let buffer = index_buffer(scene.renderer, &sectors.indices, "sector triangles");
     let params = Params::new(pose, ods.width, ods.height).with_eye(ods, eye);
     let gpu = &scene.gpu;
-    render_frame(
-        scene.renderer,
-        gpu,
-        (ods.width, ods.height),
-        &params,
-        None,
-        |pass| {
-            pass.set_pipeline(scene.renderer.pipeline(PipelineKind::Columns));
-            pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-            pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
-            for (k, range) in sectors.offsets.windows(2).enumerate() {
-                if range[0] == range[1] {
-                    continue;
-                }
-                let first = k as u32 * sw;
-                let last = (first + sw).min(ods.width);
-                pass.set_scissor_rect(first, 0, last - first, ods.height);
-                pass.draw_indexed(range[0]..range[1], 0, first..last);
+    render_frame(scene.renderer, gpu, (ods.width, ods.height), &params, None, |pass| {
+        pass.set_pipeline(scene.renderer.pipeline(PipelineKind::Columns));
+        pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+        pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
+        for (k, range) in sectors.offsets.windows(2).enumerate() {
+            if range[0] == range[1] {
+                continue;
             }
-        },
-    )
+            let first = k as u32 * sw;
+            let last = (first + sw).min(ods.width);
+            pass.set_scissor_rect(first, 0, last - first, ods.height);
+            pass.draw_indexed(range[0]..range[1], 0, first..last);
+        }
+    })
 }
 
 /// Renders both eyes (left first) by columns.

@@ -109,13 +109,7 @@ impl Actor {
         let (pos, heading) = self.motion.at(t);
         let (sin, cos) = heading.sin_cos();
         // Actor frame → world: yaw about +Y then translate, as for camera poses.
-        let to_world = |p: DVec3| {
-            DVec3::new(
-                cos * p.x + sin * p.z + pos.x,
-                p.y,
-                -sin * p.x + cos * p.z + pos.y,
-            )
-        };
+        let to_world = |p: DVec3| DVec3::new(cos * p.x + sin * p.z + pos.x, p.y, -sin * p.x + cos * p.z + pos.y);
         for &(shape, material) in &self.parts {
             let shape = match shape {
                 Shape::Box(b) => {

@@ -35,17 +35,16 @@
 use super::crop::Crop;
 use super::drive::{DriveConfig, DriveSample, Rig, simulate};
 use super::manifest::{
-    CameraInfo, CropInfo, DriveInfo, FORMAT, MANIFEST_FILE, Manifest, SplitCounts, SplitInfo,
-    TownInfo, VERSION,
+    CameraInfo, CropInfo, DriveInfo, FORMAT, MANIFEST_FILE, Manifest, SplitCounts, SplitInfo, TownInfo, VERSION,
 };
 use super::render::{Frame, RenderOptions, render};
+use crate::rng::hash;
 use super::scene::Scene;
 use super::split::{moving_targets, validation_drives};
 use super::town::{Town, TownConfig};
 use crate::camera::{CameraError, Cylinder, StampedPose, write_tum};
 use crate::io::{OutputError, write_atomic};
 use crate::pano::{DepthMap, write_depth_exr, write_png};
-use crate::rng::hash;
 use std::path::{Path, PathBuf};
 
 /// Default horizontal fields of view of the crops (degrees): the paper's FOV experiment.
@@ -159,16 +158,12 @@ impl DatasetConfig {
                 ))
             })?;
             if out.iter().any(|o| o.fov_deg == f) {
-                return Err(SynthError::Config(format!(
-                    "field of view {f}° is listed twice"
-                )));
+                return Err(SynthError::Config(format!("field of view {f}° is listed twice")));
             }
             out.push(c);
         }
         if out.is_empty() {
-            return Err(SynthError::Config(
-                "at least one field of view is needed".into(),
-            ));
+            return Err(SynthError::Config("at least one field of view is needed".into()));
         }
         Ok(out)
     }
@@ -177,19 +172,13 @@ impl DatasetConfig {
     pub fn validate(&self) -> Result<(), SynthError> {
         let bad = |m: String| Err(SynthError::Config(m));
         if self.towns < 2 {
-            return bad(format!(
-                "{} town(s): need at least 2 (training towns plus one held-out test town)",
-                self.towns
-            ));
+            return bad(format!("{} town(s): need at least 2 (training towns plus one held-out test town)", self.towns));
         }
         if self.drives == 0 {
             return bad("need at least 1 drive per town".into());
         }
         if self.frames < 3 {
-            return bad(format!(
-                "{} frames per drive: need at least 3 (one t−1, t, t+1 sample)",
-                self.frames
-            ));
+            return bad(format!("{} frames per drive: need at least 3 (one t−1, t, t+1 sample)", self.frames));
         }
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return bad(format!("frame rate {} must be > 0", self.fps));
@@ -201,10 +190,7 @@ impl DatasetConfig {
             return bad(format!("minimum step {} m must be ≥ 0", self.min_step));
         }
         if !(0.0..1.0).contains(&self.val_fraction) {
-            return bad(format!(
-                "validation fraction {} must lie in [0, 1)",
-                self.val_fraction
-            ));
+            return bad(format!("validation fraction {} must lie in [0, 1)", self.val_fraction));
         }
         Cylinder::new(self.width, self.height, self.h_max)?;
         self.crops()?;
@@ -224,11 +210,7 @@ impl DatasetConfig {
     /// The rig of drive `d`: cars and bicycle helmets alternate, so every town has both once it
     /// has two drives.
     pub fn rig(d: usize) -> Rig {
-        if d.is_multiple_of(2) {
-            Rig::Car
-        } else {
-            Rig::Bike
-        }
+        if d.is_multiple_of(2) { Rig::Car } else { Rig::Bike }
     }
 }
 
@@ -278,17 +260,7 @@ pub fn write_dataset(
                 stop_duration: cfg.stop_duration,
             };
             let samples = simulate(&scene.town.streets, &drive_cfg, seed);
-            write_drive(
-                &scene,
-                &camera,
-                &crops,
-                &samples,
-                cfg.noise,
-                seed,
-                &out.join(&dir),
-                force,
-                progress,
-            )?;
+            write_drive(&scene, &camera, &crops, &samples, cfg.noise, seed, &out.join(&dir), force, progress)?;
             frames += samples.len();
             let targets = moving_targets(&samples, cfg.min_step);
             lists[split].extend(targets.iter().map(|&t| format!("{dir} {}", frame_name(t))));
@@ -302,19 +274,12 @@ pub fn write_dataset(
                 samples: targets.len(),
             });
         }
-        towns.push(TownInfo {
-            name: town_name,
-            role: role.into(),
-            seed: cfg.town_seed(k),
-            drives,
-        });
+        towns.push(TownInfo { name: town_name, role: role.into(), seed: cfg.town_seed(k), drives });
     }
     let files = ["train.txt", "val.txt", "test.txt"];
     for (file, lines) in files.iter().zip(&lists) {
         let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
-        write_atomic(&out.join(file), force, |w| {
-            w.write_all(text.as_bytes()).map_err(|e| e.to_string())
-        })?;
+        write_atomic(&out.join(file), force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
     }
     let manifest = Manifest {
         format: FORMAT.into(),
@@ -348,18 +313,13 @@ pub fn write_dataset(
     };
     let json = serde_json::to_string_pretty(&manifest).expect("the manifest serialises");
     write_atomic(&out.join(MANIFEST_FILE), force, |w| {
-        w.write_all(json.as_bytes())
-            .and_then(|()| w.write_all(b"\n"))
-            .map_err(|e| e.to_string())
+        w.write_all(json.as_bytes()).and_then(|()| w.write_all(b"\n")).map_err(|e| e.to_string())
     })?;
     Ok(DatasetSummary { manifest, frames })
 }
 
 fn mkdir(path: &Path) -> Result<(), SynthError> {
-    std::fs::create_dir_all(path).map_err(|reason| SynthError::Folder {
-        path: path.to_owned(),
-        reason,
-    })
+    std::fs::create_dir_all(path).map_err(|reason| SynthError::Folder { path: path.to_owned(), reason })
 }
 
 /// Renders and writes every frame of one drive, plus its trajectory. Frame `i` is written while
@@ -383,18 +343,10 @@ fn write_drive(
     }
     let mut pending: Option<(usize, Frame)> = None;
     for (i, s) in samples.iter().enumerate() {
-        let opts = RenderOptions {
-            noise,
-            seed,
-            frame: i as u64,
-        };
+        let opts = RenderOptions { noise, seed, frame: i as u64 };
         let (frame, written) = rayon::join(
             || render(&scene.at(s.time), camera, &s.pose, &opts),
-            || {
-                pending
-                    .take()
-                    .map_or(Ok(()), |(k, f)| write_frame(&f, crops, dir, k, force))
-            },
+            || pending.take().map_or(Ok(()), |(k, f)| write_frame(&f, crops, dir, k, force)),
         );
         written?;
         progress();
@@ -403,59 +355,25 @@ fn write_drive(
     if let Some((k, f)) = pending {
         write_frame(&f, crops, dir, k, force)?;
     }
-    let poses: Vec<StampedPose> = samples
-        .iter()
-        .map(|s| StampedPose {
-            time: s.time,
-            pose: s.pose,
-        })
-        .collect();
+    let poses: Vec<StampedPose> = samples.iter().map(|s| StampedPose { time: s.time, pose: s.pose }).collect();
     write_tum(&dir.join("poses.txt"), &poses, force)?;
     Ok(())
 }
 
 /// Writes one frame's colour, depth and moving mask for every crop.
-fn write_frame(
-    frame: &Frame,
-    crops: &[Crop],
-    dir: &Path,
-    i: usize,
-    force: bool,
-) -> Result<(), SynthError> {
+fn write_frame(frame: &Frame, crops: &[Crop], dir: &Path, i: usize, force: bool) -> Result<(), SynthError> {
     let name = frame_name(i);
     let rgb8 = frame.to_rgb8();
-    let mask: Vec<u8> = frame
-        .moving
-        .iter()
-        .map(|&m| if m { 255 } else { 0 })
-        .collect();
+    let mask: Vec<u8> = frame.moving.iter().map(|&m| if m { 255 } else { 0 }).collect();
     for c in crops {
         let sub = dir.join(c.dir_name());
         let (w, h) = (c.width, frame.height);
-        let rgb = image::RgbImage::from_raw(w, h, c.apply(rgb8.as_raw(), frame.width, 3))
-            .expect("crop size");
-        write_png(
-            &sub.join("rgb").join(format!("{name}.png")),
-            force,
-            &image::DynamicImage::ImageRgb8(rgb),
-        )?;
-        let depth = DepthMap {
-            width: w,
-            height: h,
-            data: c.apply(&frame.depth.data, frame.width, 1),
-        };
-        write_depth_exr(
-            &sub.join("depth").join(format!("{name}.exr")),
-            &depth,
-            force,
-        )?;
-        let m =
-            image::GrayImage::from_raw(w, h, c.apply(&mask, frame.width, 1)).expect("crop size");
-        write_png(
-            &sub.join("moving").join(format!("{name}.png")),
-            force,
-            &image::DynamicImage::ImageLuma8(m),
-        )?;
+        let rgb = image::RgbImage::from_raw(w, h, c.apply(rgb8.as_raw(), frame.width, 3)).expect("crop size");
+        write_png(&sub.join("rgb").join(format!("{name}.png")), force, &image::DynamicImage::ImageRgb8(rgb))?;
+        let depth = DepthMap { width: w, height: h, data: c.apply(&frame.depth.data, frame.width, 1) };
+        write_depth_exr(&sub.join("depth").join(format!("{name}.exr")), &depth, force)?;
+        let m = image::GrayImage::from_raw(w, h, c.apply(&mask, frame.width, 1)).expect("crop size");
+        write_png(&sub.join("moving").join(format!("{name}.png")), force, &image::DynamicImage::ImageLuma8(m))?;
     }
     Ok(())
 }
@@ -466,47 +384,14 @@ mod tests {
 
     #[test]
     fn bad_configs_are_refused_with_reasons() {
-        let ok = DatasetConfig {
-            frames: 3,
-            ..DatasetConfig::default()
-        };
+        let ok = DatasetConfig { frames: 3, ..DatasetConfig::default() };
         assert!(ok.validate().is_ok());
         let msg = |c: DatasetConfig| c.validate().unwrap_err().to_string();
-        assert!(
-            msg(DatasetConfig {
-                towns: 1,
-                ..ok.clone()
-            })
-            .contains("held-out")
-        );
-        assert!(
-            msg(DatasetConfig {
-                frames: 2,
-                ..ok.clone()
-            })
-            .contains("at least 3")
-        );
-        assert!(
-            msg(DatasetConfig {
-                fovs: vec![360, 360],
-                ..ok.clone()
-            })
-            .contains("twice")
-        );
-        assert!(
-            msg(DatasetConfig {
-                fovs: vec![400],
-                ..ok.clone()
-            })
-            .contains("(0, 360]")
-        );
-        assert!(
-            msg(DatasetConfig {
-                h_max: 0.0,
-                ..ok.clone()
-            })
-            .contains("h_max")
-        );
+        assert!(msg(DatasetConfig { towns: 1, ..ok.clone() }).contains("held-out"));
+        assert!(msg(DatasetConfig { frames: 2, ..ok.clone() }).contains("at least 3"));
+        assert!(msg(DatasetConfig { fovs: vec![360, 360], ..ok.clone() }).contains("twice"));
+        assert!(msg(DatasetConfig { fovs: vec![400], ..ok.clone() }).contains("(0, 360]"));
+        assert!(msg(DatasetConfig { h_max: 0.0, ..ok.clone() }).contains("h_max"));
     }
 
     #[test]

@@ -7,9 +7,9 @@
 //! Poses are sampled at the frame rate, camera-to-world, with the camera frame
 //! X right, Y down, Z forward (yaw, pitch and roll as in [`Pose::from_yaw_pitch_roll`]).
 
+use crate::rng::Rng;
 use super::route::{Route, StreetGrid};
 use crate::camera::Pose;
-use crate::rng::Rng;
 use glam::DVec3;
 
 /// Controller step (s): ten steps per frame at 5 fps, fine enough that the discrete braking
@@ -122,16 +122,8 @@ struct Wobble {
 
 impl Wobble {
     fn new(rng: &mut Rng, amp: f64) -> Self {
-        let mut term = || {
-            (
-                rng.range(0.2, 3.0) * std::f64::consts::TAU,
-                rng.range(0.0, std::f64::consts::TAU),
-            )
-        };
-        Self {
-            terms: [term(), term(), term()],
-            amp,
-        }
+        let mut term = || (rng.range(0.2, 3.0) * std::f64::consts::TAU, rng.range(0.0, std::f64::consts::TAU));
+        Self { terms: [term(), term(), term()], amp }
     }
 
     fn at(&self, t: f64) -> f64 {
@@ -170,11 +162,7 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
     }
     limits.sort_by(|a, b| a.s.total_cmp(&b.s));
     let last_cruise = rng.range(p.speed.0, p.speed.1);
-    let cruise = |s: f64| {
-        legs.iter()
-            .find(|(e, _)| s < *e)
-            .map_or(last_cruise, |l| l.1)
-    };
+    let cruise = |s: f64| legs.iter().find(|(e, _)| s < *e).map_or(last_cruise, |l| l.1);
     let in_corner = |s: f64| {
         route.junctions.iter().find(|j| j.radius.is_finite() && s >= j.arc_start && s <= j.arc_end).map(|j| (p.lateral * j.radius).sqrt())
     };

@@ -141,10 +141,9 @@ impl Material {
             Material::Plain { color, noise, salt } => {
                 scale(*color, 1.0 + noise * fbm(*salt, s.u, s.v, 1.0, 3, fw))
             }
-            Material::Bark { color } => scale(
-                *color,
-                1.0 + 0.4 * fbm(11, s.u * 6.0, s.v * 0.5, 1.0, 3, fw * 6.0),
-            ),
+            Material::Bark { color } => {
+                scale(*color, 1.0 + 0.4 * fbm(11, s.u * 6.0, s.v * 0.5, 1.0, 3, fw * 6.0))
+            }
             Material::Foliage { color, salt } => {
                 let n = fbm(*salt, s.u, s.v, 0.8, 5, fw);
                 scale(*color, 0.8 + 0.6 * n)

@@ -32,8 +32,8 @@ pub mod split;
 pub mod town;
 
 pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset};
-pub use drive::{DriveConfig, DriveSample, Rig, simulate};
 pub use manifest::{Manifest, ManifestError};
+pub use drive::{DriveConfig, DriveSample, Rig, simulate};
 pub use render::{Frame, RenderOptions, render};
 pub use scene::{Scene, Snapshot};
 pub use town::{Town, TownConfig};

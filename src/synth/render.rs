@@ -10,11 +10,11 @@
 //! [`linear_to_srgb`], plus optional sensor noise that depends only on `(seed, frame, pixel)`.
 
 use super::primitive::Ray;
+use crate::rng::hash_unit;
 use super::road::ground_albedo;
 use super::scene::{Snapshot, Target};
 use crate::camera::{Cylinder, Pose, point_to_cyl};
 use crate::pano::{DepthMap, linear_to_srgb};
-use crate::rng::hash_unit;
 use glam::DVec3;
 use rayon::prelude::*;
 

@@ -106,12 +106,7 @@ impl<'a> Snapshot<'a> {
             }
             best_t <= t_exit
         });
-        best.or_else(|| {
-            t_ground.is_finite().then_some(Hit {
-                t: t_ground,
-                target: Target::Ground,
-            })
-        })
+        best.or_else(|| t_ground.is_finite().then_some(Hit { t: t_ground, target: Target::Ground }))
     }
 }
 

@@ -20,9 +20,9 @@ use super::light::Lighting;
 use super::material::{Facade, Material, Rgb};
 use super::pattern::scale;
 use super::primitive::{Ellipsoid, Footprint, Primitive, Shape, VCylinder, YawBox};
+use crate::rng::Rng;
 use super::road::{LANE_WIDTH, RoadStyle};
 use super::route::{Route, StreetGrid};
-use crate::rng::Rng;
 use glam::{DVec2, DVec3};
 
 /// Parameters of town generation (lengths in metres). `Default` gives a town about
@@ -159,24 +159,8 @@ impl Palette {
             tile: jitter(rng, [0.45, 0.43, 0.4], 0.2),
             inner: if grass { jitter(rng, [0.08, 0.2, 0.04], 0.2) } else { jitter(rng, [0.35, 0.3, 0.25], 0.2) },
             foliage: jitter(rng, [0.06, 0.16, 0.04], 0.3),
-            cars: (0..6)
-                .map(|_| {
-                    [
-                        rng.range(0.02, 0.7),
-                        rng.range(0.02, 0.7),
-                        rng.range(0.02, 0.7),
-                    ]
-                })
-                .collect(),
-            clothes: (0..6)
-                .map(|_| {
-                    [
-                        rng.range(0.02, 0.5),
-                        rng.range(0.02, 0.5),
-                        rng.range(0.02, 0.5),
-                    ]
-                })
-                .collect(),
+            cars: (0..6).map(|_| [rng.range(0.02, 0.7), rng.range(0.02, 0.7), rng.range(0.02, 0.7)]).collect(),
+            clothes: (0..6).map(|_| [rng.range(0.02, 0.5), rng.range(0.02, 0.5), rng.range(0.02, 0.5)]).collect(),
         }
     }
 }

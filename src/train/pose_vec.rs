@@ -6,8 +6,8 @@
 //! `T_s⁻¹ ∘ T_t` ([`crate::camera::Pose::relative_to`]).
 
 use crate::camera::Pose;
-use burn::tensor::{Device, Tensor, TensorData};
 use glam::{DMat3, DQuat, DVec3};
+use burn::tensor::{Device, Tensor, TensorData};
 
 /// Rotation `[B, 3, 3]` and translation `[B, 3, 1]` of pose vectors `[B, 6]`.
 pub fn pose_vec_to_rt(pose: Tensor<2>) -> (Tensor<3>, Tensor<3>) {

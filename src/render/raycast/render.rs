@@ -21,30 +21,26 @@ impl AnalyticScene {
         ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync,
     ) -> Rgb32FImage {
         let k = self.subsamples.max(1);
-        let offsets: Vec<f64> = (0..k)
-            .map(|i| (f64::from(i) + 0.5) / f64::from(k) - 0.5)
-            .collect();
+        let offsets: Vec<f64> = (0..k).map(|i| (f64::from(i) + 0.5) / f64::from(k) - 0.5).collect();
         let weight = 1.0 / (k * k) as f32;
         let mut img = Rgb32FImage::new(width, height);
-        img.par_chunks_mut(width as usize * 3)
-            .enumerate()
-            .for_each(|(y, row)| {
-                for (x, px) in row.chunks_exact_mut(3).enumerate() {
-                    let mut acc = [0.0f32; 3];
-                    for oy in &offsets {
-                        for ox in &offsets {
-                            let (o, d) = ray(x as f64 + ox, y as f64 + oy);
-                            let c = self.intersect(o, d).map_or(self.background, |h| h.color);
-                            for ch in 0..3 {
-                                acc[ch] += c[ch] * weight;
-                            }
+        img.par_chunks_mut(width as usize * 3).enumerate().for_each(|(y, row)| {
+            for (x, px) in row.chunks_exact_mut(3).enumerate() {
+                let mut acc = [0.0f32; 3];
+                for oy in &offsets {
+                    for ox in &offsets {
+                        let (o, d) = ray(x as f64 + ox, y as f64 + oy);
+                        let c = self.intersect(o, d).map_or(self.background, |h| h.color);
+                        for ch in 0..3 {
+                            acc[ch] += c[ch] * weight;
                         }
                     }
-                    for ch in 0..3 {
-                        px[ch] = linear_to_srgb(acc[ch]);
-                    }
                 }
-            });
+                for ch in 0..3 {
+                    px[ch] = linear_to_srgb(acc[ch]);
+                }
+            }
+        });
         img
     }
 
@@ -62,8 +58,7 @@ impl AnalyticScene {
             .map(|i| {
                 let (x, y) = ((i % width as usize) as f64, (i / width as usize) as f64);
                 let (o, d) = ray(x, y);
-                self.intersect(o, d)
-                    .map_or_else(|| miss.clone(), |h| f(o, h))
+                self.intersect(o, d).map_or_else(|| miss.clone(), |h| f(o, h))
             })
             .collect()
     }
@@ -74,21 +69,9 @@ impl AnalyticScene {
         let (w, h) = camera.size();
         let ray = |x, y| (DVec3::ZERO, camera.direction(x, y));
         let image = self.render_rays(w, h, ray);
-        let data = self.map_centres(
-            w,
-            h,
-            ray,
-            |_, hit| hit.point.x.hypot(hit.point.z) as f32,
-            f32::NAN,
-        );
-        (
-            image,
-            DepthMap {
-                width: w,
-                height: h,
-                data,
-            },
-        )
+        let data =
+            self.map_centres(w, h, ray, |_, hit| hit.point.x.hypot(hit.point.z) as f32, f32::NAN);
+        (image, DepthMap { width: w, height: h, data })
     }
 
     /// One eye of an omnidirectional-stereo panorama (rays from [`OdsCamera::ray`]).
@@ -99,9 +82,7 @@ impl AnalyticScene {
     /// A perspective view through `camera` placed at `pose` (camera-to-world; camera frame X
     /// right, Y down, Z forward).
     pub fn render_pinhole(&self, camera: &Pinhole, pose: &Pose) -> Rgb32FImage {
-        self.render_rays(camera.width, camera.height, |x, y| {
-            pinhole_ray(camera, pose, x, y)
-        })
+        self.render_rays(camera.width, camera.height, |x, y| pinhole_ray(camera, pose, x, y))
     }
 
     /// Row-major mask over an ODS eye image: true where the pixel-centre ray hits a surface
@@ -113,9 +94,7 @@ impl AnalyticScene {
 
     /// [`Self::ods_visibility_mask`] for a perspective view.
     pub fn pinhole_visibility_mask(&self, camera: &Pinhole, pose: &Pose) -> Vec<bool> {
-        self.visibility_mask(camera.width, camera.height, |x, y| {
-            pinhole_ray(camera, pose, x, y)
-        })
+        self.visibility_mask(camera.width, camera.height, |x, y| pinhole_ray(camera, pose, x, y))
     }
 
     fn visibility_mask(
@@ -151,11 +130,7 @@ mod tests {
         let (img, depth) = scene.render_panorama(&cam);
         assert_eq!(img.dimensions(), (64, 16));
         // |h| ≤ 0.35 reaches the wall before the floor (h = 0.6) or ceiling (h = −0.4).
-        assert!(
-            depth.data.iter().all(|&d| (d - 2.5).abs() < 1e-5),
-            "{:?}",
-            depth.data
-        );
+        assert!(depth.data.iter().all(|&d| (d - 2.5).abs() < 1e-5), "{:?}", depth.data);
     }
 
     #[test]
@@ -169,20 +144,11 @@ mod tests {
                 let d = e.direction(f64::from(x), f64::from(y));
                 // Exit distance of the box from inside: the nearest wall along each axis.
                 let t = (0..3)
-                    .map(|k| {
-                        if d[k] > 0.0 {
-                            max[k] / d[k]
-                        } else {
-                            min[k] / d[k]
-                        }
-                    })
+                    .map(|k| if d[k] > 0.0 { max[k] / d[k] } else { min[k] / d[k] })
                     .fold(f64::INFINITY, f64::min);
                 let expect = (t * d.x.hypot(d.z)) as f32;
                 let got = depth.get(x, y);
-                assert!(
-                    (got - expect).abs() <= 1e-5 * expect,
-                    "({x}, {y}): {got} vs {expect}"
-                );
+                assert!((got - expect).abs() <= 1e-5 * expect, "({x}, {y}): {got} vs {expect}");
             }
         }
     }
@@ -195,10 +161,7 @@ mod tests {
         assert_eq!(scene.render_ods(&flat, Eye::Left), pano);
         assert_eq!(scene.render_ods(&flat, Eye::Right), pano);
         let ods = OdsCamera::with_default_merge(64, 32, 0.3).unwrap();
-        assert_ne!(
-            scene.render_ods(&ods, Eye::Left),
-            scene.render_ods(&ods, Eye::Right)
-        );
+        assert_ne!(scene.render_ods(&ods, Eye::Left), scene.render_ods(&ods, Eye::Right));
     }
 
     #[test]
