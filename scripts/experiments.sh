@@ -11,7 +11,9 @@
 #
 # Usage: scripts/experiments.sh [DATA [RUNS]]   (env: STEPS, default 2000; SEED, default 0;
 # ARMS, default all, e.g. ARMS="base nowrap"; CYLSTEREO, the binary)
-# DATA is made with `cylstereo synth --towns 4 --drives 5 --frames 400 -o DATA` when missing.
+# DATA is made with `cylstereo synth --towns 4 --drives 5 --frames 400 --clearance 0 -o DATA`
+# when missing (the dataset of the README's tables, made before traffic was kept out of the
+# camera's way).
 # Arms that finished (RUNS/<arm>/done) are skipped, so an interrupted run picks up again.
 set -euo pipefail
 DATA=${1:-data/towns}
@@ -21,7 +23,7 @@ SEED=${SEED:-0}
 ARMS=${ARMS:-base nowrap secondorder fov270 fov180 fov100}
 CYL=${CYLSTEREO:-target/release/cylstereo}
 
-[ -f "$DATA/dataset.json" ] || "$CYL" synth --towns 4 --drives 5 --frames 400 -o "$DATA"
+[ -f "$DATA/dataset.json" ] || "$CYL" synth --towns 4 --drives 5 --frames 400 --clearance 0 -o "$DATA"
 mkdir -p "$RUNS"
 recipe=(--ssim --min-reprojection --auto-mask)
 edge=(--smooth edge-aware --smooth-weight 0.001)

@@ -228,6 +228,47 @@ fn cylindrical_input_gets_depth_of_its_own_size() {
     assert!(row(20).iter().all(|d| d.is_finite()));
 }
 
+/// Mirror averaging (the default) makes depth commute with the mirror `θ → −θ`: the depth of
+/// the mirrored panorama is the mirrored depth, to float rounding. A random network alone is
+/// far from that (`--no-mirror`), so the check can fail.
+#[test]
+fn mirror_averaged_depth_commutes_with_the_mirror() {
+    let case = Case::new();
+    case.init_weights("w.safetensors", &[]);
+    let mut img = image::open(case.path("pano.png")).unwrap().to_rgb8();
+    image::imageops::flip_horizontal_in_place(&mut img);
+    img.save(case.path("mirror.png")).unwrap();
+    let w = case.s("w.safetensors");
+    let asymmetry = |extra: &[&str]| -> f32 {
+        let mut maps = Vec::new();
+        for input in ["pano.png", "mirror.png"] {
+            let (i, o) = (case.s(input), case.s(&format!("{input}.exr")));
+            let mut args = vec!["depth", &i, "-o", &o, "--weights", &w, "--force"];
+            args.extend_from_slice(extra);
+            let (ok, err) = case.run(&args);
+            assert!(ok, "{err}");
+            maps.push(read_depth(Path::new(&o), MemoryBudget::default()).unwrap());
+        }
+        let (d, m) = (&maps[0], &maps[1]);
+        let mut worst = 0.0f32;
+        for y in 0..d.height {
+            for x in 0..d.width {
+                let (a, b) = (d.get(x, y), m.get(d.width - 1 - x, y));
+                if a.is_finite() || b.is_finite() {
+                    worst = worst.max((a - b).abs() / a.abs().max(b.abs()));
+                }
+            }
+        }
+        worst
+    };
+    let averaged = asymmetry(&[]);
+    let alone = asymmetry(&["--no-mirror"]);
+    eprintln!("largest relative asymmetry: {averaged:e} averaged, {alone:e} alone");
+    assert!(averaged < 1e-4, "mirror-averaged depth is asymmetric by {averaged}");
+    // A random network's disparity is nearly flat, so its asymmetry is small but not rounding.
+    assert!(alone > 1e-3, "the network alone should be asymmetric (is {alone})");
+}
+
 /// Without `--weights` the bundled default model runs (a build without one says what to pass);
 /// its metadata records how it was trained.
 #[test]

@@ -234,3 +234,37 @@ fn gt_depth_and_pose_warp_each_frame_onto_the_next() {
         }
     }
 }
+
+/// Town 0's first drive (seed 0, 400 frames) has a traffic car drive through the camera at
+/// frames 24–27: with `--clearance 0` (the rule off) the camera sees the car's inside there,
+/// nearer than a metre in 43 % of directions; by default that car is left out of the drive and
+/// the manifest says so.
+#[test]
+fn traffic_that_would_drive_through_the_camera_is_left_out() {
+    let tmp = tempfile::tempdir().unwrap();
+    let flags = ["--towns", "2", "--drives", "1", "--frames", "400", "--size", "64x16", "--fov", "360"];
+    let make = |name: &str, extra: &[&str]| {
+        let dir = tmp.path().join(name);
+        let mut f = flags.to_vec();
+        f.extend_from_slice(extra);
+        let (ok, err) = synth(&dir, &f);
+        assert!(ok, "{err}");
+        dir
+    };
+    let (off, on) = (make("off", &["--clearance", "0"]), make("on", &[]));
+    let near_share = |dir: &Path, frame: usize| {
+        let d = depth(&dir.join(format!("train/town00_drive00/fov360/depth/{frame:06}.exr")));
+        d.data.iter().filter(|v| **v < 1.0).count() as f64 / d.data.len() as f64
+    };
+    let worst = |dir: &Path| (24..=27).map(|i| near_share(dir, i)).fold(0.0, f64::max);
+    eprintln!("share of pixels nearer than 1 m: {} with the rule off, {} on", worst(&off), worst(&on));
+    assert!(worst(&off) > 0.3, "inside the car: {}", worst(&off));
+    assert!(worst(&on) < 0.05, "car left out: {}", worst(&on));
+    let (m_off, m_on) = (Manifest::read(&off).unwrap(), Manifest::read(&on).unwrap());
+    assert_eq!((m_off.clearance_m, m_on.clearance_m), (0.0, 1.0));
+    assert_eq!(m_off.towns[0].drives[0].hidden_movers, 0);
+    assert!(m_on.towns[0].drives[0].hidden_movers >= 1);
+    // A negative clearance is refused.
+    let (ok, err) = synth(&tmp.path().join("bad"), &["--towns", "2", "--frames", "3", "--clearance=-1"]);
+    assert!(!ok && err.contains("clearance"), "{err}");
+}

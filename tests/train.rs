@@ -483,8 +483,9 @@ fn trains_on_a_field_of_view_crop() {
     assert_stderr_has(&out, "no 90° crop");
 }
 
-/// `predict` writes one depth map per frame at the frame's size and one trajectory per drive
-/// with the ground truth's timestamps, where `eval depth --within fov360` and `eval pose` pair
+/// `predict` writes one depth map per frame at the frame's size (whatever size the network
+/// runs at, with or without mirror averaging) and one trajectory per drive with the ground
+/// truth's timestamps, where `eval depth --within fov360` and `eval pose` pair
 /// them with the ground truth.
 #[test]
 fn predictions_are_laid_out_for_eval() {
@@ -514,6 +515,16 @@ fn predictions_are_laid_out_for_eval() {
     // Without the filter the 180° crop's ground truth has no predictions.
     assert_stderr_has(&run(&["eval", "depth", "--gt", &s(&gt), "--pred", &pred_test]), "fov180");
     run_ok(&["eval", "pose", "--gt", &s(&gt), "--pred", &pred_test, "--snippet", "3"]);
+    // The network alone (no mirror averaging) and at another size: other maps, same layout.
+    let plain = tmp.path().join("plain");
+    run_ok(&["predict", &s(&r), "-o", &s(&plain), "--depth-only", "--no-mirror", "--net-size", "384x32"]);
+    let frame = |root: &Path| {
+        read_depth_exr(&root.join("test").join(&drive).join("fov360/depth/000000.exr"), MemoryBudget::default()).unwrap()
+    };
+    let (a, b) = (frame(&pred), frame(&plain));
+    assert_eq!((b.width, b.height), (256, 32));
+    assert!(a.data.iter().zip(&b.data).any(|(x, y)| (x - y).abs() > 1e-4 * x.abs()));
+    assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p3")), "--net-size", "100x32"]), "--net-size");
     // Existing outputs are kept unless --force; a folder without a run is named.
     assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&pred)]), "exists");
     assert_stderr_has(&run(&["predict", &s(&tmp.path().join("none")), "-o", &s(&pred)]), "checkpoint.bin");

@@ -91,6 +91,7 @@ pub fn run(args: DepthArgs) -> Result<()> {
         } else {
             OutputCamera::Input
         },
+        mirror: !args.net.no_mirror,
         ..InferOptions::default()
     };
     let est = estimate_depth(&model, &info, &pano, &options)?;

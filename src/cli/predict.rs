@@ -2,7 +2,7 @@
 //! out for `cylstereo eval` ([`crate::train::predict`]).
 
 use super::depth::DeviceArg;
-use super::{OutputArgs, with_progress};
+use super::{OutputArgs, parse_size, with_progress};
 use crate::train::predict::{PredictOptions, TrainedRun, predict};
 use anyhow::{Result, bail};
 use clap::Args;
@@ -29,6 +29,14 @@ pub struct PredictArgs {
     /// Only trajectories (no depth maps).
     #[arg(long)]
     pub poses_only: bool,
+    /// Use the network's disparity alone, not its mean with that of the mirror image (the
+    /// default of `depth` and `stereo` too).
+    #[arg(long)]
+    pub no_mirror: bool,
+    /// Size WxH the depth network runs at (width a multiple of 128); default: the run's
+    /// training size. Poses are always predicted at the training size.
+    #[arg(long, value_parser = parse_size)]
+    pub net_size: Option<(u32, u32)>,
     /// Frames per network call.
     #[arg(long, default_value_t = 8)]
     pub batch: usize,
@@ -53,6 +61,8 @@ pub fn run(args: PredictArgs) -> Result<()> {
         batch: args.batch,
         depth: !args.poses_only,
         poses: !args.depth_only,
+        mirror: !args.no_mirror,
+        net_size: args.net_size,
         force: args.out.force,
     };
     let summary = with_progress("predict", |progress| predict(&run, &data, &args.output, &opts, &device, progress))?;

@@ -117,6 +117,10 @@ pub struct DepthNetArgs {
     /// Network cylinder size WxH (width a multiple of 128); default: the weights' training size.
     #[arg(long, value_parser = parse_size)]
     pub net_size: Option<(u32, u32)>,
+    /// Use the network's disparity alone, not its mean with that of the mirror image
+    /// (θ → −θ): one forward pass instead of two, slightly less accurate.
+    #[arg(long)]
+    pub no_mirror: bool,
 }
 
 impl DepthNetArgs {
@@ -131,6 +135,7 @@ impl DepthNetArgs {
         let options = InferOptions {
             net_size: self.net_size,
             output: OutputCamera::Input,
+            mirror: !self.no_mirror,
             ..Default::default()
         };
         Ok((

@@ -42,6 +42,11 @@ pub struct SynthArgs {
     /// less motion on either side are static and left out of the lists.
     #[arg(long, default_value_t = crate::synth::dataset::DEFAULT_MIN_STEP)]
     pub min_step: f64,
+    /// Moving cars and people that come within this distance (m) of a drive's camera are left
+    /// out of that drive, so none drives through the camera; 0 keeps them all (datasets made
+    /// before this rule, e.g. the default model's).
+    #[arg(long, default_value_t = crate::synth::clearance::CLEARANCE)]
+    pub clearance: f64,
     /// Share of the training towns' drives listed in val.txt instead of train.txt.
     #[arg(long, default_value_t = crate::synth::dataset::DEFAULT_VAL_FRACTION)]
     pub val_fraction: f64,
@@ -63,6 +68,7 @@ pub fn run(args: SynthArgs) -> Result<()> {
         noise: args.noise,
         fovs: args.fov,
         min_step: args.min_step,
+        clearance: args.clearance,
         val_fraction: args.val_fraction,
         ..DatasetConfig::default()
     };

@@ -3,7 +3,8 @@
 //! 1. The panorama is reprojected (bilinear, supersampled) to the network's cylinder: the
 //!    weights' `h_max` and input size, or an explicit size.
 //! 2. The network predicts disparity there (finest scale): on the CPU with the packed
-//!    [`CpuDispNet`] engine, on a GPU with burn ([`InferenceNet`]).
+//!    [`CpuDispNet`] engine, on a GPU with burn ([`InferenceNet`]), by default averaged
+//!    with its disparity of the mirror image ([`super::mirror`]).
 //! 3. The disparity is brought back by [joint bilateral upsampling](super::guided) guided by the
 //!    panorama at full resolution, to the **input's own camera** (same projection and size,
 //!    pixel-aligned) or, with [`OutputCamera::Cylinder`], to the network's cylinder at the
@@ -18,6 +19,7 @@ use super::cpu::{CpuDispNet, FeatureMap};
 use super::device::DeviceChoice;
 use super::guided::{GuidedConfig, guided_upsample};
 use super::model::{DispNet, check_input_size};
+use super::mirror::mirror_average;
 use super::weights::WeightsInfo;
 use crate::camera::{CameraError, Cylinder, PanoCamera};
 use crate::pano::{DepthMap, Interp, Panorama, resample_rgb};
@@ -34,7 +36,7 @@ pub enum OutputCamera {
 }
 
 /// Inference options.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InferOptions {
     /// Network cylinder size `(W, H)`; `None` = the size in the weights' metadata.
     pub net_size: Option<(u32, u32)>,
@@ -42,6 +44,20 @@ pub struct InferOptions {
     pub output: OutputCamera,
     /// Upsampler parameters.
     pub guided: GuidedConfig,
+    /// Average the network's disparity with that of the mirror image ([`super::mirror`]).
+    pub mirror: bool,
+}
+
+impl Default for InferOptions {
+    /// The weights' size, the input's camera, the default upsampler, mirror averaging on.
+    fn default() -> Self {
+        Self {
+            net_size: None,
+            output: OutputCamera::default(),
+            guided: GuidedConfig::default(),
+            mirror: true,
+        }
+    }
 }
 
 /// Inference errors.
@@ -79,11 +95,10 @@ pub fn image_to_map(img: &image::Rgb32FImage) -> FeatureMap {
     FeatureMap::from_vec(3, h as usize, w as usize, planar)
 }
 
-/// `[1, 3, H, W]` tensor of an sRGB image (planar, `[0, 1]`).
-pub fn image_to_tensor(img: &image::Rgb32FImage, device: &Device) -> Tensor<4> {
-    let map = image_to_map(img);
+/// `[1, C, H, W]` tensor of a feature map (e.g. an image's planes, [`image_to_map`]).
+pub fn map_to_tensor(map: &FeatureMap, device: &Device) -> Tensor<4> {
     Tensor::from_data(
-        TensorData::new(map.data, [1, 3, map.height, map.width]),
+        TensorData::new(map.data.clone(), [1, map.channels, map.height, map.width]),
         device,
     )
 }
@@ -108,15 +123,16 @@ impl InferenceNet {
         }
     }
 
-    /// Finest-scale disparity of an sRGB image (`H·W` values, row-major).
-    pub fn disparity(&self, image: &image::Rgb32FImage) -> Vec<f32> {
+    /// Finest-scale disparity (`H·W` values, row-major) of an sRGB image's planes
+    /// ([`image_to_map`]).
+    pub fn disparity(&self, image: &FeatureMap) -> Vec<f32> {
         match self {
             Self::Cpu(net) => {
-                let [finest, ..] = net.forward(&image_to_map(image));
+                let [finest, ..] = net.forward(image);
                 finest.data
             }
             Self::Burn(net, device) => net
-                .forward(image_to_tensor(image, device))
+                .forward(map_to_tensor(image, device))
                 .finest()
                 .clone()
                 .into_data()
@@ -143,7 +159,14 @@ pub fn estimate_depth(
         &PanoCamera::Cylinder(net),
         Interp::Bilinear,
     );
-    let disp = model.disparity(&net_view);
+    let planes = image_to_map(&net_view);
+    let disp = if options.mirror {
+        mirror_average(&planes.data, nw as usize, |x| {
+            model.disparity(&FeatureMap::from_vec(3, nh as usize, nw as usize, x.to_vec()))
+        })
+    } else {
+        model.disparity(&planes)
+    };
     let camera = match options.output {
         OutputCamera::Input => pano.camera,
         OutputCamera::Cylinder => {

@@ -9,6 +9,7 @@
 //!   activations);
 //! - [`weights`]: safetensors weight files with metadata;
 //! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
+//! - [`mirror`]: disparity averaged with that of the mirror image (θ → −θ);
 //! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
 //! - [`source`]: weights from a file or compiled into the binary;
 //! - [`profile`]: per-operation time of a forward pass (benchmarks).
@@ -18,6 +19,7 @@ pub mod device;
 pub mod guided;
 pub mod im2col;
 pub mod infer;
+pub mod mirror;
 pub mod model;
 pub mod profile;
 pub mod source;
@@ -31,12 +33,13 @@ pub use device::{DeviceChoice, NoGpuSupport};
 pub use guided::{GuidedConfig, guided_upsample};
 pub use infer::{
     DepthEstimate, InferError, InferOptions, InferenceNet, OutputCamera, estimate_depth,
-    image_to_map, image_to_tensor,
+    image_to_map, map_to_tensor,
 };
 pub use model::{
     ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size,
 };
 pub use profile::{OPS, Op, OpProfile};
+pub use mirror::mirror_average;
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
 pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 pub use upsample::upsample2x;

@@ -32,6 +32,7 @@
 //! ([`super::split::moving_targets`]). All frames are written, static or not, so trajectories
 //! stay complete for pose evaluation.
 
+use super::clearance::{CLEARANCE, movers_in_the_way};
 use super::crop::Crop;
 use super::drive::{DriveConfig, DriveSample, Rig, simulate};
 use super::manifest::{
@@ -83,6 +84,9 @@ pub struct DatasetConfig {
     pub fovs: Vec<u32>,
     /// Minimum camera motion between consecutive frames of a sample (m).
     pub min_step: f64,
+    /// Movers within this distance (m) of a drive's camera are left out of the drive
+    /// ([`super::clearance`]; 0 = none).
+    pub clearance: f64,
     /// Share of the training drives used for validation.
     pub val_fraction: f64,
     /// Chance of stopping at a crossing.
@@ -107,6 +111,7 @@ impl Default for DatasetConfig {
             noise: 0.0,
             fovs: DEFAULT_FOVS.to_vec(),
             min_step: DEFAULT_MIN_STEP,
+            clearance: CLEARANCE,
             val_fraction: DEFAULT_VAL_FRACTION,
             stop_probability: 0.3,
             stop_duration: (2.0, 6.0),
@@ -189,6 +194,9 @@ impl DatasetConfig {
         if !(self.min_step.is_finite() && self.min_step >= 0.0) {
             return bad(format!("minimum step {} m must be ≥ 0", self.min_step));
         }
+        if !(self.clearance.is_finite() && self.clearance >= 0.0) {
+            return bad(format!("clearance {} m must be ≥ 0", self.clearance));
+        }
         if !(0.0..1.0).contains(&self.val_fraction) {
             return bad(format!("validation fraction {} must lie in [0, 1)", self.val_fraction));
         }
@@ -260,7 +268,8 @@ pub fn write_dataset(
                 stop_duration: cfg.stop_duration,
             };
             let samples = simulate(&scene.town.streets, &drive_cfg, seed);
-            write_drive(&scene, &camera, &crops, &samples, cfg.noise, seed, &out.join(&dir), force, progress)?;
+            let hidden = movers_in_the_way(&scene.town, &samples, cfg.clearance);
+            write_drive(&scene, &hidden, &camera, &crops, &samples, cfg.noise, seed, &out.join(&dir), force, progress)?;
             frames += samples.len();
             let targets = moving_targets(&samples, cfg.min_step);
             lists[split].extend(targets.iter().map(|&t| format!("{dir} {}", frame_name(t))));
@@ -272,6 +281,7 @@ pub fn write_dataset(
                 seed,
                 frames: samples.len(),
                 samples: targets.len(),
+                hidden_movers: hidden.iter().filter(|&&h| h).count(),
             });
         }
         towns.push(TownInfo { name: town_name, role: role.into(), seed: cfg.town_seed(k), drives });
@@ -298,6 +308,7 @@ pub fn write_dataset(
         frames_per_drive: cfg.frames,
         sequence_length: 3,
         min_step_m: cfg.min_step,
+        clearance_m: cfg.clearance,
         noise: cfg.noise,
         seed: cfg.seed,
         crops: crops.iter().map(|c| CropInfo::new(c, cfg.width, cfg.height)).collect(),
@@ -322,11 +333,13 @@ fn mkdir(path: &Path) -> Result<(), SynthError> {
     std::fs::create_dir_all(path).map_err(|reason| SynthError::Folder { path: path.to_owned(), reason })
 }
 
-/// Renders and writes every frame of one drive, plus its trajectory. Frame `i` is written while
+/// Renders and writes every frame of one drive, plus its trajectory, without the movers
+/// `hidden` marks (those in its way, [`super::clearance`]). Frame `i` is written while
 /// frame `i + 1` renders, so encoding overlaps tracing.
 #[allow(clippy::too_many_arguments)]
 fn write_drive(
     scene: &Scene,
+    hidden: &[bool],
     camera: &Cylinder,
     crops: &[Crop],
     samples: &[DriveSample],
@@ -345,7 +358,7 @@ fn write_drive(
     for (i, s) in samples.iter().enumerate() {
         let opts = RenderOptions { noise, seed, frame: i as u64 };
         let (frame, written) = rayon::join(
-            || render(&scene.at(s.time), camera, &s.pose, &opts),
+            || render(&scene.at_without(s.time, hidden), camera, &s.pose, &opts),
             || pending.take().map_or(Ok(()), |(k, f)| write_frame(&f, crops, dir, k, force)),
         );
         written?;
@@ -392,6 +405,7 @@ mod tests {
         assert!(msg(DatasetConfig { fovs: vec![360, 360], ..ok.clone() }).contains("twice"));
         assert!(msg(DatasetConfig { fovs: vec![400], ..ok.clone() }).contains("(0, 360]"));
         assert!(msg(DatasetConfig { h_max: 0.0, ..ok.clone() }).contains("h_max"));
+        assert!(msg(DatasetConfig { clearance: -1.0, ..ok.clone() }).contains("clearance"));
     }
 
     #[test]

@@ -30,6 +30,10 @@ pub struct Manifest {
     pub sequence_length: usize,
     /// Minimum camera motion (m) between consecutive frames of a sample.
     pub min_step_m: f64,
+    /// Movers within this distance (m) of a drive's camera were left out of it
+    /// ([`super::clearance`]); 0 = none, also for manifests from before the rule.
+    #[serde(default)]
+    pub clearance_m: f64,
     /// Standard deviation of the sensor noise added to sRGB values in `[0, 1]`.
     pub noise: f64,
     /// Master seed.
@@ -125,6 +129,11 @@ pub struct DriveInfo {
     pub frames: usize,
     /// Samples (non-static targets) it contributes.
     pub samples: usize,
+    /// Moving actors of the town left out of this drive because they would come within
+    /// [`super::clearance::CLEARANCE`] of its camera (absent in datasets made before that
+    /// rule: read as 0).
+    #[serde(default)]
+    pub hidden_movers: usize,
 }
 
 /// Sample lists.

@@ -9,12 +9,13 @@
 //! # Pipeline
 //! [`town`] generates a town from a seed (streets, [`material`]-textured buildings, furniture,
 //! [`actor`]s), [`scene`] puts it in a [`grid`] for tracing, [`drive`] simulates the camera's
-//! trip along a [`route`], [`mod@render`] ray-traces each frame through [`crate::camera::Cylinder`]
+//! trip along a [`route`] ([`clearance`] keeps traffic from driving through it), [`mod@render`] ray-traces each frame through [`crate::camera::Cylinder`]
 //! with ground-truth depth, and [`dataset`] writes everything in the training layout
 //! ([`split`] picks the samples, [`crop`] the fields of view, [`manifest`] describes it all). All
 //! randomness comes from [`crate::rng`], so a seed gives byte-identical output on any thread count.
 
 pub mod actor;
+pub mod clearance;
 pub mod crop;
 pub mod dataset;
 pub mod drive;

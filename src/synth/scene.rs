@@ -68,9 +68,17 @@ impl Scene {
 
     /// The scene with the moving actors placed at time `t` (s).
     pub fn at(&self, t: f64) -> Snapshot<'_> {
+        self.at_without(t, &[])
+    }
+
+    /// [`Self::at`] without the movers `hidden` marks (`hidden[i]` for `town.movers[i]`; movers
+    /// past its end are shown), e.g. those in a drive's way ([`super::clearance`]).
+    pub fn at_without(&self, t: f64, hidden: &[bool]) -> Snapshot<'_> {
         let mut movers = Vec::new();
-        for a in &self.town.movers {
-            a.place(t, &mut movers);
+        for (i, a) in self.town.movers.iter().enumerate() {
+            if !hidden.get(i).copied().unwrap_or(false) {
+                a.place(t, &mut movers);
+            }
         }
         let mover_lists = CellLists::build(
             &self.layout,
@@ -144,5 +152,21 @@ mod tests {
                 other => panic!("ray {k}: {other:?}"),
             }
         }
+    }
+
+    #[test]
+    fn hidden_movers_are_not_placed() {
+        let scene = Scene::new(Town::generate(&TownConfig::default(), 3));
+        let n = scene.town.movers.len();
+        assert!(n >= 2);
+        let all = scene.at(1.0).movers.len();
+        let mut hidden = vec![false; n];
+        hidden[0] = true;
+        let mut first = Vec::new();
+        scene.town.movers[0].place(1.0, &mut first);
+        assert_eq!(scene.at_without(1.0, &hidden).movers.len(), all - first.len());
+        assert_eq!(scene.at_without(1.0, &vec![true; n]).movers.len(), 0);
+        // A short mask shows the rest.
+        assert_eq!(scene.at_without(1.0, &[]).movers.len(), all);
     }
 }

@@ -2,7 +2,8 @@
 //! them (the ground truth's relative paths):
 //!
 //! - **depth**: `OUT/<drive>/<crop>/depth/<frame>.exr` for every frame of every drive of the
-//!   split: the depth network's `1/D` (finest scale) at network size, resized bilinearly to the
+//!   split: the depth network's `1/D` (finest scale; by default averaged with that of the
+//!   mirror image, [`crate::depth::mirror`]) at network size, resized bilinearly to the
 //!   frame's size on disk (across the seam for 360° frames), as SfMLearner's evaluation
 //!   resizes its predictions. The depth is
 //!   relative (`eval depth` median-scales it).
@@ -20,6 +21,8 @@ use super::models::TrainModels;
 use super::pose_vec::vec_to_pose;
 use super::video::{VideoError, list_frames};
 use crate::camera::{Pose, StampedPose, TrajectoryError, read_tum, write_tum};
+use crate::depth::check_input_size;
+use crate::depth::mirror_average;
 use crate::io::OutputError;
 use crate::pano::{DepthMap, sample_bilinear, write_depth_exr};
 use burn::module::Module;
@@ -41,6 +44,12 @@ pub struct PredictOptions {
     pub depth: bool,
     /// Write trajectories.
     pub poses: bool,
+    /// Average each disparity with that of the mirror image ([`crate::depth::mirror`]), as
+    /// `cylstereo depth` and `stereo` do by default.
+    pub mirror: bool,
+    /// Size `(W, H)` the depth network runs at; `None` = the run's training size. (Poses are
+    /// always predicted at the training size.)
+    pub net_size: Option<(u32, u32)>,
     /// Overwrite existing outputs.
     pub force: bool,
 }
@@ -74,6 +83,9 @@ pub enum PredictError {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The depth network cannot run at the requested size.
+    #[error("--net-size: {0}")]
+    NetSize(String),
     /// The split lists no drive.
     #[error("{path}: the split lists no samples")]
     EmptySplit {
@@ -161,7 +173,7 @@ fn predict_depth(
     device: &Device,
     progress: &mut dyn FnMut(),
 ) -> Result<usize, PredictError> {
-    let size = run.state.config.size;
+    let size = opts.net_size.unwrap_or(run.state.config.size);
     let n = (size.0 * size.1) as usize;
     let wrap = run.state.config.fov == 360;
     let depth_dir = dir.join("depth");
@@ -171,14 +183,24 @@ fn predict_depth(
             .iter()
             .map(|f| load_rgb(f, size))
             .collect::<Result<Vec<_>, _>>()?;
-        let refs: Vec<&[f32]> = images.iter().map(Vec::as_slice).collect();
-        let disp = run.models.depth.forward(stack(&refs, size, device));
-        let disp: Vec<f32> = disp
-            .finest()
-            .clone()
-            .into_data()
-            .try_into_vec::<f32>()
-            .expect("f32 disparity");
+        // The chunk is one stack of rows of width `size.0`: the mirror maps all its frames.
+        let frames = images.concat();
+        let forward = |x: &[f32]| {
+            let shape = [chunk.len(), 3, size.1 as usize, size.0 as usize];
+            run.models
+                .depth
+                .forward(Tensor::from_data(TensorData::new(x.to_vec(), shape), device))
+                .finest()
+                .clone()
+                .into_data()
+                .try_into_vec::<f32>()
+                .expect("f32 disparity")
+        };
+        let disp = if opts.mirror {
+            mirror_average(&frames, size.0 as usize, forward)
+        } else {
+            forward(&frames)
+        };
         for (k, f) in chunk.iter().enumerate() {
             let depth = depth_at(&disp[k * n..(k + 1) * n], size, disk_size, wrap);
             let name = f.with_extension("exr");
@@ -273,7 +295,10 @@ pub fn predict(
     device: &Device,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<PredictSummary, PredictError> {
-    let set = Dataset::open(data, &opts.split, run.state.config.fov)?;
+    let config = &run.state.config;
+    let net_size = opts.net_size.unwrap_or(config.size);
+    check_input_size(net_size.0 as usize, net_size.1 as usize).map_err(PredictError::NetSize)?;
+    let set = Dataset::open(data, &opts.split, config.fov)?;
     if set.drives.is_empty() {
         return Err(PredictError::EmptySplit {
             path: data.join(format!("{}.txt", opts.split)),
