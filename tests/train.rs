@@ -484,7 +484,7 @@ fn trains_on_a_field_of_view_crop() {
 }
 
 /// `predict` writes one depth map per frame at the frame's size (whatever size the network
-/// runs at, with or without mirror averaging) and one trajectory per drive with the ground
+/// runs at, with or without mirror averaging, upsampled bilinearly or guided) and one trajectory per drive with the ground
 /// truth's timestamps, where `eval depth --within fov360` and `eval pose` pair
 /// them with the ground truth.
 #[test]
@@ -525,6 +525,14 @@ fn predictions_are_laid_out_for_eval() {
     assert_eq!((b.width, b.height), (256, 32));
     assert!(a.data.iter().zip(&b.data).any(|(x, y)| (x - y).abs() > 1e-4 * x.abs()));
     assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p3")), "--net-size", "100x32"]), "--net-size");
+    // Guided upsampling (as `cylstereo depth`): the frame's size, finite, near the bilinear maps.
+    let guided = tmp.path().join("guided");
+    run_ok(&["predict", &s(&r), "-o", &s(&guided), "--depth-only", "--upsample", "guided"]);
+    let g = frame(&guided);
+    assert_eq!((g.width, g.height), (256, 32));
+    assert!(g.data.iter().all(|v| v.is_finite() && *v > 0.0));
+    let mean_rel = g.data.iter().zip(&a.data).map(|(x, y)| ((x - y) / y).abs()).sum::<f32>() / g.data.len() as f32;
+    assert!(mean_rel < 0.05, "guided vs bilinear: {mean_rel}");
     // Existing outputs are kept unless --force; a folder without a run is named.
     assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&pred)]), "exists");
     assert_stderr_has(&run(&["predict", &s(&tmp.path().join("none")), "-o", &s(&pred)]), "checkpoint.bin");

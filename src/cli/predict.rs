@@ -3,10 +3,19 @@
 
 use super::depth::DeviceArg;
 use super::{OutputArgs, parse_size, with_progress};
-use crate::train::predict::{PredictOptions, TrainedRun, predict};
+use crate::train::predict::{PredictOptions, TrainedRun, Upsample, predict};
 use anyhow::{Result, bail};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use std::path::PathBuf;
+
+/// `--upsample` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum UpsampleArg {
+    /// Depth resized bilinearly.
+    Bilinear,
+    /// Joint bilateral upsampling guided by the frame.
+    Guided,
+}
 
 /// Arguments of `predict`.
 #[derive(Debug, Args)]
@@ -37,6 +46,10 @@ pub struct PredictArgs {
     /// training size. Poses are always predicted at the training size.
     #[arg(long, value_parser = parse_size)]
     pub net_size: Option<(u32, u32)>,
+    /// How depth maps are brought to the frame's size: `bilinear` (SfMLearner's protocol) or
+    /// `guided` (joint bilateral, as `cylstereo depth` does; 360° runs only).
+    #[arg(long, value_enum, default_value_t = UpsampleArg::Bilinear)]
+    pub upsample: UpsampleArg,
     /// Frames per network call.
     #[arg(long, default_value_t = 8)]
     pub batch: usize,
@@ -63,6 +76,10 @@ pub fn run(args: PredictArgs) -> Result<()> {
         poses: !args.depth_only,
         mirror: !args.no_mirror,
         net_size: args.net_size,
+        upsample: match args.upsample {
+            UpsampleArg::Bilinear => Upsample::Bilinear,
+            UpsampleArg::Guided => Upsample::Guided,
+        },
         force: args.out.force,
     };
     let summary = with_progress("predict", |progress| predict(&run, &data, &args.output, &opts, &device, progress))?;

@@ -20,18 +20,29 @@ use super::data::{DataError, Dataset, load_rgb};
 use super::models::TrainModels;
 use super::pose_vec::vec_to_pose;
 use super::video::{VideoError, list_frames};
-use crate::camera::{Pose, StampedPose, TrajectoryError, read_tum, write_tum};
-use crate::depth::check_input_size;
-use crate::depth::mirror_average;
+use crate::camera::{Cylinder, PanoCamera, Pose, StampedPose, TrajectoryError, read_tum, write_tum};
+use crate::depth::{GuidedConfig, check_input_size, guided_upsample, mirror_average};
 use crate::io::OutputError;
 use crate::pano::{DepthMap, sample_bilinear, write_depth_exr};
 use burn::module::Module;
 use burn::optim::AdamConfig;
 use burn::tensor::{Device, Tensor, TensorData};
+use image::Rgb32FImage;
 use std::path::{Path, PathBuf};
 
 /// Name of a drive's trajectory, in the dataset and in the predictions.
 pub const POSES_FILE: &str = "poses.txt";
+
+/// How a disparity at network size is brought to the frame's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Upsample {
+    /// Depth `1/D` resized bilinearly (SfMLearner's evaluation protocol).
+    #[default]
+    Bilinear,
+    /// Joint bilateral upsampling of `D` guided by the frame at full size, as `cylstereo depth`
+    /// does ([`crate::depth::guided`]); 360° frames only.
+    Guided,
+}
 
 /// What to predict.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -50,6 +61,8 @@ pub struct PredictOptions {
     /// Size `(W, H)` the depth network runs at; `None` = the run's training size. (Poses are
     /// always predicted at the training size.)
     pub net_size: Option<(u32, u32)>,
+    /// How depth maps are brought to the frame's size.
+    pub upsample: Upsample,
     /// Overwrite existing outputs.
     pub force: bool,
 }
@@ -83,6 +96,12 @@ pub enum PredictError {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Guided upsampling of a crop narrower than 360°.
+    #[error("guided upsampling needs full 360° frames; this run was trained on the {fov}° crop")]
+    GuidedCrop {
+        /// The run's field of view (degrees).
+        fov: u32,
+    },
     /// The depth network cannot run at the requested size.
     #[error("--net-size: {0}")]
     NetSize(String),
@@ -155,6 +174,30 @@ fn depth_at(disp: &[f32], (w, h): (u32, u32), out: (u32, u32), wrap: bool) -> De
     })
 }
 
+/// Depth of a 360° frame `path` by guided upsampling of its disparity `disp` (network size
+/// `size`, computed from the planar frame `planes`), as `cylstereo depth` does.
+fn guided_depth(
+    disp: &[f32],
+    planes: &[f32],
+    size: (u32, u32),
+    path: &Path,
+    set: &Dataset,
+) -> Result<DepthMap, PredictError> {
+    let n = (size.0 * size.1) as usize;
+    let net_guide = Rgb32FImage::from_fn(size.0, size.1, |x, y| {
+        let i = (y * size.0 + x) as usize;
+        image::Rgb([planes[i], planes[n + i], planes[2 * n + i]])
+    });
+    let guide = image::open(path)
+        .map_err(|e| DataError::Image { path: path.to_owned(), message: e.to_string() })?
+        .to_rgb32f();
+    let cylinder = |(w, h): (u32, u32)| Cylinder::new(w, h, set.h_max).expect("a valid dataset cylinder");
+    let target = PanoCamera::Cylinder(cylinder(guide.dimensions()));
+    let mut depth = guided_upsample(disp, &cylinder(size), &net_guide, &guide, &target, &GuidedConfig::default());
+    depth.data.iter_mut().for_each(|d| *d = d.recip());
+    Ok(depth)
+}
+
 /// Creates `dir` and its parents.
 fn create_dir(dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
@@ -168,7 +211,7 @@ fn predict_depth(
     run: &TrainedRun,
     frames: &[PathBuf],
     dir: &Path,
-    disk_size: (u32, u32),
+    set: &Dataset,
     opts: &PredictOptions,
     device: &Device,
     progress: &mut dyn FnMut(),
@@ -176,6 +219,7 @@ fn predict_depth(
     let size = opts.net_size.unwrap_or(run.state.config.size);
     let n = (size.0 * size.1) as usize;
     let wrap = run.state.config.fov == 360;
+    let disk_size = (set.crop_width, set.full_size.1);
     let depth_dir = dir.join("depth");
     create_dir(&depth_dir)?;
     for chunk in frames.chunks(opts.batch.max(1)) {
@@ -202,7 +246,11 @@ fn predict_depth(
             forward(&frames)
         };
         for (k, f) in chunk.iter().enumerate() {
-            let depth = depth_at(&disp[k * n..(k + 1) * n], size, disk_size, wrap);
+            let disp = &disp[k * n..(k + 1) * n];
+            let depth = match opts.upsample {
+                Upsample::Bilinear => depth_at(disp, size, disk_size, wrap),
+                Upsample::Guided => guided_depth(disp, &images[k], size, f, set)?,
+            };
             let name = f.with_extension("exr");
             let name = name.file_name().expect("frame file name");
             write_depth_exr(&depth_dir.join(name), &depth, opts.force)?;
@@ -296,6 +344,9 @@ pub fn predict(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<PredictSummary, PredictError> {
     let config = &run.state.config;
+    if opts.upsample == Upsample::Guided && config.fov != 360 {
+        return Err(PredictError::GuidedCrop { fov: config.fov });
+    }
     let net_size = opts.net_size.unwrap_or(config.size);
     check_input_size(net_size.0 as usize, net_size.1 as usize).map_err(PredictError::NetSize)?;
     let set = Dataset::open(data, &opts.split, config.fov)?;
@@ -319,7 +370,6 @@ pub fn predict(
         done += 1;
         progress(done, total);
     };
-    let disk_size = (set.crop_width, set.full_size.1);
     let mut summary = PredictSummary {
         drives: drives.len(),
         ..PredictSummary::default()
@@ -335,7 +385,7 @@ pub fn predict(
         if opts.depth {
             let dir = out.join(drive).join(&set.crop_dir);
             summary.depth_maps +=
-                predict_depth(run, frames, &dir, disk_size, opts, device, &mut tick)?;
+                predict_depth(run, frames, &dir, &set, opts, device, &mut tick)?;
         }
         if opts.poses {
             let motions = consecutive_motions(run, frames, opts, device, &mut tick)?;
