@@ -229,7 +229,7 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
         assert!(out.join(name).is_file(), "{name} missing");
     }
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["depth"], "estimated by the depth network");
+    assert_eq!(report["depth"], "estimated by the depth network, averaged with its mirror image's");
     for stage in ["read", "depth", "mesh", "render", "composite", "write"] {
         assert!(report["timings_s"][stage].as_f64().is_some(), "stage {stage} not timed: {report}");
     }

@@ -186,7 +186,12 @@ pub fn run(args: StereoArgs) -> Result<()> {
     let report = serde_json::json!({
         "input": args.scene.image_path().or(args.scene.mesh.as_deref()).map(|p| p.display().to_string()),
         "input_size": loaded.pano.as_ref().map(|(p, _)| [p.size().0, p.size().1]),
-        "depth": if loaded.weights.is_some() { "estimated by the depth network" } else if from_photo { "read from --depth" } else { "none (mesh input)" },
+        "depth": match (loaded.weights.is_some(), args.scene.net.no_mirror) {
+            (true, false) => "estimated by the depth network, averaged with its mirror image's",
+            (true, true) => "estimated by the depth network (no mirror averaging)",
+            _ if from_photo => "read from --depth",
+            _ => "none (mesh input)",
+        },
         "weights": loaded.weights,
         "adapter": renderer.ctx.describe(),
         "eye_size": [w, h],
