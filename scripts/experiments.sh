@@ -7,7 +7,8 @@
 #   nowrap       zero padding, no wrap anywhere (depth ablation)
 #   secondorder  SfMLearner's second-order smoothness, weight 0.2
 #   fov270/180/100   narrower crops of the same frames (pose vs field of view)
-# then predicts the held-out town and evaluates depth (360° arms) and pose (all arms).
+# then predicts the held-out town and evaluates depth (360° arms) and pose (all arms). Depth is
+# the network alone (`--no-mirror`), as when the tables were made.
 #
 # Usage: scripts/experiments.sh [DATA [RUNS]]   (env: STEPS, default 2000; SEED, default 0;
 # ARMS, default all, e.g. ARMS="base nowrap"; CYLSTEREO, the binary)
@@ -47,7 +48,7 @@ for name in $ARMS; do
   pred="$RUNS/$name/pred"
   case $name in
     base|nowrap|secondorder)
-      "$CYL" predict "$RUNS/$name" --data "$DATA" -o "$pred" --force
+      "$CYL" predict "$RUNS/$name" --data "$DATA" -o "$pred" --no-mirror --force
       echo "== depth: $name"
       "$CYL" eval depth --gt "$DATA/test" --pred "$pred/test" --within fov360 \
         --json "$RUNS/$name/depth.json" --force ;;

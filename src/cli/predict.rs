@@ -3,6 +3,7 @@
 
 use super::depth::DeviceArg;
 use super::{OutputArgs, parse_size, with_progress};
+use crate::depth::load_weights;
 use crate::train::predict::{PredictOptions, TrainedRun, Upsample, predict};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
@@ -46,6 +47,11 @@ pub struct PredictArgs {
     /// training size. Poses are always predicted at the training size.
     #[arg(long, value_parser = parse_size)]
     pub net_size: Option<(u32, u32)>,
+    /// Depth network weights (.safetensors from `export-weights`) to use instead of the run's
+    /// depth network, e.g. the bundled model's file; the run still gives the pose network, the
+    /// dataset and the crop. The network runs at the weights' size unless --net-size.
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
     /// How depth maps are brought to the frame's size: `bilinear` (SfMLearner's protocol) or
     /// `guided` (joint bilateral, as `cylstereo depth` does; 360° runs only).
     #[arg(long, value_enum, default_value_t = UpsampleArg::Bilinear)]
@@ -67,7 +73,13 @@ pub fn run(args: PredictArgs) -> Result<()> {
         bail!("--batch must be at least 1");
     }
     let device = args.device.choice().device()?;
-    let run = TrainedRun::load(&args.run, &device)?;
+    let mut run = TrainedRun::load(&args.run, &device)?;
+    let mut net_size = args.net_size;
+    if let Some(w) = &args.weights {
+        let (net, info) = load_weights(w, &device)?;
+        run.models.depth = net;
+        net_size = net_size.or(Some(info.input_size));
+    }
     let data = args.data.unwrap_or_else(|| run.state.config.data.clone());
     let opts = PredictOptions {
         split: args.split,
@@ -75,7 +87,7 @@ pub fn run(args: PredictArgs) -> Result<()> {
         depth: !args.poses_only,
         poses: !args.depth_only,
         mirror: !args.no_mirror,
-        net_size: args.net_size,
+        net_size,
         upsample: match args.upsample {
             UpsampleArg::Bilinear => Upsample::Bilinear,
             UpsampleArg::Guided => Upsample::Guided,
@@ -83,8 +95,9 @@ pub fn run(args: PredictArgs) -> Result<()> {
         force: args.out.force,
     };
     let summary = with_progress("predict", |progress| predict(&run, &data, &args.output, &opts, &device, progress))?;
+    let depth_from = args.weights.map(|w| format!(", depth network {}", w.display())).unwrap_or_default();
     eprintln!(
-        "{}: {} depth maps and {} trajectories of {} drives ({} split of {}, run {} after {} steps)",
+        "{}: {} depth maps and {} trajectories of {} drives ({} split of {}, run {} after {} steps{depth_from})",
         args.output.display(),
         summary.depth_maps,
         summary.trajectories,
