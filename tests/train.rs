@@ -484,7 +484,8 @@ fn trains_on_a_field_of_view_crop() {
 }
 
 /// `predict` writes one depth map per frame at the frame's size (whatever size the network
-/// runs at, with or without mirror averaging, upsampled bilinearly or guided) and one trajectory per drive with the ground
+/// runs at, with or without mirror averaging, upsampled bilinearly or guided, with the run's
+/// depth network or exported weights) and one trajectory per drive with the ground
 /// truth's timestamps, where `eval depth --within fov360` and `eval pose` pair
 /// them with the ground truth.
 #[test]
@@ -525,6 +526,15 @@ fn predictions_are_laid_out_for_eval() {
     assert_eq!((b.width, b.height), (256, 32));
     assert!(a.data.iter().zip(&b.data).any(|(x, y)| (x - y).abs() > 1e-4 * x.abs()));
     assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p3")), "--net-size", "100x32"]), "--net-size");
+    // The run's own depth network, exported and passed as --weights, predicts the same maps;
+    // a missing weights file is named.
+    let w = tmp.path().join("w.safetensors");
+    run_ok(&["export-weights", &s(&r), "-o", &s(&w)]);
+    let via = tmp.path().join("via_weights");
+    run_ok(&["predict", &s(&r), "-o", &s(&via), "--depth-only", "--weights", &s(&w)]);
+    assert_eq!(frame(&via).data, a.data);
+    let missing = tmp.path().join("none.safetensors");
+    assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p4")), "--weights", &s(&missing)]), "none.safetensors");
     // Guided upsampling (as `cylstereo depth`): the frame's size, finite, near the bilinear maps.
     let guided = tmp.path().join("guided");
     run_ok(&["predict", &s(&r), "-o", &s(&guided), "--depth-only", "--upsample", "guided"]);
