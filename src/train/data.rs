@@ -10,6 +10,7 @@
 use crate::io::MemoryBudget;
 use crate::pano::{DepthMap, read_depth_exr};
 use burn::tensor::{Device, Tensor, TensorData};
+use image::Rgb32FImage;
 use image::imageops::FilterType;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -225,14 +226,28 @@ pub struct Sample {
 
 /// Reads an image as planar RGB at `size` (`W, H`).
 pub fn load_rgb(path: &Path, size: (u32, u32)) -> Result<Vec<f32>, DataError> {
+    Ok(planar_rgb(&open_rgb(path)?, size))
+}
+
+/// Reads an image as float RGB at its own size.
+pub fn open_rgb(path: &Path) -> Result<Rgb32FImage, DataError> {
     let img = image::open(path).map_err(|e| DataError::Image {
         path: path.to_owned(),
         message: e.to_string(),
     })?;
-    let mut rgb = img.to_rgb32f();
-    if rgb.dimensions() != size {
-        rgb = image::imageops::resize(&rgb, size.0, size.1, FilterType::Triangle);
-    }
+    Ok(img.to_rgb32f())
+}
+
+/// `img` as planar RGB at `size` (`W, H`; resized with a triangle filter when it differs),
+/// values clamped to `[0, 1]`.
+pub fn planar_rgb(img: &Rgb32FImage, size: (u32, u32)) -> Vec<f32> {
+    let resized;
+    let rgb = if img.dimensions() == size {
+        img
+    } else {
+        resized = image::imageops::resize(img, size.0, size.1, FilterType::Triangle);
+        &resized
+    };
     let n = (size.0 * size.1) as usize;
     let mut out = vec![0.0f32; 3 * n];
     for (i, px) in rgb.pixels().enumerate() {
@@ -240,7 +255,7 @@ pub fn load_rgb(path: &Path, size: (u32, u32)) -> Result<Vec<f32>, DataError> {
             out[c * n + i] = px.0[c].clamp(0.0, 1.0);
         }
     }
-    Ok(out)
+    out
 }
 
 /// Loads sample `files` at network size `size`.

@@ -16,7 +16,7 @@
 //!   `i / fps` (the manifest's frame rate, 1 Hz when it records none).
 
 use super::checkpoint::{CheckpointError, TrainState, load_checkpoint};
-use super::data::{DataError, Dataset, load_rgb};
+use super::data::{DataError, Dataset, load_rgb, open_rgb, planar_rgb};
 use super::models::TrainModels;
 use super::pose_vec::vec_to_pose;
 use super::video::{VideoError, list_frames};
@@ -174,28 +174,20 @@ fn depth_at(disp: &[f32], (w, h): (u32, u32), out: (u32, u32), wrap: bool) -> De
     })
 }
 
-/// Depth of a 360° frame `path` by guided upsampling of its disparity `disp` (network size
-/// `size`, computed from the planar frame `planes`), as `cylstereo depth` does.
-fn guided_depth(
-    disp: &[f32],
-    planes: &[f32],
-    size: (u32, u32),
-    path: &Path,
-    set: &Dataset,
-) -> Result<DepthMap, PredictError> {
+/// Depth of a 360° frame `guide` (full size, on a cylinder of `h_max`) by guided upsampling of
+/// its disparity `disp` (network size `size`, computed from the planar frame `planes`), as
+/// `cylstereo depth` does.
+fn guided_depth(disp: &[f32], planes: &[f32], size: (u32, u32), guide: &Rgb32FImage, h_max: f64) -> DepthMap {
     let n = (size.0 * size.1) as usize;
     let net_guide = Rgb32FImage::from_fn(size.0, size.1, |x, y| {
         let i = (y * size.0 + x) as usize;
         image::Rgb([planes[i], planes[n + i], planes[2 * n + i]])
     });
-    let guide = image::open(path)
-        .map_err(|e| DataError::Image { path: path.to_owned(), message: e.to_string() })?
-        .to_rgb32f();
-    let cylinder = |(w, h): (u32, u32)| Cylinder::new(w, h, set.h_max).expect("a valid dataset cylinder");
+    let cylinder = |(w, h): (u32, u32)| Cylinder::new(w, h, h_max).expect("a valid dataset cylinder");
     let target = PanoCamera::Cylinder(cylinder(guide.dimensions()));
-    let mut depth = guided_upsample(disp, &cylinder(size), &net_guide, &guide, &target, &GuidedConfig::default());
+    let mut depth = guided_upsample(disp, &cylinder(size), &net_guide, guide, &target, &GuidedConfig::default());
     depth.data.iter_mut().for_each(|d| *d = d.recip());
-    Ok(depth)
+    depth
 }
 
 /// Creates `dir` and its parents.
@@ -223,10 +215,9 @@ fn predict_depth(
     let depth_dir = dir.join("depth");
     create_dir(&depth_dir)?;
     for chunk in frames.chunks(opts.batch.max(1)) {
-        let images = chunk
-            .iter()
-            .map(|f| load_rgb(f, size))
-            .collect::<Result<Vec<_>, _>>()?;
+        // Each frame is decoded once: the network's planar copy and the guide come from it.
+        let decoded = chunk.iter().map(|f| open_rgb(f)).collect::<Result<Vec<_>, _>>()?;
+        let images: Vec<Vec<f32>> = decoded.iter().map(|img| planar_rgb(img, size)).collect();
         // The chunk is one stack of rows of width `size.0`: the mirror maps all its frames.
         let frames = images.concat();
         let forward = |x: &[f32]| {
@@ -249,7 +240,7 @@ fn predict_depth(
             let disp = &disp[k * n..(k + 1) * n];
             let depth = match opts.upsample {
                 Upsample::Bilinear => depth_at(disp, size, disk_size, wrap),
-                Upsample::Guided => guided_depth(disp, &images[k], size, f, set)?,
+                Upsample::Guided => guided_depth(disp, &images[k], size, &decoded[k], set.h_max),
             };
             let name = f.with_extension("exr");
             let name = name.file_name().expect("frame file name");
