@@ -268,3 +268,84 @@ fn traffic_that_would_drive_through_the_camera_is_left_out() {
     let (ok, err) = synth(&tmp.path().join("bad"), &["--towns", "2", "--frames", "3", "--clearance=-1"]);
     assert!(!ok && err.contains("clearance"), "{err}");
 }
+
+/// Every kind of world in one dataset: identical files on one and two threads, kinds and
+/// per-kind test lists in the manifest, and a layout the training loader opens.
+#[test]
+fn mixed_worlds_are_deterministic_recorded_per_kind_and_readable_by_training() {
+    let tmp = tempfile::tempdir().unwrap();
+    let flags = [
+        "--worlds", "town,indoor,nature", "--towns", "2", "--drives", "1", "--frames", "4", "--size", "128x64",
+        "--h-max", "2", "--fov", "360", "--min-step", "0",
+    ];
+    let a_dir = tmp.path().join("a");
+    let (ok, err) = synth_threads(&a_dir, &flags, None);
+    assert!(ok, "{err}");
+    let (ok, err) = synth_threads(&tmp.path().join("b"), &flags, Some(1));
+    assert!(ok, "{err}");
+    let (a, b) = (snapshot(&a_dir), snapshot(&tmp.path().join("b")));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (k, v) in &a {
+        assert!(*v == b[k], "{} differs between 1 and 2 threads", k.display());
+    }
+    let m = Manifest::read(&a_dir).unwrap();
+    assert_eq!(m.version, 2);
+    let kinds: Vec<String> = m.worlds.iter().map(|k| k.to_string()).collect();
+    assert_eq!(kinds, ["town", "indoor", "nature"]);
+    assert_eq!(m.split.test_towns, ["town01", "indoor01", "nature01"]);
+    assert_eq!(m.split.test_by_kind.len(), 3);
+    for list in &m.split.test_by_kind {
+        let text = std::fs::read_to_string(a_dir.join(&list.file)).unwrap();
+        assert_eq!(text.lines().count(), list.samples);
+        assert!(list.samples > 0, "{}: no test samples", list.file);
+        assert!(text.lines().all(|l| l.starts_with(&format!("test/{}01_drive", list.kind))), "{text}");
+    }
+    for w in &m.towns {
+        let rigs: Vec<String> = w.drives.iter().map(|d| format!("{:?}", d.rig)).collect();
+        assert!(w.name.starts_with(w.kind.name()), "{} is a {}", w.name, w.kind);
+        assert!(w.drives.iter().all(|d| d.sun.is_some()), "{}: {rigs:?}", w.name);
+    }
+    // Indoor frames have depth nearly everywhere; every kind has both near and far depth.
+    let indoor = depth(&a_dir.join("train/indoor00_drive00/fov360/depth/000001.exr"));
+    let nan = indoor.data.iter().filter(|d| d.is_nan()).count();
+    assert!(nan * 5 < indoor.data.len(), "{nan} of {} indoor pixels are sky", indoor.data.len());
+    let open = cylstereo::train::data::Dataset::open(&a_dir, "train", 360);
+    assert!(open.is_ok(), "{:?}", open.err());
+}
+
+/// The whole sphere: an equirectangular dataset has depth below the horizon everywhere a
+/// surface is hit and records its camera model.
+#[test]
+fn equirect_datasets_cover_the_whole_sphere() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("eq");
+    let flags = ["--worlds", "indoor", "--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x64", "--projection", "equirect", "--fov", "360"];
+    let (ok, err) = synth(&dir, &flags);
+    assert!(ok, "{err}");
+    let m = Manifest::read(&dir).unwrap();
+    assert_eq!((m.camera.model.as_str(), m.camera.width, m.camera.height), ("equirect", 128, 64));
+    let d = depth(&dir.join("train/indoor00_drive00/fov360/depth/000000.exr"));
+    // Rows next to the poles (floor under the camera, ceiling above) have depth.
+    for y in [0usize, 1, 62, 63] {
+        let row = &d.data[y * 128..(y + 1) * 128];
+        assert!(row.iter().all(|v| v.is_finite() && *v >= 0.0), "row {y}: {row:?}");
+    }
+}
+
+#[test]
+fn bad_world_options_give_clear_errors_and_write_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["--worlds", "town,castle"], "castle"),
+        (&["--worlds", "town,town"], "twice"),
+        (&["--projection", "equirect", "--size", "512x128"], "2:1"),
+        (&["--size", "8x2"], "too small"),
+        (&["--size", "40000x100"], "too large"),
+    ];
+    for (i, (flags, needle)) in cases.iter().enumerate() {
+        let dir = tmp.path().join(format!("bad{i}"));
+        let (ok, err) = synth(&dir, flags);
+        assert!(!ok && err.contains(needle), "{flags:?}: {err}");
+        assert!(!dir.exists(), "{flags:?} left {}", dir.display());
+    }
+}

@@ -2,7 +2,8 @@
 //! (see [`crate::synth::dataset`]).
 
 use super::{OutputArgs, parse_size, progress_bar};
-use crate::synth::{DatasetConfig, write_dataset};
+use crate::synth::shade::ShadeOptions;
+use crate::synth::{Assets, DatasetConfig, WorldKind, write_dataset_with};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -11,10 +12,15 @@ use std::time::Instant;
 /// Arguments of `synth`.
 #[derive(Debug, Args)]
 pub struct SynthArgs {
-    /// Number of towns; the last one is the held-out test town (at least 2).
-    #[arg(long, default_value_t = 4)]
+    /// World kinds to mix, comma-separated: town, indoor, nature. Each kind gets --towns
+    /// worlds, the last of which is held out for testing.
+    #[arg(long, value_delimiter = ',', default_value = "town")]
+    pub worlds: Vec<WorldKind>,
+    /// Worlds per kind (towns, rooms, parks); the last of each kind is held out (at least 2).
+    #[arg(long, alias = "per-kind", default_value_t = 4)]
     pub towns: usize,
-    /// Drives per town (cars and bicycle helmets alternate).
+    /// Drives or walks per world (towns: cars and bicycle helmets alternate; indoors:
+    /// hand-held, monopod and helmet cameras; nature: helmet and hand-held).
     #[arg(long, default_value_t = 5)]
     pub drives: usize,
     /// Frames per drive, at 5 fps.
@@ -32,9 +38,24 @@ pub struct SynthArgs {
     /// Standard deviation of additive sensor noise on sRGB values in [0, 1] (0 = none).
     #[arg(long, default_value_t = 0.0)]
     pub noise: f64,
-    /// tan of the half vertical field of view of the cylinder (1 = ±45°).
+    /// tan of the half vertical field of view of the cylinder (1 = ±45°, 2 = ±63°).
     #[arg(long, default_value_t = 1.0)]
     pub h_max: f64,
+    /// Projection of the frames: `cylinder` (of --h-max) or `equirect` (the whole sphere;
+    /// --size must be 2:1).
+    #[arg(long, default_value = "cylinder", value_parser = ["cylinder", "equirect"])]
+    pub projection: String,
+    /// Lighting: `full` traces shadows from the sun and lamps and ambient occlusion; `flat` is
+    /// unshadowed Lambertian shading (datasets made before version 2, e.g. the default model's).
+    #[arg(long, default_value = "full", value_parser = ["full", "flat"])]
+    pub shading: String,
+    /// Ambient-occlusion rays per pixel with --shading full.
+    #[arg(long, default_value_t = ShadeOptions::default().ao_rays)]
+    pub ao_rays: u32,
+    /// Folder of photo textures and 3D models made by `scripts/fetch-synth-assets.sh DIR`;
+    /// without it worlds use procedural materials and shapes only.
+    #[arg(long)]
+    pub assets: Option<PathBuf>,
     /// Horizontal fields of view (degrees) of the crops written for every frame.
     #[arg(long, value_delimiter = ',', default_values_t = crate::synth::dataset::DEFAULT_FOVS)]
     pub fov: Vec<u32>,
@@ -70,19 +91,30 @@ pub fn run(args: SynthArgs) -> Result<()> {
         min_step: args.min_step,
         clearance: args.clearance,
         val_fraction: args.val_fraction,
+        worlds: args.worlds,
+        equirect: args.projection == "equirect",
+        shade: if args.shading == "flat" {
+            ShadeOptions::FLAT
+        } else {
+            ShadeOptions { shadows: true, ao_rays: args.ao_rays }
+        },
         ..DatasetConfig::default()
     };
     cfg.validate()?;
+    let assets = match &args.assets {
+        Some(dir) => crate::synth::assets::load(dir)?,
+        None => Assets::default(),
+    };
     if !args.out.force && !is_empty_or_missing(&args.output)? {
         bail!(
             "{}: output folder exists and is not empty (pass --force to write into it)",
             args.output.display()
         );
     }
-    let total = (cfg.towns * cfg.drives * cfg.frames) as u64;
+    let total = (cfg.worlds.len() * cfg.towns * cfg.drives * cfg.frames) as u64;
     let bar = progress_bar(total, "frames");
     let start = Instant::now();
-    let summary = write_dataset(&cfg, &args.output, args.out.force, &|| bar.inc(1))?;
+    let summary = write_dataset_with(&cfg, &assets, &args.output, args.out.force, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let c = summary.manifest.split.counts;

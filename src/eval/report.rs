@@ -29,6 +29,9 @@ pub struct DepthReport {
     pub median_scaling: bool,
     /// Means over images.
     pub mean: DepthErrors,
+    /// Means per world kind of a synthetic dataset ([`kind_of`]), in name order; empty when
+    /// no file lies in a synthetic drive's folder.
+    pub by_kind: Vec<KindMean>,
     /// Per image, in the ground truth's order.
     pub per_image: Vec<ImageEntry>,
 }
@@ -41,6 +44,49 @@ pub struct ImageEntry {
     /// Its metrics.
     #[serde(flatten)]
     pub result: ImageDepthResult,
+}
+
+/// Mean metrics of the images of one world kind.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KindMean {
+    /// `town`, `indoor` or `nature`.
+    pub kind: String,
+    /// Images of that kind.
+    pub images: usize,
+    /// Their mean metrics.
+    pub mean: DepthErrors,
+}
+
+/// The world kind of a file of a synthetic dataset: the letters of the first path component
+/// named like a drive's folder, `<kind><NN>_drive<NN>` (`test/indoor01_drive00/fov360/...`).
+///
+/// ```
+/// use cylstereo::eval::report::kind_of;
+/// assert_eq!(kind_of("indoor01_drive02/fov360/depth/000003.exr").as_deref(), Some("indoor"));
+/// assert_eq!(kind_of("town03_drive04/x.exr").as_deref(), Some("town"));
+/// assert_eq!(kind_of("photos/a.exr"), None);
+/// ```
+pub fn kind_of(file: &str) -> Option<String> {
+    file.split(['/', '\\']).find_map(|c| {
+        let (world, drive) = c.split_once("_drive")?;
+        let letters = world.trim_end_matches(|ch: char| ch.is_ascii_digit());
+        let ok = !letters.is_empty()
+            && letters.len() < world.len()
+            && letters.chars().all(|ch| ch.is_ascii_lowercase())
+            && !drive.is_empty()
+            && drive.chars().all(|ch| ch.is_ascii_digit());
+        ok.then(|| letters.to_owned())
+    })
+}
+
+fn kind_means(per_image: &[ImageEntry]) -> Vec<KindMean> {
+    let mut groups: std::collections::BTreeMap<String, Vec<DepthErrors>> = Default::default();
+    for e in per_image {
+        if let Some(k) = kind_of(&e.file) {
+            groups.entry(k).or_default().push(e.result.errors);
+        }
+    }
+    groups.into_iter().map(|(kind, v)| KindMean { kind, images: v.len(), mean: mean_errors(&v) }).collect()
 }
 
 /// The pose evaluation of a folder.
@@ -99,6 +145,7 @@ pub fn evaluate_depth_dirs(
         max_depth: opts.max_depth,
         median_scaling: opts.median_scaling,
         mean: mean_errors(&all),
+        by_kind: kind_means(&per_image),
         per_image,
     })
 }
@@ -155,12 +202,20 @@ impl DepthReport {
             self.max_depth,
             if self.median_scaling { "per-image median scaling" } else { "no scaling" }
         );
-        let _ = writeln!(s, "{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}", "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3");
-        let _ = writeln!(
-            s,
-            "{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}",
-            m.abs_rel, m.sq_rel, m.rmse, m.rmse_log, m.a1, m.a2, m.a3
-        );
+        let _ = writeln!(s, "{:<12}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}", "", "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3");
+        let row = |s: &mut String, label: &str, m: &DepthErrors| {
+            let _ = writeln!(
+                s,
+                "{label:<12}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}",
+                m.abs_rel, m.sq_rel, m.rmse, m.rmse_log, m.a1, m.a2, m.a3
+            );
+        };
+        row(&mut s, "all", m);
+        if self.by_kind.len() > 1 {
+            for k in &self.by_kind {
+                row(&mut s, &format!("{} ({})", k.kind, k.images), &k.mean);
+            }
+        }
         s
     }
 }

@@ -16,7 +16,7 @@
 //! [`Shape::footprint`]: super::primitive::Shape::footprint
 
 use super::drive::DriveSample;
-use super::town::Town;
+use super::world::World;
 
 /// Clearance (m) around the camera: a car carrying it reaches 0.9 m to either side (1.8 m
 /// wide), so a mover nearer than this has run into the carrier. Traffic in the next lane
@@ -25,7 +25,7 @@ pub const CLEARANCE: f64 = 1.0;
 
 /// For each of `town.movers`, whether it comes within `clearance` (m) of the camera at any of
 /// `samples`.
-pub fn movers_in_the_way(town: &Town, samples: &[DriveSample], clearance: f64) -> Vec<bool> {
+pub fn movers_in_the_way(town: &World, samples: &[DriveSample], clearance: f64) -> Vec<bool> {
     let mut parts = Vec::new();
     town.movers
         .iter()
@@ -56,8 +56,8 @@ mod tests {
     use glam::{DVec2, DVec3};
 
     /// A town with only `movers` (statics are irrelevant here).
-    fn town_with(movers: Vec<Actor>) -> Town {
-        let mut town = Town::generate(&TownConfig::default(), 1);
+    fn town_with(movers: Vec<Actor>) -> crate::synth::World {
+        let mut town = crate::synth::town::generate(&TownConfig::default(), 1);
         town.movers = movers;
         town
     }

@@ -35,15 +35,21 @@
 use super::clearance::{CLEARANCE, movers_in_the_way};
 use super::crop::Crop;
 use super::drive::{DriveConfig, DriveSample, Rig, simulate};
+use super::assets::Assets;
 use super::manifest::{
-    CameraInfo, CropInfo, DriveInfo, FORMAT, MANIFEST_FILE, Manifest, SplitCounts, SplitInfo, TownInfo, VERSION,
+    CameraInfo, CropInfo, DriveInfo, FORMAT, KindList, MANIFEST_FILE, Manifest, ShadingInfo, SplitCounts, SplitInfo,
+    TownInfo, VERSION,
 };
+use super::walk::simulate_walk;
+use super::world::{World, WorldKind};
+use crate::rng::Rng;
 use super::render::{Frame, RenderOptions, render};
+use super::shade::ShadeOptions;
 use crate::rng::hash;
 use super::scene::Scene;
 use super::split::{moving_targets, validation_drives};
-use super::town::{Town, TownConfig};
-use crate::camera::{CameraError, Cylinder, StampedPose, write_tum};
+use super::town::{TownConfig, generate as generate_town};
+use crate::camera::{CameraError, Cylinder, Equirect, PanoCamera, StampedPose, write_tum};
 use crate::io::{OutputError, write_atomic};
 use crate::pano::{DepthMap, write_depth_exr, write_png};
 use std::path::{Path, PathBuf};
@@ -62,9 +68,9 @@ pub const DEFAULT_VAL_FRACTION: f64 = 0.1;
 /// What to generate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DatasetConfig {
-    /// Towns, the last of which is the held-out test town (at least 2).
+    /// Worlds per kind, the last of each kind held out for testing (at least 2).
     pub towns: usize,
-    /// Drives per town (at least 1).
+    /// Drives (or walks) per world (at least 1).
     pub drives: usize,
     /// Frames per drive (at least 3, one sample's worth).
     pub frames: usize,
@@ -95,6 +101,13 @@ pub struct DatasetConfig {
     pub stop_duration: (f64, f64),
     /// Town generation parameters.
     pub town: TownConfig,
+    /// World kinds to mix (each gets `towns` worlds, its last one held out).
+    pub worlds: Vec<WorldKind>,
+    /// Render equirectangular frames (whole sphere, `width = 2·height`) instead of the
+    /// cylinder of `h_max`.
+    pub equirect: bool,
+    /// Shadows and ambient occlusion ([`ShadeOptions::FLAT`] reproduces version-1 frames).
+    pub shade: ShadeOptions,
 }
 
 impl Default for DatasetConfig {
@@ -116,6 +129,9 @@ impl Default for DatasetConfig {
             stop_probability: 0.3,
             stop_duration: (2.0, 6.0),
             town: TownConfig::default(),
+            worlds: vec![WorldKind::Town],
+            equirect: false,
+            shade: ShadeOptions::default(),
         }
     }
 }
@@ -177,7 +193,33 @@ impl DatasetConfig {
     pub fn validate(&self) -> Result<(), SynthError> {
         let bad = |m: String| Err(SynthError::Config(m));
         if self.towns < 2 {
-            return bad(format!("{} town(s): need at least 2 (training towns plus one held-out test town)", self.towns));
+            return bad(format!(
+                "{} world(s) per kind: need at least 2 (training worlds plus one held-out test world)",
+                self.towns
+            ));
+        }
+        if self.worlds.is_empty() {
+            return bad("at least one world kind is needed (town, indoor, nature)".into());
+        }
+        for (i, k) in self.worlds.iter().enumerate() {
+            if self.worlds[..i].contains(k) {
+                return bad(format!("world kind {k} is listed twice"));
+            }
+        }
+        if self.equirect && self.width != 2 * self.height {
+            return bad(format!(
+                "an equirectangular frame covers 360°×180°, so its width must be twice its height: {}x{} is not 2:1",
+                self.width, self.height
+            ));
+        }
+        // Below this the network's 128-column stride and the crops have no room.
+        if self.width < 16 || self.height < 4 {
+            return bad(format!("frame size {}x{} is too small (at least 16x4)", self.width, self.height));
+        }
+        // 16384 columns is 0.02° a pixel, finer than any consumer camera; beyond it a frame
+        // (with its linear copy) would not fit the memory budget on this project's machines.
+        if self.width > 16384 || self.height > 8192 {
+            return bad(format!("frame size {}x{} is too large (at most 16384x8192)", self.width, self.height));
         }
         if self.drives == 0 {
             return bad("need at least 1 drive per town".into());
@@ -200,9 +242,18 @@ impl DatasetConfig {
         if !(0.0..1.0).contains(&self.val_fraction) {
             return bad(format!("validation fraction {} must lie in [0, 1)", self.val_fraction));
         }
-        Cylinder::new(self.width, self.height, self.h_max)?;
+        self.camera()?;
         self.crops()?;
         Ok(())
+    }
+
+    /// The camera every frame is rendered through.
+    pub fn camera(&self) -> Result<PanoCamera, SynthError> {
+        Ok(if self.equirect {
+            PanoCamera::Equirect(Equirect::new(self.width, self.height)?)
+        } else {
+            PanoCamera::Cylinder(Cylinder::new(self.width, self.height, self.h_max)?)
+        })
     }
 
     /// Seed of town `k`.
@@ -215,10 +266,37 @@ impl DatasetConfig {
         hash(&[self.seed, 2, k as u64, d as u64])
     }
 
+    /// Seed of world `k` of `kind` (towns keep [`Self::town_seed`], so version-1 commands make
+    /// the same towns).
+    pub fn world_seed(&self, kind: WorldKind, k: usize) -> u64 {
+        match kind {
+            WorldKind::Town => self.town_seed(k),
+            _ => hash(&[self.seed, 3, kind as u64, k as u64]),
+        }
+    }
+
+    /// Seed of drive `d` of world `k` of `kind`.
+    pub fn world_drive_seed(&self, kind: WorldKind, k: usize, d: usize) -> u64 {
+        match kind {
+            WorldKind::Town => self.drive_seed(k, d),
+            _ => hash(&[self.seed, 4, kind as u64, k as u64, d as u64]),
+        }
+    }
+
     /// The rig of drive `d`: cars and bicycle helmets alternate, so every town has both once it
     /// has two drives.
     pub fn rig(d: usize) -> Rig {
         if d.is_multiple_of(2) { Rig::Car } else { Rig::Bike }
+    }
+
+    /// The rig of drive `d` in a world of `kind`: cars and bicycles in towns; hand-held,
+    /// monopod and helmet cameras in turn indoors; helmet and hand-held in nature.
+    pub fn rig_for(kind: WorldKind, d: usize) -> Rig {
+        match kind {
+            WorldKind::Town => Self::rig(d),
+            WorldKind::Indoor => [Rig::Handheld, Rig::Tripod, Rig::Helmet][d % 3],
+            WorldKind::Nature => [Rig::Helmet, Rig::Handheld][d % 2],
+        }
     }
 }
 
@@ -227,39 +305,33 @@ pub fn frame_name(i: usize) -> String {
     format!("{i:06}")
 }
 
-/// Generates the dataset into `out` (created if missing). Existing files are replaced only when
-/// `force` is true. `progress` is called once per rendered frame.
+/// Generates the dataset into `out` (created if missing) with no photo textures or models
+/// ([`write_dataset_with`]).
 pub fn write_dataset(
     cfg: &DatasetConfig,
     out: &Path,
     force: bool,
     progress: &(dyn Fn() + Sync),
 ) -> Result<DatasetSummary, SynthError> {
-    cfg.validate()?;
-    let camera = Cylinder::new(cfg.width, cfg.height, cfg.h_max)?;
-    let crops = cfg.crops()?;
-    mkdir(out)?;
-    let test_town = cfg.towns - 1;
-    let n_train_drives = test_town * cfg.drives;
-    let val = validation_drives(n_train_drives, cfg.val_fraction);
-    let mut lists: [Vec<String>; 3] = Default::default();
-    let mut towns = Vec::with_capacity(cfg.towns);
-    let mut frames = 0;
-    for k in 0..cfg.towns {
-        let role = if k == test_town { "test" } else { "train" };
-        let town_name = format!("town{k:02}");
-        let scene = Scene::new(Town::generate(&cfg.town, cfg.town_seed(k)));
-        let mut drives = Vec::with_capacity(cfg.drives);
-        for d in 0..cfg.drives {
-            let name = format!("{town_name}_drive{d:02}");
-            let dir = format!("{role}/{name}");
-            let split = match role {
-                "test" => 2,
-                _ if val.contains(&(k * cfg.drives + d)) => 1,
-                _ => 0,
-            };
-            let seed = cfg.drive_seed(k, d);
-            let rig = DatasetConfig::rig(d);
+    write_dataset_with(cfg, &Assets::default(), out, force, progress)
+}
+
+/// The world `k` of `kind`.
+pub fn generate_world(cfg: &DatasetConfig, kind: WorldKind, k: usize, assets: &Assets) -> World {
+    let seed = cfg.world_seed(kind, k);
+    let _ = assets; // WIP-INTEGRATION: indoor and nature generators land with their modules.
+    generate_town(&cfg.town, seed)
+}
+
+/// The camera samples of drive `d` (seed `seed`) of `scene`'s world of `kind`: its rig
+/// ([`DatasetConfig::rig_for`]) drives the streets or walks the paths.
+pub fn drive_samples_for(cfg: &DatasetConfig, scene: &Scene, kind: WorldKind, d: usize, seed: u64) -> Vec<DriveSample> {
+    drive_samples(cfg, scene, DatasetConfig::rig_for(kind, d), seed)
+}
+
+fn drive_samples(cfg: &DatasetConfig, scene: &Scene, rig: Rig, seed: u64) -> Vec<DriveSample> {
+    match scene.world.streets() {
+        Some(streets) if !rig.walks() => {
             let drive_cfg = DriveConfig {
                 rig,
                 frames: cfg.frames,
@@ -267,41 +339,130 @@ pub fn write_dataset(
                 stop_probability: cfg.stop_probability,
                 stop_duration: cfg.stop_duration,
             };
-            let samples = simulate(&scene.town.streets, &drive_cfg, seed);
-            let hidden = movers_in_the_way(&scene.town, &samples, cfg.clearance);
-            write_drive(&scene, &hidden, &camera, &crops, &samples, cfg.noise, seed, &out.join(&dir), force, progress)?;
-            frames += samples.len();
-            let targets = moving_targets(&samples, cfg.min_step);
-            lists[split].extend(targets.iter().map(|&t| format!("{dir} {}", frame_name(t))));
-            drives.push(DriveInfo {
-                name,
-                dir,
-                split: ["train", "val", "test"][split].into(),
-                rig,
-                seed,
-                frames: samples.len(),
-                samples: targets.len(),
-                hidden_movers: hidden.iter().filter(|&&h| h).count(),
-            });
+            simulate(streets, &drive_cfg, seed)
         }
-        towns.push(TownInfo { name: town_name, role: role.into(), seed: cfg.town_seed(k), drives });
+        _ => simulate_walk(&scene.world, rig, cfg.frames, cfg.fps, seed),
+    }
+}
+
+/// Generates the dataset into `out` (created if missing), dressing worlds with `assets`.
+/// Existing files are replaced only when `force` is true. `progress` is called once per
+/// rendered frame.
+pub fn write_dataset_with(
+    cfg: &DatasetConfig,
+    assets: &Assets,
+    out: &Path,
+    force: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<DatasetSummary, SynthError> {
+    cfg.validate()?;
+    let camera = cfg.camera()?;
+    let crops = cfg.crops()?;
+    mkdir(out)?;
+    let test_world = cfg.towns - 1;
+    let n_train_drives = cfg.worlds.len() * test_world * cfg.drives;
+    let val = validation_drives(n_train_drives, cfg.val_fraction);
+    let mut lists: [Vec<String>; 3] = Default::default();
+    let mut kind_tests: Vec<(WorldKind, Vec<String>)> = Vec::new();
+    let mut towns = Vec::with_capacity(cfg.worlds.len() * cfg.towns);
+    let mut frames = 0;
+    let mut train_drive = 0;
+    for &kind in &cfg.worlds {
+        let mut kind_test = Vec::new();
+        for k in 0..cfg.towns {
+            let role = if k == test_world { "test" } else { "train" };
+            let world_name = format!("{kind}{k:02}");
+            let mut scene = Scene::new(generate_world(cfg, kind, k, assets));
+            let mut drives = Vec::with_capacity(cfg.drives);
+            for d in 0..cfg.drives {
+                let name = format!("{world_name}_drive{d:02}");
+                let dir = format!("{role}/{name}");
+                let split = match role {
+                    "test" => 2,
+                    _ if val.contains(&train_drive) => 1,
+                    _ => 0,
+                };
+                if role == "train" {
+                    train_drive += 1;
+                }
+                let seed = cfg.world_drive_seed(kind, k, d);
+                let rig = DatasetConfig::rig_for(kind, d);
+                // Version-1 towns keep one light per town; otherwise each drive has its own
+                // time of day and weather.
+                if cfg.shade != ShadeOptions::FLAT || kind != WorldKind::Town {
+                    scene.world.light.redraw_sun_and_sky(&mut Rng::derive(seed, 11));
+                }
+                let samples = drive_samples(cfg, &scene, rig, seed);
+                if samples.len() < 3 {
+                    return Err(SynthError::Config(format!(
+                        "{name}: the world has no path a {rig:?} camera can follow (generator bug: please report)"
+                    )));
+                }
+                let hidden = movers_in_the_way(&scene.world, &samples, cfg.clearance);
+                let writer = DriveWriter { scene: &scene, hidden: &hidden, camera: &camera, crops: &crops, cfg };
+                writer.write(&samples, seed, &out.join(&dir), force, progress)?;
+                frames += samples.len();
+                let targets = moving_targets(&samples, cfg.min_step);
+                let lines = targets.iter().map(|&t| format!("{dir} {}", frame_name(t)));
+                if split == 2 {
+                    kind_test.extend(lines.clone());
+                }
+                lists[split].extend(lines);
+                let sun = scene.world.light.sun;
+                drives.push(DriveInfo {
+                    name,
+                    dir,
+                    split: ["train", "val", "test"][split].into(),
+                    rig,
+                    seed,
+                    frames: samples.len(),
+                    samples: targets.len(),
+                    hidden_movers: hidden.iter().filter(|&&h| h).count(),
+                    sun: Some([sun.x, sun.y, sun.z]),
+                });
+            }
+            towns.push(TownInfo { name: world_name, kind, role: role.into(), seed: cfg.world_seed(kind, k), drives });
+        }
+        kind_tests.push((kind, kind_test));
     }
     let files = ["train.txt", "val.txt", "test.txt"];
-    for (file, lines) in files.iter().zip(&lists) {
+    let write_list = |file: &str, lines: &[String]| {
         let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
-        write_atomic(&out.join(file), force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
+        write_atomic(&out.join(file), force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))
+    };
+    for (file, lines) in files.iter().zip(&lists) {
+        write_list(file, lines)?;
     }
+    let mut test_by_kind = Vec::new();
+    for (kind, lines) in &kind_tests {
+        let file = format!("test_{kind}.txt");
+        write_list(&file, lines)?;
+        test_by_kind.push(KindList { kind: *kind, file, samples: lines.len() });
+    }
+    let (model, theta, h) = if cfg.equirect {
+        (
+            "equirect",
+            "column x of the full frame looks along theta = 2*pi*(x + 0.5)/width - pi (0 = forward, +Z)",
+            "row y has elevation phi = pi*(y + 0.5)/height - pi/2 (row 0 is up, phi > 0 below the horizon); direction = (cos phi sin theta, sin phi, cos phi cos theta), camera X right, Y down, Z forward",
+        )
+    } else {
+        (
+            "cylinder",
+            "column x of the full frame looks along theta = 2*pi*(x + 0.5)/width - pi (0 = forward, +Z)",
+            "row y has h = h_max*(2*(y + 0.5)/height - 1) (row 0 is up); point = d*(sin theta, h, cos theta), camera X right, Y down, Z forward",
+        )
+    };
     let manifest = Manifest {
         format: FORMAT.into(),
         version: VERSION,
         camera: CameraInfo {
-            model: "cylinder".into(),
+            model: model.into(),
             width: cfg.width,
             height: cfg.height,
-            h_max: cfg.h_max,
-            theta: "column x of the full frame looks along theta = 2*pi*(x + 0.5)/width - pi (0 = forward, +Z)".into(),
-            h: "row y has h = h_max*(2*(y + 0.5)/height - 1) (row 0 is up); point = d*(sin theta, h, cos theta), camera X right, Y down, Z forward".into(),
-            depth: "d = distance from the camera's vertical axis, metres, float32 EXR channel Z; NaN = sky".into(),
+            h_max: if cfg.equirect { 0.0 } else { cfg.h_max },
+            theta: theta.into(),
+            h: h.into(),
+            depth: "d = distance from the camera's vertical axis, metres, float32 EXR channel Z; NaN = sky (nothing hit)".into(),
             pose: "TUM 'time tx ty tz qx qy qz qw', camera-to-world, world X east, Y down, Z north, metres".into(),
         },
         fps: cfg.fps,
@@ -312,6 +473,8 @@ pub fn write_dataset(
         noise: cfg.noise,
         seed: cfg.seed,
         crops: crops.iter().map(|c| CropInfo::new(c, cfg.width, cfg.height)).collect(),
+        worlds: cfg.worlds.clone(),
+        shading: ShadingInfo { shadows: cfg.shade.shadows, ao_rays: cfg.shade.ao_rays },
         split: SplitInfo {
             train: files[0].into(),
             val: files[1].into(),
@@ -319,6 +482,7 @@ pub fn write_dataset(
             counts: SplitCounts { train: lists[0].len(), val: lists[1].len(), test: lists[2].len() },
             train_towns: towns.iter().filter(|t| t.role == "train").map(|t| t.name.clone()).collect(),
             test_towns: towns.iter().filter(|t| t.role == "test").map(|t| t.name.clone()).collect(),
+            test_by_kind,
         },
         towns,
     };
@@ -333,44 +497,50 @@ fn mkdir(path: &Path) -> Result<(), SynthError> {
     std::fs::create_dir_all(path).map_err(|reason| SynthError::Folder { path: path.to_owned(), reason })
 }
 
-/// Renders and writes every frame of one drive, plus its trajectory, without the movers
-/// `hidden` marks (those in its way, [`super::clearance`]). Frame `i` is written while
-/// frame `i + 1` renders, so encoding overlaps tracing.
-#[allow(clippy::too_many_arguments)]
-fn write_drive(
-    scene: &Scene,
-    hidden: &[bool],
-    camera: &Cylinder,
-    crops: &[Crop],
-    samples: &[DriveSample],
-    noise: f64,
-    seed: u64,
-    dir: &Path,
-    force: bool,
-    progress: &(dyn Fn() + Sync),
-) -> Result<(), SynthError> {
-    for c in crops {
-        for sub in ["rgb", "depth", "moving"] {
-            mkdir(&dir.join(c.dir_name()).join(sub))?;
+/// What one drive's frames are rendered and written with.
+struct DriveWriter<'a> {
+    scene: &'a Scene,
+    /// Movers left out of the drive (those in its way, [`super::clearance`]).
+    hidden: &'a [bool],
+    camera: &'a PanoCamera,
+    crops: &'a [Crop],
+    cfg: &'a DatasetConfig,
+}
+
+impl DriveWriter<'_> {
+    /// Renders and writes every frame of the drive, plus its trajectory. Frame `i` is written
+    /// while frame `i + 1` renders, so encoding overlaps tracing.
+    fn write(
+        &self,
+        samples: &[DriveSample],
+        seed: u64,
+        dir: &Path,
+        force: bool,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<(), SynthError> {
+        for c in self.crops {
+            for sub in ["rgb", "depth", "moving"] {
+                mkdir(&dir.join(c.dir_name()).join(sub))?;
+            }
         }
+        let mut pending: Option<(usize, Frame)> = None;
+        for (i, s) in samples.iter().enumerate() {
+            let opts = RenderOptions { noise: self.cfg.noise, seed, frame: i as u64, shade: self.cfg.shade };
+            let (frame, written) = rayon::join(
+                || render(&self.scene.at_without(s.time, self.hidden), self.camera, &s.pose, &opts),
+                || pending.take().map_or(Ok(()), |(k, f)| write_frame(&f, self.crops, dir, k, force)),
+            );
+            written?;
+            progress();
+            pending = Some((i, frame));
+        }
+        if let Some((k, f)) = pending {
+            write_frame(&f, self.crops, dir, k, force)?;
+        }
+        let poses: Vec<StampedPose> = samples.iter().map(|s| StampedPose { time: s.time, pose: s.pose }).collect();
+        write_tum(&dir.join("poses.txt"), &poses, force)?;
+        Ok(())
     }
-    let mut pending: Option<(usize, Frame)> = None;
-    for (i, s) in samples.iter().enumerate() {
-        let opts = RenderOptions { noise, seed, frame: i as u64 };
-        let (frame, written) = rayon::join(
-            || render(&scene.at_without(s.time, hidden), camera, &s.pose, &opts),
-            || pending.take().map_or(Ok(()), |(k, f)| write_frame(&f, crops, dir, k, force)),
-        );
-        written?;
-        progress();
-        pending = Some((i, frame));
-    }
-    if let Some((k, f)) = pending {
-        write_frame(&f, crops, dir, k, force)?;
-    }
-    let poses: Vec<StampedPose> = samples.iter().map(|s| StampedPose { time: s.time, pose: s.pose }).collect();
-    write_tum(&dir.join("poses.txt"), &poses, force)?;
-    Ok(())
 }
 
 /// Writes one frame's colour, depth and moving mask for every crop.

@@ -26,6 +26,12 @@ pub enum Rig {
     Car,
     /// A helmet camera on a cyclist near the parked cars.
     Bike,
+    /// A camera held in the hand by a walking person ([`super::walk`]).
+    Handheld,
+    /// A camera on a walking person's helmet or head strap.
+    Helmet,
+    /// A camera on a monopod carried by a walking person who stops now and then.
+    Tripod,
 }
 
 /// Physical parameters of a rig.
@@ -56,9 +62,11 @@ pub struct RigParams {
 impl Rig {
     /// Its parameters: a car at 1.65 m in the lane centre (5–13 m/s, i.e. 18–47 km/h) or a
     /// cyclist's helmet at 1.75 m, 3 m from the centre line (3–7 m/s), jitter of under a degree
-    /// for the car and a couple of degrees for the helmet.
-    pub fn params(self) -> RigParams {
-        match self {
+    /// for the car and a couple of degrees for the helmet. `None` for the walking rigs
+    /// ([`super::walk::WalkParams`]).
+    pub fn params(self) -> Option<RigParams> {
+        Some(match self {
+            Rig::Handheld | Rig::Helmet | Rig::Tripod => return None,
             Rig::Car => RigParams {
                 height: 1.65,
                 lane: 1.75,
@@ -83,7 +91,12 @@ impl Rig {
                 pitch_per_accel: 0.0,
                 leans: true,
             },
-        }
+        })
+    }
+
+    /// True for the walking rigs of [`super::walk`].
+    pub fn walks(self) -> bool {
+        self.params().is_none()
     }
 }
 
@@ -138,9 +151,10 @@ struct Limit {
     stop: Option<f64>,
 }
 
-/// Simulates a drive through `streets` for `seed`.
+/// Simulates a drive through `streets` for `seed` (none for a walking rig: see
+/// [`super::walk::simulate_walk`]).
 pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<DriveSample> {
-    let p = cfg.rig.params();
+    let Some(p) = cfg.rig.params() else { return Vec::new() };
     let mut rng = Rng::derive(seed, 0);
     let duration = cfg.frames as f64 / cfg.fps;
     // Long enough at top speed, plus the start offset into the first block.

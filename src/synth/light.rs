@@ -1,16 +1,23 @@
-//! Fixed lighting and the sky.
+//! The light of a world: a sun, a sky, lamps, and an ambient term.
 //!
-//! Brightness constancy, which the photometric loss assumes, holds exactly: shading is
-//! Lambertian under a fixed sun plus a hemispherical sky term, without shadows or specular
-//! highlights, so a surface point has the same radiance from every camera position. The sky's
-//! radiance depends only on the viewing direction, as for light from infinitely far away.
+//! Shading is Lambertian (no specular highlights), so a static surface point has the same
+//! radiance from every camera position: brightness constancy, which the photometric loss
+//! assumes, holds for everything that does not move. Shadows and ambient occlusion
+//! ([`super::shade`]) are functions of the point alone, so they keep it; only the shadows of
+//! moving actors move, as in real video. The sky's radiance depends only on the viewing
+//! direction, as for light from infinitely far away.
 
 use super::material::Rgb;
 use super::pattern::{fbm, mix, scale};
 use crate::rng::Rng;
 use glam::DVec3;
 
-/// A town's light: one sun and a sky.
+/// Default range of ambient occlusion (m): about a chair's height, so contact shadows under
+/// furniture, cars and in room corners show, while a wall across a street does not darken the
+/// road.
+pub const DEFAULT_AO_RADIUS: f64 = 1.0;
+
+/// A world's light: one sun, a sky, lamps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lighting {
     /// Unit vector towards the sun (world frame, so `y < 0` above the horizon).
@@ -27,6 +34,34 @@ pub struct Lighting {
     pub clouds: f64,
     /// Salt of the cloud pattern.
     pub salt: u64,
+    /// Lamps (ceiling fixtures, floor and table lamps, street lights at night).
+    pub lamps: Vec<Lamp>,
+    /// Range (m) of ambient occlusion: occluders farther than this do not darken a point.
+    pub ao_radius: f64,
+}
+
+/// A point light with an inverse-square falloff.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lamp {
+    /// Position (world frame).
+    pub pos: DVec3,
+    /// Irradiance on a surface facing it 1 m away (linear RGB).
+    pub power: Rgb,
+    /// Radius of the bulb (m): distances are clamped to it, so surfaces touching the lamp are
+    /// not infinitely bright, and shadow rays start outside it.
+    pub radius: f64,
+}
+
+impl Lamp {
+    /// Irradiance it gives a surface at `p` with unit normal `n`, ignoring shadows:
+    /// `power · max(0, n·l) / max(r, radius)²`, `l` the unit direction to the lamp.
+    pub fn irradiance(&self, p: DVec3, n: DVec3) -> Rgb {
+        let to = self.pos - p;
+        let r = to.length().max(1e-9);
+        let cos = (n.dot(to) / r).max(0.0);
+        let f = cos / r.max(self.radius).powi(2);
+        [self.power[0] * f, self.power[1] * f, self.power[2] * f]
+    }
 }
 
 impl Lighting {
@@ -45,19 +80,40 @@ impl Lighting {
             zenith: mix([0.12, 0.3, 0.65], [0.35, 0.4, 0.5], rng.range(0.0, 0.6)),
             clouds: rng.range(0.2, 0.8),
             salt: rng.next_u64(),
+            lamps: Vec::new(),
+            ao_radius: DEFAULT_AO_RADIUS,
         }
     }
 
-    /// Irradiance reaching a surface with unit normal `n`: sky term (full from above, half
-    /// from below) plus `max(0, n·sun)` of the sun.
-    pub fn irradiance(&self, n: DVec3) -> Rgb {
+    /// Draws a new sun (direction, strength, tint) and sky (zenith colour, clouds) from `rng`,
+    /// keeping the ambient level, the lamps and the occlusion range the world chose: another
+    /// time of day and weather in the same place.
+    pub fn redraw_sun_and_sky(&mut self, rng: &mut Rng) {
+        let fresh = Self::random(rng);
+        self.sun = fresh.sun;
+        self.sun_color = fresh.sun_color;
+        self.zenith = fresh.zenith;
+        self.clouds = fresh.clouds;
+        self.salt = fresh.salt;
+    }
+
+    /// The sky part of [`Self::irradiance`] alone (no sun): the term ambient occlusion scales.
+    pub fn sky_irradiance(&self, n: DVec3) -> Rgb {
         let sky = 0.75 - 0.25 * n.y;
+        [self.ambient[0] * sky, self.ambient[1] * sky, self.ambient[2] * sky]
+    }
+
+    /// The sun part of [`Self::irradiance`] alone: `sun_color · max(0, n·sun)`.
+    pub fn sun_irradiance(&self, n: DVec3) -> Rgb {
         let sun = n.dot(self.sun).max(0.0);
-        [
-            self.ambient[0] * sky + self.sun_color[0] * sun,
-            self.ambient[1] * sky + self.sun_color[1] * sun,
-            self.ambient[2] * sky + self.sun_color[2] * sun,
-        ]
+        [self.sun_color[0] * sun, self.sun_color[1] * sun, self.sun_color[2] * sun]
+    }
+
+    /// Irradiance reaching a surface with unit normal `n`, unshadowed: sky term (full from
+    /// above, half from below) plus `max(0, n·sun)` of the sun.
+    pub fn irradiance(&self, n: DVec3) -> Rgb {
+        let (sky, sun) = (self.sky_irradiance(n), self.sun_irradiance(n));
+        [sky[0] + sun[0], sky[1] + sun[1], sky[2] + sun[2]]
     }
 
     /// Radiance of the sky in unit direction `dir`, `pixel_angle` radians per pixel: a

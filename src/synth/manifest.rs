@@ -3,6 +3,7 @@
 
 use super::crop::Crop;
 use super::drive::Rig;
+use super::world::WorldKind;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -10,8 +11,12 @@ use std::path::{Path, PathBuf};
 pub const MANIFEST_FILE: &str = "dataset.json";
 /// Value of [`Manifest::format`].
 pub const FORMAT: &str = "cylstereo-synth";
-/// Value of [`Manifest::version`]; bumped on any change of the layout.
-pub const VERSION: u32 = 1;
+/// Value of [`Manifest::version`]; bumped on any change of the layout. Version 2 added world
+/// kinds, equirectangular frames, shading and camera looks; version 1 manifests still read
+/// (their new fields take the values version 1 implied: towns, a cylinder, flat shading).
+pub const VERSION: u32 = 2;
+/// Oldest layout version [`Manifest::read`] accepts.
+pub const OLDEST_VERSION: u32 = 1;
 
 /// The whole manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -40,22 +45,43 @@ pub struct Manifest {
     pub seed: u64,
     /// The field-of-view crops written for every frame.
     pub crops: Vec<CropInfo>,
-    /// Towns in order; the last `test` town is held out.
+    /// World kinds the dataset mixes, in order (version 1: towns only).
+    #[serde(default = "towns_only")]
+    pub worlds: Vec<WorldKind>,
+    /// How frames were lit (version 1: flat Lambertian shading).
+    #[serde(default)]
+    pub shading: ShadingInfo,
+    /// Worlds in order, kind by kind; the last world of each kind is held out (`role` "test").
+    /// The field keeps its version-1 name.
     pub towns: Vec<TownInfo>,
     /// Sample lists and their sizes.
     pub split: SplitInfo,
 }
 
-/// The cylindrical camera (see [`crate::camera::Cylinder`]).
+fn towns_only() -> Vec<WorldKind> {
+    vec![WorldKind::Town]
+}
+
+/// Shadows and ambient occlusion of a dataset's frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ShadingInfo {
+    /// Shadow rays towards the sun and lamps.
+    pub shadows: bool,
+    /// Ambient-occlusion rays per pixel (0 = none).
+    pub ao_rays: u32,
+}
+
+/// The camera every frame is rendered through: a cylinder ([`crate::camera::Cylinder`]) or
+/// an equirectangular sphere ([`crate::camera::Equirect`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CameraInfo {
-    /// Always `"cylinder"`.
+    /// `"cylinder"` or `"equirect"`.
     pub model: String,
     /// Width of the full frame (covers 360°).
     pub width: u32,
     /// Height.
     pub height: u32,
-    /// `tan` of the half vertical field of view.
+    /// `tan` of the half vertical field of view (cylinders; 0 for equirectangular frames).
     pub h_max: f64,
     /// Column → longitude, in words.
     pub theta: String,
@@ -99,11 +125,14 @@ impl CropInfo {
     }
 }
 
-/// One town.
+/// One world (a town in version 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TownInfo {
-    /// `town00`, `town01`, …
+    /// `town00`, `indoor01`, `nature00`, …
     pub name: String,
+    /// Its kind (version 1: town).
+    #[serde(default = "town_kind")]
+    pub kind: WorldKind,
     /// `"train"` or `"test"`.
     pub role: String,
     /// Seed of its generator.
@@ -112,7 +141,11 @@ pub struct TownInfo {
     pub drives: Vec<DriveInfo>,
 }
 
-/// One drive.
+fn town_kind() -> WorldKind {
+    WorldKind::Town
+}
+
+/// One drive (or walk).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DriveInfo {
     /// `town00_drive00`, …
@@ -134,6 +167,9 @@ pub struct DriveInfo {
     /// rule: read as 0).
     #[serde(default)]
     pub hidden_movers: usize,
+    /// Unit vector towards the sun (world frame) for this drive (absent before version 2).
+    #[serde(default)]
+    pub sun: Option<[f64; 3]>,
 }
 
 /// Sample lists.
@@ -151,6 +187,21 @@ pub struct SplitInfo {
     pub train_towns: Vec<String>,
     /// Held-out towns.
     pub test_towns: Vec<String>,
+    /// The test list of each world kind (absent before version 2, whose `test` list is the
+    /// towns').
+    #[serde(default)]
+    pub test_by_kind: Vec<KindList>,
+}
+
+/// A per-kind sample list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KindList {
+    /// The kind.
+    pub kind: WorldKind,
+    /// List file (`test_indoor.txt`).
+    pub file: String,
+    /// Lines in it.
+    pub samples: usize,
 }
 
 /// Number of samples per list.
@@ -184,7 +235,7 @@ pub enum ManifestError {
         reason: serde_json::Error,
     },
     /// A manifest of another format or layout version.
-    #[error("{}: format {format} version {version}, expected {FORMAT} version {VERSION}", path.display())]
+    #[error("{}: format {format} version {version}, expected {FORMAT} version {OLDEST_VERSION} to {VERSION}", path.display())]
     Version {
         /// The manifest file.
         path: PathBuf,
@@ -201,7 +252,7 @@ impl Manifest {
         let path = dir.join(MANIFEST_FILE);
         let text = std::fs::read_to_string(&path).map_err(|reason| ManifestError::Io { path: path.clone(), reason })?;
         let m: Self = serde_json::from_str(&text).map_err(|reason| ManifestError::Parse { path: path.clone(), reason })?;
-        if m.format != FORMAT || m.version != VERSION {
+        if m.format != FORMAT || !(OLDEST_VERSION..=VERSION).contains(&m.version) {
             return Err(ManifestError::Version { path, format: m.format, version: m.version });
         }
         Ok(m)

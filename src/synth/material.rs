@@ -7,6 +7,7 @@
 
 use super::pattern::{cell_random, detail, fbm, mix, pulse, scale};
 use super::primitive::{Footprint, Surface};
+use super::texture::TextureLibrary;
 use glam::DVec3;
 
 /// Linear RGB.
@@ -45,6 +46,27 @@ pub struct Facade {
 /// What a primitive is made of.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Material {
+    /// A photo texture from the world's [`TextureLibrary`], repeating every `repeat` metres
+    /// along the surface's `u` and `v`, multiplied by `tint`; `noise` adds large-scale
+    /// variation so repeats are less obvious.
+    Photo {
+        /// Texture index.
+        texture: u32,
+        /// Metres per repeat along `u` and `v`.
+        repeat: (f64, f64),
+        /// Colour multiplier (1 = the photo's own colours).
+        tint: Rgb,
+        /// Contrast of the large-scale noise (0 = none).
+        noise: f64,
+        /// Salt of the noise.
+        salt: u64,
+    },
+    /// A triangle mesh's own materials (colour and texture per triangle, see
+    /// [`super::trimesh::MeshMaterial`]), times `tint`.
+    Model {
+        /// Colour multiplier.
+        tint: Rgb,
+    },
     /// A building: facade on the walls, gravel roof on top.
     Building {
         /// Walls.
@@ -111,9 +133,24 @@ pub enum Material {
 }
 
 impl Material {
-    /// Albedo at surface `s` (point `p`) seen with footprint `fw` metres.
-    pub fn albedo(&self, s: &Surface, p: DVec3, fw: f64) -> Rgb {
+    /// Albedo at surface `s` (point `p`) seen with footprint `fw` metres; photo textures come
+    /// from `textures`.
+    pub fn albedo(&self, s: &Surface, p: DVec3, fw: f64, textures: &TextureLibrary) -> Rgb {
         match self {
+            Material::Photo { texture, repeat, tint, noise, salt } => {
+                let c = textures.sample(*texture, s.u / repeat.0, -s.v / repeat.1, fw / repeat.0.min(repeat.1));
+                let n = if *noise > 0.0 { 1.0 + noise * fbm(*salt, s.u, s.v, 3.0, 2, fw) } else { 1.0 };
+                [c[0] * tint[0] * n, c[1] * tint[1] * n, c[2] * tint[2] * n]
+            }
+            Material::Model { tint } => {
+                let Some((m, per_metre)) = s.mesh else { return *tint };
+                let c = match m.texture {
+                    // OBJ texture coordinates have v up; images have row 0 on top.
+                    Some(t) => textures.sample(t, s.u, 1.0 - s.v, fw * per_metre),
+                    None => [1.0; 3],
+                };
+                [c[0] * m.color[0] * tint[0], c[1] * m.color[1] * tint[1], c[2] * m.color[2] * tint[2]]
+            }
             Material::Building { facade, roof } => {
                 if s.top {
                     scale(*roof, 1.0 + 0.25 * fbm(7, s.u, s.v, 2.0, 4, fw))
@@ -238,7 +275,7 @@ mod tests {
     fn facade_has_windows_and_walls() {
         let f = facade();
         let at = |u: f64, v: f64| {
-            facade_albedo(&f, &Surface { normal: DVec3::X, u, v, width: 30.0, top: false }, 0.0)
+            facade_albedo(&f, &Surface { normal: DVec3::X, u, v, width: 30.0, top: false, mesh: None }, 0.0)
         };
         // Centre of a first-floor window is glass-dark; between windows it is wall or brick.
         let glass = at(1.5 + 3.0 * 4.0, 3.0 + 1.7);
@@ -251,7 +288,7 @@ mod tests {
     fn distant_facade_averages_smoothly() {
         // With a footprint much larger than a brick, neighbouring points look alike.
         let f = facade();
-        let s = |u| Surface { normal: DVec3::X, u, v: 10.0, width: 30.0, top: false };
+        let s = |u| Surface { normal: DVec3::X, u, v: 10.0, width: 30.0, top: false, mesh: None };
         let a = facade_albedo(&f, &s(0.40), 0.5);
         let b = facade_albedo(&f, &s(0.43), 0.5);
         assert!((a[0] - b[0]).abs() < 0.05, "{a:?} {b:?}");

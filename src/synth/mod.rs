@@ -15,26 +15,38 @@
 //! randomness comes from [`crate::rng`], so a seed gives byte-identical output on any thread count.
 
 pub mod actor;
+pub mod assets;
 pub mod clearance;
 pub mod crop;
 pub mod dataset;
 pub mod drive;
+pub mod effects;
+pub mod furniture;
 pub mod grid;
 pub mod light;
 pub mod manifest;
 pub mod material;
 pub mod pattern;
+pub mod photos;
 pub mod primitive;
 pub mod render;
 pub mod road;
 pub mod route;
 pub mod scene;
+pub mod shade;
 pub mod split;
+pub mod terrain;
+pub mod texture;
 pub mod town;
+pub mod trimesh;
+pub mod walk;
+pub mod world;
 
-pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset};
+pub use assets::Assets;
+pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset, write_dataset_with};
 pub use manifest::{Manifest, ManifestError};
 pub use drive::{DriveConfig, DriveSample, Rig, simulate};
 pub use render::{Frame, RenderOptions, render};
 pub use scene::{Scene, Snapshot};
-pub use town::{Town, TownConfig};
+pub use town::TownConfig;
+pub use world::{Ground, World, WorldKind};

@@ -3,9 +3,12 @@
 //! World frame (see [`crate::synth`]): X east, **Y down**, Z north; the ground is `Y = 0`, so a
 //! height `H` above the ground is `Y = −H`. Every shape is one of three analytic primitives:
 //! yawed boxes (buildings, cars, sidewalks, fences), vertical cylinders (poles, trunks, people)
-//! and axis-aligned ellipsoids (tree crowns, heads).
+//! and axis-aligned ellipsoids (tree crowns, heads) — or an instance of a triangle mesh
+//! ([`super::trimesh`]: furniture models), yawed and scaled.
 
+use super::trimesh::{MeshMaterial, TriMesh};
 use glam::DVec3;
+use std::sync::Arc;
 
 /// A ray `o + t·dir` (`dir` need not be unit length; `t` is measured in units of `dir`).
 #[derive(Debug, Clone, Copy)]
@@ -44,6 +47,9 @@ pub struct Surface {
     pub width: f64,
     /// True for upward-facing faces (roofs, sidewalk tops).
     pub top: bool,
+    /// On a mesh: the triangle's material and texture units per metre (`u`, `v` are then
+    /// texture coordinates, not metres).
+    pub mesh: Option<(MeshMaterial, f64)>,
 }
 
 /// A box of half extents `half` about `centre`, turned by `yaw` about +Y (positive yaw turns
@@ -84,7 +90,76 @@ pub struct Ellipsoid {
     pub radii: DVec3,
 }
 
-/// One analytic shape.
+/// A triangle mesh of the world's mesh table placed in the world: a point `q` of the mesh
+/// frame is at `origin + R(yaw)·(scale ⊙ q)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshInstance {
+    /// Index into the world's meshes.
+    pub mesh: u32,
+    /// World position of the mesh frame's origin.
+    pub origin: DVec3,
+    /// Per-axis scale, mesh units → metres.
+    pub scale: DVec3,
+    /// `cos(yaw)`.
+    pub cos: f64,
+    /// `sin(yaw)`.
+    pub sin: f64,
+    /// World bounds (lowest corner).
+    pub lo: DVec3,
+    /// World bounds (highest corner).
+    pub hi: DVec3,
+}
+
+impl MeshInstance {
+    /// Places `mesh` (index `id`) with its mesh-frame point `anchor` at world `at`, scaled and
+    /// yawed (radians, as [`YawBox::new`]).
+    pub fn new(id: u32, mesh: &TriMesh, scale: DVec3, yaw: f64, anchor: DVec3, at: DVec3) -> Self {
+        let (sin, cos) = yaw.sin_cos();
+        let mut inst = Self { mesh: id, origin: DVec3::ZERO, scale, cos, sin, lo: DVec3::ZERO, hi: DVec3::ZERO };
+        inst.origin = at - inst.rotate(anchor * scale);
+        let (lo, hi) = mesh.bounds();
+        let (mut wlo, mut whi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            let w = inst.origin + inst.rotate(c * scale);
+            wlo = wlo.min(w);
+            whi = whi.max(w);
+        }
+        inst.lo = wlo;
+        inst.hi = whi;
+        inst
+    }
+
+    /// Mesh-frame direction scaled → world: yaw about +Y.
+    fn rotate(&self, v: DVec3) -> DVec3 {
+        DVec3::new(self.cos * v.x + self.sin * v.z, v.y, -self.sin * v.x + self.cos * v.z)
+    }
+
+    fn unrotate(&self, v: DVec3) -> DVec3 {
+        DVec3::new(self.cos * v.x - self.sin * v.z, v.y, self.sin * v.x + self.cos * v.z)
+    }
+
+    /// The ray in the mesh frame (same parameter `t`).
+    pub fn local_ray(&self, ray: &Ray) -> Ray {
+        Ray::new(self.unrotate(ray.origin - self.origin) / self.scale, self.unrotate(ray.dir) / self.scale)
+    }
+
+    /// World point → mesh frame.
+    pub fn local_point(&self, p: DVec3) -> DVec3 {
+        self.unrotate(p - self.origin) / self.scale
+    }
+
+    /// Mesh-frame normal → unit world normal (inverse transpose of the scale).
+    pub fn world_normal(&self, n: DVec3) -> DVec3 {
+        self.rotate(n / self.scale).normalize()
+    }
+}
+
+/// One analytic shape or mesh instance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
     /// Yawed box.
@@ -93,6 +168,8 @@ pub enum Shape {
     Cylinder(VCylinder),
     /// Ellipsoid.
     Ellipsoid(Ellipsoid),
+    /// A placed triangle mesh.
+    Mesh(MeshInstance),
 }
 
 /// A shape with its material and the object it belongs to.
@@ -148,6 +225,7 @@ impl Shape {
                 e.centre.x + e.radii.x,
                 e.centre.z + e.radii.z,
             ],
+            Shape::Mesh(m) => [m.lo.x, m.lo.z, m.hi.x, m.hi.z],
         }
     }
 
@@ -157,22 +235,54 @@ impl Shape {
             Shape::Box(b) => b.centre.y - b.half.y,
             Shape::Cylinder(c) => c.y0,
             Shape::Ellipsoid(e) => e.centre.y - e.radii.y,
+            Shape::Mesh(m) => m.lo.y,
         }
     }
 
     /// The nearest intersection with `t ∈ (t_min, t_max)`: `(t, face)`, where `face` tells
-    /// [`Shape::surface`] which face was hit. A ray starting inside a shape does not hit it.
-    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, u8)> {
+    /// [`Shape::surface`] which face (or mesh triangle) was hit. A ray starting inside an
+    /// analytic shape does not hit it. `meshes` is the world's mesh table.
+    pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64, meshes: &[Arc<TriMesh>]) -> Option<(f64, u32)> {
         match self {
-            Shape::Box(b) => intersect_box(b, ray, t_min, t_max),
-            Shape::Cylinder(c) => intersect_cylinder(c, ray, t_min, t_max),
-            Shape::Ellipsoid(e) => intersect_ellipsoid(e, ray, t_min, t_max),
+            Shape::Box(b) => intersect_box(b, ray, t_min, t_max).map(|(t, f)| (t, u32::from(f))),
+            Shape::Cylinder(c) => intersect_cylinder(c, ray, t_min, t_max).map(|(t, f)| (t, u32::from(f))),
+            Shape::Ellipsoid(e) => intersect_ellipsoid(e, ray, t_min, t_max).map(|(t, f)| (t, u32::from(f))),
+            Shape::Mesh(m) => {
+                let mesh = meshes.get(m.mesh as usize)?;
+                let (lo, hi) = (m.lo, m.hi);
+                let a = (lo - ray.origin) * ray.inv_dir;
+                let b = (hi - ray.origin) * ray.inv_dir;
+                if a.min(b).max_element().max(t_min) > a.max(b).min_element().min(t_max) {
+                    return None;
+                }
+                mesh.intersect(&m.local_ray(ray), t_min, t_max).map(|h| (h.t, h.triangle))
+            }
         }
     }
 
-    /// Surface frame at the hit point `p` on `face`.
-    pub fn surface(&self, p: DVec3, face: u8) -> Surface {
+    /// Surface frame at the hit point `p` on `face`; the normal faces the ray's side for
+    /// meshes (`towards` is the ray direction).
+    pub fn surface(&self, p: DVec3, face: u32, meshes: &[Arc<TriMesh>], towards: DVec3) -> Surface {
+        let face8 = face.min(255) as u8;
         match self {
+            Shape::Mesh(m) => {
+                let mesh = &meshes[m.mesh as usize];
+                let (n, uv, mat) = mesh.surface(face, m.local_point(p));
+                let mut normal = m.world_normal(n);
+                if normal.dot(towards) > 0.0 {
+                    normal = -normal;
+                }
+                // Texture units per metre: the mesh's ratio over the instance's mean scale.
+                let s = (m.scale.x * m.scale.y * m.scale.z).abs().cbrt().max(1e-12);
+                Surface { normal, u: uv.x, v: uv.y, width: 0.0, top: normal.y < -0.7, mesh: Some((mat, mesh.uv_per_metre(face) / s)) }
+            }
+            _ => self.analytic_surface(p, face8),
+        }
+    }
+
+    fn analytic_surface(&self, p: DVec3, face: u8) -> Surface {
+        match self {
+            Shape::Mesh(_) => unreachable!("meshes are handled by Shape::surface"),
             Shape::Box(b) => box_surface(b, p, face),
             Shape::Cylinder(c) => {
                 if face == 1 {
@@ -180,7 +290,7 @@ impl Shape {
                 } else {
                     let n = DVec3::new(p.x - c.x, 0.0, p.z - c.z) / c.radius;
                     let angle = n.x.atan2(n.z) + std::f64::consts::PI;
-                    Surface { normal: n, u: angle * c.radius, v: -p.y, width: 0.0, top: false }
+                    Surface { normal: n, u: angle * c.radius, v: -p.y, width: 0.0, top: false, mesh: None }
                 }
             }
             Shape::Ellipsoid(e) => {
@@ -193,6 +303,7 @@ impl Shape {
                     v: p.z - 0.4 * p.y,
                     width: 0.0,
                     top: false,
+                    mesh: None,
                 }
             }
         }
@@ -200,7 +311,7 @@ impl Shape {
 }
 
 fn top_surface(p: DVec3) -> Surface {
-    Surface { normal: DVec3::NEG_Y, u: p.x, v: p.z, width: 0.0, top: true }
+    Surface { normal: DVec3::NEG_Y, u: p.x, v: p.z, width: 0.0, top: true, mesh: None }
 }
 
 fn intersect_box(b: &YawBox, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, u8)> {
@@ -234,9 +345,9 @@ fn box_surface(b: &YawBox, p: DVec3, face: u8) -> Surface {
     n_local[axis] = if face.is_multiple_of(2) { -1.0 } else { 1.0 };
     let normal = b.to_world(n_local);
     match axis {
-        0 => Surface { normal, u: l.z + b.half.z, v: -p.y, width: 2.0 * b.half.z, top: false },
-        2 => Surface { normal, u: l.x + b.half.x, v: -p.y, width: 2.0 * b.half.x, top: false },
-        _ => Surface { normal, u: p.x, v: p.z, width: 0.0, top: face == 2 },
+        0 => Surface { normal, u: l.z + b.half.z, v: -p.y, width: 2.0 * b.half.z, top: false, mesh: None },
+        2 => Surface { normal, u: l.x + b.half.x, v: -p.y, width: 2.0 * b.half.x, top: false, mesh: None },
+        _ => Surface { normal, u: p.x, v: p.z, width: 0.0, top: face == 2, mesh: None },
     }
 }
 
@@ -293,12 +404,12 @@ mod tests {
     #[test]
     fn box_hit_distance_face_and_inside_origin() {
         let b = Shape::Box(YawBox::from_corners(DVec3::new(2.0, -3.0, -1.0), DVec3::new(4.0, 0.0, 1.0)));
-        let (t, face) = b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0).unwrap();
+        let (t, face) = b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0, &[]).unwrap();
         assert!((t - 2.0).abs() < 1e-12);
-        let s = b.surface(DVec3::new(2.0, -1.0, 0.0), face);
+        let s = b.surface(DVec3::new(2.0, -1.0, 0.0), face, &[], DVec3::X);
         assert!((s.normal - DVec3::NEG_X).length() < 1e-12 && (s.v - 1.0).abs() < 1e-12);
-        assert!(b.intersect(&ray([3.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0).is_none());
-        assert!(b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 1.5).is_none());
+        assert!(b.intersect(&ray([3.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 100.0, &[]).is_none());
+        assert!(b.intersect(&ray([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]), 0.0, 1.5, &[]).is_none());
     }
 
     #[test]
@@ -306,27 +417,27 @@ mod tests {
         let b = YawBox::new(DVec3::ZERO, DVec3::new(1.0, 1.0, 2.0), std::f64::consts::FRAC_PI_2);
         let fp = Shape::Box(b).footprint();
         assert!((fp[0] + 2.0).abs() < 1e-12 && (fp[3] - 1.0).abs() < 1e-12);
-        let (t, face) = Shape::Box(b).intersect(&ray([5.0, 0.0, 0.0], [-1.0, 0.0, 0.0]), 0.0, 9.0).unwrap();
+        let (t, face) = Shape::Box(b).intersect(&ray([5.0, 0.0, 0.0], [-1.0, 0.0, 0.0]), 0.0, 9.0, &[]).unwrap();
         assert!((t - 3.0).abs() < 1e-12);
-        assert!((Shape::Box(b).surface(DVec3::new(2.0, 0.0, 0.0), face).normal - DVec3::X).length() < 1e-12);
+        assert!((Shape::Box(b).surface(DVec3::new(2.0, 0.0, 0.0), face, &[], DVec3::NEG_X).normal - DVec3::X).length() < 1e-12);
     }
 
     #[test]
     fn cylinder_side_cap_and_miss() {
         let c = Shape::Cylinder(VCylinder { x: 0.0, z: 5.0, radius: 1.0, y0: -4.0, y1: 0.0 });
-        let (t, _) = c.intersect(&ray([0.0, -2.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0).unwrap();
+        let (t, _) = c.intersect(&ray([0.0, -2.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0, &[]).unwrap();
         assert!((t - 4.0).abs() < 1e-12);
-        let (t, face) = c.intersect(&ray([0.0, -6.0, 5.0], [0.0, 1.0, 0.0]), 0.0, 99.0).unwrap();
+        let (t, face) = c.intersect(&ray([0.0, -6.0, 5.0], [0.0, 1.0, 0.0]), 0.0, 99.0, &[]).unwrap();
         assert!((t - 2.0).abs() < 1e-12 && face == 1);
-        assert!(c.intersect(&ray([0.0, -5.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0).is_none());
+        assert!(c.intersect(&ray([0.0, -5.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0, &[]).is_none());
     }
 
     #[test]
     fn ellipsoid_hit() {
         let e = Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(0.0, 0.0, 10.0), radii: DVec3::new(1.0, 2.0, 3.0) });
-        let (t, _) = e.intersect(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0).unwrap();
+        let (t, _) = e.intersect(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), 0.0, 99.0, &[]).unwrap();
         assert!((t - 7.0).abs() < 1e-9);
-        let s = e.surface(DVec3::new(0.0, 0.0, 7.0), 0);
+        let s = e.surface(DVec3::new(0.0, 0.0, 7.0), 0, &[], DVec3::Z);
         assert!((s.normal - DVec3::NEG_Z).length() < 1e-9);
     }
 }

@@ -1,20 +1,26 @@
-//! Ray-traced cylindrical panoramas with exact ground truth.
+//! Ray-traced panoramas (cylindrical or equirectangular) with exact ground truth.
 //!
-//! Pixel `(x, y)` looks along [`Cylinder::ray`] (camera frame), turned into the world by the
-//! camera-to-world [`Pose`]. The ray is traced through the [`Snapshot`]; the hit point, mapped
-//! back into the camera frame, gives the ground-truth depth `d` by [`point_to_cyl`] (the axis
-//! distance the network predicts). One sample per pixel at the pixel centre; textures are
-//! band-limited to the pixel footprint instead of supersampled (see [`super::pattern`]).
+//! Pixel `(x, y)` looks along [`PanoCamera::direction`] (camera frame), turned into the world by
+//! the camera-to-world [`Pose`]. The ray is traced through the [`Snapshot`]; the hit point,
+//! mapped back into the camera frame, gives the ground-truth depth `d` by [`point_to_cyl`] (the
+//! axis distance the network predicts, for both projections). One sample per pixel at the pixel
+//! centre; textures are band-limited to the pixel footprint instead of supersampled (see
+//! [`super::pattern`]).
 //!
-//! Colour = albedo × Lambertian irradiance (see [`super::light`]), sRGB-encoded by
-//! [`linear_to_srgb`], plus optional sensor noise that depends only on `(seed, frame, pixel)`.
+//! Radiance = albedo × irradiance ([`super::shade`]: sun, sky and lamps with shadows and
+//! ambient occlusion, or flat Lambertian shading). [`Frame::linear`] keeps it for the camera
+//! effects ([`super::effects`]); [`Frame::rgb`] is its plain sRGB encoding by
+//! [`linear_to_srgb`] plus optional sensor noise that depends only on `(seed, frame, pixel)`.
 
-use super::primitive::Ray;
-use crate::rng::hash_unit;
+use super::material::Rgb;
+use super::primitive::{Ray, Surface};
 use super::road::ground_albedo;
 use super::scene::{Snapshot, Target};
-use crate::camera::{Cylinder, Pose, point_to_cyl};
+use super::shade::{ShadeOptions, irradiance};
+use super::world::Ground;
+use crate::camera::{PanoCamera, Pose, point_to_cyl};
 use crate::pano::{DepthMap, linear_to_srgb};
+use crate::rng::hash_unit;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -44,6 +50,8 @@ pub struct RenderOptions {
     pub seed: u64,
     /// Frame number (the noise differs per frame).
     pub frame: u64,
+    /// Shadows and ambient occlusion.
+    pub shade: ShadeOptions,
 }
 
 /// One rendered panorama with its ground truth.
@@ -55,6 +63,8 @@ pub struct Frame {
     pub height: u32,
     /// Row-major interleaved sRGB in `[0, 1]`.
     pub rgb: Vec<f32>,
+    /// Row-major interleaved linear radiance (before encoding and noise; may exceed 1).
+    pub linear: Vec<f32>,
     /// Axis distance `d` (m); NaN for the sky.
     pub depth: DepthMap,
     /// True where a moving car or person was hit (these pixels break the static-scene model).
@@ -71,16 +81,20 @@ impl Frame {
 
 struct Pixel {
     rgb: [f32; 3],
+    linear: [f32; 3],
     depth: f32,
     moving: bool,
 }
 
 /// Renders the panorama seen by `camera` at `pose` (camera-to-world) in `snap`.
-pub fn render(snap: &Snapshot<'_>, camera: &Cylinder, pose: &Pose, opts: &RenderOptions) -> Frame {
-    let (w, h) = (camera.width, camera.height);
+pub fn render(snap: &Snapshot<'_>, camera: &PanoCamera, pose: &Pose, opts: &RenderOptions) -> Frame {
+    let (w, h) = camera.size();
     // Angle subtended by the prefilter: one pixel's larger side, times the filter width.
-    let pixel_angle =
-        FILTER_PIXELS * (std::f64::consts::TAU / f64::from(w)).max(2.0 * camera.h_max / f64::from(h));
+    let side = match camera {
+        PanoCamera::Cylinder(c) => 2.0 * c.h_max / f64::from(h),
+        PanoCamera::Equirect(_) => std::f64::consts::PI / f64::from(h),
+    };
+    let pixel_angle = FILTER_PIXELS * (std::f64::consts::TAU / f64::from(w)).max(side);
     let world_to_cam = pose.inverse();
     let mut pixels: Vec<Pixel> = Vec::with_capacity(w as usize * h as usize);
     (0..w as usize * h as usize)
@@ -91,20 +105,39 @@ pub fn render(snap: &Snapshot<'_>, camera: &Cylinder, pose: &Pose, opts: &Render
         })
         .collect_into_vec(&mut pixels);
     let mut rgb = Vec::with_capacity(pixels.len() * 3);
+    let mut linear = Vec::with_capacity(pixels.len() * 3);
     let mut depth = Vec::with_capacity(pixels.len());
     let mut moving = Vec::with_capacity(pixels.len());
     for p in pixels {
         rgb.extend_from_slice(&p.rgb);
+        linear.extend_from_slice(&p.linear);
         depth.push(p.depth);
         moving.push(p.moving);
     }
-    Frame { width: w, height: h, rgb, depth: DepthMap { width: w, height: h, data: depth }, moving }
+    Frame { width: w, height: h, rgb, linear, depth: DepthMap { width: w, height: h, data: depth }, moving }
+}
+
+/// Albedo and normal of the ground at `p`, footprint `fw` metres.
+fn ground_surface(snap: &Snapshot<'_>, p: DVec3, fw: f64) -> (Rgb, DVec3) {
+    let world = &snap.scene.world;
+    match &world.ground {
+        Ground::Streets { grid, road } => (ground_albedo(grid, road, &world.extent, p.x, p.z, fw), DVec3::NEG_Y),
+        Ground::Plane { material } => {
+            let s = Surface { normal: DVec3::NEG_Y, u: p.x, v: p.z, width: 0.0, top: true, mesh: None };
+            (world.materials[usize::from(*material)].albedo(&s, p, fw, &world.textures), DVec3::NEG_Y)
+        }
+        Ground::Terrain(t) => {
+            let normal = t.normal(p.x, p.z);
+            let s = Surface { normal, u: p.x, v: p.z, width: 0.0, top: true, mesh: None };
+            (world.materials[usize::from(t.material)].albedo(&s, p, fw, &world.textures), normal)
+        }
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
 fn shade_pixel(
     snap: &Snapshot<'_>,
-    camera: &Cylinder,
+    camera: &PanoCamera,
     pose: &Pose,
     world_to_cam: &Pose,
     pixel_angle: f64,
@@ -112,33 +145,43 @@ fn shade_pixel(
     x: u32,
     y: u32,
 ) -> Pixel {
-    let town = &snap.scene.town;
-    let dir = pose.transform_vector(camera.ray(f64::from(x), f64::from(y)));
+    let world = &snap.scene.world;
+    let dir = pose.transform_vector(camera.direction(f64::from(x), f64::from(y)));
     let ray = Ray::new(pose.translation, dir);
     let unit = dir.normalize();
     let near_fw = MIN_FILTER_DISTANCE * pixel_angle;
     let (linear, depth, moving) = match snap.trace(&ray) {
-        None => (town.light.sky(unit, pixel_angle), f32::NAN, false),
+        None => (world.light.sky(unit, pixel_angle), f32::NAN, false),
         Some(hit) => {
             let p = ray.at(hit.t);
             let dist = hit.t * dir.length();
             let (albedo, normal, moving) = match hit.target {
                 Target::Ground => {
-                    let fw = (dist * pixel_angle / unit.y.abs().max(MIN_COS)).max(near_fw);
-                    (ground_albedo(&town.streets, &town.road, &town.extent, p.x, p.z, fw), DVec3::NEG_Y, false)
+                    let n = match &world.ground {
+                        Ground::Terrain(t) => t.normal(p.x, p.z),
+                        _ => DVec3::NEG_Y,
+                    };
+                    let fw = (dist * pixel_angle / n.dot(unit).abs().max(MIN_COS)).max(near_fw);
+                    let (albedo, normal) = ground_surface(snap, p, fw);
+                    (albedo, normal, false)
                 }
                 Target::Primitive { prim, face, moving } => {
-                    let s = prim.shape.surface(p, face);
+                    let s = prim.shape.surface(p, face, &world.meshes, unit);
                     let fw = (dist * pixel_angle / s.normal.dot(unit).abs().max(MIN_COS)).max(near_fw);
-                    (town.materials[usize::from(prim.material)].albedo(&s, p, fw), s.normal, moving)
+                    (world.materials[usize::from(prim.material)].albedo(&s, p, fw, &world.textures), s.normal, moving)
                 }
             };
-            let e = town.light.irradiance(normal);
+            let e = if opts.shade == ShadeOptions::FLAT {
+                world.light.irradiance(normal)
+            } else {
+                irradiance(snap, &world.light, p, normal, &opts.shade)
+            };
             let d = point_to_cyl(world_to_cam.transform_point(p)).map_or(f32::NAN, |(_, _, d)| d as f32);
             ([albedo[0] * e[0], albedo[1] * e[1], albedo[2] * e[2]], d, moving)
         }
     };
-    let mut rgb = linear.map(|v| linear_to_srgb(v as f32));
+    let linear = linear.map(|v| v as f32);
+    let mut rgb = linear.map(linear_to_srgb);
     if opts.noise > 0.0 {
         for (c, v) in rgb.iter_mut().enumerate() {
             let key = [opts.seed, opts.frame, u64::from(y), u64::from(x), c as u64];
@@ -147,5 +190,188 @@ fn shade_pixel(
             *v = (*v + (n * opts.noise * 6f64.sqrt()) as f32).clamp(0.0, 1.0);
         }
     }
-    Pixel { rgb, depth, moving }
+    Pixel { rgb, linear, depth, moving }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::ProjectionKind;
+    use crate::rng::Rng;
+    use crate::synth::light::Lighting;
+    use crate::synth::material::Material;
+    use crate::synth::primitive::{Primitive, Shape, YawBox};
+    use crate::synth::scene::Scene;
+    use crate::synth::texture::TextureLibrary;
+    use crate::synth::trimesh::{MeshMaterial, TriMesh, Triangle};
+    use crate::synth::world::{World, WorldKind};
+    use glam::DVec2;
+    use std::sync::Arc;
+
+    /// A world of `statics` on a grey floor plane, lit by a fixed sun.
+    fn world(statics: Vec<Primitive>, meshes: Vec<Arc<TriMesh>>) -> World {
+        let mut light = Lighting::random(&mut Rng::new(4));
+        light.sun = DVec3::new(0.5, -1.0, 0.3).normalize();
+        World {
+            kind: WorldKind::Indoor,
+            extent: [-10.0, -10.0, 10.0, 10.0],
+            statics,
+            movers: Vec::new(),
+            materials: vec![
+                Material::Plain { color: [0.5; 3], noise: 0.0, salt: 0 },
+                Material::Model { tint: [1.0; 3] },
+            ],
+            meshes,
+            textures: Arc::new(TextureLibrary::default()),
+            ground: Ground::Plane { material: 0 },
+            light,
+            walks: Vec::new(),
+            max_height: 4.0,
+            cell: 1.0,
+            seed: 0,
+        }
+    }
+
+    /// A closed box room `[x0, x1] × [0, height] × [z0, z1]` of 0.2 m slabs (floor = the plane).
+    fn box_room(x0: f64, x1: f64, z0: f64, z1: f64, height: f64) -> Vec<Primitive> {
+        let t = 0.2;
+        let slab = |a: DVec3, b: DVec3| Primitive { shape: Shape::Box(YawBox::from_corners(a, b)), material: 0, object: 1 };
+        vec![
+            slab(DVec3::new(x0 - t, -height - t, z0 - t), DVec3::new(x0, 0.0, z1 + t)),
+            slab(DVec3::new(x1, -height - t, z0 - t), DVec3::new(x1 + t, 0.0, z1 + t)),
+            slab(DVec3::new(x0, -height - t, z0 - t), DVec3::new(x1, 0.0, z0)),
+            slab(DVec3::new(x0, -height - t, z1), DVec3::new(x1, 0.0, z1 + t)),
+            slab(DVec3::new(x0, -height - t, z0), DVec3::new(x1, -height, z1)),
+        ]
+    }
+
+    fn opts() -> RenderOptions {
+        RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() }
+    }
+
+    fn cameras() -> [PanoCamera; 2] {
+        [
+            PanoCamera::new(ProjectionKind::Equirect, 128, 64).unwrap(),
+            PanoCamera::new(ProjectionKind::Cylinder { h_max: 2.0 }, 128, 64).unwrap(),
+        ]
+    }
+
+    /// Axis distance of the first hit of a ray from `o` along unit `dir` inside the room
+    /// (floor `Y = 0`, ceiling `Y = −height`).
+    fn box_truth(o: DVec3, dir: DVec3, x: (f64, f64), z: (f64, f64), height: f64) -> f64 {
+        let mut t = f64::INFINITY;
+        for (oa, da, lo, hi) in [(o.x, dir.x, x.0, x.1), (o.z, dir.z, z.0, z.1), (o.y, dir.y, -height, 0.0)] {
+            if da > 0.0 {
+                t = t.min((hi - oa) / da);
+            } else if da < 0.0 {
+                t = t.min((lo - oa) / da);
+            }
+        }
+        (dir * t).truncate_y().length()
+    }
+
+    trait Horizontal {
+        fn truncate_y(self) -> DVec2;
+    }
+    impl Horizontal for DVec3 {
+        fn truncate_y(self) -> DVec2 {
+            DVec2::new(self.x, self.z)
+        }
+    }
+
+    #[test]
+    fn depth_is_exact_in_a_box_room_for_both_projections() {
+        let (x, z, height) = ((-2.0, 3.5), (-1.5, 4.0), 2.7);
+        let scene = Scene::new(world(box_room(x.0, x.1, z.0, z.1, height), Vec::new()));
+        let o = DVec3::new(0.7, -1.55, 0.4);
+        let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, o);
+        for cam in cameras() {
+            let f = render(&scene.at(0.0), &cam, &pose, &opts());
+            let (w, h) = cam.size();
+            let mut worst: f64 = 0.0;
+            for yy in 0..h {
+                for xx in 0..w {
+                    let dir = pose.transform_vector(cam.direction(f64::from(xx), f64::from(yy)));
+                    let truth = box_truth(o, dir, x, z, height);
+                    let d = f64::from(f.depth.data[(yy * w + xx) as usize]);
+                    worst = worst.max((d - truth).abs() / truth);
+                }
+            }
+            // f32 storage: 6e-8 relative; the rest is rounding of the ray casts.
+            assert!(worst < 1e-6, "{:?}: worst relative error {worst}", cam.kind());
+        }
+    }
+
+    #[test]
+    fn depth_is_exact_on_a_floor_plane_and_the_sky_is_nan() {
+        let scene = Scene::new(World { max_height: 0.0, ..world(Vec::new(), Vec::new()) });
+        let cam_h = 1.6;
+        let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, DVec3::new(0.0, -cam_h, 0.0));
+        let cam = PanoCamera::new(ProjectionKind::Equirect, 64, 32).unwrap();
+        let f = render(&scene.at(0.0), &cam, &pose, &opts());
+        for y in 0..32u32 {
+            let dir = cam.direction(0.0, f64::from(y));
+            let d = f.depth.data[(y * 64) as usize];
+            if dir.y > 0.0 {
+                // Axis distance of the floor point: cam_h / tan φ.
+                let truth = cam_h * dir.truncate_y().length() / dir.y;
+                assert!((f64::from(d) - truth).abs() / truth < 1e-6, "row {y}: {d} vs {truth}");
+            } else {
+                assert!(d.is_nan(), "row {y} is sky");
+            }
+        }
+    }
+
+    #[test]
+    fn depth_is_exact_in_a_cylindrical_room_of_triangles() {
+        // A 2048-sided prism of radius 3 m, 3 m high: its flat faces are within
+        // R(1 − cos(π/2048)) = 3.5 µm of the circle.
+        let (n, r, height) = (2048, 3.0, 3.0);
+        let mut tris = Vec::new();
+        for k in 0..n {
+            let (a0, a1) = (k as f64 / n as f64 * std::f64::consts::TAU, (k + 1) as f64 / n as f64 * std::f64::consts::TAU);
+            let p = |a: f64, y: f64| DVec3::new(r * a.sin(), y, r * a.cos());
+            let uv = [DVec2::ZERO; 3];
+            tris.push(Triangle { p: [p(a0, 0.0), p(a1, 0.0), p(a1, -height)], uv, material: 0 });
+            tris.push(Triangle { p: [p(a0, 0.0), p(a1, -height), p(a0, -height)], uv, material: 0 });
+        }
+        let mesh = Arc::new(TriMesh::new(tris, vec![MeshMaterial { color: [0.6; 3], texture: None }]));
+        let inst = crate::synth::primitive::MeshInstance::new(0, &mesh, DVec3::ONE, 0.0, DVec3::ZERO, DVec3::ZERO);
+        let prims = vec![Primitive { shape: Shape::Mesh(inst), material: 1, object: 1 }];
+        let scene = Scene::new(world(prims, vec![mesh]));
+        let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, DVec3::new(0.0, -1.5, 0.0));
+        let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max: 0.45 }, 256, 64).unwrap();
+        let f = render(&scene.at(0.0), &cam, &pose, &opts());
+        // Every column looks exactly along an edge shared by two triangles: no pinholes.
+        for &d in &f.depth.data {
+            assert!((f64::from(d) - r).abs() < 1e-5, "{d}");
+        }
+        // The wall is lit: nothing reads as black (the mesh surface's normal faces the camera).
+        assert!(f.linear.iter().all(|&v| v > 0.01));
+    }
+
+    #[test]
+    fn static_radiance_does_not_depend_on_the_camera() {
+        let mut prims = box_room(-3.0, 3.0, -3.0, 3.0, 2.6);
+        prims.push(Primitive {
+            shape: Shape::Box(YawBox::from_corners(DVec3::new(0.5, -0.8, 0.5), DVec3::new(1.4, 0.0, 1.2))),
+            material: 0,
+            object: 2,
+        });
+        let scene = Scene::new(world(prims, Vec::new()));
+        let cam = PanoCamera::new(ProjectionKind::Equirect, 64, 32).unwrap();
+        let o = DVec3::new(-0.5, -1.5, -0.8);
+        // A quarter turn moves every column by exactly W/4: the same rays, the same points.
+        let a = render(&scene.at(0.0), &cam, &Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, o), &opts());
+        let b = render(&scene.at(3.0), &cam, &Pose::from_yaw_pitch_roll(std::f64::consts::FRAC_PI_2, 0.0, 0.0, o), &opts());
+        for y in 0..32 {
+            for x in 0..64 {
+                let xb = (x + 64 - 16) % 64;
+                for c in 0..3 {
+                    let (va, vb) = (a.linear[(y * 64 + x) * 3 + c], b.linear[(y * 64 + xb) * 3 + c]);
+                    assert!((va - vb).abs() <= 1e-5 * va.abs().max(1e-3), "({x}, {y}): {va} vs {vb}");
+                }
+            }
+        }
+    }
 }

@@ -1,22 +1,23 @@
-//! A town ready for ray tracing: the static primitives in a grid, and snapshots at a time `t`
+//! A world ready for ray tracing: the static primitives in a grid, and snapshots at a time `t`
 //! that add the moving actors in a second grid of the same layout.
 
 use super::grid::{CellLists, GridLayout};
 use super::primitive::{Primitive, Ray};
-use super::town::Town;
+use super::world::{Ground, World};
 
-/// Grid cell side (m): about a car's length, so a cell holds a handful of primitives while a
-/// ray along a 300 m street crosses fewer than a hundred cells.
+/// Town grid cell side (m): about a car's length, so a cell holds a handful of primitives while
+/// a ray along a 300 m street crosses fewer than a hundred cells. Worlds choose their own
+/// ([`World::cell`]).
 pub const CELL: f64 = 4.0;
-/// Rays start this far from the camera (m) so a camera touching a surface does not see it
-/// from inside.
-const T_MIN: f64 = 0.05;
+/// Camera rays start this far from the camera (m) so a camera touching a surface does not see
+/// it from inside.
+pub const T_MIN: f64 = 0.05;
 
-/// A town with its acceleration grid.
+/// A world with its acceleration grid.
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// The town.
-    pub town: Town,
+    /// The world.
+    pub world: World,
     layout: GridLayout,
     statics: CellLists,
 }
@@ -24,14 +25,14 @@ pub struct Scene {
 /// What a ray hit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Target<'a> {
-    /// The ground plane `Y = 0`.
+    /// The ground ([`World::ground`]).
     Ground,
     /// A primitive; `moving` for parts of moving actors.
     Primitive {
         /// The primitive.
         prim: &'a Primitive,
-        /// Which face (see [`crate::synth::primitive::Shape::surface`]).
-        face: u8,
+        /// Which face or mesh triangle (see [`crate::synth::primitive::Shape::surface`]).
+        face: u32,
         /// True for moving actors.
         moving: bool,
     },
@@ -56,14 +57,14 @@ pub struct Snapshot<'a> {
 }
 
 impl Scene {
-    /// Builds the grid over the town.
-    pub fn new(town: Town) -> Self {
-        let layout = GridLayout::covering(town.extent, CELL);
+    /// Builds the grid over the world.
+    pub fn new(world: World) -> Self {
+        let layout = GridLayout::covering(world.extent, world.cell);
         let statics = CellLists::build(
             &layout,
-            town.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
+            world.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
         );
-        Self { town, layout, statics }
+        Self { world, layout, statics }
     }
 
     /// The scene with the moving actors placed at time `t` (s).
@@ -75,7 +76,7 @@ impl Scene {
     /// past its end are shown), e.g. those in a drive's way ([`super::clearance`]).
     pub fn at_without(&self, t: f64, hidden: &[bool]) -> Snapshot<'_> {
         let mut movers = Vec::new();
-        for (i, a) in self.town.movers.iter().enumerate() {
+        for (i, a) in self.world.movers.iter().enumerate() {
             if !hidden.get(i).copied().unwrap_or(false) {
                 a.place(t, &mut movers);
             }
@@ -89,24 +90,53 @@ impl Scene {
 }
 
 impl<'a> Snapshot<'a> {
-    /// The nearest hit along `ray` (origin above the ground), or `None` for the sky.
+    /// The nearest hit along a camera ray (origin above the ground), or `None` for the sky.
     pub fn trace(&'a self, ray: &Ray) -> Option<Hit<'a>> {
-        let town = &self.scene.town;
-        let t_ground = if ray.dir.y > 0.0 { -ray.origin.y / ray.dir.y } else { f64::INFINITY };
+        self.trace_between(ray, T_MIN, f64::INFINITY)
+    }
+
+    /// The nearest hit with `t ∈ (t_min, t_max)`.
+    pub fn trace_between(&'a self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit<'a>> {
+        let world = &self.scene.world;
+        let t_ground = match &world.ground {
+            Ground::Terrain(terrain) => {
+                // The march is the costly part: bound it by the primitives' hit first.
+                let mut best = self.nearest_primitive(ray, t_min, t_max);
+                let limit = best.map_or(t_max.min(self.exit(ray)), |h| h.t);
+                if let Some(t) = terrain.intersect(ray, t_min, limit) {
+                    best = Some(Hit { t, target: Target::Ground });
+                }
+                return best;
+            }
+            _ if ray.dir.y > 0.0 => -ray.origin.y / ray.dir.y,
+            _ => f64::INFINITY,
+        };
+        let ground = (t_ground > t_min && t_ground < t_max).then_some(Hit { t: t_ground, target: Target::Ground });
+        let limit = t_max.min(t_ground);
+        self.nearest_primitive(ray, t_min, limit).or(ground)
+    }
+
+    /// Ray parameter where the ray climbs above everything (∞ when it does not climb).
+    fn exit(&self, ray: &Ray) -> f64 {
+        let top = -(self.scene.world.max_height + 0.5);
+        if ray.dir.y < 0.0 { ((top - ray.origin.y) / ray.dir.y).max(0.0) } else { f64::INFINITY }
+    }
+
+    /// The nearest static or moving primitive hit with `t ∈ (t_min, t_max)`.
+    fn nearest_primitive(&'a self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit<'a>> {
+        let world = &self.scene.world;
         // Above the tallest object nothing but sky: leave the walk once the ray climbs past it.
-        let top = -(town.max_height + 0.5);
-        let t_top = if ray.dir.y < 0.0 { (top - ray.origin.y) / ray.dir.y } else { f64::INFINITY };
-        let t_end = t_ground.min(t_top.max(T_MIN));
+        let t_end = t_max.min(self.exit(ray).max(t_min));
         let mut best: Option<Hit<'a>> = None;
         let mut best_t = t_end;
-        self.scene.layout.walk(ray, T_MIN, t_end, |cell, t_exit| {
+        self.scene.layout.walk(ray, t_min, t_end, |cell, t_exit| {
             for (list, prims, moving) in [
-                (self.scene.statics.cell(cell), &town.statics, false),
+                (self.scene.statics.cell(cell), &world.statics, false),
                 (self.mover_lists.cell(cell), &self.movers, true),
             ] {
                 for &i in list {
                     let prim = &prims[i as usize];
-                    if let Some((t, face)) = prim.shape.intersect(ray, T_MIN, best_t) {
+                    if let Some((t, face)) = prim.shape.intersect(ray, t_min, best_t, &world.meshes) {
                         best_t = t;
                         best = Some(Hit { t, target: Target::Primitive { prim, face, moving } });
                     }
@@ -114,21 +144,27 @@ impl<'a> Snapshot<'a> {
             }
             best_t <= t_exit
         });
-        best.or_else(|| t_ground.is_finite().then_some(Hit { t: t_ground, target: Target::Ground }))
+        best
+    }
+
+    /// True when anything (ground included) lies along `ray` for `t ∈ (t_min, t_max)`: a
+    /// shadow ray's test.
+    pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        self.trace_between(ray, t_min, t_max).is_some()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::town::TownConfig;
+    use crate::synth::town::{TownConfig, generate};
     use glam::DVec3;
 
     #[test]
     fn grid_trace_matches_brute_force() {
-        let scene = Scene::new(Town::generate(&TownConfig::default(), 3));
+        let scene = Scene::new(generate(&TownConfig::default(), 3));
         let snap = scene.at(1.0);
-        let street = &scene.town.streets;
+        let street = scene.world.streets().unwrap();
         let origin = DVec3::new(street.xs[1] + 1.75, -1.6, street.zs[1] + 10.0);
         for k in 0..400 {
             let a = k as f64 * 0.157;
@@ -136,8 +172,8 @@ mod tests {
             let ray = Ray::new(origin, dir);
             let fast = snap.trace(&ray).map(|h| h.t);
             let mut slow: Option<f64> = None;
-            for p in scene.town.statics.iter().chain(&snap.movers) {
-                if let Some((t, _)) = p.shape.intersect(&ray, T_MIN, slow.unwrap_or(f64::INFINITY)) {
+            for p in scene.world.statics.iter().chain(&snap.movers) {
+                if let Some((t, _)) = p.shape.intersect(&ray, T_MIN, slow.unwrap_or(f64::INFINITY), &[]) {
                     slow = Some(t);
                 }
             }
@@ -156,14 +192,14 @@ mod tests {
 
     #[test]
     fn hidden_movers_are_not_placed() {
-        let scene = Scene::new(Town::generate(&TownConfig::default(), 3));
-        let n = scene.town.movers.len();
+        let scene = Scene::new(generate(&TownConfig::default(), 3));
+        let n = scene.world.movers.len();
         assert!(n >= 2);
         let all = scene.at(1.0).movers.len();
         let mut hidden = vec![false; n];
         hidden[0] = true;
         let mut first = Vec::new();
-        scene.town.movers[0].place(1.0, &mut first);
+        scene.world.movers[0].place(1.0, &mut first);
         assert_eq!(scene.at_without(1.0, &hidden).movers.len(), all - first.len());
         assert_eq!(scene.at_without(1.0, &vec![true; n]).movers.len(), 0);
         // A short mask shows the rest.

@@ -23,7 +23,11 @@ use super::primitive::{Ellipsoid, Footprint, Primitive, Shape, VCylinder, YawBox
 use crate::rng::Rng;
 use super::road::{LANE_WIDTH, RoadStyle};
 use super::route::{Route, StreetGrid};
+use super::scene::CELL;
+use super::texture::TextureLibrary;
+use super::world::{Ground, World, WorldKind};
 use glam::{DVec2, DVec3};
+use std::sync::Arc;
 
 /// Parameters of town generation (lengths in metres). `Default` gives a town about
 /// 300 m × 300 m with four streets each way.
@@ -87,29 +91,6 @@ impl Default for TownConfig {
             standers: 12,
         }
     }
-}
-
-/// A generated town.
-#[derive(Debug, Clone)]
-pub struct Town {
-    /// Street centrelines.
-    pub streets: StreetGrid,
-    /// `[x_min, z_min, x_max, z_max]` of the town (m); the origin is its south-west corner.
-    pub extent: Footprint,
-    /// Everything that never moves.
-    pub statics: Vec<Primitive>,
-    /// Moving cars and people.
-    pub movers: Vec<Actor>,
-    /// Material table indexed by [`Primitive::material`].
-    pub materials: Vec<Material>,
-    /// Ground colours.
-    pub road: RoadStyle,
-    /// Sun and sky.
-    pub light: Lighting,
-    /// Tallest point (m above the ground).
-    pub max_height: f64,
-    /// The seed it was made from.
-    pub seed: u64,
 }
 
 /// Per-town colour choices.
@@ -380,9 +361,10 @@ impl Builder<'_> {
     }
 }
 
-impl Town {
-    /// Generates the town for `seed`.
-    pub fn generate(cfg: &TownConfig, seed: u64) -> Self {
+/// Generates the town for `seed`: a [`World`] of kind [`WorldKind::Town`] on
+/// [`Ground::Streets`], lit by a random sun and sky, without photo textures.
+pub fn generate(cfg: &TownConfig, seed: u64) -> World {
+    {
         let mut rng = Rng::derive(seed, 0);
         let palette = Palette::random(&mut rng);
         let light = Lighting::random(&mut Rng::derive(seed, 1));
@@ -446,15 +428,19 @@ impl Town {
         }
         b.parked_cars(&streets, width, depth);
         b.traffic(&streets, width, depth);
-        Town {
-            streets,
+        World {
+            kind: WorldKind::Town,
             extent: [0.0, 0.0, width, depth],
             statics: b.statics,
             movers: b.movers,
             materials: b.materials,
-            road,
+            meshes: Vec::new(),
+            textures: Arc::new(TextureLibrary::default()),
+            ground: Ground::Streets { grid: streets, road },
             light,
+            walks: Vec::new(),
             max_height: b.max_height,
+            cell: CELL,
             seed,
         }
     }
@@ -544,9 +530,9 @@ mod tests {
     #[test]
     fn towns_differ_by_seed_and_repeat_for_a_seed() {
         let cfg = TownConfig::default();
-        let a = Town::generate(&cfg, 1);
-        let b = Town::generate(&cfg, 1);
-        let c = Town::generate(&cfg, 2);
+        let a = generate(&cfg, 1);
+        let b = generate(&cfg, 1);
+        let c = generate(&cfg, 2);
         assert_eq!(a.statics, b.statics);
         assert_ne!(a.statics.len(), 0);
         assert!(a.statics != c.statics);
@@ -557,7 +543,7 @@ mod tests {
     #[test]
     fn parked_cars_stay_out_of_the_driving_lanes() {
         let cfg = TownConfig { moving_cars: 0, walkers: 0, standers: 0, ..TownConfig::default() };
-        let t = Town::generate(&cfg, 5);
+        let t = generate(&cfg, 5);
         let mut cars = 0;
         for p in &t.statics {
             if let (Shape::Box(bx), Material::CarBody { .. }) = (&p.shape, &t.materials[usize::from(p.material)]) {
@@ -565,7 +551,7 @@ mod tests {
                 let fp = Shape::Box(*bx).footprint();
                 let north_south = fp[3] - fp[1] > fp[2] - fp[0];
                 let (c, streets) =
-                    if north_south { (bx.centre.x, &t.streets.xs) } else { (bx.centre.z, &t.streets.zs) };
+                    if north_south { (bx.centre.x, &t.streets().unwrap().xs) } else { (bx.centre.z, &t.streets().unwrap().zs) };
                 let off = streets.iter().map(|s| (c - s).abs()).fold(f64::INFINITY, f64::min);
                 assert!(off - 0.9 >= LANE_WIDTH - 1e-9, "car at {off} m from the centre line");
             }

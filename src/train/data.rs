@@ -86,9 +86,15 @@ struct ManifestView {
 
 #[derive(Debug, Clone, Deserialize)]
 struct CameraView {
+    #[serde(default = "cylinder_model")]
+    model: String,
     width: u32,
     height: u32,
     h_max: f64,
+}
+
+fn cylinder_model() -> String {
+    "cylinder".into()
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -151,6 +157,15 @@ impl Dataset {
                 path: mpath.clone(),
                 message: e.to_string(),
             })?;
+        if m.camera.model != "cylinder" {
+            return Err(DataError::Manifest {
+                path: mpath,
+                message: format!(
+                    "its frames are {}, and the network trains on cylinders: make the dataset with --projection cylinder (and --h-max)",
+                    m.camera.model
+                ),
+            });
+        }
         let crop = m
             .crops
             .iter()

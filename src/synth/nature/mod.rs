@@ -1,0 +1,716 @@
+//! Nature worlds: parks, forest paths and gardens on uneven ground, walked through by a
+//! hand-held camera.
+//!
+//! # Styles
+//! Each seed draws one [`NatureStyle`] (weights [`NatureConfig::styles`]):
+//! * **Park** — a lawn on gently rolling ground (slopes under 0.12), a gravel loop path 2–3 m
+//!   wide with one to three spurs, mature trees standing alone or in small groups, bush groups,
+//!   benches and lamp posts along the loop, often a pond (a hollow with a flat water surface,
+//!   stones on its bank, sometimes a fence), sometimes a hedge, and a few people walking on
+//!   the lawns.
+//! * **Forest** — dense trees 3.5–6 m apart on hilly ground (slopes under 0.22), one or two
+//!   winding earth trails 1–1.6 m wide, undergrowth of bushes and ferns, rocks, fallen logs
+//!   and stumps.
+//! * **Garden** — a hedged or fenced garden on a terraced hillside: a gravel main path straight
+//!   up the slope that turns into stone steps where the bank is steep, gravel paths along the
+//!   flat terraces, flower beds along the paths, a low stone wall with a gap for the steps, a
+//!   shed, small fruit trees, a bench, and a meadow with trees outside.
+//!
+//! Every world is ringed by a belt of dense woodland ([`NatureConfig::belt`] wide) with bushes
+//! beneath, so no ray from the walkable area sees the flat ground run to the horizon: the
+//! skyline is the belt's crowns, and the sky above them.
+//!
+//! # Plants (as generated)
+//! * Broadleaf trees (oak, lime, beech, maple shapes): a trunk, a thinner upper trunk, two or
+//!   three limbs forking into the crown, a few bare branches under it, and a crown of five to
+//!   eight overlapping leaf clumps. In parks and gardens mature trees are 8–20 m tall with trunk
+//!   diameters 0.3–1 m, clear trunks 2.5–5 m and crowns 0.55–0.8 of their height wide; in forests
+//!   15–28 m with trunks 0.3–0.6 m, clear to half their height, crowns a third as wide.
+//!   Fruit trees in gardens are 4–7 m.
+//! * Spruces: 12–30 m in forests (6–16 m elsewhere), trunks 0.25–0.6 m, six to twelve tiers of
+//!   shrinking flattened clumps from 0.05–0.3 of the height (higher in forests, where dead
+//!   branches stick out below), base radius a fifth of the height.
+//! * Pines: 14–28 m, a grey-brown lower trunk and an orange upper one, a flat crown of three to
+//!   five clumps in the top third.
+//! * Birches: 8–18 m, slender white trunks (0.2–0.4 m) with a dark foot, a narrow crown of
+//!   upright clumps in light green.
+//! * Bushes 0.6–2.5 m (groups of three to six clumps), ferns 0.3–0.8 m, flower clumps on beds.
+//!
+//! Species shares per style: parks 65 % broadleaf, 15 % spruce, 20 % birch; forests draw one of
+//! four mixes (spruce 70 %, mixed, pine 60 %, beech 80 %); gardens mostly fruit trees and one or
+//! two ornamental conifers. About one world in six is autumnal: broadleaf crowns turn yellow to
+//! orange and the lawn browner.
+//!
+//! When [`Assets`] hold tree, bush or bench models, [`NatureConfig::model_share`] of those
+//! objects are models instead (scaled to the drawn height); grass, gravel, bark, stone and
+//! foliage photo textures replace the procedural materials of the ground, paths, trunks, walls
+//! and hedges. Empty assets give fully procedural worlds.
+//!
+//! # Walking paths
+//! [`World::walks`] run along the middle of the laid paths, a point every 2 m on the ground.
+//! Every object is checked against them as it is placed: anything reaching into 0.6–2.4 m
+//! above the path's ground (a margin around the 1.0–2.0 m band [`WALK_CLEARANCE`] speaks of:
+//! a camera 1.9 m up sees 0.3 m around it, and the ground varies between path points) must keep
+//! [`WALK_CLEARANCE`] plus 5 cm away, and nothing standing on the ground may stand on a path.
+//! Objects that fail are not placed (a hedge then has its gap where the path crosses). A last
+//! pass re-measures every walk and removes any object still too near. The terrain's gradient
+//! bound is kept under 0.24, so every path's slope is under 0.25 as well; walks are still
+//! split where a measured slope would exceed it. [`path_clearance`] measures a walk.
+//!
+//! # Ground
+//! One [`Terrain`] per world: Gaussian hills and hollows plus gentle undulations, with a
+//! gradient bound (its Lipschitz constant) under 0.24, which keeps the tracer's march short.
+//! The terrain carries a single material (grass, meadow or forest floor); paths are slabs a
+//! few centimetres thick laid in segments that follow the ground, shorter where it is steeper
+//! so no segment stands more than 3–4 cm proud of the next (steps are taller on purpose).
+
+mod geom;
+mod plants;
+mod props;
+mod styles;
+
+use super::actor::Actor;
+use super::assets::{Assets, SurfaceClass};
+use super::light::Lighting;
+use super::material::{Material, Rgb};
+use super::primitive::{Primitive, Shape};
+use super::terrain::Terrain;
+use super::trimesh::TriMesh;
+use super::world::{Ground, WALK_CLEARANCE, WalkPath, World, WorldKind};
+use crate::rng::Rng;
+use geom::{Discs, Plan, Seg, SegmentIndex, y_range};
+use glam::{DVec2, DVec3};
+use std::sync::Arc;
+
+/// Grid cell of nature worlds (m): trees stand 4–15 m apart and crowns are 2–8 m wide, so a
+/// 2 m cell holds a handful of clumps while a ray across the 200 m area crosses about a
+/// hundred cells.
+pub const NATURE_CELL: f64 = 2.0;
+
+/// Height band above a path's ground (m) kept clear while placing: [`WALK_CLEARANCE`]'s band
+/// 1.0–2.0 m widened by 0.4 m, for a camera at 1.1–1.9 m that must see nothing within 0.3 m,
+/// and for the ground between path points.
+const BAND: (f64, f64) = (0.6, 2.4);
+/// Extra margin over [`WALK_CLEARANCE`] while placing (m), so rounding never decides.
+const MARGIN: f64 = 0.05;
+/// Spacing of walk points (m).
+const WALK_STEP: f64 = 2.0;
+/// Steepest slope a walk may have (rise over run): [`World::walks`]'s contract.
+const MAX_WALK_SLOPE: f64 = 0.25;
+/// Shortest walk kept (m): a few seconds of video at walking pace.
+const MIN_WALK: f64 = 12.0;
+
+/// The kinds of nature world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NatureStyle {
+    /// Lawns, trees, a gravel loop, benches, a pond.
+    Park,
+    /// Dense trees, undergrowth and a winding earth trail.
+    Forest,
+    /// Hedges, flower beds, steps and a shed on a terraced slope.
+    Garden,
+}
+
+impl NatureStyle {
+    /// Every style, in [`NatureConfig::styles`] order.
+    pub const ALL: [NatureStyle; 3] = [NatureStyle::Park, NatureStyle::Forest, NatureStyle::Garden];
+}
+
+/// Parameters of nature worlds (lengths in metres). `Default` gives worlds about 200 m
+/// across, a third of each style.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NatureConfig {
+    /// Relative weights of park, forest and garden.
+    pub styles: [f64; 3],
+    /// Range of the side of the square world, belt included.
+    pub size: (f64, f64),
+    /// Width of the woodland belt along the world's edge.
+    pub belt: f64,
+    /// Multiplies the number of trees (1 = the densities of the module docs).
+    pub tree_density: f64,
+    /// People walking on park lawns.
+    pub walkers: usize,
+    /// Share of trees, bushes and benches that are 3D models when the assets have some.
+    pub model_share: f64,
+    /// Chance of an autumn palette.
+    pub autumn: f64,
+}
+
+impl Default for NatureConfig {
+    fn default() -> Self {
+        Self {
+            styles: [1.0, 1.0, 1.0],
+            size: (170.0, 220.0),
+            belt: 20.0,
+            tree_density: 1.0,
+            walkers: 4,
+            model_share: 0.35,
+            autumn: 0.17,
+        }
+    }
+}
+
+/// The style `generate(cfg, seed, _)` builds.
+pub fn style_of(cfg: &NatureConfig, seed: u64) -> NatureStyle {
+    let mut rng = Rng::derive(seed, 0);
+    let total: f64 = cfg.styles.iter().map(|w| w.max(0.0)).sum();
+    if total <= 0.0 {
+        return NatureStyle::Park;
+    }
+    let mut u = rng.range(0.0, total);
+    for (style, w) in NatureStyle::ALL.into_iter().zip(cfg.styles) {
+        u -= w.max(0.0);
+        if u < 0.0 {
+            return style;
+        }
+    }
+    NatureStyle::Garden
+}
+
+/// Generates the nature world for `seed`: a [`World`] of kind [`WorldKind::Nature`] on
+/// [`Ground::Terrain`] with at least one walk, dressed with `assets` where they fit.
+pub fn generate(cfg: &NatureConfig, seed: u64, assets: &Assets) -> World {
+    styles::build(cfg, seed, assets, style_of(cfg, seed))
+}
+
+/// Least horizontal distance (m) from the walk `path` to the plan of any static primitive
+/// that reaches into the band 1.0–2.0 m above the path's ground: yawed boxes as rectangles,
+/// cylinders as circles, ellipsoids as the circle of their larger horizontal semi-axis, meshes
+/// as their bounds. A segment's band spans the bands at its two ends. ∞ when nothing reaches
+/// the band.
+pub fn path_clearance(world: &World, path: &WalkPath) -> f64 {
+    let mut index = SegmentIndex::new(8.0);
+    index.push_polyline(path, 0.0);
+    clearance(&world.statics, &index, (1.0, 2.0)).0
+}
+
+/// Least distance from the segments of `index` to the primitives reaching into `band`, and
+/// the objects nearer than [`WALK_CLEARANCE`] + [`MARGIN`].
+fn clearance(statics: &[Primitive], index: &SegmentIndex, band: (f64, f64)) -> (f64, Vec<u32>) {
+    // Nearby segments first (exact below REACH), everything else only if nothing was near.
+    const REACH: f64 = 6.0;
+    let mut best = f64::INFINITY;
+    let mut near = Vec::new();
+    let mut measure = |p: &Primitive, segs: &mut dyn FnMut(&mut dyn FnMut(&Seg))| {
+        let (top, bottom) = y_range(&p.shape);
+        let plan = Plan::of(&p.shape);
+        let mut d = f64::INFINITY;
+        segs(&mut |s: &Seg| {
+            if s.band_overlaps(top, bottom, band.0, band.1) {
+                d = d.min(plan.distance_to_segment(s.a, s.b));
+            }
+        });
+        if d < WALK_CLEARANCE + MARGIN {
+            near.push(p.object);
+        }
+        best = best.min(d);
+    };
+    for p in statics {
+        let (lo, hi) = Plan::of(&p.shape).bounds();
+        measure(p, &mut |f| index.near(lo, hi, REACH, |s| f(s)));
+    }
+    if best >= REACH {
+        for p in statics {
+            measure(p, &mut |f| index.segments().iter().for_each(|s| f(s)));
+        }
+    }
+    near.sort_unstable();
+    near.dedup();
+    (best, near)
+}
+
+/// Colours of one world.
+struct Palette {
+    ground: Rgb,
+    broadleaf: Vec<Rgb>,
+    conifer: Vec<Rgb>,
+    birch: Vec<Rgb>,
+    bush: Vec<Rgb>,
+    flowers: Vec<Rgb>,
+    clothes: Vec<Rgb>,
+}
+
+fn jitter(rng: &mut Rng, c: Rgb, amount: f64) -> Rgb {
+    let s = 1.0 + rng.range(-amount, amount);
+    [c[0] * s * rng.range(0.92, 1.08), c[1] * s * rng.range(0.92, 1.08), c[2] * s * rng.range(0.92, 1.08)]
+}
+
+impl Palette {
+    fn random(rng: &mut Rng, style: NatureStyle, autumn: bool) -> Self {
+        let many = |rng: &mut Rng, bases: &[Rgb], n: usize, amount: f64| -> Vec<Rgb> {
+            (0..n).map(|_| {
+                let c = *rng.pick(bases);
+                jitter(rng, c, amount)
+            }).collect()
+        };
+        let ground = match style {
+            // Leaf litter and moss.
+            NatureStyle::Forest => {
+                if rng.chance(0.5) { [0.11, 0.085, 0.05] } else { [0.08, 0.09, 0.04] }
+            }
+            _ if autumn => [0.12, 0.14, 0.05],
+            // Mown lawn to dry summer meadow.
+            _ => crate::synth::pattern::mix([0.07, 0.17, 0.035], [0.16, 0.18, 0.06], rng.range(0.0, 0.6)),
+        };
+        let summer: [Rgb; 4] = [[0.06, 0.16, 0.04], [0.09, 0.2, 0.05], [0.05, 0.12, 0.035], [0.11, 0.19, 0.04]];
+        let fall: [Rgb; 5] =
+            [[0.42, 0.22, 0.03], [0.5, 0.36, 0.05], [0.3, 0.1, 0.02], [0.12, 0.17, 0.04], [0.38, 0.3, 0.05]];
+        Self {
+            ground: jitter(rng, ground, 0.15),
+            broadleaf: if autumn { many(rng, &fall, 8, 0.15) } else { many(rng, &summer, 8, 0.2) },
+            conifer: many(rng, &[[0.025, 0.065, 0.035], [0.035, 0.08, 0.03], [0.03, 0.06, 0.045]], 5, 0.2),
+            birch: if autumn {
+                many(rng, &[[0.45, 0.38, 0.06], [0.3, 0.3, 0.05]], 4, 0.15)
+            } else {
+                many(rng, &[[0.13, 0.25, 0.05], [0.16, 0.26, 0.06]], 4, 0.15)
+            },
+            bush: many(rng, &[[0.05, 0.13, 0.035], [0.08, 0.16, 0.04], [0.04, 0.1, 0.04]], 6, 0.2),
+            flowers: many(
+                rng,
+                &[
+                    [0.65, 0.04, 0.05],
+                    [0.75, 0.55, 0.04],
+                    [0.35, 0.1, 0.5],
+                    [0.78, 0.76, 0.72],
+                    [0.75, 0.3, 0.4],
+                    [0.8, 0.3, 0.03],
+                    [0.15, 0.2, 0.6],
+                ],
+                10,
+                0.1,
+            ),
+            clothes: (0..6).map(|_| [rng.range(0.02, 0.5), rng.range(0.02, 0.5), rng.range(0.02, 0.5)]).collect(),
+        }
+    }
+}
+
+/// Shared materials of one world (indices into the material table).
+#[derive(Default)]
+struct Mats {
+    broadleaf: Vec<u16>,
+    conifer: Vec<u16>,
+    birch: Vec<u16>,
+    bush: Vec<u16>,
+    flowers: Vec<u16>,
+    fern: u16,
+    bark: u16,
+    conifer_bark: u16,
+    pine_upper: u16,
+    birch_bark: u16,
+    birch_foot: u16,
+    twig: u16,
+    rock: Vec<u16>,
+    gravel: u16,
+    earth: u16,
+    stone: u16,
+    wood: u16,
+    log: u16,
+    metal: u16,
+    lantern: u16,
+    water: u16,
+    soil: u16,
+    fence: u16,
+    hedge: u16,
+    shed: u16,
+    roof: u16,
+    door: u16,
+    glass: u16,
+    skin: u16,
+    model: Vec<u16>,
+}
+
+/// Generation state.
+struct Builder<'a> {
+    cfg: &'a NatureConfig,
+    assets: &'a Assets,
+    style: NatureStyle,
+    seed: u64,
+    rng: Rng,
+    terrain: Terrain,
+    palette: Palette,
+    mats: Mats,
+    statics: Vec<Primitive>,
+    movers: Vec<Actor>,
+    materials: Vec<Material>,
+    meshes: Vec<Arc<TriMesh>>,
+    next_object: u32,
+    walks: Vec<WalkPath>,
+    /// Walk segments (half width 0) and laid path segments (with their half widths).
+    walk_index: SegmentIndex,
+    path_index: SegmentIndex,
+    discs: Discs,
+    /// `[x_min, z_min, x_max, z_max]` of the world.
+    extent: [f64; 4],
+    /// The walkable area inside the belt.
+    inner: [f64; 4],
+}
+
+impl<'a> Builder<'a> {
+    fn new(cfg: &'a NatureConfig, assets: &'a Assets, style: NatureStyle, seed: u64, side: f64) -> Self {
+        let mut rng = Rng::derive(seed, 1);
+        let autumn = style != NatureStyle::Garden && rng.chance(cfg.autumn);
+        let palette = Palette::random(&mut rng, style, autumn);
+        let belt = cfg.belt.clamp(5.0, side * 0.3);
+        let mut b = Self {
+            cfg,
+            assets,
+            style,
+            seed,
+            rng: Rng::derive(seed, 2),
+            terrain: Terrain::new(DVec2::ZERO, Vec::new(), Vec::new(), 0),
+            palette,
+            mats: Mats::default(),
+            statics: Vec::new(),
+            movers: Vec::new(),
+            materials: Vec::new(),
+            meshes: Vec::new(),
+            next_object: 0,
+            walks: Vec::new(),
+            walk_index: SegmentIndex::new(8.0),
+            path_index: SegmentIndex::new(8.0),
+            discs: Discs::new(4.0),
+            extent: [0.0, 0.0, side, side],
+            inner: [belt, belt, side - belt, side - belt],
+        };
+        b.make_materials();
+        b
+    }
+
+    fn material(&mut self, m: Material) -> u16 {
+        self.materials.push(m);
+        (self.materials.len() - 1) as u16
+    }
+
+    /// A photo material of `class` if the assets have one (chosen by `rng`), else `fallback`.
+    fn photo_or(&mut self, class: SurfaceClass, tint: Rgb, fallback: Material) -> Material {
+        let photos = self.assets.photos_of(class);
+        if photos.is_empty() {
+            return fallback;
+        }
+        let p = *self.rng.pick(&photos);
+        Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint, noise: 0.25, salt: self.rng.next_u64() }
+    }
+
+    fn make_materials(&mut self) {
+        let p = &self.palette;
+        let (broad, conifer, birch, bush, flowers) =
+            (p.broadleaf.clone(), p.conifer.clone(), p.birch.clone(), p.bush.clone(), p.flowers.clone());
+        let ground = p.ground;
+        for (list, colours) in [(0, broad), (1, conifer), (2, birch), (3, bush), (4, flowers)] {
+            for c in colours {
+                let salt = self.rng.next_u64();
+                let m = self.material(Material::Foliage { color: c, salt });
+                match list {
+                    0 => self.mats.broadleaf.push(m),
+                    1 => self.mats.conifer.push(m),
+                    2 => self.mats.birch.push(m),
+                    3 => self.mats.bush.push(m),
+                    _ => self.mats.flowers.push(m),
+                }
+            }
+        }
+        let salt = self.rng.next_u64();
+        let ground_mat = match self.style {
+            NatureStyle::Forest => Material::Plain { color: ground, noise: 0.45, salt },
+            // The blotchy leaf pattern reads as uneven lawn at a walker's distance.
+            _ => Material::Foliage { color: ground, salt },
+        };
+        let ground_mat = if self.style == NatureStyle::Forest {
+            ground_mat
+        } else {
+            self.photo_or(SurfaceClass::Grass, [1.0; 3], ground_mat)
+        };
+        let g = self.material(ground_mat);
+        self.terrain.material = g;
+        let fern = jitter(&mut self.rng, [0.09, 0.2, 0.04], 0.15);
+        let salt = self.rng.next_u64();
+        self.mats.fern = self.material(Material::Foliage { color: fern, salt });
+        let bark = jitter(&mut self.rng, [0.1, 0.075, 0.05], 0.2);
+        let bark_m = self.photo_or(SurfaceClass::Bark, [1.0; 3], Material::Bark { color: bark });
+        self.mats.bark = self.material(bark_m);
+        self.mats.conifer_bark = self.material(Material::Bark { color: [0.09, 0.06, 0.045] });
+        self.mats.pine_upper = self.material(Material::Bark { color: [0.3, 0.13, 0.05] });
+        self.mats.birch_bark = self.material(Material::Bark { color: [0.62, 0.6, 0.55] });
+        self.mats.birch_foot = self.material(Material::Bark { color: [0.12, 0.11, 0.1] });
+        self.mats.twig = self.material(Material::Bark { color: [0.09, 0.08, 0.07] });
+        for c in [[0.3, 0.29, 0.27], [0.22, 0.22, 0.2], [0.2, 0.22, 0.14]] {
+            let c = jitter(&mut self.rng, c, 0.15);
+            let salt = self.rng.next_u64();
+            let m = self.material(Material::Plain { color: c, noise: 0.35, salt });
+            self.mats.rock.push(m);
+        }
+        let gravel = jitter(&mut self.rng, [0.36, 0.32, 0.26], 0.12);
+        let salt = self.rng.next_u64();
+        let gravel_m = self.photo_or(SurfaceClass::Gravel, [1.0; 3], Material::Plain { color: gravel, noise: 0.3, salt });
+        self.mats.gravel = self.material(gravel_m);
+        let earth = jitter(&mut self.rng, [0.16, 0.11, 0.065], 0.12);
+        let salt = self.rng.next_u64();
+        self.mats.earth = self.material(Material::Plain { color: earth, noise: 0.35, salt });
+        let stone = jitter(&mut self.rng, [0.42, 0.39, 0.34], 0.12);
+        let salt = self.rng.next_u64();
+        let stone_m = self.photo_or(SurfaceClass::Stone, [1.0; 3], Material::Plain { color: stone, noise: 0.3, salt });
+        self.mats.stone = self.material(stone_m);
+        let wood = jitter(&mut self.rng, [0.28, 0.16, 0.08], 0.2);
+        let salt = self.rng.next_u64();
+        self.mats.wood = self.material(Material::Plain { color: wood, noise: 0.2, salt });
+        let salt = self.rng.next_u64();
+        self.mats.log = self.material(Material::Plain { color: [0.11, 0.08, 0.05], noise: 0.4, salt });
+        self.mats.metal = self.material(Material::Plain { color: [0.04, 0.05, 0.045], noise: 0.1, salt: 3 });
+        self.mats.lantern = self.material(Material::Plain { color: [0.7, 0.68, 0.6], noise: 0.0, salt: 0 });
+        self.mats.water = self.material(Material::Plain { color: [0.02, 0.045, 0.045], noise: 0.15, salt: 9 });
+        self.mats.soil = self.material(Material::Plain { color: [0.08, 0.05, 0.03], noise: 0.3, salt: 10 });
+        let fence = jitter(&mut self.rng, [0.45, 0.4, 0.33], 0.3);
+        self.mats.fence = self.material(Material::Fence { color: fence });
+        let hedge = jitter(&mut self.rng, [0.04, 0.11, 0.03], 0.15);
+        let salt = self.rng.next_u64();
+        let hedge_m = self.photo_or(SurfaceClass::Foliage, [1.0; 3], Material::Foliage { color: hedge, salt });
+        self.mats.hedge = self.material(hedge_m);
+        let shed = *self.rng.pick(&[[0.3, 0.18, 0.09], [0.12, 0.2, 0.12], [0.35, 0.36, 0.34], [0.15, 0.2, 0.28]]);
+        let shed = jitter(&mut self.rng, shed, 0.15);
+        let salt = self.rng.next_u64();
+        self.mats.shed = self.material(Material::Plain { color: shed, noise: 0.15, salt });
+        self.mats.roof = self.material(Material::Plain { color: [0.05, 0.05, 0.055], noise: 0.2, salt: 11 });
+        self.mats.door = self.material(Material::Plain { color: scale3(shed, 0.6), noise: 0.1, salt: 12 });
+        self.mats.glass = self.material(Material::Plain { color: [0.03, 0.04, 0.05], noise: 0.05, salt: 13 });
+        self.mats.skin = self.material(Material::Plain { color: [0.45, 0.3, 0.22], noise: 0.1, salt: 5 });
+        for _ in 0..3 {
+            let t = jitter(&mut self.rng, [1.0, 1.0, 1.0], 0.1);
+            let m = self.material(Material::Model { tint: t });
+            self.mats.model.push(m);
+        }
+    }
+
+    /// Ground height at `(x, z)`.
+    fn h(&self, x: f64, z: f64) -> f64 {
+        self.terrain.height(x, z)
+    }
+
+    /// Lowest and highest ground over a disc of radius `r` about `c` (centre and 8 rim points).
+    fn h_range(&self, c: DVec2, r: f64) -> (f64, f64) {
+        let mut lo = self.h(c.x, c.y);
+        let mut hi = lo;
+        for k in 0..8 {
+            let a = f64::from(k) * std::f64::consts::FRAC_PI_4;
+            let h = self.h(c.x + r * a.cos(), c.y + r * a.sin());
+            lo = lo.min(h);
+            hi = hi.max(h);
+        }
+        (lo, hi)
+    }
+
+    /// Lowest and highest ground over a yawed rectangle (corners, edge middles and centre).
+    fn h_range_rect(&self, c: DVec2, half: DVec2, yaw: f64) -> (f64, f64) {
+        let (s, co) = yaw.sin_cos();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in -1..=1 {
+            for j in -1..=1 {
+                let (lx, lz) = (f64::from(i) * half.x, f64::from(j) * half.y);
+                // Box frame → world, as YawBox::to_world.
+                let p = c + DVec2::new(co * lx + s * lz, -s * lx + co * lz);
+                let h = self.h(p.x, p.y);
+                lo = lo.min(h);
+                hi = hi.max(h);
+            }
+        }
+        (lo, hi)
+    }
+
+    fn inside(&self, p: DVec2, margin: f64) -> bool {
+        let r = self.inner;
+        p.x >= r[0] + margin && p.x <= r[2] - margin && p.y >= r[1] + margin && p.y <= r[3] - margin
+    }
+
+    fn in_world(&self, p: DVec2, margin: f64) -> bool {
+        let r = self.extent;
+        p.x >= r[0] + margin && p.x <= r[2] - margin && p.y >= r[1] + margin && p.y <= r[3] - margin
+    }
+
+    /// Distance from `p` to the nearest laid path's edge (negative on it), up to `reach`.
+    fn path_gap(&self, p: DVec2, reach: f64) -> f64 {
+        let mut d = reach;
+        self.path_index.near(p, p, reach, |s| d = d.min(geom::point_segment(p, s.a, s.b) - s.half_width));
+        d
+    }
+
+    /// Adds the parts as one object when they keep clear of the walks and (for parts standing
+    /// on the ground) off the laid paths; returns whether they were added.
+    fn commit(&mut self, parts: &[(Shape, u16)]) -> bool {
+        if !parts.iter().all(|(s, _)| self.clear_of_paths(s)) {
+            return false;
+        }
+        self.next_object += 1;
+        for &(shape, material) in parts {
+            self.statics.push(Primitive { shape, material, object: self.next_object });
+        }
+        true
+    }
+
+    /// Adds parts without the path test (the path slabs themselves).
+    fn commit_unchecked(&mut self, parts: &[(Shape, u16)]) {
+        self.next_object += 1;
+        for &(shape, material) in parts {
+            self.statics.push(Primitive { shape, material, object: self.next_object });
+        }
+    }
+
+    fn clear_of_paths(&self, shape: &Shape) -> bool {
+        let plan = Plan::of(shape);
+        let (top, bottom) = y_range(shape);
+        let (lo, hi) = plan.bounds();
+        let mut ok = true;
+        self.walk_index.near(lo, hi, WALK_CLEARANCE + MARGIN, |s| {
+            if ok
+                && s.band_overlaps(top, bottom, BAND.0, BAND.1)
+                && plan.distance_to_segment(s.a, s.b) < WALK_CLEARANCE + MARGIN
+            {
+                ok = false;
+            }
+        });
+        if !ok {
+            return false;
+        }
+        // Standing on the ground: its bottom within 0.3 m of the ground under its middle.
+        let c = (lo + hi) * 0.5;
+        if bottom > -self.h(c.x, c.y) - 0.3 {
+            self.path_index.near(lo, hi, 4.0, |s| {
+                if ok && plan.distance_to_segment(s.a, s.b) < s.half_width + 0.1 {
+                    ok = false;
+                }
+            });
+        }
+        ok
+    }
+
+    /// Index of `mesh` in the world's mesh table (added once).
+    fn mesh_index(&mut self, mesh: &Arc<TriMesh>) -> u32 {
+        if let Some(i) = self.meshes.iter().position(|m| Arc::ptr_eq(m, mesh)) {
+            return i as u32;
+        }
+        self.meshes.push(mesh.clone());
+        (self.meshes.len() - 1) as u32
+    }
+
+    /// Registers a laid path (for keeping objects off it) along the dense polyline `line`.
+    fn register_path(&mut self, line: &[DVec2], half_width: f64) {
+        for w in line.windows(2) {
+            self.path_index.push(Seg { a: w[0], b: w[1], y_min: 0.0, y_max: 0.0, half_width });
+        }
+    }
+
+    /// Adds walks along the polyline `line`: points every [`WALK_STEP`] on the ground, split
+    /// where the slope would exceed [`MAX_WALK_SLOPE`]; pieces under [`MIN_WALK`] are dropped.
+    fn add_walk(&mut self, line: &[DVec2]) {
+        let pts = resample(line, WALK_STEP);
+        let mut piece: Vec<DVec3> = Vec::new();
+        let mut pieces = Vec::new();
+        for &p in &pts {
+            let q = DVec3::new(p.x, -self.h(p.x, p.y), p.y);
+            if let Some(&last) = piece.last()
+                && !self.walkable(last, q)
+            {
+                pieces.push(std::mem::take(&mut piece));
+            }
+            piece.push(q);
+        }
+        pieces.push(piece);
+        for piece in pieces {
+            let len: f64 = piece.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+            if piece.len() >= 2 && len >= MIN_WALK {
+                self.walk_index.push_polyline(&piece, 0.0);
+                self.walks.push(piece);
+            }
+        }
+    }
+
+    /// Slope between two walk points, and the terrain's along the way, under the limit.
+    fn walkable(&self, a: DVec3, b: DVec3) -> bool {
+        let run = DVec2::new(b.x - a.x, b.z - a.z);
+        let len = run.length();
+        if len <= 0.0 {
+            return true;
+        }
+        let dir = run / len;
+        (0..=4).all(|k| {
+            let p = DVec2::new(a.x, a.z) + run * (f64::from(k) / 4.0);
+            self.terrain.gradient(p.x, p.y).dot(dir).abs() < MAX_WALK_SLOPE
+        }) && (b.y - a.y).abs() / len < MAX_WALK_SLOPE
+    }
+
+    /// Removes every object still too near a walk (none, unless a check above missed one).
+    fn enforce_clearance(&mut self) {
+        let (_, near) = clearance(&self.statics, &self.walk_index, BAND);
+        if !near.is_empty() {
+            self.statics.retain(|p| near.binary_search(&p.object).is_err());
+        }
+    }
+
+    fn finish(mut self, light: Lighting) -> World {
+        self.enforce_clearance();
+        let mut max_height = self.statics.iter().map(|p| -p.shape.top_y()).fold(0.0, f64::max);
+        // Terrain peaks over the world and a margin around it (the belt hides what is beyond).
+        let e = self.extent;
+        let mut x = e[0] - 40.0;
+        while x <= e[2] + 40.0 {
+            let mut z = e[1] - 40.0;
+            while z <= e[3] + 40.0 {
+                max_height = max_height.max(self.h(x, z));
+                z += 4.0;
+            }
+            x += 4.0;
+        }
+        for hill in &self.terrain.hills {
+            max_height = max_height.max(self.h(hill.centre.x, hill.centre.y));
+        }
+        for a in &self.movers {
+            let mut parts = Vec::new();
+            a.place(0.0, &mut parts);
+            for p in parts {
+                max_height = max_height.max(-p.shape.top_y());
+            }
+        }
+        World {
+            kind: WorldKind::Nature,
+            extent: self.extent,
+            statics: self.statics,
+            movers: self.movers,
+            materials: self.materials,
+            meshes: self.meshes,
+            textures: self.assets.textures.clone(),
+            ground: Ground::Terrain(self.terrain),
+            light,
+            walks: self.walks,
+            max_height: max_height + 0.2,
+            cell: NATURE_CELL,
+            seed: self.seed,
+        }
+    }
+}
+
+fn scale3(c: Rgb, s: f64) -> Rgb {
+    [c[0] * s, c[1] * s, c[2] * s]
+}
+
+/// Points along the polyline every `step` (m) of arc length, with its last point.
+fn resample(line: &[DVec2], step: f64) -> Vec<DVec2> {
+    let mut out = Vec::new();
+    let Some(&first) = line.first() else { return out };
+    out.push(first);
+    let mut carry = 0.0;
+    for w in line.windows(2) {
+        let len = w[0].distance(w[1]);
+        let mut s = step - carry;
+        while s <= len {
+            out.push(w[0].lerp(w[1], s / len));
+            s += step;
+        }
+        carry = len - (s - step);
+    }
+    let last = *line.last().expect("non-empty");
+    if out.last().is_none_or(|p| p.distance(last) > 0.25 * step) {
+        out.push(last);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;
