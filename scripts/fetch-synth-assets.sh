@@ -11,18 +11,23 @@
 #       where each file came from and under which licence.
 #
 # Idempotent: a library or the texture folder already extracted is left alone, and .deb files
-# already in DIR/debs or /var/tmp/sh3d are not downloaded again. Needs dpkg, unzip and, for the
-# download, apt-get (run as root on a fresh Debian machine; it runs `apt-get update` when the
-# first download attempt fails).
+# already in DIR/debs or $SH3D_DEB_CACHE (default /var/tmp/sh3d) are not downloaded again;
+# downloaded ones go to DIR/debs and are deleted once everything is extracted. Needs dpkg,
+# unzip and, for the download, apt-get (run as root on a fresh Debian machine; it runs
+# `apt-get update` when the first download attempt fails).
 set -euo pipefail
 
 DIR="${1:-data/synth-assets}"
 FURNITURE_DEB_NAME=sweethome3d-furniture
 APP_DEB_NAME=sweethome3d
-CACHE=/var/tmp/sh3d
+# Where .deb files downloaded earlier may be (also searched: DIR/debs).
+CACHE="${SH3D_DEB_CACHE:-/var/tmp/sh3d}"
 
 for tool in dpkg unzip; do
-    command -v "$tool" >/dev/null || { echo "fetch-synth-assets: '$tool' is missing (apt-get install $tool)" >&2; exit 1; }
+    if ! command -v "$tool" >/dev/null; then
+        echo "fetch-synth-assets: '$tool' is missing (apt-get install $tool)" >&2
+        exit 1
+    fi
 done
 
 mkdir -p "$DIR/debs" "$DIR/furniture" "$DIR/textures/sh3d"
@@ -113,14 +118,19 @@ the licence of its source; models licensed CC-BY need attribution of their creat
 `creator#N` lines of each `PluginFurnitureCatalog.properties`, and BlendSwap's per-model
 `BLENDSWAP_LICENSE.txt`) in anything published with images rendered from them.
 
-| Folder | Source | Licence |
-|---|---|---|
-| `furniture/BlendSwap-CC-0/` | Debian package `sweethome3d-furniture` 1.8 (BlendSwap models collected by Emmanuel Puybaret / eTeks) | CC0 1.0 |
-| `furniture/BlendSwap-CC-BY/` | Debian package `sweethome3d-furniture` 1.8 (BlendSwap contributors) | CC-BY-3.0 |
-| `furniture/KatorLegaz/` | Debian package `sweethome3d-furniture` 1.8 (Andrew Kator & Jennifer Legaz) | CC-BY-3.0-US |
-| `furniture/Reallusion/` | Debian package `sweethome3d-furniture` 1.8 (Reallusion) | CC-BY-3.0-US |
-| `furniture/Scopia/` | Debian package `sweethome3d-furniture` 1.8 (Scopia Visual Interfaces Systems) | CC-BY-3.0 |
-| `textures/sh3d/` | `com/eteks/sweethome3d/io/resources/textures/` of `sweethome3d.jar`, Debian package `sweethome3d` 7.0.2 (Emmanuel Puybaret / eTeks) | GPL-2+ (Debian copyright; the catalogue itself says "GNU GPL / CC-BY 3.0") |
+- `furniture/BlendSwap-CC-0/`: BlendSwap models collected by Emmanuel Puybaret / eTeks,
+  from Debian package `sweethome3d-furniture` 1.8. Licence: CC0 1.0.
+- `furniture/BlendSwap-CC-BY/`: the BlendSwap contributors, from `sweethome3d-furniture` 1.8.
+  Licence: CC-BY-3.0.
+- `furniture/KatorLegaz/`: Andrew Kator & Jennifer Legaz, from `sweethome3d-furniture` 1.8.
+  Licence: CC-BY-3.0-US.
+- `furniture/Reallusion/`: Reallusion, from `sweethome3d-furniture` 1.8. Licence: CC-BY-3.0-US.
+- `furniture/Scopia/`: Scopia Visual Interfaces Systems, from `sweethome3d-furniture` 1.8.
+  Licence: CC-BY-3.0.
+- `textures/sh3d/`: `com/eteks/sweethome3d/io/resources/textures/*.jpg` and
+  `DefaultTexturesCatalog.properties` of `sweethome3d.jar`, Debian package `sweethome3d` 7.0.2
+  (Emmanuel Puybaret / eTeks). Licence: GPL-2+ (Debian's copyright file; the catalogue itself
+  says "GNU GPL / CC-BY 3.0").
 
 The Debian copyright files are copied beside them (`furniture/COPYRIGHT.debian`,
 `textures/sh3d/COPYRIGHT.debian`).
@@ -130,4 +140,10 @@ CC0 Poly Haven HDRIs already in the repository (`assets/samples/*.exr`, from the
 `@pmndrs/assets` 1.7.0); nothing is fetched for them.
 EOF
 echo "wrote $DIR/SOURCES.md"
+# Everything is extracted, so packages this script downloaded are no longer needed.
+if ls "$DIR"/debs/*.deb >/dev/null 2>&1; then
+    rm -f "$DIR"/debs/*.deb
+    echo "removed the downloaded .deb files"
+fi
+rmdir "$DIR/debs" 2>/dev/null || true
 echo "done: $DIR ($(du -sh "$DIR" | cut -f1))"

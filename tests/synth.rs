@@ -63,7 +63,7 @@ fn depth(path: &Path) -> DepthMap {
 #[test]
 fn same_seed_gives_identical_files_on_any_thread_count_and_another_seed_does_not() {
     let tmp = tempfile::tempdir().unwrap();
-    let flags = ["--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x32", "--fov", "360,100", "--noise", "0.02"];
+    let flags = ["--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x32", "--fov", "360,100", "--noise", "0.02", "--camera-fx", "none"];
     let run = |name: &str, seed: &str, threads: Option<usize>| {
         let dir = tmp.path().join(name);
         let mut f = flags.to_vec();

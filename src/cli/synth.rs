@@ -35,7 +35,8 @@ pub struct SynthArgs {
     /// Master seed: the same seed and flags give byte-identical files.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Standard deviation of additive sensor noise on sRGB values in [0, 1] (0 = none).
+    /// Standard deviation of additive sensor noise on sRGB values in [0, 1] (0 = none); only
+    /// with --camera-fx none (camera looks have their own noise).
     #[arg(long, default_value_t = 0.0)]
     pub noise: f64,
     /// tan of the half vertical field of view of the cylinder (1 = ±45°, 2 = ±63°).
@@ -49,6 +50,11 @@ pub struct SynthArgs {
     /// unshadowed Lambertian shading (datasets made before version 2, e.g. the default model's).
     #[arg(long, default_value = "full", value_parser = ["full", "flat"])]
     pub shading: String,
+    /// Camera looks: `random` gives each drive its own exposure, white balance, tone curve,
+    /// vignetting, sensor noise, blur and JPEG compression (recorded in the manifest); `none`
+    /// encodes radiance as plain sRGB (datasets before version 2; needed for --noise).
+    #[arg(long, default_value = "random", value_parser = ["random", "none"])]
+    pub camera_fx: String,
     /// Ambient-occlusion rays per pixel with --shading full.
     #[arg(long, default_value_t = ShadeOptions::default().ao_rays)]
     pub ao_rays: u32,
@@ -93,6 +99,7 @@ pub fn run(args: SynthArgs) -> Result<()> {
         val_fraction: args.val_fraction,
         worlds: args.worlds,
         equirect: args.projection == "equirect",
+        looks: args.camera_fx == "random",
         shade: if args.shading == "flat" {
             ShadeOptions::FLAT
         } else {

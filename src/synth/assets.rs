@@ -7,6 +7,7 @@
 //! (Sweet Home 3D's furniture and textures, CC0 panoramas); see README for their licences.
 
 use super::furniture::{FurnitureError, FurnitureLibrary};
+use super::photos::{PhotoError, PhotoTextures, crops_from_panorama};
 use super::texture::TextureLibrary;
 use super::trimesh::TriMesh;
 use glam::DVec3;
@@ -14,29 +15,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// What a photo texture shows, so a generator knows where it fits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum SurfaceClass {
-    /// Wooden floors, floor tiles, carpet.
-    Floor,
-    /// Plaster, roughcast, wallpaper, wall tiles.
-    Wall,
-    /// Brick walls.
-    Brick,
-    /// Stone walls.
-    Stone,
-    /// Paving stones, cobbles, concrete.
-    Paving,
-    /// Grass and meadow.
-    Grass,
-    /// Gravel, pebbles, bare earth.
-    Gravel,
-    /// Leaves, hedges.
-    Foliage,
-    /// Bark.
-    Bark,
-    /// A crop of a real photograph of any content (from the CC0 panoramas).
-    Photo,
-}
+pub use super::photos::SurfaceClass;
 
 /// A photo texture with its real-world size.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,7 +24,7 @@ pub struct PhotoTexture {
     pub texture: u32,
     /// What it shows.
     pub class: SurfaceClass,
-    /// Metres one repeat of the texture covers.
+    /// Metres one repeat of the texture covers (the mean of its two sides).
     pub repeat: f64,
 }
 
@@ -103,29 +82,80 @@ pub enum AssetsError {
     /// The furniture could not be read.
     #[error(transparent)]
     Furniture(#[from] FurnitureError),
+    /// The photo textures could not be read.
+    #[error(transparent)]
+    Photos(#[from] PhotoError),
+    /// A CC0 panorama for photo crops could not be read.
+    #[error("{}: cannot read panorama for photo crops: {reason}", path.display())]
+    Panorama {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        reason: String,
+    },
 }
 
-/// Loads the models under `dir` (made by `scripts/fetch-synth-assets.sh DIR`).
-pub fn load(dir: &Path) -> Result<Assets, AssetsError> {
+/// Crops taken from each bundled CC0 panorama (`assets/samples/*.exr`): squares of its ground
+/// and horizon bands, real photographs for facades, ground and foliage. Eight per panorama give
+/// a few dozen distinct photos without repeating their content.
+const CROPS_PER_PANORAMA: usize = 8;
+/// Metres one panorama crop covers on a surface: about what a 512-pixel-high band of a real
+/// photo shows of a wall or the ground a few metres away.
+const CROP_REPEAT: f64 = 2.0;
+
+/// Loads the models and photo textures under `dir` (made by `scripts/fetch-synth-assets.sh
+/// DIR`), plus crops of the bundled CC0 panoramas in `samples` (skipped when it is `None`).
+pub fn load_from(dir: &Path, samples: Option<&Path>) -> Result<Assets, AssetsError> {
     if !dir.is_dir() {
         return Err(AssetsError::Missing(dir.to_owned()));
     }
     let mut textures = TextureLibrary::default();
+    let mut photos: Vec<PhotoTexture> = PhotoTextures::load(dir, &mut textures)?
+        .list()
+        .into_iter()
+        .filter(|(_, class, _)| *class != SurfaceClass::Sky)
+        .map(|(texture, class, (u, v))| PhotoTexture { texture, class, repeat: 0.5 * (u + v) })
+        .collect();
+    if let Some(samples) = samples {
+        let mut files: Vec<_> = std::fs::read_dir(samples)
+            .map_err(|e| AssetsError::Panorama { path: samples.to_owned(), reason: e.to_string() })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "exr") && !p.to_string_lossy().contains("depth"))
+            .collect();
+        files.sort();
+        for (i, path) in files.iter().enumerate() {
+            let pano = crate::pano::read_panorama(path, &crate::pano::ReadOptions::default())
+                .map_err(|e| AssetsError::Panorama { path: path.clone(), reason: e.to_string() })?;
+            let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+            let rgb8 = image::DynamicImage::ImageRgb32F(pano.image).to_rgb8();
+            for t in crops_from_panorama(&name, &rgb8, CROPS_PER_PANORAMA, i as u64) {
+                photos.push(PhotoTexture { texture: textures.push(t), class: SurfaceClass::Photo, repeat: CROP_REPEAT });
+            }
+        }
+    }
     let furniture = FurnitureLibrary::load(dir, &mut textures)?;
     let models = furniture
         .items
         .into_iter()
         .map(|item| {
-            let (lo, hi) = item.mesh.bounds();
+            // The catalogue's size: the mesh was scaled to it (its bounds can be smaller where
+            // glass was dropped).
+            let e = &item.entry;
             Model {
+                size: DVec3::new(e.width_m, e.height_m, e.depth_m),
                 name: item.entry.name,
                 class: item.class,
                 mesh: item.mesh,
-                size: hi - lo,
                 elevation: item.entry.elevation_m,
                 licence: super::furniture::licence_of(&item.entry.library).unwrap_or("unknown"),
             }
         })
         .collect();
-    Ok(Assets { textures: Arc::new(textures), photos: Vec::new(), models })
+    Ok(Assets { textures: Arc::new(textures), photos, models })
+}
+
+/// [`load_from`] with the panoramas bundled in `assets/samples` of this source tree.
+pub fn load(dir: &Path) -> Result<Assets, AssetsError> {
+    let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples");
+    load_from(dir, samples.is_dir().then_some(samples.as_path()))
 }

@@ -35,7 +35,10 @@
 use super::clearance::{CLEARANCE, movers_in_the_way};
 use super::crop::Crop;
 use super::drive::{DriveConfig, DriveSample, Rig, simulate};
+use super::effects::{self, CameraLook};
 use super::assets::Assets;
+use super::indoor::{self, IndoorConfig};
+use super::nature::{self, NatureConfig};
 use super::manifest::{
     CameraInfo, CropInfo, DriveInfo, FORMAT, KindList, MANIFEST_FILE, Manifest, ShadingInfo, SplitCounts, SplitInfo,
     TownInfo, VERSION,
@@ -101,6 +104,10 @@ pub struct DatasetConfig {
     pub stop_duration: (f64, f64),
     /// Town generation parameters.
     pub town: TownConfig,
+    /// Indoor generation parameters.
+    pub indoor: IndoorConfig,
+    /// Nature generation parameters.
+    pub nature: NatureConfig,
     /// World kinds to mix (each gets `towns` worlds, its last one held out).
     pub worlds: Vec<WorldKind>,
     /// Render equirectangular frames (whole sphere, `width = 2·height`) instead of the
@@ -108,6 +115,9 @@ pub struct DatasetConfig {
     pub equirect: bool,
     /// Shadows and ambient occlusion ([`ShadeOptions::FLAT`] reproduces version-1 frames).
     pub shade: ShadeOptions,
+    /// Give each drive a random camera look ([`CameraLook::random`]: exposure, white balance,
+    /// tone curve, vignetting, sensor noise, blur, JPEG); off reproduces version-1 frames.
+    pub looks: bool,
 }
 
 impl Default for DatasetConfig {
@@ -129,9 +139,12 @@ impl Default for DatasetConfig {
             stop_probability: 0.3,
             stop_duration: (2.0, 6.0),
             town: TownConfig::default(),
+            indoor: IndoorConfig::default(),
+            nature: NatureConfig::default(),
             worlds: vec![WorldKind::Town],
             equirect: false,
             shade: ShadeOptions::default(),
+            looks: true,
         }
     }
 }
@@ -233,6 +246,12 @@ impl DatasetConfig {
         if !(self.noise.is_finite() && (0.0..=1.0).contains(&self.noise)) {
             return bad(format!("noise {} must lie in [0, 1]", self.noise));
         }
+        if self.noise > 0.0 && self.looks {
+            return bad(format!(
+                "noise {} is added to plainly encoded frames; with camera looks on, each drive's look brings its own sensor noise (turn the looks off to use it)",
+                self.noise
+            ));
+        }
         if !(self.min_step.is_finite() && self.min_step >= 0.0) {
             return bad(format!("minimum step {} m must be ≥ 0", self.min_step));
         }
@@ -319,8 +338,11 @@ pub fn write_dataset(
 /// The world `k` of `kind`.
 pub fn generate_world(cfg: &DatasetConfig, kind: WorldKind, k: usize, assets: &Assets) -> World {
     let seed = cfg.world_seed(kind, k);
-    let _ = assets; // WIP-INTEGRATION: indoor and nature generators land with their modules.
-    generate_town(&cfg.town, seed)
+    match kind {
+        WorldKind::Town => generate_town(&cfg.town, seed),
+        WorldKind::Indoor => indoor::generate(&cfg.indoor, seed, assets),
+        WorldKind::Nature => nature::generate(&cfg.nature, seed, assets),
+    }
 }
 
 /// The camera samples of drive `d` (seed `seed`) of `scene`'s world of `kind`: its rig
@@ -399,7 +421,8 @@ pub fn write_dataset_with(
                     )));
                 }
                 let hidden = movers_in_the_way(&scene.world, &samples, cfg.clearance);
-                let writer = DriveWriter { scene: &scene, hidden: &hidden, camera: &camera, crops: &crops, cfg };
+                let look = cfg.looks.then(|| CameraLook::random(&mut Rng::derive(seed, 12)));
+                let writer = DriveWriter { scene: &scene, hidden: &hidden, camera: &camera, crops: &crops, cfg, look };
                 writer.write(&samples, seed, &out.join(&dir), force, progress)?;
                 frames += samples.len();
                 let targets = moving_targets(&samples, cfg.min_step);
@@ -419,6 +442,7 @@ pub fn write_dataset_with(
                     samples: targets.len(),
                     hidden_movers: hidden.iter().filter(|&&h| h).count(),
                     sun: Some([sun.x, sun.y, sun.z]),
+                    look,
                 });
             }
             towns.push(TownInfo { name: world_name, kind, role: role.into(), seed: cfg.world_seed(kind, k), drives });
@@ -505,6 +529,8 @@ struct DriveWriter<'a> {
     camera: &'a PanoCamera,
     crops: &'a [Crop],
     cfg: &'a DatasetConfig,
+    /// The drive's camera look, if any.
+    look: Option<CameraLook>,
 }
 
 impl DriveWriter<'_> {
@@ -528,25 +554,34 @@ impl DriveWriter<'_> {
             let opts = RenderOptions { noise: self.cfg.noise, seed, frame: i as u64, shade: self.cfg.shade };
             let (frame, written) = rayon::join(
                 || render(&self.scene.at_without(s.time, self.hidden), self.camera, &s.pose, &opts),
-                || pending.take().map_or(Ok(()), |(k, f)| write_frame(&f, self.crops, dir, k, force)),
+                || pending.take().map_or(Ok(()), |(k, f)| self.write_frame(&f, seed, dir, k, force)),
             );
             written?;
             progress();
             pending = Some((i, frame));
         }
         if let Some((k, f)) = pending {
-            write_frame(&f, self.crops, dir, k, force)?;
+            self.write_frame(&f, seed, dir, k, force)?;
         }
         let poses: Vec<StampedPose> = samples.iter().map(|s| StampedPose { time: s.time, pose: s.pose }).collect();
         write_tum(&dir.join("poses.txt"), &poses, force)?;
         Ok(())
     }
+
+    /// Writes frame `i`'s colour (through the drive's camera look, if any), depth and moving
+    /// mask for every crop.
+    fn write_frame(&self, frame: &Frame, seed: u64, dir: &Path, i: usize, force: bool) -> Result<(), SynthError> {
+        let rgb8 = match &self.look {
+            Some(look) => effects::apply(look, frame.width, frame.height, &frame.linear, seed, i as u64),
+            None => frame.to_rgb8(),
+        };
+        write_frame(frame, &rgb8, self.crops, dir, i, force)
+    }
 }
 
-/// Writes one frame's colour, depth and moving mask for every crop.
-fn write_frame(frame: &Frame, crops: &[Crop], dir: &Path, i: usize, force: bool) -> Result<(), SynthError> {
+/// Writes one frame's colour `rgb8`, depth and moving mask for every crop.
+fn write_frame(frame: &Frame, rgb8: &image::RgbImage, crops: &[Crop], dir: &Path, i: usize, force: bool) -> Result<(), SynthError> {
     let name = frame_name(i);
-    let rgb8 = frame.to_rgb8();
     let mask: Vec<u8> = frame.moving.iter().map(|&m| if m { 255 } else { 0 }).collect();
     for c in crops {
         let sub = dir.join(c.dir_name());

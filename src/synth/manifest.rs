@@ -170,6 +170,9 @@ pub struct DriveInfo {
     /// Unit vector towards the sun (world frame) for this drive (absent before version 2).
     #[serde(default)]
     pub sun: Option<[f64; 3]>,
+    /// The camera look its frames went through (absent: plain sRGB encoding).
+    #[serde(default)]
+    pub look: Option<super::effects::CameraLook>,
 }
 
 /// Sample lists.

@@ -58,6 +58,10 @@ pub enum SurfaceClass {
     Foliage,
     /// Skies (backdrops).
     Sky,
+    /// Bark (none of Sweet Home 3D's; generators ask for it and fall back to procedural bark).
+    Bark,
+    /// A crop of a real photograph of any content ([`crops_from_panorama`]).
+    Photo,
 }
 
 /// Sweet Home 3D's textures by file stem: class and `(u, v)` size in metres, as its catalogue
@@ -398,5 +402,39 @@ mod tests {
         assert_eq!(crops, crops_from_panorama("test", &pano, 4, 7), "deterministic");
         assert_ne!(crops, crops_from_panorama("test", &pano, 4, 8));
         assert!(crops_from_panorama("tiny", &image::RgbImage::new(4, 4), 3, 1).is_empty());
+    }
+
+    #[test]
+    fn crops_of_a_bundled_cc0_panorama() {
+        // The way a generator gets crops: read the HDR panorama, tone-map it (read_panorama
+        // does), take its 8-bit sRGB image.
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/forest.exr");
+        let pano = crate::pano::read_panorama(&path, &crate::pano::ReadOptions::default()).unwrap();
+        let rgb = crate::pano::srgb8(&pano.image).to_rgb8();
+        let crops = crops_from_panorama("forest", &rgb, 6, 1);
+        assert_eq!(crops.len(), 6);
+        // 512 × 256: 64-pixel crops, mirror-tiled to 128.
+        assert!(crops.iter().all(|c| c.size() == (128, 128)));
+        let distinct: std::collections::HashSet<String> = crops.iter().map(|c| format!("{:?}", c.mean())).collect();
+        assert_eq!(distinct.len(), 6, "crops from different places differ");
+    }
+
+    /// Loads the fetched textures when `CYLSTEREO_SYNTH_ASSETS` names the folder and prints them.
+    #[test]
+    fn real_photo_textures_report() {
+        let Some(dir) = std::env::var_os("CYLSTEREO_SYNTH_ASSETS") else { return };
+        let mut textures = TextureLibrary::default();
+        let photos = PhotoTextures::load(Path::new(&dir), &mut textures).unwrap();
+        for p in &photos.photos {
+            let (w, h) = textures.textures[p.texture as usize].size();
+            println!("  {:>2} {:<20} {:?} {:?} m, {w}×{h} px", p.texture, p.name, p.class, p.repeat_m);
+        }
+        println!("unclassified: {:?}", photos.unclassified);
+        assert_eq!(photos.photos.len(), KNOWN.len());
+        for (stem, class, size) in KNOWN {
+            let p = photos.photos.iter().find(|p| p.name == stem).unwrap();
+            let close = (p.repeat_m.0 - size.0).abs() < 1e-9 && (p.repeat_m.1 - size.1).abs() < 1e-9;
+            assert!(p.class == class && close, "{stem}: the catalogue and the built-in table agree");
+        }
     }
 }

@@ -558,4 +558,63 @@ mod tests {
         }
         assert!(cars > 10);
     }
+
+    /// FNV-1a over the bits of every static primitive's numbers, plus the material table's
+    /// debug text: any change to the generated town changes it.
+    fn fingerprint(w: &World) -> (usize, usize, usize, u64) {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for p in &w.statics {
+            eat(u64::from(p.material));
+            eat(u64::from(p.object));
+            let nums: Vec<f64> = match p.shape {
+                Shape::Box(b) => vec![b.centre.x, b.centre.y, b.centre.z, b.half.x, b.half.y, b.half.z, b.cos, b.sin],
+                Shape::Cylinder(c) => vec![c.x, c.z, c.radius, c.y0, c.y1],
+                Shape::Ellipsoid(e) => vec![e.centre.x, e.centre.y, e.centre.z, e.radii.x, e.radii.y, e.radii.z],
+                Shape::Mesh(m) => vec![m.origin.x, m.origin.y, m.origin.z, m.scale.x, m.cos, m.sin, f64::from(m.mesh)],
+            };
+            for x in nums {
+                eat(x.to_bits());
+            }
+        }
+        for c in format!("{:?}", w.materials).bytes() {
+            eat(u64::from(c));
+        }
+        (w.statics.len(), w.movers.len(), w.materials.len(), h)
+    }
+
+    #[test]
+    fn print_fingerprints() {
+        for s in 0..3 {
+            println!("FP {s} {:?}", fingerprint(&generate(&TownConfig::default(), s)));
+        }
+    }
+
+    /// Frames per second of 512×128 cylinder frames (h_max 1, shadows and occlusion) along the
+    /// right lane of the second north–south street of seed 3's town.
+    #[test]
+    #[ignore = "timing; run by hand"]
+    fn render_speed() {
+        use crate::camera::{PanoCamera, Pose, ProjectionKind};
+        use crate::synth::render::{RenderOptions, render};
+        use crate::synth::scene::Scene;
+        use crate::synth::shade::ShadeOptions;
+        let cfg = TownConfig::default();
+        let scene = Scene::new(generate(&cfg, 3));
+        let grid = scene.world.streets().unwrap().clone();
+        let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).unwrap();
+        let frames = 20;
+        let t = std::time::Instant::now();
+        for i in 0..frames {
+            let o = DVec3::new(grid.xs[1] + LANE_WIDTH * 0.5, -1.6, grid.zs[0] + 10.0 + 2.0 * i as f64);
+            let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, o);
+            let opts = RenderOptions { noise: 0.0, seed: 0, frame: i, shade: ShadeOptions::default() };
+            std::hint::black_box(render(&scene.at(0.0), &cam, &pose, &opts));
+        }
+        println!("FPS {:.2} with {} statics", frames as f64 / t.elapsed().as_secs_f64(), scene.world.statics.len());
+    }
 }

@@ -93,6 +93,10 @@ pub const NATURE_CELL: f64 = 2.0;
 const BAND: (f64, f64) = (0.6, 2.4);
 /// Extra margin over [`WALK_CLEARANCE`] while placing (m), so rounding never decides.
 const MARGIN: f64 = 0.05;
+/// Plants farther than this from every walk (m) get fewer parts: at 512 columns a pixel there
+/// spans 0.37 m, so a crown of two clumps looks like one of six, at a third of the tracing
+/// cost; up to a third of a forest's rays go that far.
+const LOD_DISTANCE: f64 = 30.0;
 /// Spacing of walk points (m).
 const WALK_STEP: f64 = 2.0;
 /// Steepest slope a walk may have (rise over run): [`World::walks`]'s contract.
@@ -189,30 +193,32 @@ pub fn path_clearance(world: &World, path: &WalkPath) -> f64 {
 fn clearance(statics: &[Primitive], index: &SegmentIndex, band: (f64, f64)) -> (f64, Vec<u32>) {
     // Nearby segments first (exact below REACH), everything else only if nothing was near.
     const REACH: f64 = 6.0;
-    let mut best = f64::INFINITY;
-    let mut near = Vec::new();
-    let mut measure = |p: &Primitive, segs: &mut dyn FnMut(&mut dyn FnMut(&Seg))| {
+    let measure = |p: &Primitive, visit: &mut dyn FnMut(&mut dyn FnMut(&Seg))| {
         let (top, bottom) = y_range(&p.shape);
         let plan = Plan::of(&p.shape);
         let mut d = f64::INFINITY;
-        segs(&mut |s: &Seg| {
+        visit(&mut |s: &Seg| {
             if s.band_overlaps(top, bottom, band.0, band.1) {
                 d = d.min(plan.distance_to_segment(s.a, s.b));
             }
         });
+        d
+    };
+    let mut best = f64::INFINITY;
+    let mut near = Vec::new();
+    for p in statics {
+        let (lo, hi) = Plan::of(&p.shape).bounds();
+        let d = measure(p, &mut |f| index.near(lo, hi, REACH, |s| f(s)));
         if d < WALK_CLEARANCE + MARGIN {
             near.push(p.object);
         }
         best = best.min(d);
-    };
-    for p in statics {
-        let (lo, hi) = Plan::of(&p.shape).bounds();
-        measure(p, &mut |f| index.near(lo, hi, REACH, |s| f(s)));
     }
     if best >= REACH {
-        for p in statics {
-            measure(p, &mut |f| index.segments().iter().for_each(|s| f(s)));
-        }
+        best = statics
+            .iter()
+            .map(|p| measure(p, &mut |f| index.segments().iter().for_each(|s| f(s))))
+            .fold(f64::INFINITY, f64::min);
     }
     near.sort_unstable();
     near.dedup();
@@ -339,6 +345,8 @@ struct Builder<'a> {
     walk_index: SegmentIndex,
     path_index: SegmentIndex,
     discs: Discs,
+    /// Build plants with fewer parts (set for those farther than [`LOD_DISTANCE`] from walks).
+    simple: bool,
     /// `[x_min, z_min, x_max, z_max]` of the world.
     extent: [f64; 4],
     /// The walkable area inside the belt.
@@ -369,6 +377,7 @@ impl<'a> Builder<'a> {
             walk_index: SegmentIndex::new(8.0),
             path_index: SegmentIndex::new(8.0),
             discs: Discs::new(4.0),
+            simple: false,
             extent: [0.0, 0.0, side, side],
             inner: [belt, belt, side - belt, side - belt],
         };
@@ -439,14 +448,15 @@ impl<'a> Builder<'a> {
             let m = self.material(Material::Plain { color: c, noise: 0.35, salt });
             self.mats.rock.push(m);
         }
-        let gravel = jitter(&mut self.rng, [0.36, 0.32, 0.26], 0.12);
+        let gravel = jitter(&mut self.rng, [0.22, 0.2, 0.165], 0.12);
         let salt = self.rng.next_u64();
-        let gravel_m = self.photo_or(SurfaceClass::Gravel, [1.0; 3], Material::Plain { color: gravel, noise: 0.3, salt });
+        let gravel_m =
+            self.photo_or(SurfaceClass::Gravel, [1.0; 3], Material::Plain { color: gravel, noise: 0.4, salt });
         self.mats.gravel = self.material(gravel_m);
         let earth = jitter(&mut self.rng, [0.16, 0.11, 0.065], 0.12);
         let salt = self.rng.next_u64();
         self.mats.earth = self.material(Material::Plain { color: earth, noise: 0.35, salt });
-        let stone = jitter(&mut self.rng, [0.42, 0.39, 0.34], 0.12);
+        let stone = jitter(&mut self.rng, [0.3, 0.28, 0.25], 0.12);
         let salt = self.rng.next_u64();
         let stone_m = self.photo_or(SurfaceClass::Stone, [1.0; 3], Material::Plain { color: stone, noise: 0.3, salt });
         self.mats.stone = self.material(stone_m);
@@ -529,6 +539,13 @@ impl<'a> Builder<'a> {
     fn path_gap(&self, p: DVec2, reach: f64) -> f64 {
         let mut d = reach;
         self.path_index.near(p, p, reach, |s| d = d.min(geom::point_segment(p, s.a, s.b) - s.half_width));
+        d
+    }
+
+    /// Distance from `p` to the nearest walk, up to `reach`.
+    fn walk_gap(&self, p: DVec2, reach: f64) -> f64 {
+        let mut d = reach;
+        self.walk_index.near(p, p, reach, |s| d = d.min(geom::point_segment(p, s.a, s.b)));
         d
     }
 

@@ -69,7 +69,7 @@ impl Builder<'_> {
             (Species::Birch, _) => self.rng.range(8.0, 18.0),
         };
         if matches!(species, Species::Broadleaf | Species::Spruce)
-            && let Some(parts) = self.model(ModelClass::Tree, x, z, height, 0.4)
+            && let Some(parts) = self.model(ModelClass::Tree, x, z, height, 0.4, None)
         {
             return parts;
         }
@@ -116,20 +116,21 @@ impl Builder<'_> {
             (cyl(x, z, 0.6 * r, -(g + clear + 1.2 * crown_v), foot), bark),
         ];
         let rng = &mut self.rng;
-        for _ in 0..rng.below(2) + 2 {
+        let (limbs, branches, clumps) = if self.simple { (0, 0, 2) } else { (rng.below(2) + 2, rng.below(3) + 2, rng.below(3) + 4) };
+        for _ in 0..limbs {
             let a = rng.range(0.0, TAU);
             let off = 0.7 * r;
             let (lx, lz) = (x + off * a.sin(), z + off * a.cos());
             parts.push((cyl(lx, lz, rng.range(0.35, 0.5) * r, -(g + clear + crown_v * rng.range(0.8, 1.3)), -(g + clear - 0.4)), bark));
         }
-        for _ in 0..rng.below(3) + 2 {
+        for _ in 0..branches {
             let y = -(g + clear + rng.range(-0.1, 0.5) * crown_v);
             let len = rng.range(0.45, 0.75) * crown_r;
             parts.push((branch(x, z, y, rng.range(0.0, TAU), len, (0.25 * r).max(0.03)), self.mats.twig));
         }
         let centre = DVec3::new(x, centre_y, z);
         parts.push((ell(centre, DVec3::new(0.72 * crown_r, 0.78 * crown_v, 0.72 * crown_r)), mat));
-        let n = rng.below(4) + 5;
+        let n = clumps;
         let phase = rng.range(0.0, TAU);
         for k in 0..n {
             let a = phase + TAU * k as f64 / n as f64 + rng.range(-0.3, 0.3);
@@ -159,7 +160,7 @@ impl Builder<'_> {
         let foot = self.trunk_foot(x, z, r);
         let mut parts = vec![(cyl(x, z, r, -(g + 0.92 * h), foot), self.mats.conifer_bark)];
         let rng = &mut self.rng;
-        let n = (((h - base) / 1.8).round() as usize).clamp(6, 12);
+        let n = if self.simple { 4 } else { (((h - base) / 2.4).round() as usize).clamp(5, 9) };
         let span = h - base;
         let step = span / n as f64;
         for i in 0..n {
@@ -170,7 +171,7 @@ impl Builder<'_> {
             let c = DVec3::new(x + rng.range(-0.1, 0.1), -(g + cy.min(h - rv)), z + rng.range(-0.1, 0.1));
             parts.push((ell(c, DVec3::new(rr, rv, rr)), mat));
         }
-        if habit == Habit::Stand && base > 2.5 {
+        if habit == Habit::Stand && base > 2.5 && !self.simple {
             // Dead lower branches below the green crown.
             for _ in 0..rng.below(5) + 2 {
                 let y = -(g + rng.range(1.8, base));
@@ -192,15 +193,17 @@ impl Builder<'_> {
             (cyl(x, z, 0.75 * r, -(g + 0.92 * h), -(g + 0.4 * h)), self.mats.pine_upper),
         ];
         let rng = &mut self.rng;
-        for _ in 0..rng.below(3) + 3 {
+        let n = if self.simple { 2 } else { rng.below(3) + 4 };
+        for k in 0..n {
             let a = rng.range(0.0, TAU);
-            let d = rng.range(0.3, 1.6);
-            let rr = rng.range(1.4, 2.8);
-            let rv = rng.range(0.7, 1.3);
-            let cy = rng.range(clear + rv, h - rv);
+            let d = if k == 0 { 0.0 } else { rng.range(0.5, 1.8) };
+            let rr = rng.range(1.0, 2.0);
+            let rv = rr * rng.range(0.55, 0.75);
+            let cy = rng.range(clear + rv, (h - rv).max(clear + rv));
             parts.push((ell(DVec3::new(x + d * a.sin(), -(g + cy), z + d * a.cos()), DVec3::new(rr, rv, rr)), mat));
-            let yaw = a + rng.range(-0.4, 0.4);
-            parts.push((branch(x, z, -(g + cy - 0.5 * rv), yaw, d + 0.4 * rr, 0.05), self.mats.pine_upper));
+            if d > 0.8 && !self.simple {
+                parts.push((branch(x, z, -(g + cy - 0.6 * rv), a, d, 0.05), self.mats.pine_upper));
+            }
         }
         parts
     }
@@ -211,14 +214,14 @@ impl Builder<'_> {
         let r = rng.range(0.1, 0.2);
         let clear = if habit == Habit::Edge { rng.range(1.0, 2.5) } else { rng.range(0.3, 0.5) * h };
         let mat = *rng.pick(&self.mats.birch);
-        let foot = self.trunk_foot(x, z, r);
         let dark = rng.range(0.5, 1.0);
+        let foot = self.trunk_foot(x, z, r);
         let mut parts = vec![
             (cyl(x, z, r + 0.01, -(g + dark), foot), self.mats.birch_foot),
             (cyl(x, z, r, -(g + 0.9 * h), -(g + dark - 0.05)), self.mats.birch_bark),
         ];
         let rng = &mut self.rng;
-        let n = rng.below(3) + 3;
+        let n = if self.simple { 2 } else { rng.below(3) + 3 };
         let span = h - clear;
         for k in 0..n {
             let f = (k as f64 + 0.5) / n as f64;
@@ -229,7 +232,7 @@ impl Builder<'_> {
             let cy = (clear + f * span).clamp(clear + rv, h - rv);
             parts.push((ell(DVec3::new(x + d * a.sin(), -(g + cy), z + d * a.cos()), DVec3::new(rr, rv, rr)), mat));
         }
-        for _ in 0..rng.below(3) + 1 {
+        for _ in 0..if self.simple { 0 } else { rng.below(3) + 1 } {
             let y = -(g + clear + rng.range(0.0, 0.3) * span);
             parts.push((branch(x, z, y, rng.range(0.0, TAU), rng.range(0.6, 1.5), 0.025), self.mats.birch_bark));
         }
@@ -238,7 +241,7 @@ impl Builder<'_> {
 
     /// A bush of overall radius about `size` (height about 1.3 × `size`), or a bush model.
     pub(super) fn bush(&mut self, x: f64, z: f64, size: f64) -> Parts {
-        if let Some(parts) = self.model(ModelClass::Bush, x, z, 1.3 * size, 0.5 * size) {
+        if let Some(parts) = self.model(ModelClass::Bush, x, z, 1.3 * size, 0.5 * size, None) {
             return parts;
         }
         let g = self.h(x, z);
@@ -246,7 +249,7 @@ impl Builder<'_> {
         let rng = &mut self.rng;
         let mat = *rng.pick(&self.mats.bush);
         let flowering = rng.chance(0.12);
-        let n = rng.below(4) + 3;
+        let n = if self.simple { rng.below(2) + 1 } else { rng.below(4) + 3 };
         let mut parts = Vec::with_capacity(n);
         for k in 0..n {
             let a = rng.range(0.0, TAU);
@@ -276,8 +279,17 @@ impl Builder<'_> {
     }
 
     /// A model of `class` standing at `(x, z)`, scaled to `height`, sunk below the lowest ground
-    /// within `foot` metres; `None` without such models or when the draw says procedural.
-    pub(super) fn model(&mut self, class: ModelClass, x: f64, z: f64, height: f64, foot: f64) -> Option<Parts> {
+    /// within `foot` metres, turned by `yaw` (random if `None`); `None` without such models or
+    /// when the draw says procedural.
+    pub(super) fn model(
+        &mut self,
+        class: ModelClass,
+        x: f64,
+        z: f64,
+        height: f64,
+        foot: f64,
+        yaw: Option<f64>,
+    ) -> Option<Parts> {
         let assets = self.assets;
         let models = assets.models_of(class);
         if models.is_empty() || !self.rng.chance(self.cfg.model_share) {
@@ -285,7 +297,8 @@ impl Builder<'_> {
         }
         let model = *self.rng.pick(&models);
         let s = if class == ModelClass::Bench { 1.0 } else { (height / model.size.y.max(0.1)).clamp(0.3, 4.0) };
-        let yaw = self.rng.range(0.0, TAU);
+        let turn = self.rng.range(0.0, TAU);
+        let yaw = yaw.unwrap_or(turn);
         let tint = *self.rng.pick(&self.mats.model);
         let (lo, _) = self.h_range(DVec2::new(x, z), foot);
         let id = self.mesh_index(&model.mesh);

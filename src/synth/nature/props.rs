@@ -21,6 +21,9 @@ pub(super) struct PathLook {
     pub flat: u16,
     /// Largest step between consecutive slabs (m): a slab is as long as the slope allows.
     pub riser: f64,
+    /// Sunk into the ground: the slab's top is at the ground's middle height under it (a
+    /// trail, partly covered where the ground rises beside it), not its highest (a laid path).
+    pub sunk: bool,
     /// Steps: `(material, riser, from slope)` where the ground is at least that steep.
     pub steps: Option<(u16, f64, f64)>,
 }
@@ -79,7 +82,13 @@ impl Builder<'_> {
             let half = DVec2::new(look.half_width, 0.5 * p.distance(q) + ext);
             let yaw = dir.x.atan2(dir.y);
             let (lo, hi) = self.h_range_rect(c, half, yaw);
-            self.commit_unchecked(&[(slab(c, half, yaw, hi + 0.015, lo - 0.12), mat)]);
+            let top = if look.sunk {
+                // The highest ground along the middle line, so consecutive slabs meet.
+                [c - dir * half.y, c, c + dir * half.y].iter().map(|p| self.h(p.x, p.y)).fold(lo, f64::max) + 0.01
+            } else {
+                hi + 0.015
+            };
+            self.commit_unchecked(&[(slab(c, half, yaw, top, lo - 0.12), mat)]);
             s += len;
         }
     }
@@ -109,27 +118,23 @@ impl Builder<'_> {
             let top = hi + self.rng.range(0.2, 0.6);
             return vec![(Shape::Cylinder(VCylinder { x, z, radius: r, y0: -top, y1: -lo + 0.1 }), self.mats.bark)];
         }
+        // A log: an ellipsoid lying east–west or north–south, resting on the ground at its
+        // middle and sunk where the ground rises under it.
         let len = self.rng.range(3.0, 9.0);
         let t = self.rng.range(0.15, 0.3);
-        let yaw = self.rng.range(0.0, TAU);
-        let half = DVec2::new(t, 0.5 * len);
-        let (lo, _) = self.h_range_rect(c, half, yaw);
+        let radii = if self.rng.chance(0.5) { DVec3::new(0.5 * len, t, t) } else { DVec3::new(t, t, 0.5 * len) };
         let g = self.h(x, z);
-        // Resting on the ground at its middle, sunk at its lowest end.
-        vec![(slab(c, half, yaw, g + 2.0 * t - 0.05, lo - 0.1), self.mats.log)]
+        let ends = [(x - radii.x, z - radii.z), (x + radii.x, z + radii.z)];
+        let rise = ends.iter().map(|&(ex, ez)| self.h(ex, ez) - g).fold(0.0, f64::max);
+        let centre = DVec3::new(x, -(g + 0.8 * t) + (0.5 * rise).min(0.8 * t), z);
+        vec![(Shape::Ellipsoid(Ellipsoid { centre, radii }), self.mats.log)]
     }
 
     /// A bench at `c` whose seat faces `facing` (unit), or a bench model.
     pub(super) fn bench(&mut self, c: DVec2, facing: DVec2) -> Parts {
         let yaw = facing.x.atan2(facing.y);
-        if let Some(mut parts) = self.model(ModelClass::Bench, c.x, c.y, 0.0, 0.9) {
-            // Turn the model to face the path: rebuild with the wanted yaw.
-            if let (Shape::Mesh(m), tint) = parts[0] {
-                let mesh = self.meshes[m.mesh as usize].clone();
-                let origin = DVec3::new(c.x, m.origin.y, c.y);
-                let inst = crate::synth::primitive::MeshInstance::new(m.mesh, &mesh, m.scale, yaw + std::f64::consts::PI, DVec3::ZERO, origin);
-                parts[0] = (Shape::Mesh(inst), tint);
-            }
+        // Models face their +Z, turned by `yaw` towards the path.
+        if let Some(parts) = self.model(ModelClass::Bench, c.x, c.y, 0.0, 0.9, Some(yaw)) {
             return parts;
         }
         let g = self.h(c.x, c.y);
@@ -342,8 +347,9 @@ impl Builder<'_> {
                 return true;
             }
             let (ptop, pbottom) = y_range(&p.shape);
-            // Below the head and above the ankles (grass-high things are walked over).
-            let reaches = ptop < pbottom.min(-top) && pbottom > top && ptop < -self.h(plan_centre(&plan).x, plan_centre(&plan).y) - 0.15;
+            // Between the ankles (grass-high things are walked over) and above the head.
+            let c = plan_centre(&plan);
+            let reaches = ptop < -(self.h(c.x, c.y) + 0.15) && pbottom > top;
             !reaches || plan.distance_to_segment(a, b) >= gap
         })
     }
