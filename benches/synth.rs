@@ -48,7 +48,7 @@ fn main() {
         None => Assets::default(),
     };
     println!("assets: {} textures, {} photo textures, {} models", assets.textures.textures.len(), assets.photos.len(), assets.models.len());
-    let cfg = DatasetConfig { frames: 60, ..DatasetConfig::default() };
+    let cfg = DatasetConfig { frames: 60, ..DatasetConfig::v2() };
     let small = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).unwrap();
     let large = PanoCamera::new(ProjectionKind::Equirect, 1024, 512).unwrap();
     let training = PanoCamera::new(ProjectionKind::Cylinder { h_max: 2.0 }, TRAINING_SIZE.0, TRAINING_SIZE.1).unwrap();
@@ -82,12 +82,11 @@ fn main() {
         towns: 2,
         drives: 1,
         frames: 20,
-        worlds: WorldKind::ALL.to_vec(),
         width: TRAINING_SIZE.0,
         height: TRAINING_SIZE.1,
         h_max: 2.0,
         fovs: vec![360],
-        ..DatasetConfig::default()
+        ..DatasetConfig::v2()
     };
     let t = Instant::now();
     let summary = write_dataset_with(&cfg, &assets, dir.path(), false, &|| {}).unwrap();

@@ -1,6 +1,8 @@
 //! `cylstereo depth` and `init-weights` from the outside: weight files round trip, every bad
 //! weight file or option gets a clear error (and no output), and the depth map comes back in
-//! the input's projection and size with NaN exactly outside the network cylinder's band.
+//! the input's projection and size, with `--band-only` NaN exactly outside the network
+//! cylinder's band, and by default filled there with the ground and ceiling planes (NaN only
+//! for sky), continuous across the band's edge.
 
 mod common;
 
@@ -154,7 +156,7 @@ fn weights_round_trip_through_files() {
 fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
     let case = Case::new();
     case.init_weights("w.safetensors", &[]);
-    let (ok, err) = case.depth(Some("w.safetensors"), &["--preview", &case.s("preview.png")]);
+    let (ok, err) = case.depth(Some("w.safetensors"), &["--preview", &case.s("preview.png"), "--band-only"]);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
     assert_eq!((depth.width, depth.height), (256, 128));
@@ -216,10 +218,12 @@ fn cylindrical_input_gets_depth_of_its_own_size() {
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
     assert_eq!((depth.width, depth.height), (384, 40));
     assert!(depth.data.iter().all(|d| d.is_finite() && *d > 0.0));
-    // A taller band (h_max 1.5): the top and bottom rows lie outside the network's and are NaN.
+    // A taller band (h_max 1.5): the top and bottom rows lie outside the network's and are NaN
+    // with --band-only (by default they may be filled with planes).
     std::fs::remove_file(case.path("depth.exr")).unwrap();
-    let args =
-        ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "1.5"];
+    let args = [
+        "depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "1.5", "--band-only",
+    ];
     let (ok, err) = case.run(&args);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
@@ -429,4 +433,218 @@ fn bundled_model_orders_the_analytic_floor_by_depth() {
         floor.len()
     );
     assert!(ordered > 0.9, "floor pairs ordered right: {ordered:.3}");
+}
+
+/// `h = tan(elevation)` (positive below the horizon) of row `y` of a `w×h` equirectangular map.
+fn row_h(width: u32, height: u32, y: u32) -> f64 {
+    PanoCamera::new(ProjectionKind::Equirect, width, height).unwrap().pixel_to_theta_h(0.0, f64::from(y)).1
+}
+
+/// The bundled model's band `h_max`, or `None` in a build without one.
+fn bundled_h_max() -> Option<f64> {
+    let model = cylstereo::depth::BUNDLED?;
+    let (_, info) =
+        cylstereo::depth::load_weights_bytes(Path::new(model.name), model.bytes.to_vec(), &Device::flex()).unwrap();
+    Some(info.h_max)
+}
+
+/// Acceptance (a): the three bundled photos through `depth` with the bundled model have depth at
+/// every pixel but the sky. Sky, for this test: pixels beyond the band above the horizon when no
+/// ceiling plane was fitted (the printed line says which planes were). Below the horizon there
+/// is no NaN at all once a ground plane was fitted; inside the band none ever. (forest.exr's
+/// uneven forest floor holds under 30% of its points in any plane, so it keeps NaN below the
+/// band, as its scale falls back to the median.)
+#[test]
+fn bundled_samples_have_depth_everywhere_but_the_sky() {
+    let Some(h_max) = bundled_h_max() else { return };
+    let case = Case::new();
+    let mut grounds = 0;
+    for name in ["venice", "city", "forest"] {
+        let out = case.s(&format!("{name}.exr"));
+        let sample = common::sample(&format!("{name}.exr"));
+        let run = common::run_ok(&["depth", sample.to_str().unwrap(), "-o", &out]);
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        let line = stdout.lines().find(|l| l.starts_with("beyond the band: ")).unwrap_or_else(|| panic!("{stdout}"));
+        let (ground, ceiling) = (!line.contains("no ground plane"), !line.contains("no ceiling plane"));
+        grounds += usize::from(ground);
+        eprintln!("{name}: {line}");
+        let depth = read_depth(Path::new(&out), MemoryBudget::default()).unwrap();
+        let (mut filled, mut sky) = (0usize, 0usize);
+        for y in 0..depth.height {
+            let h = row_h(depth.width, depth.height, y);
+            let beyond = h.abs() > h_max;
+            for x in 0..depth.width {
+                let d = depth.get(x, y);
+                let valid = d.is_finite() && d > 0.0;
+                if valid {
+                    filled += usize::from(beyond);
+                    continue;
+                }
+                assert!(d.is_nan(), "{name} ({x}, {y}): bad depth {d}");
+                sky += 1;
+                assert!(beyond, "{name} ({x}, {y}): NaN inside the band");
+                assert!(h > 0.0 && !ground || h < 0.0 && !ceiling, "{name} ({x}, {y}), h = {h}: NaN but {line}");
+            }
+        }
+        eprintln!("{name}: {filled} pixels filled beyond the band, {sky} NaN");
+    }
+    assert!(grounds >= 1, "no sample found a ground plane: the fill was not exercised");
+}
+
+/// Acceptance (c): `--band-only` writes exactly what the network path wrote before the fill
+/// existed (the library's `estimate_depth`, unfilled), byte for byte, preview included; the
+/// default output keeps those values bit for bit in the inner 80% of the band. (Checked also
+/// against the binary before the change on the three samples: `depth` and every `stereo`
+/// output but the timings were identical.)
+#[test]
+fn band_only_is_the_network_depth_byte_for_byte() {
+    use cylstereo::depth::{DeviceChoice, InferOptions, InferenceNet, WeightsSource, estimate_depth};
+    use cylstereo::pano::{ReadOptions, read_panorama, write_depth_exr, write_depth_preview};
+    let Some(h_max) = bundled_h_max() else { return };
+    let case = Case::new();
+    let sample = common::sample("venice.exr");
+    let sample = sample.to_str().unwrap();
+    let (bo, bp, full) = (case.s("band.exr"), case.s("band.png"), case.s("full.exr"));
+    common::run_ok(&["depth", sample, "-o", &bo, "--preview", &bp, "--band-only"]);
+    common::run_ok(&["depth", sample, "-o", &full]);
+    let source = WeightsSource::resolve(None).unwrap();
+    let device = DeviceChoice::Cpu.device().unwrap();
+    let (net, info) = source.load(&device).unwrap();
+    let net = InferenceNet::new(net, DeviceChoice::Cpu, &device);
+    let pano = read_panorama(Path::new(sample), &ReadOptions::default()).unwrap();
+    let est = estimate_depth(&net, &info, &pano, &InferOptions::default()).unwrap();
+    write_depth_exr(&case.path("lib.exr"), &est.depth, false).unwrap();
+    write_depth_preview(&case.path("lib.png"), &est.depth, false).unwrap();
+    let bytes = |name: &str| std::fs::read(case.path(name)).unwrap();
+    assert!(bytes("band.exr") == bytes("lib.exr"), "--band-only depth differs from the network's");
+    assert!(bytes("band.png") == bytes("lib.png"), "--band-only preview differs from the network's");
+    let (band, full) = (
+        read_depth(Path::new(&bo), MemoryBudget::default()).unwrap(),
+        read_depth(Path::new(&full), MemoryBudget::default()).unwrap(),
+    );
+    let mut changed_beyond = 0;
+    for y in 0..band.height {
+        let h = row_h(band.width, band.height, y);
+        for x in 0..band.width {
+            let (a, b) = (band.get(x, y), full.get(x, y));
+            if h.abs() < 0.8 * h_max {
+                assert_eq!(a.to_bits(), b.to_bits(), "({x}, {y}) changed inside the band");
+            } else if h.abs() > h_max {
+                changed_beyond += usize::from(a.is_nan() && b.is_finite());
+            }
+        }
+    }
+    assert!(changed_beyond > 0, "the default output should fill beyond the band");
+}
+
+/// The exact depth of a ray-cast box room seen from off-centre, and the fill of its band.
+fn box_room_depths(w: u32, h: u32) -> (PanoCamera, cylstereo::pano::DepthMap, cylstereo::pano::DepthMap) {
+    use cylstereo::render::raycast::AnalyticScene;
+    use glam::DVec3;
+    // Floor 1.6 below, ceiling 1.2 above, walls 1.0–3.5 m away: the camera is 1 m from the
+    // left wall, so that wall comes before the floor down to 58° below the horizon.
+    let scene = AnalyticScene::box_room(DVec3::new(-1.0, -1.2, -3.0), DVec3::new(3.5, 1.6, 2.5)).with_subsamples(1);
+    let cam = PanoCamera::new(ProjectionKind::Equirect, w, h).unwrap();
+    let (_, truth) = scene.render_panorama(&cam);
+    let mut band = truth.clone();
+    for y in 0..h {
+        if row_h(w, h, y).abs() > 1.0 {
+            band.data[(y * w) as usize..((y + 1) * w) as usize].fill(f32::NAN);
+        }
+    }
+    (cam, truth, band)
+}
+
+/// Acceptance (b): the fill of a box room's exact depth inside ±45° recovers the floor and the
+/// ceiling beyond it to 2% on ≥ 95% of their pixels (walls beyond the band are no plane the
+/// fill knows, so pixels whose exact point is not on the floor or ceiling are left out), and
+/// the depth does not step by more than 2% between the last row inside the band and the first
+/// outside, in any column. At 1024×512 the floor itself changes by 1.2% between those rows
+/// (`Δd/d = 2Δφ/sin 2φ` at φ = 45°).
+#[test]
+fn box_room_floor_and_ceiling_are_filled_from_the_band() {
+    use cylstereo::depth::fill_beyond_band;
+    let (w, h) = (1024, 512);
+    let (cam, truth, mut depth) = box_room_depths(w, h);
+    let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
+    eprintln!("{planes}");
+    let (ground, ceiling) = (planes.ground.expect("floor plane"), planes.ceiling.expect("ceiling plane"));
+    // The fit's inlier band (5% of the distance) takes in some wall points next to the floor
+    // and ceiling, which pull the least-squares planes by a few millimetres.
+    assert!((ground.offset - 1.6).abs() < 0.01 && (ceiling.offset - 1.2).abs() < 0.01, "{planes}");
+    let (mut scored, mut good) = (0usize, 0usize);
+    for y in 0..h {
+        let hh = row_h(w, h, y);
+        if hh.abs() <= 1.0 {
+            continue;
+        }
+        for x in 0..w {
+            let t = f64::from(truth.get(x, y));
+            // The exact point's Y = h·d: on the floor (+1.6) or the ceiling (−1.2), or a wall.
+            let on_plane = (hh * t - 1.6).abs() < 1e-4 || (hh * t + 1.2).abs() < 1e-4;
+            if on_plane {
+                scored += 1;
+                good += usize::from((f64::from(depth.get(x, y)) - t).abs() <= 0.02 * t);
+            }
+        }
+    }
+    let fraction = good as f64 / scored as f64;
+    eprintln!("{good} of {scored} floor/ceiling pixels beyond the band within 2%");
+    assert!(scored > 100_000 && fraction >= 0.95, "{good} of {scored}");
+    let last_inside_top = (0..h).find(|&y| row_h(w, h, y) >= -1.0).unwrap();
+    let last_inside_bottom = (0..h).rev().find(|&y| row_h(w, h, y) <= 1.0).unwrap();
+    let mut worst = 0.0f64;
+    for (inside, outside) in [(last_inside_top, last_inside_top - 1), (last_inside_bottom, last_inside_bottom + 1)] {
+        for x in 0..w {
+            let (a, b) = (f64::from(depth.get(x, inside)), f64::from(depth.get(x, outside)));
+            assert!(a.is_finite() && b.is_finite(), "column {x}: {a} / {b}");
+            worst = worst.max((a - b).abs() / a.max(b));
+        }
+    }
+    eprintln!("largest step across the band's edge: {:.3}%", 100.0 * worst);
+    assert!(worst <= 0.02, "step of {:.2}% across the band's edge", 100.0 * worst);
+    // Without the cross-fade the band's own (wall) depth would meet the floor with a step.
+    let (_, _, band) = box_room_depths(w, h);
+    let raw_step = (0..w)
+        .map(|x| {
+            let (a, b) = (f64::from(band.get(x, last_inside_bottom)), f64::from(depth.get(x, last_inside_bottom + 1)));
+            (a - b).abs() / a.max(b)
+        })
+        .fold(0.0, f64::max);
+    assert!(raw_step > 0.2, "the room should have a wall at the band's edge (step {raw_step})");
+}
+
+/// Acceptance (d): with no plane below (random depth, or a sky at one far distance all round),
+/// the fill finds nothing and leaves the band as it was and NaN beyond it, without an error;
+/// the `depth` command on a sky says so and writes NaN beyond the band.
+#[test]
+fn no_plane_falls_back_to_nan_beyond_the_band() {
+    use cylstereo::depth::{SpherePlanes, fill_beyond_band};
+    use cylstereo::pano::DepthMap;
+    use cylstereo::rng::Rng;
+    let cam = PanoCamera::new(ProjectionKind::Equirect, 512, 256).unwrap();
+    let mut rng = Rng::new(11);
+    let band = |y: u32| row_h(512, 256, y).abs() <= 1.0;
+    let mut random = DepthMap::from_fn(512, 256, |_, y| if band(y) { 1.0 } else { f32::NAN });
+    for d in random.data.iter_mut().filter(|d| d.is_finite()) {
+        *d = 0.2 + (rng.next_u64() % 10_000) as f32 / 500.0;
+    }
+    let sky = DepthMap::from_fn(512, 256, |_, y| if band(y) { 100.0 } else { f32::NAN });
+    for (name, depth) in [("random", &mut random), ("sky", &mut sky.clone())] {
+        let before = depth.clone();
+        let planes = fill_beyond_band(&cam, depth, 1.0).unwrap();
+        assert_eq!(planes, SpherePlanes::default(), "{name}: {planes}");
+        assert!(depth.data.iter().zip(&before.data).all(|(a, b)| a.to_bits() == b.to_bits()), "{name} changed");
+    }
+    // The command: an untrained network on a plain sky gradient has no plane either.
+    let case = Case::new();
+    case.init_weights("w.safetensors", &[]);
+    let sky_image = image::RgbImage::from_fn(256, 128, |_, y| image::Rgb([90, 140 + (y / 2) as u8, 230]));
+    sky_image.save(case.path("sky.png")).unwrap();
+    let (i, o, w) = (case.s("sky.png"), case.s("sky.exr"), case.s("w.safetensors"));
+    let out = common::run_ok(&["depth", &i, "-o", &o, "--weights", &w]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(stdout.contains("no ground plane, no ceiling plane"), "{stdout}");
+    let depth = read_depth(Path::new(&o), MemoryBudget::default()).unwrap();
+    assert!(depth.get(0, 0).is_nan() && depth.get(0, 127).is_nan() && depth.get(0, 64).is_finite());
 }

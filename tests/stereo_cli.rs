@@ -290,3 +290,60 @@ fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
         assert_eq!((depth.width, depth.height), *size, "{}", photo.display());
     }
 }
+
+/// The main job fills the network's depth beyond its band (the bundled model's ±45°) with the
+/// ground plane, so the floor below the band has parallax up to the pole merge, and the rows
+/// near the nadir, where the merge has taken the IPD to zero, render as the panorama seen from
+/// the centre. `--band-only` keeps the old behaviour: NaN beyond the band, and there the
+/// backdrop, the same in both eyes. Both take the scale from the band alone, so it is the same.
+#[test]
+fn the_floor_beyond_the_band_has_parallax_up_to_the_pole_merge() {
+    if cylstereo::depth::BUNDLED.is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let photo = common::sample("venice.exr");
+    let (full, band) = (dir.path().join("full"), dir.path().join("band"));
+    let full_out = ok(&["stereo", s(&photo), "-o", s(&full)]);
+    let band_out = ok(&["stereo", s(&photo), "-o", s(&band), "--band-only"]);
+    let scale_line = |out: &str| out.lines().find(|l| l.starts_with("scale: ")).unwrap().to_owned();
+    assert_eq!(scale_line(&full_out), scale_line(&band_out));
+    assert!(full_out.contains("beyond the band: ground plane"), "{full_out}");
+    assert!(!band_out.contains("beyond the band"), "{band_out}");
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(full.join("report.json")).unwrap()).unwrap();
+    assert!(report["beyond_band"]["ground"]["distance"].as_f64().unwrap() > 0.0, "{report}");
+
+    let eq = Equirect::new(512, 256).unwrap();
+    let rows = |lo: f64, hi: f64| {
+        (0..256).filter(move |&y| (lo..hi).contains(&eq.y_to_phi(f64::from(y)).to_degrees())).collect::<Vec<u32>>()
+    };
+    let depth = |dir: &Path| cylstereo::pano::read_depth(&dir.join("depth.exr"), Default::default()).unwrap();
+    let (d_full, d_band) = (depth(&full), depth(&band));
+    // Below the band (45°–90° down): NaN with --band-only, the ground plane's depth otherwise.
+    for y in rows(46.0, 90.0) {
+        for x in 0..512 {
+            assert!(d_band.get(x, y).is_nan(), "--band-only ({x}, {y})");
+            assert!(d_full.get(x, y).is_finite() && d_full.get(x, y) > 0.0, "({x}, {y})");
+        }
+    }
+    // Between the band and the merge (50°–58° down) the eyes differ only where there is depth.
+    let differing = |dir: &Path, rows: &[u32]| {
+        let (l, r) = (load(&dir.join("left.png")), load(&dir.join("right.png")));
+        let pixels = rows.iter().flat_map(|&y| (0..512).map(move |x| (x, y)));
+        pixels.filter(|&(x, y)| l.get_pixel(x, y) != r.get_pixel(x, y)).count() as f64 / (rows.len() * 512) as f64
+    };
+    let below = rows(50.0, 58.0);
+    let (with_fill, without) = (differing(&full, &below), differing(&band, &below));
+    let (f, b) = (100.0 * with_fill, 100.0 * without);
+    eprintln!("eyes differ on {f:.1}% of pixels 50°–58° down ({b:.1}% with --band-only)");
+    assert!(without == 0.0, "--band-only shows the backdrop there, the same in both eyes");
+    assert!(with_fill > 0.3, "the floor below the band should have parallax");
+    // Past the merge (the IPD is zero from 75°) both eyes see the panorama from the centre: the
+    // mesh near the nadir renders like the backdrop (the source pixels), up to resampling.
+    let nadir = rows(78.0, 90.0);
+    assert!(differing(&full, &nadir) < 0.01, "eyes differ past the merge");
+    let crop = |img: &RgbImage| image::imageops::crop_imm(img, 0, nadir[0], 512, nadir.len() as u32).to_image();
+    let db = psnr(&crop(&load(&full.join("left.png"))), &crop(&load(&band.join("left.png"))), None).unwrap();
+    eprintln!("nadir rows: mesh vs backdrop {db:.1} dB");
+    assert!(db > 25.0, "the mesh near the nadir should show the panorama: {db:.1} dB");
+}

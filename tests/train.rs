@@ -3,15 +3,20 @@
 mod common;
 
 use burn::optim::AdamConfig;
-use burn::tensor::Device;
+use burn::tensor::{Device, Tensor, TensorData};
 use common::{bin, run, run_ok};
-use cylstereo::camera::read_tum;
+use cylstereo::camera::{Cylinder, read_tum};
 use cylstereo::depth::read_weights_info;
 use cylstereo::io::MemoryBudget;
 use cylstereo::pano::read_depth_exr;
+use cylstereo::train::augment::{AugmentOptions, Augmentation};
 use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
+use cylstereo::train::data::Sample;
+use cylstereo::train::gt::{GtScale, SI_LAMBDA, si_log_loss};
 use cylstereo::train::log::{LogEntry, read_log};
+use cylstereo::train::loss::Supervision;
 use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
+use cylstereo::train::view::CylView;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -588,4 +593,219 @@ fn gpu_training_without_the_feature_is_a_clear_error() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--features gpu"), "{err}");
+}
+
+/// A synthetic dataset of two towns with one 8-frame drive each at 128×32 (360° only), whose
+/// held-out town's samples (`test.txt`) serve as the validation split.
+fn synth_gt_data(dir: &Path) {
+    run_ok(&[
+        "synth", "--towns", "2", "--drives", "1", "--frames", "8", "--size", "128x32", "--fov", "360",
+        "--min-step", "0", "-o", dir.to_str().unwrap(),
+    ]);
+    std::fs::copy(dir.join("test.txt"), dir.join("val.txt")).unwrap();
+}
+
+fn si_loss(pred: &[f32], gt: &[f32], lambda: f64) -> f64 {
+    let dev = Device::flex();
+    let n = gt.len();
+    let g = GtScale::from_maps(&[gt], (n, 1), &dev);
+    let p = Tensor::<4>::from_data(TensorData::new(pred.to_vec(), [1, 1, 1, n]), &dev);
+    f64::from(si_log_loss(p, &g, lambda).into_scalar::<f32>())
+}
+
+/// The scale-invariant log loss: with λ = 1 it vanishes for any rescaled ground truth (with the
+/// training λ = 0.85 exactly (1 − λ)·ln²k is left, the part that pins the metric scale), it is
+/// positive for anything else, ignores invalid pixels (NaN, ≤ 0.1 m, ≥ 80 m) and matches a hand
+/// computation.
+#[test]
+fn scale_invariant_loss_is_scale_free_ignores_invalid_pixels_and_matches_by_hand() {
+    let nan = f32::NAN;
+    let gt = [2.0f32, nan, 5.0, 0.05, 11.0, 95.0, 0.7];
+    let valid = [0usize, 2, 4, 6];
+    for k in [0.2f32, 1.0, 3.0, 40.0] {
+        // Invalid pixels get arbitrary predictions: they must not matter.
+        let pred: Vec<f32> =
+            gt.iter().enumerate().map(|(i, d)| if valid.contains(&i) { k * d } else { 1.0 + i as f32 }).collect();
+        assert!(si_loss(&pred, &gt, 1.0).abs() < 1e-6, "k = {k}: {}", si_loss(&pred, &gt, 1.0));
+        let ln_k = f64::from(k).ln();
+        let want = (1.0 - SI_LAMBDA) * ln_k * ln_k;
+        assert!((si_loss(&pred, &gt, SI_LAMBDA) - want).abs() < 1e-5, "k = {k}");
+    }
+    let bent = [2.0f32, 1.0, 5.0 * 1.3, 1.0, 11.0, 1.0, 0.7 * 0.8];
+    assert!(si_loss(&bent, &gt, 1.0) > 1e-3 && si_loss(&bent, &gt, SI_LAMBDA) > 1e-3);
+    let moved: Vec<f32> = bent.iter().enumerate().map(|(i, p)| if valid.contains(&i) { *p } else { 7.0 }).collect();
+    assert_eq!(si_loss(&bent, &gt, SI_LAMBDA), si_loss(&moved, &gt, SI_LAMBDA));
+    // By hand: g = ln(pred/gt) = (ln 2, 0, −ln 2, ln 4) over the valid pixels.
+    let pred = [4.0f32, 0.3, 5.0, 9.0, 5.5, 3.0, 2.8];
+    let g = [2f64.ln(), 0.0, -(2f64.ln()), 4f64.ln()];
+    let mean = g.iter().sum::<f64>() / 4.0;
+    let mean_sq = g.iter().map(|x| x * x).sum::<f64>() / 4.0;
+    assert!((mean - 2f64.ln() / 2.0).abs() < 1e-12 && (mean_sq - 6.0 * 2f64.ln().powi(2) / 4.0).abs() < 1e-12);
+    let want = mean_sq - 0.85 * mean * mean; // = ln²2·(1.5 − 0.85/4)
+    assert!((si_loss(&pred, &gt, 0.85) - want).abs() < 1e-5, "{} vs {want}", si_loss(&pred, &gt, 0.85));
+}
+
+/// With the same seed and 50 steps, ground-truth supervision takes the held-out town's
+/// validation abs_rel far below where the self-supervised run leaves it, and its ground-truth
+/// loss falls by more than 30 %; the choice is recorded in the checkpoint and in the retrain
+/// command of exported weights.
+#[test]
+fn ground_truth_supervision_beats_self_supervision_on_a_small_budget() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    synth_gt_data(&data);
+    let opts = |sup: &'static str| {
+        ["--steps", "50", "--lr", "2e-3", "--smooth-weight", "0.01", "--val-every", "50", "--checkpoint-every", "50",
+            "--supervision", sup]
+    };
+    let (gt_run, none_run) = (tmp.path().join("gt"), tmp.path().join("none"));
+    train(&data, &gt_run, &opts("gt"));
+    train(&data, &none_run, &opts("none"));
+    let last_abs_rel = |r: &Path| value(entries(r, "val").last().unwrap(), "abs_rel");
+    let (with_gt, without) = (last_abs_rel(&gt_run), last_abs_rel(&none_run));
+    assert!(with_gt < 0.7 * without, "abs_rel: gt {with_gt:.3}, none {without:.3}");
+    let t = entries(&gt_run, "train");
+    let mean = |es: &[LogEntry]| es.iter().map(|e| value(e, "gt")).sum::<f64>() / es.len() as f64;
+    let (first, last) = (mean(&t[..5]), mean(&t[t.len() - 5..]));
+    assert!(last < 0.7 * first, "gt loss {first:.4} → {last:.4}");
+    assert!(t.iter().all(|e| value(e, "photometric") == 0.0), "gt alone runs no view synthesis");
+    // The self-supervised run's log has no gt key at all (its lines are as before).
+    assert!(entries(&none_run, "train").iter().all(|e| !e.values.contains_key("gt")));
+    let (state, _, _) = load_checkpoint(&gt_run, &Device::flex(), AdamConfig::new().init()).unwrap();
+    assert_eq!(state.config.loss.supervision, Supervision::Gt);
+    let w = tmp.path().join("m.safetensors");
+    run_ok(&["export-weights", gt_run.to_str().unwrap(), "-o", w.to_str().unwrap()]);
+    let info = read_weights_info(&w).unwrap();
+    assert!(info.training_data.contains("--supervision gt --gt-weight 1"), "{}", info.training_data);
+}
+
+/// `both` adds the ground-truth term to the self-supervised objective, resumes as it ran, and
+/// augmentation (with tilts under `gt`) trains too.
+#[test]
+fn both_supervisions_and_augmentation_train_and_resume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    synth_gt_data(&data);
+    let r = tmp.path().join("both");
+    let args = ["--steps", "4", "--batch", "2", "--val-every", "0", "--checkpoint-every", "2", "--supervision", "both",
+        "--gt-weight", "0.5", "--augment"];
+    train(&data, &r, &[&args[..], &["--stop-after", "2"]].concat());
+    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume"]);
+    let full = tmp.path().join("full");
+    train(&data, &full, &args);
+    let log = |p: &Path| std::fs::read_to_string(p.join("log.jsonl")).unwrap();
+    assert_eq!(log(&r), log(&full), "augmented `both` runs resume bit for bit");
+    for e in entries(&r, "train") {
+        let (photo, gt, total) = (value(&e, "photometric"), value(&e, "gt"), value(&e, "total"));
+        assert!(photo > 0.0 && gt > 0.0 && total > photo + 0.5 * gt - 1e-6, "{e:?}");
+    }
+    let tilted = tmp.path().join("tilted");
+    train(&data, &tilted, &["--steps", "2", "--batch", "2", "--val-every", "0", "--supervision", "gt", "--augment"]);
+    let plain = tmp.path().join("plain");
+    train(&data, &plain, &["--steps", "2", "--batch", "2", "--val-every", "0", "--supervision", "gt"]);
+    assert_ne!(log(&tilted), log(&plain), "augmentation changed nothing");
+}
+
+/// Ground-truth supervision on data without ground truth (here a toy dataset whose depth maps of
+/// one drive were removed) stops before training, naming the dataset and a missing file.
+#[test]
+fn ground_truth_supervision_without_ground_truth_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("toy");
+    toy_data(&data);
+    std::fs::remove_dir_all(data.join("drive00/fov360/depth")).unwrap();
+    for sup in ["gt", "both"] {
+        let r = tmp.path().join(sup);
+        let out = run(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--steps", "1",
+            "--supervision", sup]);
+        assert!(!out.status.success());
+        assert_stderr_has(&out, &format!("--supervision {sup} needs ground-truth depth"));
+        assert_stderr_has(&out, data.to_str().unwrap());
+        assert_stderr_has(&out, "6 of the 12 samples");
+        assert_stderr_has(&out, "depth/000001.exr");
+        assert!(!r.join("log.jsonl").exists(), "no step was taken");
+    }
+    // Self-supervised training does not need it.
+    train(&data, &tmp.path().join("none"), &["--steps", "1", "--val-every", "0"]);
+}
+
+/// A sample of three different frames and a ground-truth map, 16×4.
+fn aug_sample() -> (Sample, CylView) {
+    let (w, h) = (16usize, 4usize);
+    let frames =
+        [0u64, 1, 2].map(|f| (0..3 * w * h).map(|i| ((i as u64 * 37 + f * 11) % 101) as f32 / 100.0).collect());
+    let gt = (0..w * h).map(|i| if i % 7 == 3 { f32::NAN } else { 1.0 + i as f32 / 8.0 }).collect();
+    let view = CylView::full(Cylinder::new(w as u32, h as u32, 1.0).unwrap());
+    (Sample { frames, depth: None, gt: Some(gt) }, view)
+}
+
+fn nan_eq(a: &[f32], b: &[f32]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y || (x.is_nan() && y.is_nan()))
+}
+
+#[test]
+fn mirror_and_roll_move_columns_of_all_frames_and_the_ground_truth_alike() {
+    let (sample, view) = aug_sample();
+    let w = 16;
+    let planes = |s: &Sample| {
+        let mut v: Vec<Vec<f32>> = s.frames.to_vec();
+        v.push(s.gt.clone().unwrap());
+        v
+    };
+    let mut mirrored = sample.clone();
+    Augmentation { mirror: true, ..Augmentation::IDENTITY }.apply(&mut mirrored, &view);
+    for (a, b) in planes(&sample).iter().zip(planes(&mirrored)) {
+        // Column x of each row (of every channel) is column w − 1 − x of the original.
+        let want: Vec<f32> = (0..a.len()).map(|i| a[i / w * w + (w - 1 - i % w)]).collect();
+        assert!(nan_eq(&b, &want));
+    }
+    let mut rolled = sample.clone();
+    Augmentation { roll: 5, ..Augmentation::IDENTITY }.apply(&mut rolled, &view);
+    for (a, b) in planes(&sample).iter().zip(planes(&rolled)) {
+        let want: Vec<f32> = (0..a.len()).map(|i| a[i / w * w + (i % w + w - 5) % w]).collect();
+        assert!(nan_eq(&b, &want));
+        // The same pixels, rearranged.
+        let sorted = |v: &[f32]| {
+            let mut v: Vec<u32> = v.iter().map(|x| x.to_bits()).collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(sorted(a), sorted(&b));
+    }
+}
+
+/// Jitter (and every geometric draw) is shared by the three frames: identical frames stay
+/// identical, however augmented. Draws depend only on seed, step and place in the batch.
+#[test]
+fn augmentation_is_shared_by_the_frames_and_deterministic() {
+    let (mut sample, view) = aug_sample();
+    sample.frames = [(); 3].map(|()| sample.frames[0].clone());
+    let opts = AugmentOptions::for_run(360, Supervision::Gt);
+    assert!(opts.roll && opts.tilt);
+    assert!(!AugmentOptions::for_run(360, Supervision::Both).tilt);
+    assert!(!AugmentOptions::for_run(180, Supervision::Gt).roll);
+    let mut changed = 0;
+    for step in 0..8 {
+        let a = Augmentation::draw(7, step, 1, 16, opts);
+        assert_eq!(a, Augmentation::draw(7, step, 1, 16, opts));
+        assert!((0.8..=1.2).contains(&a.brightness) && (0.9..=1.1).contains(&a.gamma));
+        assert!(a.gains.iter().all(|g| (0.9..=1.1).contains(g)));
+        assert!(a.tilt.unwrap().to_axis_angle().1 <= 3f64.to_radians() + 1e-12);
+        let (mut x, mut y) = (sample.clone(), sample.clone());
+        a.apply(&mut x, &view);
+        Augmentation::draw(7, step, 1, 16, opts).apply(&mut y, &view);
+        assert!(x.frames.iter().chain(&y.frames).all(|f| f == &x.frames[0]), "step {step}");
+        assert!(nan_eq(x.gt.as_ref().unwrap(), y.gt.as_ref().unwrap()));
+        changed += usize::from(x.frames[0] != sample.frames[0]);
+    }
+    assert_eq!(changed, 8);
+    let draws: Vec<Augmentation> = [(7, 0, 0), (7, 1, 0), (7, 0, 1), (8, 0, 0)]
+        .iter()
+        .map(|&(s, k, i)| Augmentation::draw(s, k, i, 16, opts))
+        .collect();
+    for i in 0..draws.len() {
+        for j in i + 1..draws.len() {
+            assert_ne!(draws[i], draws[j]);
+        }
+    }
 }

@@ -3,7 +3,7 @@
 use super::scene::DepthNetArgs;
 use super::{InputArgs, OutputArgs, progress_bar};
 use crate::depth::{
-    DeviceChoice, InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth,
+    DeviceChoice, InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth, fill_beyond_band,
 };
 use crate::io::check_output;
 use crate::pano::{read_panorama, write_depth_exr, write_depth_preview};
@@ -38,7 +38,9 @@ pub struct DepthArgs {
     /// Input panorama (JPEG/PNG/EXR/HDR), equirectangular or cylindrical.
     pub input: PathBuf,
     /// Output depth map (.exr, one float channel): relative depth = 1/disparity, no metric
-    /// scale; NaN where the view is outside the network cylinder's band.
+    /// scale. Beyond the network cylinder's band, the ground plane below and a ceiling plane
+    /// above (when one fits) fitted to the band's depth; NaN only for sky (no ceiling), or with
+    /// --band-only everywhere outside the band.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Also write an 8-bit colour preview of the depth (.png).
@@ -94,7 +96,9 @@ pub fn run(args: DepthArgs) -> Result<()> {
         mirror: !args.net.no_mirror,
         ..InferOptions::default()
     };
-    let est = estimate_depth(&model, &info, &pano, &options)?;
+    let mut est = estimate_depth(&model, &info, &pano, &options)?;
+    let planes =
+        (!args.net.band_only).then(|| fill_beyond_band(&est.camera, &mut est.depth, est.net.h_max)).transpose()?;
     bar.inc(1);
     write_depth_exr(&args.output, &est.depth, args.out.force)?;
     if let Some(p) = &args.preview {
@@ -111,5 +115,8 @@ pub fn run(args: DepthArgs) -> Result<()> {
         est.net.height,
         est.net.h_max
     );
+    if let Some(planes) = planes {
+        println!("beyond the band: {planes}");
+    }
     Ok(())
 }

@@ -3,10 +3,12 @@
 
 use super::depth::DeviceArg;
 use super::{InputArgs, Stages, parse_size};
-use crate::depth::{InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth};
+use crate::depth::{
+    DepthEstimate, InferOptions, InferenceNet, OutputCamera, SpherePlanes, WeightsSource, estimate_depth, fill_with,
+};
 use crate::mesh::{
     ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh, estimate_scale,
-    load_mesh,
+    load_mesh, scale_from_ground,
 };
 use crate::pano::{DepthMap, Panorama, read_depth, read_panorama};
 use anyhow::{Result, bail};
@@ -121,12 +123,17 @@ pub struct DepthNetArgs {
     /// (θ → −θ): one forward pass instead of two, slightly less accurate.
     #[arg(long)]
     pub no_mirror: bool,
+    /// Keep the network's depth alone: NaN beyond its band (the rows towards the poles) instead
+    /// of the ground and ceiling planes fitted to it, and no cross-fade into them.
+    #[arg(long)]
+    pub band_only: bool,
 }
 
 impl DepthNetArgs {
-    /// Relative depth of `pano` in its own camera (NaN outside the network's band), and the
-    /// name of the weights that estimated it.
-    pub fn estimate(&self, pano: &Panorama) -> Result<(DepthMap, String)> {
+    /// Relative depth of `pano` in its own camera as the network gives it (NaN outside its
+    /// band; the fill beyond it is the caller's, [`crate::depth::sphere`]), and the name of the
+    /// weights that estimated it.
+    pub fn estimate(&self, pano: &Panorama) -> Result<(DepthEstimate, String)> {
         let source = WeightsSource::resolve(self.weights.clone())?;
         let choice = self.device.choice();
         let device = choice.device()?;
@@ -138,10 +145,7 @@ impl DepthNetArgs {
             mirror: !self.no_mirror,
             ..Default::default()
         };
-        Ok((
-            estimate_depth(&model, &info, pano, &options)?.depth,
-            source.name(),
-        ))
+        Ok((estimate_depth(&model, &info, pano, &options)?, source.name()))
     }
 }
 
@@ -190,6 +194,9 @@ pub struct LoadedScene {
     pub weights: Option<String>,
     /// Metres per input unit and how it was chosen.
     pub scale: Scale,
+    /// The planes that filled the network's depth beyond its band (`None`: `--band-only`, a
+    /// depth map from `--depth`, or a mesh input).
+    pub planes: Option<SpherePlanes>,
 }
 
 impl SceneArgs {
@@ -210,26 +217,41 @@ impl SceneArgs {
             mesh.scale(s as f32);
             stages.done("read");
             let scale = Scale { metres_per_unit: s, source: ScaleSource::Given };
-            return Ok(LoadedScene { mesh, pano: None, weights: None, scale });
+            return Ok(LoadedScene { mesh, pano: None, weights: None, scale, planes: None });
         }
         let Some(image) = self.image_path() else { bail!("give a PHOTO (or --image), or --mesh") };
         stages.start("read");
-        let (pano, mut depth, weights) = match &self.depth {
+        // The network's depth is filled beyond its band (unless --band-only), with the scale
+        // taken from the band alone, as --band-only takes it: the fill's ground is the scale's.
+        let (pano, mut depth, weights, fitted) = match &self.depth {
             Some(depth_path) => {
                 let (pano, depth) = read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?;
-                (pano, depth, None)
+                (pano, depth, None, None)
             }
             None => {
                 let pano = read_pano_for_mesh(image, &self.input)?;
                 stages.done("read");
                 stages.start("depth");
-                let (depth, weights) = self.net.estimate(&pano)?;
-                (pano, depth, Some(weights))
+                let (est, weights) = self.net.estimate(&pano)?;
+                let mut depth = est.depth;
+                let fitted = if self.net.band_only {
+                    None
+                } else {
+                    let planes = SpherePlanes::fit(&pano.camera, &depth);
+                    let scale = scale_from_ground(planes.ground.as_ref(), &depth, &scale_opts);
+                    fill_with(&pano.camera, &mut depth, est.net.h_max, &planes)?;
+                    Some((planes, scale))
+                };
+                (pano, depth, Some(weights), fitted)
             }
         };
         stages.done(if self.depth.is_some() { "read" } else { "depth" });
         stages.start("mesh");
-        let Some(scale) = estimate_scale(&pano.camera, &depth, &scale_opts) else {
+        let (planes, scale) = match fitted {
+            Some((planes, scale)) => (Some(planes), scale),
+            None => (None, estimate_scale(&pano.camera, &depth, &scale_opts)),
+        };
+        let Some(scale) = scale else {
             bail!(
                 "{}: no valid depth values",
                 self.depth.as_deref().unwrap_or(image).display()
@@ -245,6 +267,6 @@ impl SceneArgs {
         mesh.scale(scale.metres_per_unit as f32);
         depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
         stages.done("mesh");
-        Ok(LoadedScene { mesh, pano: Some((pano, depth)), weights, scale })
+        Ok(LoadedScene { mesh, pano: Some((pano, depth)), weights, scale, planes })
     }
 }

@@ -1,7 +1,8 @@
 //! `cylstereo stereo`: a scene → omnidirectional stereo pair (left/right equirectangular
 //! panoramas, over-under with the left eye on top, anaglyph) and `report.json`; from a photo
 //! also its metric depth (`depth.exr`, `depth_preview.png`) and mesh (`mesh.glb`). The main
-//! job: `cylstereo stereo PHOTO -o DIR` estimates the depth with the bundled network.
+//! job: `cylstereo stereo PHOTO -o DIR` estimates the depth with the bundled network and fills
+//! it beyond the network's band with the ground and ceiling planes ([`crate::depth::sphere`]).
 
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
@@ -128,6 +129,9 @@ pub fn run(args: StereoArgs) -> Result<()> {
 
     let loaded = args.scene.load(&mut stages)?;
     stages.println(format!("scale: {}", loaded.scale));
+    if let Some(planes) = &loaded.planes {
+        stages.println(format!("beyond the band: {planes}"));
+    }
     let (w, h) = args.size.unwrap_or_else(|| {
         let w = loaded.pano.as_ref().map_or(2048, |(p, _)| p.size().0);
         (w, (w / 2).max(1))
@@ -193,6 +197,11 @@ pub fn run(args: StereoArgs) -> Result<()> {
             _ => "none (mesh input)",
         },
         "weights": loaded.weights,
+        "beyond_band": match &loaded.planes {
+            Some(planes) => planes.to_json(),
+            None if loaded.weights.is_some() => serde_json::json!("NaN (--band-only)"),
+            None => serde_json::Value::Null,
+        },
         "adapter": renderer.ctx.describe(),
         "eye_size": [w, h],
         "over_under_size": [w, 2 * h],
@@ -206,6 +215,9 @@ pub fn run(args: StereoArgs) -> Result<()> {
     });
     write_report(&dir.join(REPORT), &report, force)?;
     println!("scale: {}", loaded.scale);
+    if let Some(planes) = &loaded.planes {
+        println!("beyond the band: {planes}");
+    }
     for p in &paths {
         println!("{}", p.display());
     }

@@ -3,7 +3,7 @@
 
 use super::{OutputArgs, parse_size, progress_bar};
 use crate::synth::shade::ShadeOptions;
-use crate::synth::{Assets, DatasetConfig, WorldKind, write_dataset_with};
+use crate::synth::{Assets, DatasetConfig, TownConfig, WorldKind, write_dataset_with};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -12,10 +12,11 @@ use std::time::Instant;
 /// Arguments of `synth`.
 #[derive(Debug, Args)]
 pub struct SynthArgs {
-    /// World kinds to mix, comma-separated: town, indoor, nature. Each kind gets --towns
-    /// worlds, the last of which is held out for testing.
-    #[arg(long, value_delimiter = ',', default_value = "town")]
-    pub worlds: Vec<WorldKind>,
+    /// World kinds to mix, comma-separated: town, indoor, nature (datasets version 2). Each
+    /// kind gets --towns worlds, the last of which is held out for testing. Without it `synth`
+    /// makes version-1 towns exactly as before: flat shading, no camera looks, the first towns.
+    #[arg(long, value_delimiter = ',')]
+    pub worlds: Option<Vec<WorldKind>>,
     /// Worlds per kind (towns, rooms, parks); the last of each kind is held out (at least 2).
     #[arg(long, alias = "per-kind", default_value_t = 4)]
     pub towns: usize,
@@ -47,14 +48,16 @@ pub struct SynthArgs {
     #[arg(long, default_value = "cylinder", value_parser = ["cylinder", "equirect"])]
     pub projection: String,
     /// Lighting: `full` traces shadows from the sun and lamps and ambient occlusion; `flat` is
-    /// unshadowed Lambertian shading (datasets made before version 2, e.g. the default model's).
-    #[arg(long, default_value = "full", value_parser = ["full", "flat"])]
-    pub shading: String,
+    /// unshadowed Lambertian shading (version 1, e.g. the default model's data). Default:
+    /// `full` with --worlds, `flat` without.
+    #[arg(long, value_parser = ["full", "flat"])]
+    pub shading: Option<String>,
     /// Camera looks: `random` gives each drive its own exposure, white balance, tone curve,
     /// vignetting, sensor noise, blur and JPEG compression (recorded in the manifest); `none`
-    /// encodes radiance as plain sRGB (datasets before version 2; needed for --noise).
-    #[arg(long, default_value = "random", value_parser = ["random", "none"])]
-    pub camera_fx: String,
+    /// encodes radiance as plain sRGB (version 1; needed for --noise). Default: `random` with
+    /// --worlds, `none` without.
+    #[arg(long, value_parser = ["random", "none"])]
+    pub camera_fx: Option<String>,
     /// Ambient-occlusion rays per pixel with --shading full.
     #[arg(long, default_value_t = ShadeOptions::default().ao_rays)]
     pub ao_rays: u32,
@@ -84,6 +87,7 @@ pub struct SynthArgs {
 
 /// Runs `synth`.
 pub fn run(args: SynthArgs) -> Result<()> {
+    let v2 = args.worlds.is_some();
     let cfg = DatasetConfig {
         towns: args.towns,
         drives: args.drives,
@@ -97,14 +101,15 @@ pub fn run(args: SynthArgs) -> Result<()> {
         min_step: args.min_step,
         clearance: args.clearance,
         val_fraction: args.val_fraction,
-        worlds: args.worlds,
         equirect: args.projection == "equirect",
-        looks: args.camera_fx == "random",
-        shade: if args.shading == "flat" {
+        looks: args.camera_fx.as_deref().unwrap_or(if v2 { "random" } else { "none" }) == "random",
+        shade: if args.shading.as_deref().unwrap_or(if v2 { "full" } else { "flat" }) == "flat" {
             ShadeOptions::FLAT
         } else {
             ShadeOptions { shadows: true, ao_rays: args.ao_rays }
         },
+        worlds: args.worlds.unwrap_or_else(|| vec![WorldKind::Town]),
+        town: if v2 { TownConfig::v2() } else { TownConfig::default() },
         ..DatasetConfig::default()
     };
     cfg.validate()?;

@@ -4,7 +4,7 @@ use super::depth::DeviceArg;
 use super::{NetShapeArgs, OutputArgs, progress_bar};
 use crate::train::checkpoint::CHECKPOINT_FILE;
 use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, LrDecay, TrainConfig};
-use crate::train::loss::LossConfig;
+use crate::train::loss::{DEFAULT_GT_WEIGHT, LossConfig, Supervision};
 use crate::train::run::{RunOptions, Start, StepReport, train};
 use crate::train::smooth::SmoothKind;
 use anyhow::{Result, bail};
@@ -18,6 +18,37 @@ pub enum SmoothArg {
     SecondOrder,
     /// Monodepth2's image-edge-aware first-order smoothness.
     EdgeAware,
+}
+
+/// What supervises the depth network, on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum SupervisionArg {
+    /// Self-supervised view synthesis only.
+    #[default]
+    None,
+    /// The scale-invariant log loss against the ground-truth depth only (synthetic data); the
+    /// pose network is not run.
+    Gt,
+    /// Both: the self-supervised objective plus the ground-truth term.
+    Both,
+}
+
+impl SupervisionArg {
+    fn supervision(self) -> Supervision {
+        match self {
+            Self::None => Supervision::None,
+            Self::Gt => Supervision::Gt,
+            Self::Both => Supervision::Both,
+        }
+    }
+
+    fn name(s: Supervision) -> &'static str {
+        match s {
+            Supervision::None => "none",
+            Supervision::Gt => "gt",
+            Supervision::Both => "both",
+        }
+    }
 }
 
 /// Arguments of `train`.
@@ -79,6 +110,17 @@ pub struct TrainArgs {
     /// Monodepth2's auto-masking of pixels that warping does not improve.
     #[arg(long)]
     pub auto_mask: bool,
+    /// Supervision of the depth network: none (self-supervised), gt (ground-truth depth only) or
+    /// both; gt and both need ground truth for every training sample.
+    #[arg(long, value_enum, default_value_t)]
+    pub supervision: SupervisionArg,
+    /// Weight of the ground-truth (scale-invariant log) loss.
+    #[arg(long, default_value_t = DEFAULT_GT_WEIGHT)]
+    pub gt_weight: f64,
+    /// Augment training samples: mirror, yaw roll (360° crops), colour jitter, and small tilts
+    /// with --supervision gt; deterministic from --seed.
+    #[arg(long)]
+    pub augment: bool,
     /// Write a checkpoint every N steps (and at the end).
     #[arg(long, default_value_t = 1000)]
     pub checkpoint_every: u64,
@@ -127,6 +169,8 @@ fn train_config(args: &TrainArgs) -> TrainConfig {
         min_reprojection: args.min_reprojection,
         auto_mask: args.auto_mask,
         wrap: !args.no_wrap,
+        supervision: args.supervision.supervision(),
+        gt_weight: args.gt_weight,
     };
     TrainConfig {
         data: args.data.clone(),
@@ -143,6 +187,7 @@ fn train_config(args: &TrainArgs) -> TrainConfig {
         checkpoint_every: args.checkpoint_every,
         val_every: args.val_every,
         val_samples: args.val_samples,
+        augment: args.augment,
     }
 }
 
@@ -183,6 +228,15 @@ pub fn command_line(config: &TrainConfig, output: &Path) -> String {
     if config.explainability {
         cmd += &format!(" --explain-weight {}", loss.explain_weight);
     }
+    if loss.supervision != Supervision::None {
+        cmd += &format!(" --supervision {}", SupervisionArg::name(loss.supervision));
+    }
+    if loss.supervision != Supervision::None || loss.gt_weight != DEFAULT_GT_WEIGHT {
+        cmd += &format!(" --gt-weight {}", loss.gt_weight);
+    }
+    if config.augment {
+        cmd += " --augment";
+    }
     if let Some(d) = config.lr_decay {
         cmd += &format!(" --lr-decay-step {} --lr-decay {}", d.step, d.factor);
     }
@@ -220,9 +274,13 @@ pub fn run(args: TrainArgs) -> Result<()> {
         bar.set_length(r.total);
         bar.set_position(r.step);
         let mut msg = format!(
-            "loss {:.4} photo {:.4} {:.2} steps/s",
-            r.losses.total, r.losses.photometric, r.steps_per_s
+            "loss {:.4} photo {:.4}",
+            r.losses.total, r.losses.photometric
         );
+        if let Some(gt) = r.losses.gt {
+            msg.push_str(&format!(" gt {gt:.4}"));
+        }
+        msg.push_str(&format!(" {:.2} steps/s", r.steps_per_s));
         if let Some(v) = &r.val {
             msg.push_str(&format!(" val abs_rel {:.3}", v.abs_rel));
         }
@@ -267,6 +325,8 @@ mod tests {
             "cylstereo train --data d -o r --size 256x64 --steps 7000 --ssim --smooth edge-aware --smooth-weight 0.001 --min-reprojection --auto-mask --lr 0.0003 --seed 4",
             "cylstereo train --data d -o r --fov 180 --size 128x64 --no-wrap --explain --explain-weight 0.1 --batch 2",
             "cylstereo train --data d -o r --steps 100 --lr-decay-step 75 --lr-decay 0.5",
+            "cylstereo train --data d -o r --supervision gt --augment",
+            "cylstereo train --data d -o r --supervision both --gt-weight 0.5 --ssim",
         ] {
             let config = train_config(&parsed(line));
             let again = train_config(&parsed(&command_line(&config, Path::new("r"))));

@@ -11,6 +11,7 @@
 //! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
 //! - [`mirror`]: disparity averaged with that of the mirror image (θ → −θ);
 //! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
+//! - [`sphere`]: depth over the whole sphere, the ground and ceiling planes beyond the band;
 //! - [`source`]: weights from a file or compiled into the binary;
 //! - [`profile`]: per-operation time of a forward pass (benchmarks).
 
@@ -23,6 +24,7 @@ pub mod mirror;
 pub mod model;
 pub mod profile;
 pub mod source;
+pub mod sphere;
 pub mod upconv;
 pub mod upsample;
 pub mod weights;
@@ -41,6 +43,7 @@ pub use model::{
 pub use profile::{OPS, Op, OpProfile};
 pub use mirror::mirror_average;
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
+pub use sphere::{FillError, SpherePlanes, fill_beyond_band, fill_with};
 pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 pub use upsample::upsample2x;
 pub use weights::{

@@ -12,7 +12,10 @@ mod scale;
 pub use build::{ColorMode, MeshError, MeshOptions, build_mesh};
 pub use cut::CutOptions;
 pub use load::{LoadError, load_mesh};
-pub use scale::{MAX_GROUND_TILT_DEG, Scale, ScaleOptions, ScaleSource, estimate_scale};
+pub use scale::{
+    MAX_GROUND_TILT_DEG, PlaneFit, PlaneSearch, PlaneSide, Scale, ScaleOptions, ScaleSource, estimate_scale, fit_plane,
+    scale_from_ground,
+};
 
 /// A triangle mesh in the camera frame.
 ///

@@ -51,7 +51,7 @@ use super::shade::ShadeOptions;
 use crate::rng::hash;
 use super::scene::Scene;
 use super::split::{moving_targets, validation_drives};
-use super::town::{TownConfig, generate as generate_town};
+use super::town::{self, TownConfig};
 use crate::camera::{CameraError, Cylinder, Equirect, PanoCamera, StampedPose, write_tum};
 use crate::io::{OutputError, write_atomic};
 use crate::pano::{DepthMap, write_depth_exr, write_png};
@@ -113,7 +113,8 @@ pub struct DatasetConfig {
     /// Render equirectangular frames (whole sphere, `width = 2·height`) instead of the
     /// cylinder of `h_max`.
     pub equirect: bool,
-    /// Shadows and ambient occlusion ([`ShadeOptions::FLAT`] reproduces version-1 frames).
+    /// Shadows and ambient occlusion ([`ShadeOptions::FLAT`], the default, reproduces
+    /// version-1 frames).
     pub shade: ShadeOptions,
     /// Give each drive a random camera look ([`CameraLook::random`]: exposure, white balance,
     /// tone curve, vignetting, sensor noise, blur, JPEG); off reproduces version-1 frames.
@@ -143,8 +144,23 @@ impl Default for DatasetConfig {
             nature: NatureConfig::default(),
             worlds: vec![WorldKind::Town],
             equirect: false,
+            shade: ShadeOptions::FLAT,
+            looks: false,
+        }
+    }
+}
+
+impl DatasetConfig {
+    /// Version 2: every world kind, second-generation towns, shadows and ambient occlusion,
+    /// a random camera look per drive (`Default` is version 1: towns as they always were, flat
+    /// shading, plain sRGB).
+    pub fn v2() -> Self {
+        Self {
+            worlds: WorldKind::ALL.to_vec(),
+            town: TownConfig::v2(),
             shade: ShadeOptions::default(),
             looks: true,
+            ..Self::default()
         }
     }
 }
@@ -339,7 +355,7 @@ pub fn write_dataset(
 pub fn generate_world(cfg: &DatasetConfig, kind: WorldKind, k: usize, assets: &Assets) -> World {
     let seed = cfg.world_seed(kind, k);
     match kind {
-        WorldKind::Town => generate_town(&cfg.town, seed),
+        WorldKind::Town => town::generate_with(&cfg.town, seed, assets),
         WorldKind::Indoor => indoor::generate(&cfg.indoor, seed, assets),
         WorldKind::Nature => nature::generate(&cfg.nature, seed, assets),
     }

@@ -12,10 +12,18 @@
 //! 4. **Traffic**: parked cars in the parking lanes, cars driving closed loops around blocks,
 //!    people standing or walking along sidewalks.
 //!
+//! 5. **Additions** ([`TownConfig::v2`], all off by default): squares, pedestrian lanes, arcades,
+//!    shop fronts, parked bicycles and photo textures, made after everything else from their own
+//!    random streams (see [`extras`]), so `TownConfig::default()` towns are exactly those of the
+//!    first datasets.
+//!
 //! The palette (wall colours, brick share, glass, paving, grass, paint, sky and sun) is drawn per
 //! town too, so towns differ in layout and look.
 
+mod extras;
+
 use super::actor::{Actor, Motion};
+use super::assets::Assets;
 use super::light::Lighting;
 use super::material::{Facade, Material, Rgb};
 use super::pattern::scale;
@@ -24,7 +32,7 @@ use crate::rng::Rng;
 use super::road::{LANE_WIDTH, RoadStyle};
 use super::route::{Route, StreetGrid};
 use super::scene::CELL;
-use super::texture::TextureLibrary;
+use super::trimesh::TriMesh;
 use super::world::{Ground, World, WorldKind};
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
@@ -67,6 +75,37 @@ pub struct TownConfig {
     pub walkers: usize,
     /// People standing still.
     pub standers: usize,
+    /// Chance that a block with streets on all four sides is a square (paved, with a fountain
+    /// or monument, benches, trees and lamps) instead of buildings.
+    pub squares: f64,
+    /// Chance that a block is cut by a cobbled pedestrian lane 3–6 m wide between two streets.
+    pub lanes: f64,
+    /// Chance that a building flush with the sidewalk has an arcade: a ground floor recessed
+    /// behind a row of pillars.
+    pub arcades: f64,
+    /// Chance that a ground floor along a town's two main streets is a shop front (display
+    /// windows, door, sign, awning); along other streets it is a third of this.
+    pub shops: f64,
+    /// Chance that a kerb along a street has a row of 1–4 parked bicycles.
+    pub bicycles: f64,
+    /// Chance that a surface which may take a photo texture (square and lane paving,
+    /// sidewalks, shop ground floors, monuments) takes one, when the assets have photos.
+    pub photos: f64,
+}
+
+impl TownConfig {
+    /// The defaults with every addition on: squares on 15 % of inner blocks, lanes through 30 %
+    /// of blocks, arcades on 20 % of flush buildings, shops on half the ground floors of the
+    /// main streets, bicycles on 35 % of kerbs and photo textures on half the surfaces that
+    /// may take them.
+    pub fn v2() -> Self {
+        Self { squares: 0.15, lanes: 0.3, arcades: 0.2, shops: 0.5, bicycles: 0.35, photos: 0.5, ..Self::default() }
+    }
+
+    /// Whether any addition is on (else the town is exactly the first generator's).
+    fn has_additions(&self) -> bool {
+        [self.squares, self.lanes, self.arcades, self.shops, self.bicycles, self.photos].iter().any(|&p| p > 0.0)
+    }
 }
 
 impl Default for TownConfig {
@@ -89,6 +128,12 @@ impl Default for TownConfig {
             moving_cars: 10,
             walkers: 24,
             standers: 12,
+            squares: 0.0,
+            lanes: 0.0,
+            arcades: 0.0,
+            shops: 0.0,
+            bicycles: 0.0,
+            photos: 0.0,
         }
     }
 }
@@ -149,6 +194,13 @@ impl Palette {
 /// Builder state while generating.
 struct Builder<'a> {
     cfg: &'a TownConfig,
+    assets: &'a Assets,
+    /// Meshes of placed models.
+    meshes: Vec<Arc<TriMesh>>,
+    /// Every block made, for the additions.
+    blocks: Vec<extras::BlockRec>,
+    /// Every lot made, for the additions.
+    lots: Vec<extras::LotRec>,
     rng: Rng,
     palette: Palette,
     statics: Vec<Primitive>,
@@ -266,6 +318,7 @@ impl Builder<'_> {
                 let p = a + along * (3.5 + 7.0 * k as f64) + inward * self.rng.range(3.0, room.clamp(3.5, 12.0));
                 self.tree(p.x, p.y, base);
             }
+            self.lots.push(extras::LotRec { a, b, inward, building: None });
             return;
         }
         let id = self.object();
@@ -279,7 +332,9 @@ impl Builder<'_> {
         let m = self.facade();
         let mat = self.material(m);
         let shape = YawBox::from_corners(DVec3::new(lo.x, -(base + height), lo.y), DVec3::new(hi.x, -base, hi.y));
+        let building = extras::Building { prim: self.statics.len(), setback, gap, depth, height };
         self.add(Shape::Box(shape), mat, id);
+        self.lots.push(extras::LotRec { a, b, inward, building: Some(building) });
     }
 
     fn block(&mut self, bx: Footprint) {
@@ -294,8 +349,10 @@ impl Builder<'_> {
         let s = cfg.sidewalk;
         let inner_rect = [bx[0] + s, bx[1] + s, bx[2] - s, bx[3] - s];
         let (w, d) = (inner_rect[2] - inner_rect[0], inner_rect[3] - inner_rect[1]);
+        let (first_prim, first_lot) = (self.statics.len(), self.lots.len());
         if w < 4.0 || d < 4.0 {
             // Too small for buildings (below about a room's size).
+            self.blocks.push(extras::BlockRec { bounds: bx, prims: first_prim..first_prim, lots: first_lot..first_lot });
             return;
         }
         // South and north sides span the full width; west and east fit between them.
@@ -324,6 +381,8 @@ impl Builder<'_> {
                 s0 += lw;
             }
         }
+        let (prims, lots) = (first_prim..self.statics.len(), first_lot..self.lots.len());
+        self.blocks.push(extras::BlockRec { bounds: bx, prims, lots });
         self.sidewalk_furniture(bx, base);
     }
 
@@ -362,8 +421,17 @@ impl Builder<'_> {
 }
 
 /// Generates the town for `seed`: a [`World`] of kind [`WorldKind::Town`] on
-/// [`Ground::Streets`], lit by a random sun and sky, without photo textures.
+/// [`Ground::Streets`], lit by a random sun and sky, without photo textures or models
+/// ([`generate_with`] and no assets).
 pub fn generate(cfg: &TownConfig, seed: u64) -> World {
+    generate_with(cfg, seed, &Assets::default())
+}
+
+/// Generates the town for `seed`, dressing its additions with `assets` (photo textures on
+/// paving and walls, bicycle and bench models) where [`TownConfig::photos`] and the
+/// additions ask for them. With every addition at 0 the town is [`generate`]'s of the first
+/// datasets, whatever the assets.
+pub fn generate_with(cfg: &TownConfig, seed: u64, assets: &Assets) -> World {
     {
         let mut rng = Rng::derive(seed, 0);
         let palette = Palette::random(&mut rng);
@@ -394,6 +462,10 @@ pub fn generate(cfg: &TownConfig, seed: u64) -> World {
         let streets = StreetGrid { xs, zs, road_width: cfg.road_width };
         let mut b = Builder {
             cfg,
+            assets,
+            meshes: Vec::new(),
+            blocks: Vec::new(),
+            lots: Vec::new(),
             rng: Rng::derive(seed, 4),
             palette,
             statics: Vec::new(),
@@ -428,14 +500,17 @@ pub fn generate(cfg: &TownConfig, seed: u64) -> World {
         }
         b.parked_cars(&streets, width, depth);
         b.traffic(&streets, width, depth);
+        if cfg.has_additions() {
+            b.additions(&streets, seed);
+        }
         World {
             kind: WorldKind::Town,
             extent: [0.0, 0.0, width, depth],
             statics: b.statics,
             movers: b.movers,
             materials: b.materials,
-            meshes: Vec::new(),
-            textures: Arc::new(TextureLibrary::default()),
+            meshes: b.meshes,
+            textures: assets.textures.clone(),
             ground: Ground::Streets { grid: streets, road },
             light,
             walks: Vec::new(),
@@ -557,64 +632,5 @@ mod tests {
             }
         }
         assert!(cars > 10);
-    }
-
-    /// FNV-1a over the bits of every static primitive's numbers, plus the material table's
-    /// debug text: any change to the generated town changes it.
-    fn fingerprint(w: &World) -> (usize, usize, usize, u64) {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |x: u64| {
-            for b in x.to_le_bytes() {
-                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-            }
-        };
-        for p in &w.statics {
-            eat(u64::from(p.material));
-            eat(u64::from(p.object));
-            let nums: Vec<f64> = match p.shape {
-                Shape::Box(b) => vec![b.centre.x, b.centre.y, b.centre.z, b.half.x, b.half.y, b.half.z, b.cos, b.sin],
-                Shape::Cylinder(c) => vec![c.x, c.z, c.radius, c.y0, c.y1],
-                Shape::Ellipsoid(e) => vec![e.centre.x, e.centre.y, e.centre.z, e.radii.x, e.radii.y, e.radii.z],
-                Shape::Mesh(m) => vec![m.origin.x, m.origin.y, m.origin.z, m.scale.x, m.cos, m.sin, f64::from(m.mesh)],
-            };
-            for x in nums {
-                eat(x.to_bits());
-            }
-        }
-        for c in format!("{:?}", w.materials).bytes() {
-            eat(u64::from(c));
-        }
-        (w.statics.len(), w.movers.len(), w.materials.len(), h)
-    }
-
-    #[test]
-    fn print_fingerprints() {
-        for s in 0..3 {
-            println!("FP {s} {:?}", fingerprint(&generate(&TownConfig::default(), s)));
-        }
-    }
-
-    /// Frames per second of 512×128 cylinder frames (h_max 1, shadows and occlusion) along the
-    /// right lane of the second north–south street of seed 3's town.
-    #[test]
-    #[ignore = "timing; run by hand"]
-    fn render_speed() {
-        use crate::camera::{PanoCamera, Pose, ProjectionKind};
-        use crate::synth::render::{RenderOptions, render};
-        use crate::synth::scene::Scene;
-        use crate::synth::shade::ShadeOptions;
-        let cfg = TownConfig::default();
-        let scene = Scene::new(generate(&cfg, 3));
-        let grid = scene.world.streets().unwrap().clone();
-        let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).unwrap();
-        let frames = 20;
-        let t = std::time::Instant::now();
-        for i in 0..frames {
-            let o = DVec3::new(grid.xs[1] + LANE_WIDTH * 0.5, -1.6, grid.zs[0] + 10.0 + 2.0 * i as f64);
-            let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, o);
-            let opts = RenderOptions { noise: 0.0, seed: 0, frame: i, shade: ShadeOptions::default() };
-            std::hint::black_box(render(&scene.at(0.0), &cam, &pose, &opts));
-        }
-        println!("FPS {:.2} with {} statics", frames as f64 / t.elapsed().as_secs_f64(), scene.world.statics.len());
     }
 }

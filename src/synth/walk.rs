@@ -314,4 +314,47 @@ mod tests {
         assert!(simulate_walk(&world, Rig::Car, 20, 5.0, 9).is_empty());
         assert!(simulate_walk(&world_with(vec![]), Rig::Helmet, 20, 5.0, 9).is_empty());
     }
+
+    /// No camera of any walking rig ever comes within [`CAMERA_CLEARANCE`] of geometry, in
+    /// rooms and parks of many seeds (measured by rays, independently of the generators' own
+    /// path checks).
+    mod clearance {
+        use super::*;
+        use crate::synth::assets::Assets;
+        use crate::synth::scene::Scene;
+        use crate::synth::{indoor, nature};
+        use proptest::prelude::*;
+
+        fn check(world: World, seed: u64) {
+            let scene = Scene::new(world);
+            for rig in [Rig::Handheld, Rig::Helmet, Rig::Tripod] {
+                let walk = simulate_walk(&scene.world, rig, 120, 5.0, seed ^ 0x9e37);
+                assert!(walk.len() == 120, "{:?} world {seed}: no walk", scene.world.kind);
+                for s in &walk {
+                    let snap = scene.at(s.time);
+                    let c = camera_clearance(&snap, s.pose.translation, CAMERA_CLEARANCE);
+                    assert!(
+                        c >= CAMERA_CLEARANCE - 1e-9,
+                        "{:?} seed {seed} {rig:?} t = {}: geometry {c:.3} m from the camera at {}",
+                        scene.world.kind,
+                        s.time,
+                        s.pose.translation
+                    );
+                }
+            }
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+            #[test]
+            fn indoor_cameras_keep_clear(seed in any::<u64>()) {
+                check(indoor::generate(&indoor::IndoorConfig::default(), seed, &Assets::default()), seed);
+            }
+
+            #[test]
+            fn nature_cameras_keep_clear(seed in any::<u64>()) {
+                check(nature::generate(&nature::NatureConfig::default(), seed, &Assets::default()), seed);
+            }
+        }
+    }
 }

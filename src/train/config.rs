@@ -54,6 +54,10 @@ pub struct TrainConfig {
     pub val_every: u64,
     /// Validation samples used per validation (the first ones of `val.txt`).
     pub val_samples: usize,
+    /// Augment each training sample ([`super::augment`]). Absent in checkpoints written before
+    /// it existed, which read as off.
+    #[serde(default)]
+    pub augment: bool,
 }
 
 impl TrainConfig {
@@ -82,9 +86,16 @@ mod tests {
             "seed":0,"fov":360,"loss":{"ssim":false,"smooth":"SecondOrder","smooth_weight":0.2,
             "explain_weight":0.2,"min_reprojection":false,"auto_mask":false,"wrap":true},
             "explainability":false,"checkpoint_every":5,"val_every":0,"val_samples":1}"#;
-        // A configuration saved before `lr_decay` existed still loads, without decay.
+        // A configuration saved before `lr_decay` (and supervision, augmentation) existed still
+        // loads, without decay, self-supervised, not augmented.
         let mut config: TrainConfig = serde_json::from_str(json).unwrap();
         assert_eq!(config.lr_decay, None);
+        assert_eq!(
+            config.loss.supervision,
+            super::super::loss::Supervision::None
+        );
+        assert_eq!(config.loss.gt_weight, 1.0);
+        assert!(!config.augment);
         assert_eq!(config.lr_at(1_000_000), 0.001);
         config.lr_decay = Some(LrDecay {
             step: 6,

@@ -5,8 +5,11 @@
 //! `<drive>/<crop>/depth/<frame>.exr`.
 //!
 //! Images are resized to the network size (bilinear) on load; ground-truth depth keeps its own
-//! size and is sampled at the network's pixel centres for validation.
+//! size and is sampled at the network's pixel centres (nearest pixel) for validation and for the
+//! ground-truth loss ([`Sample::gt`]). Both resizes are centre-aligned over the crop, so a
+//! network pixel's colour and depth come from the same place of the frame.
 
+use super::validate::sample_to_grid;
 use crate::io::MemoryBudget;
 use crate::pano::{DepthMap, read_depth_exr};
 use burn::tensor::{Device, Tensor, TensorData};
@@ -235,8 +238,11 @@ impl Dataset {
 pub struct Sample {
     /// Frames `t − 1, t, t + 1`, each `3·H·W` values in `[0, 1]`.
     pub frames: [Vec<f32>; SEQUENCE_LENGTH],
-    /// Ground truth of the target.
+    /// Ground truth of the target at its own size.
     pub depth: Option<DepthMap>,
+    /// Ground truth of the target on the network grid, row-major `W·H` values, NaN where unknown
+    /// ([`sample_to_grid`]); what the ground-truth loss and [`super::augment`] use.
+    pub gt: Option<Vec<f32>>,
 }
 
 /// Reads an image as planar RGB at `size` (`W, H`).
@@ -288,7 +294,10 @@ pub fn load_sample(files: &SampleFiles, size: (u32, u32)) -> Result<Sample, Data
         }
         None => None,
     };
-    Ok(Sample { frames, depth })
+    let gt = depth
+        .as_ref()
+        .map(|d| sample_to_grid(d, size.0, size.1).data);
+    Ok(Sample { frames, depth, gt })
 }
 
 /// A batch as tensors.

@@ -13,8 +13,13 @@
 //!
 //! `total = (1/S) Σ_s [photo_s + λ_m·smooth_s / 2^s + λ_e·explain_s]` ([`super::smooth`],
 //! [`super::explain`]); the `1/2^s` weighting of the smoothness is SfMLearner's.
+//!
+//! With [`Supervision::Gt`] the objective is instead `λ_gt·(1/S) Σ_s L_s`, the scale-invariant
+//! log loss against the target's ground-truth depth ([`super::gt`]); with [`Supervision::Both`]
+//! that term is added to the self-supervised total above.
 
 use super::explain::explain_reg;
+use super::gt::{GtPyramid, gt_loss};
 use super::photometric::photo_error;
 use super::smooth::{SmoothKind, smoothness};
 use super::view::CylView;
@@ -29,6 +34,37 @@ pub const NUM_SCALES: usize = 4;
 /// Error given to invalid warps before the per-pixel minimum so a valid source always wins; far
 /// above any photometric error (≤ 1 for images in `[0, 1]`).
 const INVALID_ERROR: f64 = 1e3;
+
+/// What the depth network learns from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Supervision {
+    /// Self-supervised: view synthesis only (SfMLearner).
+    #[default]
+    None,
+    /// Ground-truth depth only ([`super::gt`]); the pose network is not run.
+    Gt,
+    /// The self-supervised objective plus the ground-truth term.
+    Both,
+}
+
+impl Supervision {
+    /// True when the view-synthesis objective (and so the pose network) is used.
+    pub fn photometric(self) -> bool {
+        self != Self::Gt
+    }
+
+    /// True when the ground-truth term is used.
+    pub fn ground_truth(self) -> bool {
+        self != Self::None
+    }
+}
+
+/// Default weight `λ_gt` of the ground-truth term.
+pub const DEFAULT_GT_WEIGHT: f64 = 1.0;
+
+fn default_gt_weight() -> f64 {
+    DEFAULT_GT_WEIGHT
+}
 
 /// Objective options.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -47,10 +83,17 @@ pub struct LossConfig {
     pub auto_mask: bool,
     /// Wrap the warp's neighbourhoods (SSIM, smoothness) across the seam.
     pub wrap: bool,
+    /// Ground-truth supervision (absent in checkpoints written before it existed: none).
+    #[serde(default)]
+    pub supervision: Supervision,
+    /// Weight `λ_gt` of the ground-truth term.
+    #[serde(default = "default_gt_weight")]
+    pub gt_weight: f64,
 }
 
 impl Default for LossConfig {
-    /// The paper's setting: L1, second-order smoothness with `λ_m = 0.2`, `λ_e = 0.2`, wrap on.
+    /// The paper's setting: L1, second-order smoothness with `λ_m = 0.2`, `λ_e = 0.2`, wrap on,
+    /// self-supervised.
     fn default() -> Self {
         Self {
             ssim: false,
@@ -60,6 +103,8 @@ impl Default for LossConfig {
             min_reprojection: false,
             auto_mask: false,
             wrap: true,
+            supervision: Supervision::None,
+            gt_weight: DEFAULT_GT_WEIGHT,
         }
     }
 }
@@ -86,6 +131,22 @@ pub struct LossParts {
     pub smooth: Tensor<1>,
     /// Explainability term (before `λ_e`; 0 without masks).
     pub explain: Tensor<1>,
+    /// Ground-truth term (before `λ_gt`), with ground-truth supervision.
+    pub gt: Option<Tensor<1>>,
+}
+
+impl LossParts {
+    /// All parts zero (the self-supervised parts of a [`Supervision::Gt`] objective).
+    pub fn zero(device: &Device) -> Self {
+        let zero = || Tensor::<1>::zeros([1], device);
+        Self {
+            total: zero(),
+            photometric: zero(),
+            smooth: zero(),
+            explain: zero(),
+            gt: None,
+        }
+    }
 }
 
 /// The objective for one image size: the warps of all scales, built once.
@@ -176,7 +237,22 @@ impl Objective {
             photometric: photo,
             smooth,
             explain,
+            gt: None,
         }
+    }
+
+    /// `parts` with the ground-truth term of `disps` against `gt` added (`λ_gt`-weighted to the
+    /// total, [`super::gt::gt_loss`]).
+    pub fn add_ground_truth(
+        &self,
+        mut parts: LossParts,
+        disps: &[Tensor<4>],
+        gt: &GtPyramid,
+    ) -> LossParts {
+        let term = gt_loss(disps, gt);
+        parts.total = parts.total + term.clone() * self.config.gt_weight;
+        parts.gt = Some(term);
+        parts
     }
 
     /// The photometric term of one scale from per-source errors, valid masks and (with

@@ -4,6 +4,7 @@
 //! through a bounded channel; the consumer reorders them, so the batch sequence is the same
 //! whatever the number of workers.
 
+use super::augment::Augmenter;
 use super::data::{DataError, Dataset, Sample, load_sample};
 use super::order::batch_indices;
 use std::collections::BTreeMap;
@@ -29,6 +30,8 @@ pub struct PrefetchConfig {
     pub size: (u32, u32),
     /// Worker threads (≥ 1).
     pub workers: usize,
+    /// Augmentation of each loaded sample, when on.
+    pub augment: Option<Augmenter>,
 }
 
 type Loaded = (u64, Result<Vec<Sample>, DataError>);
@@ -47,7 +50,14 @@ fn work(ds: &Dataset, cfg: &PrefetchConfig, id: usize, tx: &SyncSender<Loaded>) 
     while k < cfg.end {
         let batch = batch_indices(cfg.seed, k, cfg.batch, n)
             .into_iter()
-            .map(|i| load_sample(&ds.samples[i], cfg.size))
+            .enumerate()
+            .map(|(j, i)| {
+                let mut sample = load_sample(&ds.samples[i], cfg.size)?;
+                if let Some(a) = &cfg.augment {
+                    a.apply(k, j, &mut sample);
+                }
+                Ok(sample)
+            })
             .collect::<Result<Vec<_>, _>>();
         if tx.send((k, batch)).is_err() {
             return;

@@ -1,13 +1,15 @@
 //! The training loop: data → step → log, with periodic checkpoints and validation.
 
+use super::augment::{AugmentOptions, Augmenter};
 use super::checkpoint::{CheckpointError, TrainState, load_checkpoint, save_checkpoint};
 use super::config::{ADAM_BETA1, LrDecay, TrainConfig};
-use super::data::{DataError, Dataset, to_batch};
+use super::data::{DataError, Dataset, Sample, to_batch};
+use super::gt::GtPyramid;
 use super::log::{LogError, RunLog};
-use super::loss::Objective;
+use super::loss::{Objective, Supervision};
 use super::models::TrainModels;
 use super::prefetch::{PrefetchConfig, Prefetcher};
-use super::step::{StepLosses, train_step};
+use super::step::{StepLosses, train_step_with_gt};
 use super::validate::validate;
 use super::view::CylView;
 use crate::camera::{CameraError, Cylinder};
@@ -39,6 +41,24 @@ pub enum TrainError {
     /// The options do not fit together.
     #[error("{0}")]
     Options(String),
+    /// Ground-truth supervision on a dataset (split) without ground truth for every sample.
+    #[error(
+        "--supervision {supervision} needs ground-truth depth for every training sample, but {missing} of the \
+         {total} samples of {data} have none (first: {first}); data from `prepare-video` has none: train \
+         it with --supervision none"
+    )]
+    NoGroundTruth {
+        /// The flag's value.
+        supervision: &'static str,
+        /// The dataset folder.
+        data: PathBuf,
+        /// Samples without ground truth.
+        missing: usize,
+        /// Training samples.
+        total: usize,
+        /// The first missing file.
+        first: PathBuf,
+    },
     /// The run folder could not be created.
     #[error("{path}")]
     RunDir {
@@ -93,6 +113,50 @@ pub struct RunOptions {
     pub stop_after: Option<u64>,
 }
 
+/// Fails unless every sample of `train` has ground truth, when `cfg` needs it.
+fn check_ground_truth(cfg: &TrainConfig, train: &Dataset) -> Result<(), TrainError> {
+    let supervision = match cfg.loss.supervision {
+        Supervision::None => return Ok(()),
+        Supervision::Gt => "gt",
+        Supervision::Both => "both",
+    };
+    let mut missing = train.samples.iter().filter(|s| s.depth.is_none());
+    let Some(first) = missing.next() else {
+        return Ok(());
+    };
+    let frame = &first.frames[1];
+    let stem = frame.file_stem().unwrap_or_default();
+    let first = frame.parent().and_then(Path::parent).map_or_else(
+        || frame.clone(),
+        |crop| crop.join("depth").join(stem).with_extension("exr"),
+    );
+    Err(TrainError::NoGroundTruth {
+        supervision,
+        data: train.root.clone(),
+        missing: 1 + missing.count(),
+        total: train.samples.len(),
+        first,
+    })
+}
+
+/// The batch's ground truth on the network grid, when the objective uses it (every sample has
+/// it: [`check_ground_truth`]).
+fn ground_truth(
+    cfg: &TrainConfig,
+    samples: &[Sample],
+    device: &burn::tensor::Device,
+) -> Option<GtPyramid> {
+    if !cfg.loss.supervision.ground_truth() {
+        return None;
+    }
+    let maps: Option<Vec<&[f32]>> = samples.iter().map(|s| s.gt.as_deref()).collect();
+    Some(GtPyramid::new(
+        &maps.expect("checked at startup"),
+        cfg.size,
+        device,
+    ))
+}
+
 fn adam() -> ModuleOptimizer {
     AdamConfig::new().with_beta_1(ADAM_BETA1).init()
 }
@@ -141,7 +205,11 @@ pub fn train(
             "--batch and --checkpoint-every must be positive".into(),
         ));
     }
+    if cfg.loss.gt_weight.is_nan() || cfg.loss.gt_weight < 0.0 {
+        return Err(TrainError::Options("--gt-weight must be ≥ 0".into()));
+    }
     let train_set = Arc::new(Dataset::open(&cfg.data, "train", cfg.fov)?);
+    check_ground_truth(&cfg, &train_set)?;
     let val_set = Dataset::open(&cfg.data, "val", cfg.fov)?;
     let mut loss_cfg = cfg.loss;
     loss_cfg.wrap = cfg.wrap();
@@ -164,6 +232,11 @@ pub fn train(
             end,
             size: cfg.size,
             workers: opts.workers,
+            augment: cfg.augment.then_some(Augmenter {
+                seed: cfg.seed,
+                options: AugmentOptions::for_run(cfg.fov, cfg.loss.supervision),
+                view,
+            }),
         },
     );
     if state.step == 0 && cfg.val_every > 0 {
@@ -178,12 +251,14 @@ pub fn train(
         let samples = loader
             .next_batch()
             .ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
+        let gt = ground_truth(&cfg, &samples, &device);
         let batch = to_batch(samples, cfg.size, &device);
-        let (next, losses) = train_step(
+        let (next, losses) = train_step_with_gt(
             models,
             &mut optim,
             &objective,
             &batch,
+            gt.as_ref(),
             cfg.lr_at(state.step),
         );
         models = next;

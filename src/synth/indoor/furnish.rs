@@ -92,6 +92,8 @@ pub(super) struct Furnisher<'a, 'b> {
     pub m: &'b Mats,
     pub rng: Rng,
     pub model_share: f64,
+    /// Chance of a staircase in the living room.
+    stair: f64,
     placed: Vec<Placed>,
     zones: Vec<Zone>,
     pub report: Vec<Reported>,
@@ -104,6 +106,8 @@ pub(super) struct Furnisher<'a, 'b> {
     /// Per room, its doorway fronts and how it is walked.
     pub fronts: Vec<Vec<DVec2>>,
     pub walks: Vec<Option<RoomWalk>>,
+    /// Per room, its wall paint.
+    wall_paint: Vec<u16>,
     /// Per room: materials of its lamp shades, woods and fabrics picked once.
     style: RoomPick,
 }
@@ -127,9 +131,10 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         runs: &'b [SlabRun],
         m: &'b Mats,
         rng: Rng,
-        model_share: f64,
+        cfg: &super::IndoorConfig,
         leaves: &[Leaf],
         fronts: Vec<Vec<DVec2>>,
+        wall_paint: Vec<u16>,
     ) -> Self {
         let lamps = b.lamps.len();
         let mut f = Self {
@@ -138,7 +143,8 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             runs,
             m,
             rng,
-            model_share,
+            model_share: cfg.model_share,
+            stair: cfg.stair_probability,
             placed: Vec::new(),
             zones: Vec::new(),
             report: Vec::new(),
@@ -147,6 +153,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             leaves: leaves.iter().map(|l| (l.object, l.room)).collect(),
             walks: vec![None; fronts.len()],
             fronts,
+            wall_paint,
             style: RoomPick::default(),
         };
         for l in leaves {
@@ -157,7 +164,8 @@ impl<'a, 'b> Furnisher<'a, 'b> {
     }
 
     /// Doorways: 1.5 m deep on both sides (the walk's front point 0.9 m in and its clearance),
-    /// all heights above a rug. Windows: 0.6 m deep from 3 cm under the sill to the top.
+    /// all heights above a rug; glass doors 0.9 m. Windows: 0.6 m deep from 3 cm under the
+    /// sill to the top.
     fn opening_zones(&mut self) {
         for o in &self.plan.openings {
             for label in [o.neg, o.pos] {
@@ -167,6 +175,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 let run = SlabRun { axis: o.axis, line: o.line, a: o.a, b: o.b, neg: label == o.neg, label };
                 let (depth, lo, hi, grow) = match o.kind {
                     OpeningKind::Window => (0.6, o.bottom - 0.03, o.top, 0.05),
+                    OpeningKind::GlassDoor => (0.9, 0.006, 9.0, 0.1),
                     _ => (1.5, 0.006, 9.0, 0.15),
                 };
                 let c = run.point(o.centre(), 0.5 * depth);
@@ -451,6 +460,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     fn living(&mut self, k: usize) {
         let label = label_of(k);
+        if self.rng.chance(self.stair) && self.plan.rooms[k].area() >= 16.0 {
+            self.staircase(k);
+        }
         if self.plan.rooms[k].kitchen_corner {
             self.kitchen(k, false);
         }
@@ -566,6 +578,101 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         }
     }
 
+    /// A staircase up a wall to a stairwell in the ceiling: steps of 18–20 cm rise and 23–27
+    /// cm run (the 2 × rise + run = 63 cm rule) to a floor 25 cm above the ceiling, 0.9–1.0 m
+    /// wide. The ceiling is open above the steps that have less than 2 m headroom and over a
+    /// 0.8 m landing at the top, and a shaft of walls and a ceiling closes the opening.
+    fn staircase(&mut self, k: usize) {
+        let label = label_of(k);
+        let ceiling = self.plan.rooms[k].ceiling;
+        let upper = ceiling + 0.25;
+        let steps = (upper / self.rng.range(0.18, 0.2)).round() as usize;
+        let rise = upper / steps as f64;
+        let run = 0.63 - 2.0 * rise;
+        let width = self.rng.range(0.9, 1.0);
+        let len = steps as f64 * run;
+        let landing = 0.8;
+        let flip = self.rng.chance(0.5);
+        let m = self.m;
+        let tread = self.style.wood;
+        let rail = if self.rng.chance(0.5) { m.black } else { m.radiator };
+        // The piece spans the flight and the landing under the stairwell's top end.
+        let total = len + landing;
+        let placed = self.on_wall(label, PieceKind::Stair, total, width, 0.8, 60, |_s, f| {
+            let mut kit = Kit::default();
+            let g = f.child(if flip { 0.5 * landing } else { -0.5 * landing }, 0.0, 0.0);
+            props::stair(&mut kit, &g, width, steps, rise, run, flip, tread, rail);
+            (kit, false)
+        });
+        let Some(f) = placed else { return };
+        // Steps from `first` on have under 2 m over them.
+        let first = ((ceiling - 2.0) / rise).floor().max(0.0) as usize;
+        let x0 = -0.5 * total + first as f64 * run;
+        let x1 = 0.5 * total;
+        let (x0, x1) = if flip { (-x1, -x0) } else { (x0, x1) };
+        let (a, b) = (f.at(x0, -0.008), f.at(x1, width + 0.1));
+        let hole = [a.x.min(b.x), a.y.min(b.y), a.x.max(b.x), a.y.max(b.y)];
+        self.stairwell(k, hole, upper, if flip { f.at(-0.5 * total, 0.0) } else { f.at(0.5 * total, 0.0) }, landing);
+    }
+
+    /// Opens `hole` (x0, z0, x1, z1) in room `k`'s ceiling, builds the shaft over it up to
+    /// 2.4 m above the upper floor `upper`, and the upper floor's landing `landing` deep at the
+    /// end `top_end` of the flight.
+    fn stairwell(&mut self, k: usize, hole: [f64; 4], upper: f64, top_end: DVec2, landing: f64) {
+        let ceiling = self.plan.rooms[k].ceiling;
+        let yc = super::y(ceiling);
+        let rects: Vec<[f64; 4]> = self.plan.rooms[k].rects.iter().map(|r| r.metres()).collect();
+        let mut cut = Vec::new();
+        self.b.statics.retain(|p| {
+            if let Shape::Box(bx) = p.shape
+                && (bx.centre.y + bx.half.y - yc).abs() < 1e-9
+                && rects.iter().any(|r| {
+                    let fp = p.shape.footprint();
+                    (0..4).all(|i| (fp[i] - r[i]).abs() < 1e-9)
+                })
+            {
+                cut.push(*p);
+                return false;
+            }
+            true
+        });
+        let Some(ceil) = cut.first().copied() else { return };
+        let Shape::Box(cb) = ceil.shape else { return };
+        let top = cb.centre.y - cb.half.y;
+        for p in &cut {
+            let r = p.shape.footprint();
+            let h = [hole[0].max(r[0]), hole[1].max(r[1]), hole[2].min(r[2]), hole[3].min(r[3])];
+            let pieces = if h[0] >= h[2] || h[1] >= h[3] {
+                vec![r]
+            } else {
+                vec![[r[0], r[1], h[0], r[3]], [h[2], r[1], r[2], r[3]], [h[0], r[1], h[2], h[1]], [h[0], h[3], h[2], r[3]]]
+            };
+            for q in pieces.into_iter().filter(|q| q[2] - q[0] > 1e-6 && q[3] - q[1] > 1e-6) {
+                self.b.add_box(DVec3::new(q[0], top, q[1]), DVec3::new(q[2], yc, q[3]), p.material, p.object);
+            }
+        }
+        let wall = self.wall_paint[k];
+        let obj = ceil.object;
+        let (ys, yt) = (super::y(upper + 2.4), super::y(upper + 2.5));
+        let t = T_ROOM;
+        let h = hole;
+        for (lo, hi) in [
+            ([h[0] - t, h[1] - t], [h[0], h[3] + t]),
+            ([h[2], h[1] - t], [h[2] + t, h[3] + t]),
+            ([h[0], h[1] - t], [h[2], h[1]]),
+            ([h[0], h[3]], [h[2], h[3] + t]),
+        ] {
+            self.b.add_box(DVec3::new(lo[0], ys, lo[1]), DVec3::new(hi[0], yc, hi[1]), wall, obj);
+        }
+        self.b.add_box(DVec3::new(h[0] - t, yt, h[1] - t), DVec3::new(h[2] + t, ys, h[3] + t), ceil.material, obj);
+        // The landing: the upper floor over the last `landing` metres of the hole.
+        let along_x = h[2] - h[0] >= h[3] - h[1];
+        let (lo, hi, end) = if along_x { (h[0], h[2], top_end.x) } else { (h[1], h[3], top_end.y) };
+        let (l0, l1) = if (end - lo).abs() < (end - hi).abs() { (lo, lo + landing) } else { (hi - landing, hi) };
+        let (lx0, lx1, lz0, lz1) = if along_x { (l0, l1, h[1], h[3]) } else { (h[0], h[2], l0, l1) };
+        self.b.add_box(DVec3::new(lx0, super::y(upper), lz0), DVec3::new(lx1, yc, lz1), self.style.wood, obj);
+    }
+
     /// Distance from `o` along unit `dir` to the first cell not in the room (m).
     fn distance_to_wall(&self, label: u16, o: DVec2, dir: DVec2) -> Option<f64> {
         let mut t = 0.0;
@@ -660,10 +767,11 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     /// Tries a `w × h` picture centred at height `c` on the wall at frame `f`.
     fn picture(&mut self, label: u16, f: &Frame, w: f64, h: f64, c: f64) -> bool {
-        let (frame_m, art, mount) = self.picture_mats(w, h);
-        self.try_at(label, PieceKind::Picture, f, w + 0.05, 0.03, 0.0, &mut |_s: &mut Self, f: &Frame| {
+        let (frame_m, art, mount, photo) = self.picture_mats(w, h);
+        let blocks = if photo { Vec::new() } else { self.m.art.clone() };
+        self.try_at(label, PieceKind::Picture, f, w + 0.05, 0.035, 0.0, &mut |s: &mut Self, f: &Frame| {
             let mut kit = Kit::default();
-            props::picture(&mut kit, f, w, h, c, frame_m, art, mount);
+            props::picture(&mut kit, f, w, h, c, frame_m, art, mount, &blocks, &mut s.rng);
             (kit, false)
         })
     }
@@ -682,17 +790,17 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     /// Frame, picture and mount materials for a `w × h` picture: a photo texture fitted to
     /// its canvas when the assets have some, else an abstract painting.
-    fn picture_mats(&mut self, w: f64, h: f64) -> (u16, u16, Option<u16>) {
+    fn picture_mats(&mut self, w: f64, h: f64) -> (u16, u16, Option<u16>, bool) {
         let m = self.m;
         let frame = *self.rng.pick(&m.frames);
         if !m.photos.is_empty() && self.rng.chance(0.7) {
             let texture = m.photos[self.rng.below(m.photos.len())];
             let art = self.b.material(Material::Photo { texture, repeat: (w, h), tint: [1.0; 3], noise: 0.0, salt: 0 });
-            return (frame, art, None);
+            return (frame, art, None, true);
         }
         let art = *self.rng.pick(&m.art);
         let mount = self.rng.chance(0.3).then_some(m.ceramic);
-        (frame, art, mount)
+        (frame, art, mount, false)
     }
 
     fn kitchen(&mut self, k: usize, table: bool) {
@@ -727,6 +835,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     fn dining(&mut self, k: usize) {
         let label = label_of(k);
+        if self.rng.chance(self.stair) {
+            self.staircase(k);
+        }
         self.dining_table(k, false);
         self.sideboard(label, false);
         if self.rng.chance(0.4) {
@@ -739,7 +850,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
     fn dining_table(&mut self, k: usize, small: bool) {
         let label = label_of(k);
         let st = self.style;
-        let seats = if small { 2 + self.rng.below(3) } else { 4 + 2 * self.rng.below(3) };
+        let seats = if small { 2 + self.rng.below(3) } else { 4 + 2 * self.rng.below(2) };
         let round = small && self.rng.chance(0.4) || seats == 4 && self.rng.chance(0.2);
         let (w, d) = if round {
             let r = if seats <= 2 { 0.8 } else { self.rng.range(0.9, 1.2) };
@@ -756,16 +867,25 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let chair_d = chair_model.map_or(0.44, |i| self.b.assets.models[i].size.z);
         let mut chair_top = 0.0;
         let rects = self.plan.rooms[k].rects.clone();
-        let (fw, fd) = (w + 2.0 * (chair_d + 0.1), d + 2.0 * (chair_d + 0.1));
+        // The group's outline: the table and the chairs pushed in, 12 cm under the top.
+        let reach = chair_d - 0.12;
+        let (fw, fd) = if round || seats == 2 {
+            let s = w.max(d) + 2.0 * reach;
+            (s, s)
+        } else {
+            (w + 0.1, d + 2.0 * reach)
+        };
         let ceiling = self.plan.rooms[k].ceiling;
-        for t in 0..30 {
+        for t in 0..40 {
             let r = rects[t % rects.len()];
             let mm = r.metres();
-            let c = DVec2::new(
-                mm[0] + (mm[2] - mm[0]) * self.rng.range(0.25, 0.75),
-                mm[1] + (mm[3] - mm[1]) * self.rng.range(0.25, 0.75),
-            );
             let along_x = (mm[2] - mm[0]) >= (mm[3] - mm[1]);
+            let (ex, ez) = if along_x { (0.5 * fw, 0.5 * fd) } else { (0.5 * fd, 0.5 * fw) };
+            let (lo, hi) = (DVec2::new(mm[0] + ex + 0.1, mm[1] + ez + 0.1), DVec2::new(mm[2] - ex - 0.1, mm[3] - ez - 0.1));
+            if lo.x > hi.x || lo.y > hi.y {
+                continue;
+            }
+            let c = DVec2::new(self.rng.range(lo.x, hi.x), self.rng.range(lo.y, hi.y));
             let yaw = if along_x { 0.0 } else { FRAC_PI_2 } + if self.rng.chance(0.5) { PI } else { 0.0 };
             let f = Frame::new(c, yaw).child(0.0, -0.5 * d, 0.0);
             let mut chairs: Vec<Frame> = Vec::new();
@@ -849,7 +969,12 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let area = self.plan.rooms[k].area();
         let single = area < 9.0 || self.rng.chance(0.15);
         let w = if single { 0.9 } else { *self.rng.pick(&[1.4, 1.6, 1.6, 1.8]) };
-        self.bed(label, w, true);
+        // A narrower bed where the first does not fit.
+        for bw in [w, 1.4, 0.9] {
+            if bw <= w + 1e-9 && self.bed(label, bw, true) {
+                break;
+            }
+        }
         let ww = self.rng.range(1.0, 2.4);
         let wh = self.rng.range(2.0, 2.2).min(self.plan.rooms[k].ceiling - 0.05);
         let st = self.style;
@@ -881,7 +1006,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     /// A bed with its headboard on a wall, nightstands and lamps either side (if there is
     /// room), a rug beside or under it and a picture over it.
-    fn bed(&mut self, label: u16, w: f64, stands: bool) {
+    fn bed(&mut self, label: u16, w: f64, stands: bool) -> bool {
         let st = self.style;
         let m = self.m;
         let top = self.rng.range(0.5, 0.6);
@@ -941,9 +1066,10 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 });
                 let (pw, ph, c) = self.picture_size((w * 0.9).max(0.6), head + 0.15);
                 self.picture(label, &f, pw, ph, c);
-                return;
+                return true;
             }
         }
+        false
     }
 
     fn desk(&mut self, label: u16) {
@@ -1088,9 +1214,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         });
         if let Some(f) = placed {
             let h = self.rng.range(0.6, 0.9);
-            self.try_at(label, PieceKind::Picture, &f, w.min(0.6) + 0.05, 0.03, 0.0, &mut |_s: &mut Self, f: &Frame| {
+            self.try_at(label, PieceKind::Picture, &f, w.min(0.6) + 0.05, 0.03, 0.0, &mut |s: &mut Self, f: &Frame| {
                 let mut kit = Kit::default();
-                props::picture(&mut kit, f, w.min(0.6), h, 1.2 + 0.5 * h, m.metal, m.mirror, None);
+                props::picture(&mut kit, f, w.min(0.6), h, 1.2 + 0.5 * h, m.metal, m.mirror, None, &[], &mut s.rng);
                 (kit, false)
             });
         }
@@ -1116,7 +1242,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let st = self.style;
         let m = self.m;
         let w = *self.rng.pick(&[1.6, 1.8]);
-        self.bed(label, w, true);
+        if !self.bed(label, w, true) {
+            self.bed(label, 1.4, true);
+        }
         self.desk(label);
         let tv_w = self.rng.range(0.95, 1.25);
         self.on_wall(label, PieceKind::Tv, 1.4, 0.45, 0.0, 30, |s, f| {
@@ -1186,13 +1314,19 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             }
             if hang {
                 let top = (o.top + 0.15).min(ceiling - 0.06);
-                let panel = 1.0;
+                let panel = self.rng.range(0.3, 0.5);
                 let w = o.width();
-                self.try_at(label, PieceKind::Curtain, &f, w + panel + 0.2, 0.12, 0.0, &mut |s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::curtains(&mut kit, f, w, top, cloth, m.metal, &mut s.rng);
-                    (kit, false)
-                });
+                let rod_w = w + 2.0 * panel + 0.1;
+                for (i, s) in [-1.0, 1.0].into_iter().enumerate() {
+                    let x = s * (0.5 * w + 0.05 + 0.5 * panel);
+                    let pf = f.child(x, 0.0, 0.0);
+                    let rod = if i == 0 { rod_w } else { 0.0 };
+                    self.try_at(label, PieceKind::Curtain, &pf, panel + 0.02, 0.1, 0.0, &mut |_s: &mut Self, _f: &Frame| {
+                        let mut kit = Kit::default();
+                        props::curtain(&mut kit, &f, x, panel, top, rod, cloth, m.metal);
+                        (kit, false)
+                    });
+                }
             }
         }
     }
@@ -1228,10 +1362,11 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         };
         for _ in 0..pictures {
             let (w, h, c) = self.picture_size(1.2, 1.05);
-            let (fm, art, mount) = self.picture_mats(w, h);
-            self.on_wall(label, PieceKind::Picture, w + 0.05, 0.03, 0.0, 15, |_s, f| {
+            let (fm, art, mount, photo) = self.picture_mats(w, h);
+            let blocks = if photo { Vec::new() } else { self.m.art.clone() };
+            self.on_wall(label, PieceKind::Picture, w + 0.05, 0.035, 0.0, 15, |s, f| {
                 let mut kit = Kit::default();
-                props::picture(&mut kit, f, w, h, c, fm, art, mount);
+                props::picture(&mut kit, f, w, h, c, fm, art, mount, &blocks, &mut s.rng);
                 (kit, false)
             });
         }
@@ -1255,7 +1390,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 };
                 let area = (lx * lz / n as f64).clamp(3.0, 40.0);
                 // About 1 unit of irradiance at 1 m per 15 m² of floor.
-                let power = self.rng.range(0.8, 1.2) * (area / 15.0).sqrt() * 1.1;
+                let power = self.rng.range(0.7, 1.1) * (area / 15.0).sqrt();
                 let radius = self.rng.range(0.15, 0.25);
                 let drop = (room.ceiling >= 2.9 && self.rng.chance(0.5)).then_some(OVERHEAD + 0.05);
                 let f = Frame::new(c, 0.0);

@@ -45,20 +45,25 @@
 //! # Light
 //! The sun of [`Lighting::random`] lowered to 15–50° (so it reaches into rooms) and 1.6–2.6
 //! times as strong as outdoors relative to the interior light, as a camera exposed for the
-//! room sees it; an ambient term of 0.09–0.16 for the light bounced around the rooms (it is the
+//! room sees it; an ambient term of 0.16–0.24 for the light bounced around the rooms (it is the
 //! sky term of the shading, so it also lights the outside's shadows); a ceiling light per room
 //! (about 1 unit of irradiance at 1 m per 15 m² of floor), floor and table lamps, all with
 //! shadows. Walls of albedo 0.5 then come out at a linear radiance of about 0.1–0.4.
 //!
 //! # Walk paths
 //! [`World::walks`] holds one tour ([`paths::tour`]) from the corridor or living room through
-//! every doorway (room middle → 0.9 m in front of the door → doorway centre → 0.9 m into the
-//! next room → its middle, and back), laid out before the furniture and kept free by it. It is
-//! [`WALK_CLEARANCE`] from every static shape reaching between 1.0 m and 2.0 m above the floor
-//! ([`path_clearance`]); the generator checks this at the end and removes any piece of
-//! furniture that breaks it, so the guarantee holds whatever the placement rules do. Passages
-//! are at least 2.22 m high and ceilings at least 2.3 m, so a camera at 1.9 m also keeps 0.3 m
-//! from lintels and ceilings.
+//! every doorway, depth first and back: in each room from its most open spot (and a second
+//! stop in big rooms) round the furniture to 0.9 m in front of a doorway, straight through its
+//! middle, and on to the next room's open spot. Inside a room the path is planned after the
+//! furniture ([`paths::plan_room`]: a 0.1 m grid of cells with the clearance plus half a cell
+//! diagonal, Dijkstra, then pulled straight wherever a segment keeps the clearance exactly);
+//! if furniture blocks a doorway, the piece whose removal opens it goes. Every segment is
+//! [`WALK_CLEARANCE`] (plus 5 mm) from every static shape reaching between 0.98 m and 2.2 m
+//! above the floor and 0.35 m from lower furniture; the generator checks the guarantee —
+//! [`path_clearance`] ≥ [`WALK_CLEARANCE`] for shapes between 1.0 m and 2.0 m — at the end
+//! and removes any piece that breaks it. Passages are at least 2.22 m high and ceilings at
+//! least 2.3 m, and nothing but ceiling lights hangs above 2.2 m, so a camera at 1.9 m also
+//! keeps 0.3 m from lintels and ceilings.
 //!
 //! # Determinism
 //! Every random choice comes from [`Rng::derive`]`(seed, stream)` streams in a fixed order,
@@ -126,6 +131,8 @@ pub struct IndoorConfig {
     pub l_room_probability: f64,
     /// Chance that a living room, dining room or bedroom's outside wall has a glass door.
     pub glass_door_probability: f64,
+    /// Chance that a home's living room has a staircase up along a wall.
+    pub stair_probability: f64,
     /// Share of the pieces of a class that are real models when [`Assets`] has models of it.
     pub model_share: f64,
     /// People walking about (in rooms of 15 m² or more, 1.5 m from the walk path).
@@ -145,6 +152,7 @@ impl Default for IndoorConfig {
             corridor_probability: 0.5,
             l_room_probability: 0.5,
             glass_door_probability: 0.25,
+            stair_probability: 0.3,
             model_share: 0.6,
             walkers: 1,
             outdoor_radius: 30.0,
@@ -280,7 +288,8 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
         plan.openings.iter().filter(|o| o.kind.passage()).map(|o| o.point(o.centre(), 0.0, o.neg)).collect();
     let first_furniture = b.next_object + 1;
     let (report, walks) = {
-        let mut f = furnish::Furnisher::new(&mut b, &plan, &runs, &mats, Rng::derive(seed, 5), cfg.model_share, &leaves, fronts);
+        let paint = styles.iter().map(|s| s.wall).collect();
+        let mut f = furnish::Furnisher::new(&mut b, &plan, &runs, &mats, Rng::derive(seed, 5), cfg, &leaves, fronts, paint);
         f.all();
         (f.report, f.walks)
     };
@@ -433,7 +442,7 @@ fn lighting(rng: &mut Rng, lamps: Vec<Lamp>) -> Lighting {
     if overcast {
         l.clouds = rng.range(0.7, 1.0);
     }
-    let a = rng.range(0.09, 0.16) * if overcast { 1.3 } else { 1.0 };
+    let a = rng.range(0.16, 0.24) * if overcast { 1.3 } else { 1.0 };
     l.ambient = [a, a * 0.98, a * 0.95];
     // Contact shadows under furniture and in corners, without darkening whole walls.
     l.ao_radius = 0.6;
@@ -494,7 +503,8 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
             _ if rng.chance(0.3) => *rng.pick(&PAINTS),
             _ => base_paint,
         };
-        let wall = b.plain(jitter(rng, paint, 0.03), 0.04, rng.next_u64());
+        // Faint noise: each wall piece has its own noise origin, so strong noise shows seams.
+        let wall = b.plain(jitter(rng, paint, 0.03), 0.012, rng.next_u64());
         let along_x = room.rects[0].w() >= room.rects[0].d();
         let floor = if !floor_photos.is_empty() && rng.chance(0.6) {
             let p = floor_photos[rng.below(floor_photos.len())];
@@ -607,11 +617,11 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
         .collect();
     let rugs = pick_set(b, rng, &[[0.5, 0.45, 0.38], [0.2, 0.2, 0.22], [0.35, 0.1, 0.06], [0.1, 0.14, 0.25], [0.6, 0.58, 0.52], [0.3, 0.25, 0.15]], 4, 0.25);
     let curtains = pick_set(b, rng, &[[0.75, 0.73, 0.68], [0.6, 0.55, 0.45], [0.3, 0.3, 0.32], [0.2, 0.28, 0.35], [0.4, 0.35, 0.25]], 2, 0.1);
-    let art: Vec<u16> = (0..5)
+    let art: Vec<u16> = (0..6)
         .map(|_| {
-            let c = [rng.range(0.05, 0.7), rng.range(0.05, 0.6), rng.range(0.05, 0.6)];
+            let c = [rng.range(0.02, 0.75), rng.range(0.02, 0.65), rng.range(0.02, 0.6)];
             let salt = rng.next_u64();
-            b.plain(c, 0.9, salt)
+            b.plain(c, 0.15, salt)
         })
         .collect();
     let photos: Vec<u32> = b.assets.photos_of(SurfaceClass::Photo).iter().map(|p| p.texture).collect();

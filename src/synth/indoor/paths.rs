@@ -1,12 +1,12 @@
-//! Walk paths through a plan and the plane geometry that keeps them clear: oriented
-//! rectangles, distances from segments to rectangles and circles.
+//! Walk paths and the plane geometry that keeps them clear: oriented rectangles, distances
+//! from segments to rectangles and circles.
 //!
-//! The path network joins one *hub* per room rectangle to the doorways and L junctions of its
-//! rectangle: hub → *front* (0.9 m in front of the doorway, or the middle of a corridor) →
-//! doorway centre → front on the other side → next hub. Hubs and fronts lie in the rectangle's
-//! free box (its sides inset by [`super::plan::FREE_INSET`]), which is convex, so every segment
-//! stays that inset less the 6 cm wall slab from the walls; through a doorway the segment runs square to the
-//! wall, half the doorway's width (≥ 0.525 m) from the jambs.
+//! Every walkable doorway has a *front* point on each side: 0.9 m into the room square to the
+//! doorway (the middle of a narrower corridor), inside the room rectangle's free box (its
+//! sides inset by [`super::plan::FREE_INSET`]); the walk goes front → doorway centre → front
+//! straight through, half the doorway's width (≥ 0.525 m) from the jambs. Inside a furnished
+//! room, [`plan_room`] finds the most open spot (the *hub*) and paths from it to every front
+//! round the furniture; [`tour`] strings the rooms together.
 
 use super::plan::{Plan, room_of};
 use super::{FLOOR, LOW_MARGIN, WALK_MARGIN};

@@ -16,8 +16,9 @@ pub(super) const DM: f64 = 0.1;
 pub(super) const OUTSIDE: u16 = 0;
 /// Label of unmodelled building space (no walls face it).
 pub(super) const VOID: u16 = u16::MAX;
-/// Inset (m) of a room rectangle's free box from its sides: a walk point this far from a
-/// rectangle side is [`super::WALK_MARGIN`] from the 6 cm wall facing on it.
+/// Inset (m) of a room rectangle's free box from its sides: a doorway's front point this far
+/// from a rectangle side is 0.54 m from the 6 cm wall slab on it, the walk clearance plus the
+/// planner's cell slack.
 pub(super) const FREE_INSET: f64 = 0.6;
 /// How far (m) into a room a walk path goes straight through a doorway before turning.
 pub(super) const FRONT_DEPTH: f64 = 0.9;
@@ -799,6 +800,11 @@ fn assign_kinds(rng: &mut Rng, rooms: &mut [Room]) {
         let k = rng.below(rest.len());
         let kitchen = rest.remove(k);
         rooms[kitchen].kind = RoomKind::Kitchen;
+    }
+    // The first bedroom is the squarest room left (a bed needs 2 m plus room to walk round).
+    let side = |k: usize| rooms[k].rects.iter().map(|r| r.w().min(r.d())).max().unwrap_or(0);
+    if let Some(i) = (0..rest.len()).max_by_key(|&i| (side(rest[i]), std::cmp::Reverse(i))) {
+        rest.swap(0, i);
     }
     for (n, &k) in rest.iter().enumerate() {
         rooms[k].kind = if n == 0 {

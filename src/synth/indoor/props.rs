@@ -561,15 +561,27 @@ pub(super) fn rug(k: &mut Kit, f: &Frame, w: f64, d: f64, field: u16, border: u1
     k.bx(f, 0.0, 0.5 * d, w - 2.0 * b, d - 2.0 * b, 0.004, 0.005, field);
 }
 
-/// A framed picture `w × h` centred at height `c`, its frame 2.5 cm deep (on the wall).
+/// A framed picture `w × h` centred at height `c`, its frame 2.5 cm deep (on the wall):
+/// a photo (`art`) or, with `blocks`, an abstract painting of coloured fields over `art`.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn picture(k: &mut Kit, f: &Frame, w: f64, h: f64, c: f64, frame: u16, art: u16, mount: Option<u16>) {
+pub(super) fn picture(k: &mut Kit, f: &Frame, w: f64, h: f64, c: f64, frame: u16, art: u16, mount: Option<u16>, blocks: &[u16], rng: &mut Rng) {
     k.bx(f, 0.0, 0.0125, w + 0.05, 0.025, c - 0.5 * h - 0.025, c + 0.5 * h + 0.025, frame);
-    if let Some(mm) = mount {
+    let (aw, ah) = if let Some(mm) = mount {
         k.bx(f, 0.0, 0.026, w - 0.01, 0.002, c - 0.5 * h + 0.005, c + 0.5 * h - 0.005, mm);
-        k.bx(f, 0.0, 0.0275, w * 0.7, 0.002, c - 0.35 * h, c + 0.35 * h, art);
+        (0.7 * w, 0.7 * h)
     } else {
-        k.bx(f, 0.0, 0.026, w - 0.01, 0.002, c - 0.5 * h + 0.005, c + 0.5 * h - 0.005, art);
+        (w - 0.01, h - 0.01)
+    };
+    k.bx(f, 0.0, 0.0275, aw, 0.002, c - 0.5 * ah, c + 0.5 * ah, art);
+    if blocks.is_empty() {
+        return;
+    }
+    // Two to five fields, each a random part of the canvas, a millimetre apart in depth.
+    for i in 0..2 + rng.below(4) {
+        let (fw, fh) = (aw * rng.range(0.2, 0.7), ah * rng.range(0.15, 0.6));
+        let (x, hc) = (rng.range(-0.5, 0.5) * (aw - fw), c + rng.range(-0.5, 0.5) * (ah - fh));
+        let z = 0.029 + 0.001 * i as f64;
+        k.bx(f, x, z, fw, 0.001, hc - 0.5 * fh, hc + 0.5 * fh, blocks[rng.below(blocks.len())]);
     }
 }
 
@@ -583,16 +595,23 @@ pub(super) fn radiator(k: &mut Kit, f: &Frame, w: f64, h: f64, m: u16) {
     }
 }
 
-/// A ceiling light under a ceiling `ceiling` high: a flat disc (flush) or a pendant shade
-/// whose bottom is at `drop` above the floor; the light is just under it.
+/// A ceiling light under a ceiling `ceiling` high: a square panel `2r` wide on a stem, its
+/// bottom at least 2.2 m up, or a pendant shade whose bottom is at `drop` above the floor.
+/// The main light is just under the panel (so its flat underside is evenly bright and it
+/// shades the ceiling as a real fitting's opaque top does) or the shade; a panel has a weaker
+/// light between it and the ceiling for the glow a real fitting spreads round it.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn ceiling_light(k: &mut Kit, f: &Frame, ceiling: f64, drop: Option<f64>, m: &Mats, power: f64, r: f64) {
-    let warm = [power, power * 0.88, power * 0.7];
+    let warm = |p: f64| [p, p * 0.88, p * 0.7];
     match drop {
         None => {
-            k.ell(f, 0.0, 0.0, ceiling - 0.03, r, 0.05, r, m.diffuser);
-            k.cyl(f, 0.0, 0.0, r * 0.6, ceiling - 0.03, ceiling, m.metal);
-            k.lamp(f, 0.0, 0.0, ceiling - 0.12, warm, 0.05);
+            let t = 0.04;
+            let stem = (ceiling - 2.21 - t).clamp(0.03, 0.12);
+            let bottom = ceiling - stem - t;
+            k.cyl(f, 0.0, 0.0, 0.015, bottom + t, ceiling, m.metal);
+            k.bx(f, 0.0, 0.0, 2.0 * r, 2.0 * r, bottom, bottom + t, m.diffuser);
+            k.lamp(f, 0.0, 0.0, bottom - 0.03, warm(power), 0.03);
+            k.lamp(f, 0.0, 0.0, 0.5 * (ceiling + bottom + t), warm(0.15 * power), 0.01);
         }
         Some(bottom) => {
             let sh = 0.22;
@@ -600,26 +619,25 @@ pub(super) fn ceiling_light(k: &mut Kit, f: &Frame, ceiling: f64, drop: Option<f
             k.cyl(f, 0.0, 0.0, 0.06, ceiling - 0.03, ceiling, m.black);
             k.cyl(f, 0.0, 0.0, r, bottom, bottom + sh, m.shade);
             k.ell(f, 0.0, 0.0, bottom + 0.01, r * 0.9, 0.006, r * 0.9, m.diffuser);
-            k.lamp(f, 0.0, 0.0, bottom - 0.06, warm, 0.05);
+            k.lamp(f, 0.0, 0.0, bottom - 0.06, warm(power), 0.05);
         }
     }
 }
 
-/// Curtains either side of a window `w` wide: folds 8–12 cm wide of alternating depth, from
-/// the floor (2 cm gap) to `top`, on a rod.
+/// One curtain `panel` wide beside a window (local X offset `x` of its middle): folds about
+/// 10 cm wide of alternating depth from 2 cm above the floor to `top`, and a rod `rod_w`
+/// long over the window when `rod_w > 0`.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn curtains(k: &mut Kit, f: &Frame, w: f64, top: f64, cloth: u16, rod: u16, rng: &mut Rng) {
-    let panel = rng.range(0.3, 0.5);
-    k.cyl(f, -0.5 * w - panel - 0.05, 0.08, 0.012, top, top + 0.02, rod);
-    k.bx(f, 0.0, 0.08, w + 2.0 * panel + 0.1, 0.02, top + 0.01, top + 0.03, rod);
-    for s in [-1.0, 1.0] {
-        let folds = (panel / 0.1).round().max(2.0) as usize;
-        let fw = panel / folds as f64;
-        for i in 0..folds {
-            let x = s * (0.5 * w + 0.05 + fw * (i as f64 + 0.5)) - s * 0.05;
-            let depth = if i % 2 == 0 { 0.07 } else { 0.045 };
-            k.bx(f, x, 0.02 + 0.5 * depth, fw, depth, 0.02, top, cloth);
-        }
+pub(super) fn curtain(k: &mut Kit, f: &Frame, x: f64, panel: f64, top: f64, rod_w: f64, cloth: u16, rod: u16) {
+    let folds = (panel / 0.1).round().max(2.0) as usize;
+    let fw = panel / folds as f64;
+    for i in 0..folds {
+        let xi = x - 0.5 * panel + fw * (i as f64 + 0.5);
+        let depth = if i % 2 == 0 { 0.07 } else { 0.045 };
+        k.bx(f, xi, 0.02 + 0.5 * depth, fw, depth, 0.02, top, cloth);
+    }
+    if rod_w > 0.0 {
+        k.bx(f, 0.0, 0.08, rod_w, 0.02, top + 0.01, top + 0.03, rod);
     }
 }
 
@@ -680,15 +698,18 @@ pub(super) fn coat_rack(k: &mut Kit, f: &Frame, w: f64, board: u16, coats: &[u16
     }
 }
 
-/// A straight staircase against a wall: `steps` solid steps `rise` high and `run` deep,
-/// 0.9–1.0 m wide, with balusters and a stepped rail on the open side.
+/// A straight flight along a wall, rising towards local +X (−X if `flip`): `steps` solid
+/// steps `rise` high and `run` deep, `width` out from the wall, with balusters and a stepped
+/// rail 0.9 m above the treads on the open side.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn stair(k: &mut Kit, f: &Frame, width: f64, steps: usize, rise: f64, run: f64, tread: u16, rail: u16) {
+pub(super) fn stair(k: &mut Kit, f: &Frame, width: f64, steps: usize, rise: f64, run: f64, flip: bool, tread: u16, rail: u16) {
+    let len = steps as f64 * run;
     for i in 0..steps {
+        let x = -0.5 * len + (i as f64 + 0.5) * run;
+        let x = if flip { -x } else { x };
         let top = rise * (i + 1) as f64;
-        k.bx(f, 0.0, run * (i as f64 + 0.5), width, run, 0.0, top, tread);
-        let x = 0.5 * width - 0.03;
-        k.cyl(f, x, run * (i as f64 + 0.5), 0.015, top, top + 0.9, rail);
-        k.bx(f, x, run * (i as f64 + 0.5), 0.05, run, top + 0.88, top + 0.93, rail);
+        k.bx(f, x, 0.5 * width, run, width, 0.0, top, tread);
+        k.cyl(f, x, width - 0.04, 0.015, top, top + 0.88, rail);
+        k.bx(f, x, width - 0.04, run, 0.05, top + 0.88, top + 0.93, rail);
     }
 }

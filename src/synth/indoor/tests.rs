@@ -166,6 +166,9 @@ fn furniture_has_real_proportions() {
         let (_, _, report) = build(&IndoorConfig::default(), seed, &Assets::default());
         for r in report.iter().filter(|r| !r.model) {
             *seen.entry(r.kind).or_insert(0) += 1;
+            if r.kind == PieceKind::Stair {
+                eprintln!("stair in seed {seed}");
+            }
             let (lo, hi) = match r.kind {
                 PieceKind::Table => (0.72, 0.76),
                 PieceKind::Chair => (0.85, 0.95),
@@ -183,35 +186,58 @@ fn furniture_has_real_proportions() {
             assert!(r.top >= lo - 1e-6 && r.top <= hi + 1e-6, "seed {seed}: {:?} top {}", r.kind, r.top);
         }
     }
-    for kind in [PieceKind::Table, PieceKind::Chair, PieceKind::Sofa, PieceKind::Bed, PieceKind::Wardrobe, PieceKind::Kitchen] {
+    eprintln!("pieces over 20 worlds: {seen:?}");
+    for kind in [PieceKind::Table, PieceKind::Chair, PieceKind::Sofa, PieceKind::Bed, PieceKind::Wardrobe, PieceKind::Kitchen, PieceKind::Stair] {
         assert!(seen.get(&kind).copied().unwrap_or(0) >= 3, "{kind:?}: {seen:?}");
     }
 }
 
-/// The first walk vertex in the living room (else the first vertex), 1.5 m up.
-fn living_room_view(w: &World, plan: &Plan) -> DVec3 {
-    let living = plan.rooms.iter().position(|r| r.kind == Kind::Living).map(label_of);
+/// The most open walk vertex of the largest room but corridors (or of the first room of
+/// kind `kind`), 1.5 m up.
+fn view_in(w: &World, plan: &Plan, kind: Option<Kind>) -> DVec3 {
+    let area = |k: usize| if plan.rooms[k].kind == Kind::Hallway { 0.0 } else { plan.rooms[k].area() };
+    let big = match kind {
+        Some(kind) => plan.rooms.iter().position(|r| r.kind == kind),
+        None => (0..plan.rooms.len()).max_by(|&a, &b| area(a).total_cmp(&area(b))),
+    }
+    .map(label_of);
     let path = &w.walks[0];
-    let p = path.iter().find(|p| Some(plan.label_at(glam::DVec2::new(p.x, p.z))) == living).unwrap_or(&path[0]);
+    let open = |p: &DVec3| path_clearance(w, &vec![*p]);
+    let p = path
+        .iter()
+        .filter(|p| Some(plan.label_at(glam::DVec2::new(p.x, p.z))) == big)
+        .max_by(|a, b| open(a).total_cmp(&open(b)))
+        .unwrap_or(&path[0]);
     *p + DVec3::new(0.0, -1.5, 0.0)
+}
+
+fn living_room_view(w: &World, plan: &Plan) -> DVec3 {
+    view_in(w, plan, None)
 }
 
 #[test]
 fn a_frame_from_a_walk_point_has_depth_except_in_windows() {
-    let (w, plan, _) = build(&IndoorConfig::default(), 3, &Assets::default());
-    let p = living_room_view(&w, &plan);
-    let scene = Scene::new(w);
-    let snap = scene.at(0.0);
-    let camera = PanoCamera::new(ProjectionKind::Equirect, 256, 128).unwrap();
-    let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, p);
-    let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
-    let f = render(&snap, &camera, &pose, &opts);
-    let mut d: Vec<f32> = f.depth.data.iter().copied().filter(|v| v.is_finite()).collect();
-    let nan = 1.0 - d.len() as f64 / f.depth.data.len() as f64;
-    assert!(nan < 0.1, "sky share {nan}");
-    d.sort_by(f32::total_cmp);
-    let median = f64::from(d[d.len() / 2]);
-    assert!((1.5..=8.0).contains(&median), "median depth {median}");
+    let mut medians = Vec::new();
+    for seed in [1, 2, 3, 4] {
+        let (w, plan, _) = build(&IndoorConfig::default(), seed, &Assets::default());
+        let p = living_room_view(&w, &plan);
+        let scene = Scene::new(w);
+        let snap = scene.at(0.0);
+        let camera = PanoCamera::new(ProjectionKind::Equirect, 256, 128).unwrap();
+        let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, p);
+        let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
+        let f = render(&snap, &camera, &pose, &opts);
+        let finite = f.depth.data.iter().filter(|v| v.is_finite()).count();
+        let nan = 1.0 - finite as f64 / f.depth.data.len() as f64;
+        assert!(nan < 0.1, "seed {seed}: sky share {nan}");
+        // The median over the rows within 45° of the horizon (what the dataset's cylinder with
+        // h_max = 1 sees): nearer the poles the axis distance of floor and ceiling tends to 0.
+        let mut d: Vec<f32> = f.depth.data[32 * 256..96 * 256].iter().copied().filter(|v| v.is_finite()).collect();
+        d.sort_by(f32::total_cmp);
+        medians.push(f64::from(d[d.len() / 2]));
+    }
+    eprintln!("median depths {medians:?}");
+    assert!(medians.iter().all(|m| (1.5..=8.0).contains(m)), "median depths {medians:?}");
 }
 
 /// A unit box mesh (bottom centre at the origin, Y down) of `size`.
@@ -274,7 +300,20 @@ fn preview_renders() {
     let stop: usize = std::env::var("INDOOR_STOP").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
     for seed in seeds {
         let (w, plan, _) = build(&IndoorConfig::default(), seed, &Assets::default());
-        let p = if stop == 0 { living_room_view(&w, &plan) } else { w.walks[0][stop.min(w.walks[0].len() - 1)] + DVec3::new(0.0, -1.5, 0.0) };
+        let kind = match std::env::var("INDOOR_ROOM").as_deref() {
+            Ok("bedroom") => Some(Kind::Bedroom),
+            Ok("kitchen") => Some(Kind::Kitchen),
+            Ok("bathroom") => Some(Kind::Bathroom),
+            Ok("hallway") => Some(Kind::Hallway),
+            Ok("hotel") => Some(Kind::Hotel),
+            Ok("office") => Some(Kind::Office),
+            Ok("dining") => Some(Kind::Dining),
+            Ok("living") => Some(Kind::Living),
+            _ => None,
+        };
+        let p = if stop == 0 { view_in(&w, &plan, kind) } else { w.walks[0][stop.min(w.walks[0].len() - 1)] + DVec3::new(0.0, -1.5, 0.0) };
+        let kinds: Vec<Kind> = plan.rooms.iter().map(|r| r.kind).collect();
+        eprintln!("seed {seed}: rooms {kinds:?}");
         let scene = Scene::new(w);
         let snap = scene.at(0.0);
         let camera = PanoCamera::new(ProjectionKind::Equirect, 1024, 512).unwrap();
@@ -323,7 +362,11 @@ fn debug_seed() {
     for j in &plan.junctions {
         eprintln!("{j:?}");
     }
-    let (w, _, _) = build(&cfg, seed, &Assets::default());
+    let (w, plan2, report) = build(&cfg, seed, &Assets::default());
+    for p in &w.walks[0] {
+        eprintln!("  {p:?} label {}", plan2.label_at(glam::DVec2::new(p.x, p.z)));
+    }
+    eprintln!("report {:?}", report.iter().map(|r| (r.kind, r.top)).collect::<Vec<_>>());
     let tour: Vec<glam::DVec2> = w.walks[0].iter().map(|p| glam::DVec2::new(p.x, p.z)).collect();
     eprintln!("walk {:?}", w.walks[0]);
     for win in tour.windows(2) {

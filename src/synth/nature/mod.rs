@@ -3,66 +3,82 @@
 //!
 //! # Styles
 //! Each seed draws one [`NatureStyle`] (weights [`NatureConfig::styles`]):
-//! * **Park** — a lawn on gently rolling ground (slopes under 0.12), a gravel loop path 2–3 m
-//!   wide with one to three spurs, mature trees standing alone or in small groups, bush groups,
-//!   benches and lamp posts along the loop, often a pond (a hollow with a flat water surface,
-//!   stones on its bank, sometimes a fence), sometimes a hedge, and a few people walking on
-//!   the lawns.
-//! * **Forest** — dense trees 3.5–6 m apart on hilly ground (slopes under 0.22), one or two
-//!   winding earth trails 1–1.6 m wide, undergrowth of bushes and ferns, rocks, fallen logs
-//!   and stumps.
-//! * **Garden** — a hedged or fenced garden on a terraced hillside: a gravel main path straight
-//!   up the slope that turns into stone steps where the bank is steep, gravel paths along the
-//!   flat terraces, flower beds along the paths, a low stone wall with a gap for the steps, a
-//!   shed, small fruit trees, a bench, and a meadow with trees outside.
+//! * **Park** — lawn on gently rolling ground; a gravel loop 2–3 m wide with one to three spurs
+//!   1.6–2.4 m wide out to the woods; mature trees, one per 180–320 m² of lawn, a third of them
+//!   with a group of one to four more; groups of bushes; benches every 25–45 m along the loop;
+//!   in some parks lamp posts every 30 m (60 %), a pond 20–30 m across with stones on its bank
+//!   (65 %, a fence along part of it in 40 % of those), a hedge along 20–45 m of the loop (45 %),
+//!   flower beds (50 %); and [`NatureConfig::walkers`] people walking on the lawns.
+//! * **Forest** — one trail across the forest (two in half of them) 1–1.6 m wide, partly under
+//!   the forest floor where it crosses a slope; mature trees 4.5–6.5 m apart (240–490 a
+//!   hectare); an understory of young trees (one per 70 m²) and bushes (one per 40 m²); ferns
+//!   within 15 m of the trail; 20–60 rocks; 8–20 fallen logs and stumps.
+//! * **Garden** — a garden 30–42 m wide and 32–55 m long on a terraced hillside, in a world 0.7
+//!   times the size of the others: a gravel main path 1.4–1.8 m wide straight up the slope, with
+//!   stone steps (15 cm risers) wherever the slope reaches 0.07, out through gaps in the
+//!   boundary and 6 m on; gravel paths 1.2–1.6 m wide along the two flat terraces; per side a
+//!   hedge 1.3–2 m high (60 %), a picket fence (25 %) or a low stone wall (15 %); a low wall
+//!   along the top of the middle bank with its gap for the steps; flower beds beside the paths;
+//!   clipped balls and cones along the main path (60 %), a pergola over a terrace path (50 %),
+//!   vegetable beds (50 %); a shed, fruit trees, one to three ornamental spruces or birches,
+//!   bushes along the boundary, benches; outside, a meadow with trees.
 //!
-//! Every world is ringed by a belt of dense woodland ([`NatureConfig::belt`] wide) with bushes
-//! beneath, so no ray from the walkable area sees the flat ground run to the horizon: the
-//! skyline is the belt's crowns, and the sky above them.
+//! Every world is ringed by a belt of dense woodland ([`NatureConfig::belt`] wide, crowns
+//! reaching down to 2 m or lower, bushes beneath) so that no ray from the walkable area sees flat
+//! ground run to the horizon: the skyline is the belt's crowns, with the sky above.
 //!
 //! # Plants (as generated)
 //! * Broadleaf trees (oak, lime, beech, maple shapes): a trunk, a thinner upper trunk, two or
-//!   three limbs forking into the crown, a few bare branches under it, and a crown of five to
-//!   eight overlapping leaf clumps. In parks and gardens mature trees are 8–20 m tall with trunk
-//!   diameters 0.3–1 m, clear trunks 2.5–5 m and crowns 0.55–0.8 of their height wide; in forests
-//!   15–28 m with trunks 0.3–0.6 m, clear to half their height, crowns a third as wide.
-//!   Fruit trees in gardens are 4–7 m.
-//! * Spruces: 12–30 m in forests (6–16 m elsewhere), trunks 0.25–0.6 m, six to twelve tiers of
-//!   shrinking flattened clumps from 0.05–0.3 of the height (higher in forests, where dead
-//!   branches stick out below), base radius a fifth of the height.
-//! * Pines: 14–28 m, a grey-brown lower trunk and an orange upper one, a flat crown of three to
-//!   five clumps in the top third.
-//! * Birches: 8–18 m, slender white trunks (0.2–0.4 m) with a dark foot, a narrow crown of
-//!   upright clumps in light green.
-//! * Bushes 0.6–2.5 m (groups of three to six clumps), ferns 0.3–0.8 m, flower clumps on beds.
+//!   three limbs forking into the crown, two to four bare branches under it, and a crown of a
+//!   central clump with four to six more around it. In parks and gardens mature trees are
+//!   8–20 m tall with trunk diameters 0.3–1 m, clear trunks 2.5–5 m and crowns 0.55–0.8 of their
+//!   height wide; in forests 15–28 m, trunks 0.3–0.65 m, clear for half their height, crowns a
+//!   third of their height wide. Garden fruit trees are 4–7 m.
+//! * Spruces: 12–30 m in forests, 10–24 m in the belt, 6–16 m elsewhere; trunks 0.3–0.9 m;
+//!   five to nine tiers of shrinking flattened clumps from 0.2–0.45 of the height in forests
+//!   (with dead branches below) and from 0.02–0.3 elsewhere; base radius 0.12–0.23 of the height.
+//! * Pines: 14–28 m, trunks 0.5–0.9 m, a grey-brown lower trunk and an orange upper one, a crown of four to six
+//!   clumps in the top third, on orange branches.
+//! * Birches: 8–18 m, white trunks 0.2–0.4 m thick with a dark foot, a narrow crown of two to
+//!   five upright clumps in light green.
+//! * Young trees 2–7 m, bushes 0.6–2.5 m (three to six clumps, one in eight flowering), ferns
+//!   0.3–0.8 m, flower and vegetable clumps 0.2–0.4 m on beds.
 //!
-//! Species shares per style: parks 65 % broadleaf, 15 % spruce, 20 % birch; forests draw one of
-//! four mixes (spruce 70 %, mixed, pine 60 %, beech 80 %); gardens mostly fruit trees and one or
-//! two ornamental conifers. About one world in six is autumnal: broadleaf crowns turn yellow to
-//! orange and the lawn browner.
+//! Species shares: parks 65 % broadleaf, 15 % spruce, 20 % birch; forests one of four mixes
+//! (70 % spruce; 45 % broadleaf, 30 % spruce; 60 % pine; 80 % broadleaf, the rest split among
+//! the others); the woodland belt 45 % broadleaf, 40 % spruce, 15 % birch. One park or forest in
+//! six ([`NatureConfig::autumn`]) is autumnal: broadleaf crowns yellow to orange, lawns browner.
 //!
-//! When [`Assets`] hold tree, bush or bench models, [`NatureConfig::model_share`] of those
-//! objects are models instead (scaled to the drawn height); grass, gravel, bark, stone and
-//! foliage photo textures replace the procedural materials of the ground, paths, trunks, walls
-//! and hedges. Empty assets give fully procedural worlds.
+//! Plants farther than 30 m from every walk are built with fewer clumps and no branches. With
+//! [`Assets`] holding tree, bush or bench models, [`NatureConfig::model_share`] of those objects
+//! are models (trees scaled to the drawn height), and grass, gravel, bark, stone and foliage
+//! photos replace the procedural materials of lawns, paths, trunks, walls and hedges. Empty
+//! assets give fully procedural worlds.
 //!
-//! # Walking paths
+//! # Walks
 //! [`World::walks`] run along the middle of the laid paths, a point every 2 m on the ground.
-//! Every object is checked against them as it is placed: anything reaching into 0.6–2.4 m
-//! above the path's ground (a margin around the 1.0–2.0 m band [`WALK_CLEARANCE`] speaks of:
-//! a camera 1.9 m up sees 0.3 m around it, and the ground varies between path points) must keep
-//! [`WALK_CLEARANCE`] plus 5 cm away, and nothing standing on the ground may stand on a path.
-//! Objects that fail are not placed (a hedge then has its gap where the path crosses). A last
-//! pass re-measures every walk and removes any object still too near. The terrain's gradient
-//! bound is kept under 0.24, so every path's slope is under 0.25 as well; walks are still
-//! split where a measured slope would exceed it. [`path_clearance`] measures a walk.
+//! Every object is tested as it is placed: anything reaching into 0.6–2.4 m above a walk's
+//! ground ([`WALK_CLEARANCE`]'s 1.0–2.0 m band widened for a camera at 1.1–1.9 m that must see
+//! nothing within 0.3 m, and for the ground between walk points) must keep [`WALK_CLEARANCE`]
+//! plus 5 cm from the walk, and nothing standing on the ground may stand on a laid path. What
+//! fails is not placed (so a hedge has its gap where a path crosses it); a last pass re-measures
+//! every walk and removes any object still too near. [`path_clearance`] measures a walk.
 //!
 //! # Ground
-//! One [`Terrain`] per world: Gaussian hills and hollows plus gentle undulations, with a
-//! gradient bound (its Lipschitz constant) under 0.24, which keeps the tracer's march short.
-//! The terrain carries a single material (grass, meadow or forest floor); paths are slabs a
-//! few centimetres thick laid in segments that follow the ground, shorter where it is steeper
-//! so no segment stands more than 3–4 cm proud of the next (steps are taller on purpose).
+//! One [`Terrain`] per world of two or three parts (Gaussian hills and hollows, undulations):
+//! every part costs the tracer's march an evaluation per step. Its gradient bound is at most
+//! 0.12 (park), 0.14 (forest) or 0.15 (garden), so every walk's slope stays under the 0.25 a
+//! walk may have (walks are still split where a measured slope would not), and the march
+//! takes few steps. The terrain carries one material (lawn, meadow or forest floor); paths are
+//! slabs laid in segments that follow the ground, shorter where it is steeper, so one segment
+//! stands at most 3 cm (gravel) or 4 cm (trails) above the next, or 15 cm on steps.
+//!
+//! # Cost
+//! Rendering is slower than in towns (measured by `tests::profile`, CPU time of 512 × 128
+//! cylinder frames with shadows and 8 occlusion rays on 2 cores: towns 26 frames/s, parks 7,
+//! gardens 7, forests 5). Half of a nature frame is ambient occlusion, and most of that is the
+//! terrain march of the occlusion rays (35–63 ms of a frame, `tests::profile_ao_without_terrain`);
+//! the rest is open views whose rays cross many grid cells of tree crowns.
 
 mod geom;
 mod plants;
@@ -193,36 +209,35 @@ pub fn path_clearance(world: &World, path: &WalkPath) -> f64 {
 fn clearance(statics: &[Primitive], index: &SegmentIndex, band: (f64, f64)) -> (f64, Vec<u32>) {
     // Nearby segments first (exact below REACH), everything else only if nothing was near.
     const REACH: f64 = 6.0;
-    let measure = |p: &Primitive, visit: &mut dyn FnMut(&mut dyn FnMut(&Seg))| {
-        let (top, bottom) = y_range(&p.shape);
-        let plan = Plan::of(&p.shape);
-        let mut d = f64::INFINITY;
-        visit(&mut |s: &Seg| {
-            if s.band_overlaps(top, bottom, band.0, band.1) {
-                d = d.min(plan.distance_to_segment(s.a, s.b));
-            }
-        });
-        d
-    };
     let mut best = f64::INFINITY;
     let mut near = Vec::new();
+    let mut nearby = Vec::new();
     for p in statics {
-        let (lo, hi) = Plan::of(&p.shape).bounds();
-        let d = measure(p, &mut |f| index.near(lo, hi, REACH, |s| f(s)));
+        let plan = Plan::of(&p.shape);
+        let (lo, hi) = plan.bounds();
+        nearby.clear();
+        index.near(lo, hi, REACH, |s| nearby.push(*s));
+        let d = distance(p, &plan, &nearby, band);
         if d < WALK_CLEARANCE + MARGIN {
             near.push(p.object);
         }
         best = best.min(d);
     }
     if best >= REACH {
-        best = statics
-            .iter()
-            .map(|p| measure(p, &mut |f| index.segments().iter().for_each(|s| f(s))))
-            .fold(f64::INFINITY, f64::min);
+        best = statics.iter().map(|p| distance(p, &Plan::of(&p.shape), index.segments(), band)).fold(best, f64::min);
     }
     near.sort_unstable();
     near.dedup();
     (best, near)
+}
+
+/// Least distance from the primitive's plan to the segments its `Y` range meets in `band`.
+fn distance(p: &Primitive, plan: &Plan, segs: &[Seg], band: (f64, f64)) -> f64 {
+    let (top, bottom) = y_range(&p.shape);
+    segs.iter()
+        .filter(|s| s.band_overlaps(top, bottom, band.0, band.1))
+        .map(|s| plan.distance_to_segment(s.a, s.b))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Colours of one world.
@@ -397,7 +412,8 @@ impl<'a> Builder<'a> {
             return fallback;
         }
         let p = *self.rng.pick(&photos);
-        Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint, noise: 0.25, salt: self.rng.next_u64() }
+        let salt = self.rng.next_u64();
+        Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint, noise: 0.25, salt }
     }
 
     fn make_materials(&mut self) {
@@ -525,14 +541,13 @@ impl<'a> Builder<'a> {
         (lo, hi)
     }
 
+    /// True when `p` is in the walkable area, `margin` inside its edge.
     fn inside(&self, p: DVec2, margin: f64) -> bool {
-        let r = self.inner;
-        p.x >= r[0] + margin && p.x <= r[2] - margin && p.y >= r[1] + margin && p.y <= r[3] - margin
+        within(self.inner, p, margin)
     }
 
     fn in_world(&self, p: DVec2, margin: f64) -> bool {
-        let r = self.extent;
-        p.x >= r[0] + margin && p.x <= r[2] - margin && p.y >= r[1] + margin && p.y <= r[3] - margin
+        within(self.extent, p, margin)
     }
 
     /// Distance from `p` to the nearest laid path's edge (negative on it), up to `reach`.
@@ -701,6 +716,11 @@ impl<'a> Builder<'a> {
             seed: self.seed,
         }
     }
+}
+
+/// True when `p` lies in the rectangle `r`, `margin` inside its edge.
+fn within(r: [f64; 4], p: DVec2, margin: f64) -> bool {
+    p.x >= r[0] + margin && p.x <= r[2] - margin && p.y >= r[1] + margin && p.y <= r[3] - margin
 }
 
 fn scale3(c: Rgb, s: f64) -> Rgb {

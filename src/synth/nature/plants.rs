@@ -30,6 +30,8 @@ pub(super) enum Habit {
     Edge,
     /// A small garden tree.
     Fruit,
+    /// A young tree of a forest's understory, 2–7 m.
+    Young,
 }
 
 type Parts = Vec<(Shape, u16)>;
@@ -60,6 +62,8 @@ impl Builder<'_> {
     pub(super) fn tree(&mut self, species: Species, habit: Habit, x: f64, z: f64) -> Parts {
         let height = match (species, habit) {
             (_, Habit::Fruit) => self.rng.range(4.0, 7.0),
+            (Species::Birch, Habit::Young) => self.rng.range(3.0, 7.0),
+            (_, Habit::Young) => self.rng.range(2.0, 6.0),
             (Species::Broadleaf, Habit::Stand) => self.rng.range(15.0, 28.0),
             (Species::Broadleaf, _) => self.rng.range(8.0, 20.0),
             (Species::Spruce, Habit::Stand) => self.rng.range(12.0, 30.0),
@@ -76,6 +80,7 @@ impl Builder<'_> {
         match species {
             Species::Broadleaf => self.broadleaf(habit, x, z, height),
             Species::Spruce => self.spruce(habit, x, z, height),
+            Species::Pine if habit == Habit::Young => self.spruce(habit, x, z, height),
             Species::Pine => self.pine(x, z, height),
             Species::Birch => self.birch(habit, x, z, height),
         }
@@ -102,9 +107,13 @@ impl Builder<'_> {
                 let r = 0.15 + (h - 8.0) / 12.0 * 0.3 + rng.range(-0.02, 0.05);
                 (r, rng.range(2.5, 5.0).min(0.4 * h), rng.range(0.28, 0.4) * h)
             }
-            Habit::Stand => (0.15 + (h - 15.0) / 13.0 * 0.15 + rng.range(0.0, 0.03), rng.range(0.45, 0.6) * h, rng.range(0.15, 0.2) * h),
+            Habit::Stand => {
+                let r = 0.15 + (h - 15.0) / 13.0 * 0.15 + rng.range(0.0, 0.03);
+                (r, rng.range(0.45, 0.6) * h, rng.range(0.15, 0.2) * h)
+            }
             Habit::Edge => (0.15 + rng.range(0.0, 0.15), rng.range(0.8, 2.0), rng.range(0.25, 0.35) * h),
             Habit::Fruit => (rng.range(0.07, 0.12), rng.range(0.9, 1.6), rng.range(0.3, 0.42) * h),
+            Habit::Young => (rng.range(0.04, 0.08), rng.range(0.5, 1.2), rng.range(0.25, 0.35) * h),
         };
         let crown_v = 0.5 * (h - clear);
         let centre_y = -(g + clear + crown_v);
@@ -116,12 +125,19 @@ impl Builder<'_> {
             (cyl(x, z, 0.6 * r, -(g + clear + 1.2 * crown_v), foot), bark),
         ];
         let rng = &mut self.rng;
-        let (limbs, branches, clumps) = if self.simple { (0, 0, 2) } else { (rng.below(2) + 2, rng.below(3) + 2, rng.below(3) + 4) };
+        let (limbs, branches, clumps) = if self.simple {
+            (0, 0, 1)
+        } else if habit == Habit::Young {
+            (0, 1, rng.below(2) + 2)
+        } else {
+            (rng.below(2) + 2, rng.below(3) + 2, rng.below(3) + 4)
+        };
         for _ in 0..limbs {
             let a = rng.range(0.0, TAU);
             let off = 0.7 * r;
             let (lx, lz) = (x + off * a.sin(), z + off * a.cos());
-            parts.push((cyl(lx, lz, rng.range(0.35, 0.5) * r, -(g + clear + crown_v * rng.range(0.8, 1.3)), -(g + clear - 0.4)), bark));
+            let top = -(g + clear + crown_v * rng.range(0.8, 1.3));
+            parts.push((cyl(lx, lz, rng.range(0.35, 0.5) * r, top, -(g + clear - 0.4)), bark));
         }
         for _ in 0..branches {
             let y = -(g + clear + rng.range(-0.1, 0.5) * crown_v);
@@ -152,15 +168,15 @@ impl Builder<'_> {
         let rng = &mut self.rng;
         let (base, radius) = match habit {
             Habit::Stand => (rng.range(0.2, 0.45) * h, rng.range(0.12, 0.17) * h),
-            Habit::Edge => (rng.range(0.02, 0.08) * h, rng.range(0.17, 0.22) * h),
+            Habit::Edge | Habit::Young => (rng.range(0.02, 0.08) * h, rng.range(0.17, 0.22) * h),
             _ => (rng.range(0.05, 0.3) * h, rng.range(0.17, 0.23) * h),
         };
-        let r = 0.12 + 0.01 * h + rng.range(-0.02, 0.03);
+        let r = if habit == Habit::Young { 0.05 } else { 0.12 + 0.01 * h + rng.range(-0.02, 0.03) };
         let mat = *rng.pick(&self.mats.conifer);
         let foot = self.trunk_foot(x, z, r);
         let mut parts = vec![(cyl(x, z, r, -(g + 0.92 * h), foot), self.mats.conifer_bark)];
         let rng = &mut self.rng;
-        let n = if self.simple { 4 } else { (((h - base) / 2.4).round() as usize).clamp(5, 9) };
+        let n = if self.simple { 3 } else { (((h - base) / 2.4).round() as usize).clamp(5, 9) };
         let span = h - base;
         let step = span / n as f64;
         for i in 0..n {
@@ -211,8 +227,12 @@ impl Builder<'_> {
     fn birch(&mut self, habit: Habit, x: f64, z: f64, h: f64) -> Parts {
         let g = self.h(x, z);
         let rng = &mut self.rng;
-        let r = rng.range(0.1, 0.2);
-        let clear = if habit == Habit::Edge { rng.range(1.0, 2.5) } else { rng.range(0.3, 0.5) * h };
+        let r = if habit == Habit::Young { rng.range(0.04, 0.07) } else { rng.range(0.1, 0.2) };
+        let clear = match habit {
+            Habit::Edge => rng.range(1.0, 2.5),
+            Habit::Young => rng.range(0.6, 1.4),
+            _ => rng.range(0.25, 0.4) * h,
+        };
         let mat = *rng.pick(&self.mats.birch);
         let dark = rng.range(0.5, 1.0);
         let foot = self.trunk_foot(x, z, r);
@@ -226,7 +246,7 @@ impl Builder<'_> {
         for k in 0..n {
             let f = (k as f64 + 0.5) / n as f64;
             let rv = rng.range(0.3, 0.45) * span;
-            let rr = rng.range(0.9, 1.7) * (1.0 - 0.4 * f) + 0.1 * span * 0.2;
+            let rr = (rng.range(0.11, 0.17) * h).max(0.6) * (1.0 - 0.35 * f);
             let a = rng.range(0.0, TAU);
             let d = rng.range(0.2, 0.8);
             let cy = (clear + f * span).clamp(clear + rv, h - rv);

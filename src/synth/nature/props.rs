@@ -99,7 +99,8 @@ impl Builder<'_> {
         let rng = &mut self.rng;
         let rad = DVec3::new(r * rng.range(0.8, 1.2), r * rng.range(0.45, 0.8), r * rng.range(0.8, 1.2));
         let m = *rng.pick(&self.mats.rock);
-        let mut parts = vec![(Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(x, -lo + 0.35 * rad.y, z), radii: rad }), m)];
+        let centre = DVec3::new(x, -lo + 0.35 * rad.y, z);
+        let mut parts = vec![(Shape::Ellipsoid(Ellipsoid { centre, radii: rad }), m)];
         if r > 0.5 && rng.chance(0.5) {
             let a = rng.range(0.0, TAU);
             let small = rad * rng.range(0.4, 0.6);
@@ -169,7 +170,13 @@ impl Builder<'_> {
 
     /// Lays a run of box segments about `seg` metres long from `a` to `b`, each built by `make`
     /// from its centre, half length and yaw, and committed on its own (failures leave gaps).
-    pub(super) fn run(&mut self, a: DVec2, b: DVec2, seg: f64, mut make: impl FnMut(&mut Self, DVec2, f64, f64) -> Parts) {
+    pub(super) fn run(
+        &mut self,
+        a: DVec2,
+        b: DVec2,
+        seg: f64,
+        mut make: impl FnMut(&mut Self, DVec2, f64, f64) -> Parts,
+    ) {
         let len = a.distance(b);
         if len < 0.5 {
             return;
@@ -209,19 +216,92 @@ impl Builder<'_> {
         let top = hi + self.rng.range(0.06, 0.15);
         let mut parts = vec![(slab(c, half, yaw, top, lo - 0.1), self.mats.soil)];
         let (s, co) = yaw.sin_cos();
-        let rows = ((2.0 * half.x / 0.45).floor() as usize).max(1);
-        let cols = ((2.0 * half.y / 0.45).floor() as usize).max(1);
-        let colours = [*self.rng.pick(&self.mats.flowers), *self.rng.pick(&self.mats.flowers), *self.rng.pick(&self.mats.bush)];
+        let rows = ((2.0 * half.x / 0.32).floor() as usize).max(1);
+        let cols = ((2.0 * half.y / 0.32).floor() as usize).max(1);
+        let flowers = &self.mats.flowers;
+        let colours = [*self.rng.pick(flowers), *self.rng.pick(flowers), *self.rng.pick(&self.mats.bush)];
         for i in 0..rows {
             for j in 0..cols {
                 let lx = -half.x + (i as f64 + 0.5) * 2.0 * half.x / rows as f64 + self.rng.range(-0.08, 0.08);
                 let lz = -half.y + (j as f64 + 0.5) * 2.0 * half.y / cols as f64 + self.rng.range(-0.08, 0.08);
                 let p = c + DVec2::new(co * lx + s * lz, -s * lx + co * lz);
-                let r = self.rng.range(0.15, 0.26);
+                let r = self.rng.range(0.1, 0.18);
                 let rv = r * self.rng.range(0.6, 1.1);
                 // Drifts of one colour along the bed, with green between.
                 let m = colours[((j * 3 / cols.max(1)) + i) % 3];
-                parts.push((Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(p.x, -(top + 0.6 * rv), p.y), radii: DVec3::new(r, rv, r) }), m));
+                let centre = DVec3::new(p.x, -(top + 0.6 * rv), p.y);
+                parts.push((Shape::Ellipsoid(Ellipsoid { centre, radii: DVec3::new(r, rv, r) }), m));
+            }
+        }
+        parts
+    }
+
+    /// A clipped ball or cone of hedge of radius `r` at `p`.
+    pub(super) fn topiary(&mut self, p: DVec2, r: f64) -> Parts {
+        let (lo, _) = self.h_range(p, r);
+        let g = self.h(p.x, p.y);
+        let hedge = self.mats.hedge;
+        if self.rng.chance(0.5) {
+            let centre = DVec3::new(p.x, -(g + 0.9 * r), p.y);
+            return vec![(Shape::Ellipsoid(Ellipsoid { centre, radii: DVec3::splat(r) }), hedge)];
+        }
+        // A cone of three shrinking tiers on the ground.
+        let mut parts = vec![(slab(p, DVec2::splat(0.05), 0.0, g + 0.1, lo - 0.1), self.mats.soil)];
+        for k in 0..3 {
+            let f = 1.0 - 0.3 * f64::from(k);
+            let c = DVec3::new(p.x, -(g + r * (0.8 + 1.1 * f64::from(k))), p.y);
+            parts.push((Shape::Ellipsoid(Ellipsoid { centre: c, radii: DVec3::new(r * f, 0.75 * r, r * f) }), hedge));
+        }
+        parts
+    }
+
+    /// A pergola from `a` to `b` over a path: posts `half_width` to either side every 2 m, beams
+    /// along both rows and across, their undersides 2.55 m over the highest ground.
+    pub(super) fn pergola(&mut self, a: DVec2, b: DVec2, half_width: f64) -> Parts {
+        let len = a.distance(b);
+        let dir = (b - a) / len;
+        let side = DVec2::new(-dir.y, dir.x);
+        let yaw = dir.x.atan2(dir.y);
+        let mid = (a + b) * 0.5;
+        let (lo, hi) = self.h_range_rect(mid, DVec2::new(half_width + 0.2, 0.5 * len + 0.2), yaw);
+        let under = hi + 2.55;
+        let wood = self.mats.wood;
+        let mut out = Vec::new();
+        let n = (len / 2.0).ceil() as usize;
+        for k in 0..=n {
+            let c = a + dir * (len * k as f64 / n as f64);
+            for sgn in [-1.0, 1.0] {
+                let p = c + side * (sgn * half_width);
+                out.push((slab(p, DVec2::splat(0.06), yaw, under + 0.12, lo - 0.1), wood));
+            }
+        }
+        for sgn in [-1.0, 1.0] {
+            let c = mid + side * (sgn * half_width);
+            out.push((slab(c, DVec2::new(0.05, 0.5 * len + 0.3), yaw, under + 0.12, under), wood));
+        }
+        let m = (len / 0.6).floor() as usize;
+        for k in 0..=m {
+            let c = a + dir * (len * k as f64 / m.max(1) as f64);
+            out.push((slab(c, DVec2::new(half_width + 0.3, 0.03), yaw, under + 0.24, under + 0.12), wood));
+        }
+        out
+    }
+
+    /// A vegetable bed: rows of green clumps on a low box of soil.
+    pub(super) fn vegetable_bed(&mut self, c: DVec2, half: DVec2, yaw: f64) -> Parts {
+        let (lo, hi) = self.h_range_rect(c, half, yaw);
+        let top = hi + 0.12;
+        let mut parts = vec![(slab(c, half, yaw, top, lo - 0.1), self.mats.soil)];
+        let (s, co) = yaw.sin_cos();
+        let green = *self.rng.pick(&self.mats.bush);
+        let n = (2.0 * half.y / 0.4).floor() as usize;
+        for j in 0..n {
+            let lz = -half.y + (j as f64 + 0.5) * 2.0 * half.y / n as f64;
+            for lx in [-0.5 * half.x, 0.5 * half.x] {
+                let p = c + DVec2::new(co * lx + s * lz, -s * lx + co * lz);
+                let r = self.rng.range(0.12, 0.2);
+                let centre = DVec3::new(p.x, -(top + 0.5 * r), p.y);
+                parts.push((Shape::Ellipsoid(Ellipsoid { centre, radii: DVec3::new(r, 0.8 * r, r) }), green));
             }
         }
         parts
@@ -275,7 +355,8 @@ impl Builder<'_> {
         if !buried {
             return None;
         }
-        let water = Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(c.x, -level, c.y), radii: DVec3::new(radius, 0.03, radius) });
+        let radii = DVec3::new(radius, 0.03, radius);
+        let water = Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(c.x, -level, c.y), radii });
         if !self.commit(&[(water, self.mats.water)]) {
             return None;
         }
@@ -289,7 +370,8 @@ impl Builder<'_> {
             if placed >= n {
                 break;
             }
-            let a = DVec2::new(self.rng.range(self.inner[0], self.inner[2]), self.rng.range(self.inner[1], self.inner[3]));
+            let r = self.inner;
+            let a = DVec2::new(self.rng.range(r[0], r[2]), self.rng.range(r[1], r[3]));
             let heading = self.rng.range(0.0, TAU);
             let len = self.rng.range(8.0, 20.0);
             let b = a + DVec2::new(heading.sin(), heading.cos()) * len;
@@ -316,7 +398,7 @@ impl Builder<'_> {
             self.next_object += 1;
             let shirt = *self.rng.pick(&self.palette.clothes);
             let trousers = *self.rng.pick(&self.palette.clothes);
-            let m = self.material(Material::Person { shirt, trousers: [trousers[0] * 0.6, trousers[1] * 0.6, trousers[2] * 0.6] });
+            let m = self.material(Material::Person { shirt, trousers: super::scale3(trousers, 0.6) });
             let motion = Motion::Walk { a, b, speed: self.rng.range(0.9, 1.5), phase: self.rng.unit() };
             let mut actor = Actor::person(m, self.mats.skin, motion, self.next_object);
             let base = lo - 0.02;

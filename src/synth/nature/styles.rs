@@ -2,7 +2,7 @@
 
 use super::plants::{Habit, Species};
 use super::props::PathLook;
-use super::{Builder, LOD_DISTANCE as LOD, NatureConfig, NatureStyle};
+use super::{Builder, LOD_DISTANCE as LOD, NatureConfig, NatureStyle, within};
 use crate::rng::Rng;
 use crate::synth::assets::Assets;
 use crate::synth::light::Lighting;
@@ -13,9 +13,9 @@ use std::f64::consts::{PI, TAU};
 
 /// Largest gradient bound of a terrain per style (park, forest, garden): under
 /// [`super::MAX_WALK_SLOPE`], so every walk is walkable, and small because the tracer's march
-/// along a ray nearly parallel to the ground takes about `ln(gap/ε)·(1 + L/tan α)` steps: at
-/// L = 0.12 a ray meeting the ground 50 m away takes half the steps it takes at L = 0.22, and
-/// each step evaluates every hill and wave (so worlds have three or four of them).
+/// along a ray at a small angle α to the ground takes about `ln(gap/ε)·L/tan α` steps: at
+/// L = 0.12 a ray from 1.5 m meeting the ground 50 m away takes 64 steps, at L = 0.22 it takes
+/// 111, and each step evaluates every hill and wave (so worlds have two or three of them).
 const MAX_LIPSCHITZ: [f64; 3] = [0.12, 0.14, 0.15];
 /// Range of ambient occlusion (m): a bush's or a bench's size, so the ground darkens under
 /// bushes and beside trunks, while a tree 3 m away does not darken the path.
@@ -23,14 +23,16 @@ const AO_RADIUS: f64 = 1.2;
 
 type Mix = [(Species, f64); 4];
 
-const PARK_MIX: Mix = [(Species::Broadleaf, 0.65), (Species::Spruce, 0.15), (Species::Birch, 0.2), (Species::Pine, 0.0)];
+const PARK_MIX: Mix =
+    [(Species::Broadleaf, 0.65), (Species::Spruce, 0.15), (Species::Birch, 0.2), (Species::Pine, 0.0)];
 const FOREST_MIXES: [Mix; 4] = [
     [(Species::Spruce, 0.7), (Species::Pine, 0.1), (Species::Birch, 0.1), (Species::Broadleaf, 0.1)],
     [(Species::Broadleaf, 0.45), (Species::Spruce, 0.3), (Species::Birch, 0.15), (Species::Pine, 0.1)],
     [(Species::Pine, 0.6), (Species::Spruce, 0.15), (Species::Birch, 0.15), (Species::Broadleaf, 0.1)],
     [(Species::Broadleaf, 0.8), (Species::Spruce, 0.1), (Species::Birch, 0.1), (Species::Pine, 0.0)],
 ];
-const EDGE_MIX: Mix = [(Species::Broadleaf, 0.45), (Species::Spruce, 0.4), (Species::Birch, 0.15), (Species::Pine, 0.0)];
+const EDGE_MIX: Mix =
+    [(Species::Broadleaf, 0.45), (Species::Spruce, 0.4), (Species::Birch, 0.15), (Species::Pine, 0.0)];
 
 fn pick_species(rng: &mut Rng, mix: &Mix) -> Species {
     let total: f64 = mix.iter().map(|m| m.1).sum();
@@ -46,7 +48,9 @@ fn pick_species(rng: &mut Rng, mix: &Mix) -> Species {
 
 pub(super) fn build(cfg: &NatureConfig, seed: u64, assets: &Assets, style: NatureStyle) -> World {
     let mut rng = Rng::derive(seed, 3);
-    let side = rng.range(cfg.size.0.min(cfg.size.1), cfg.size.0.max(cfg.size.1)).max(60.0);
+    let side = rng.range(cfg.size.0.min(cfg.size.1), cfg.size.0.max(cfg.size.1));
+    // A garden needs less room around it: most of its walks then lie inside the hedges.
+    let side = if style == NatureStyle::Garden { 0.7 * side } else { side }.max(60.0);
     let mut b = Builder::new(cfg, assets, style, seed, side);
     match style {
         NatureStyle::Park => park(&mut b),
@@ -76,7 +80,8 @@ fn random_waves(rng: &mut Rng, n: usize, amplitude: (f64, f64), wavelength: (f64
         .map(|_| {
             let a = rng.range(0.0, TAU);
             let k = TAU / rng.range(wavelength.0, wavelength.1);
-            Wave { amplitude: rng.range(amplitude.0, amplitude.1), k: DVec2::new(a.cos(), a.sin()) * k, phase: rng.range(0.0, TAU) }
+            let amplitude = rng.range(amplitude.0, amplitude.1);
+            Wave { amplitude, k: DVec2::new(a.cos(), a.sin()) * k, phase: rng.range(0.0, TAU) }
         })
         .collect()
 }
@@ -94,7 +99,14 @@ fn random_hills(rng: &mut Rng, n: usize, extent: [f64; 4], height: (f64, f64), s
 /// A meandering line from `start` towards `goal` in 1 m steps: the heading aims at the goal
 /// plus a sum of three sinusoids of arc length (at most 0.9 rad together, so it always gets
 /// nearer); stops at the goal, after `max_len`, or where `keep` fails.
-fn meander(rng: &mut Rng, start: DVec2, goal: DVec2, swing: f64, max_len: f64, keep: impl Fn(DVec2) -> bool) -> Vec<DVec2> {
+fn meander(
+    rng: &mut Rng,
+    start: DVec2,
+    goal: DVec2,
+    swing: f64,
+    max_len: f64,
+    keep: impl Fn(DVec2) -> bool,
+) -> Vec<DVec2> {
     let waves: Vec<(f64, f64, f64)> = (0..3)
         .map(|i| (swing * [0.5, 0.3, 0.2][i], rng.range(25.0, 90.0) / (i as f64 + 1.0), rng.range(0.0, TAU)))
         .collect();
@@ -138,6 +150,7 @@ impl Builder<'_> {
         }
         self.simple = self.walk_gap(p, LOD) >= LOD;
         let parts = self.tree(species, habit, p.x, p.y);
+        self.simple = false;
         let r = Builder::trunk_radius(&parts);
         if !self.commit(&parts) {
             return false;
@@ -152,6 +165,7 @@ impl Builder<'_> {
         }
         self.simple = self.walk_gap(p, LOD) >= LOD;
         let parts = self.bush(p.x, p.y, size);
+        self.simple = false;
         if !self.commit(&parts) {
             return false;
         }
@@ -215,7 +229,7 @@ fn park(b: &mut Builder) {
         .collect();
     ring.push(ring[0]);
     let inner = b.inner;
-    let inside = |p: DVec2, m: f64| p.x >= inner[0] + m && p.x <= inner[2] - m && p.y >= inner[1] + m && p.y <= inner[3] - m;
+    let inside = |p: DVec2, m: f64| within(inner, p, m);
     let mut spurs = Vec::new();
     let first = rng.range(0.0, TAU);
     for k in 0..rng.below(3) + 1 {
@@ -399,7 +413,7 @@ fn forest(b: &mut Builder) {
     b.terrain = terrain(MAX_LIPSCHITZ[1], Vec::new(), hills, waves, b.terrain.material);
     let r = b.inner;
     let inner = b.inner;
-    let inside = move |p: DVec2, m: f64| p.x >= inner[0] + m && p.x <= inner[2] - m && p.y >= inner[1] + m && p.y <= inner[3] - m;
+    let inside = move |p: DVec2, m: f64| within(inner, p, m);
     // From one side to the opposite one, 20 m or more from the corners.
     let along = |rng: &mut Rng, lo: f64, hi: f64| rng.range(lo + 20.0, (hi - 20.0).max(lo + 21.0));
     let (start, goal) = if rng.chance(0.5) {
@@ -428,13 +442,19 @@ fn forest(b: &mut Builder) {
     let density = b.cfg.tree_density.max(0.05);
     let e = b.extent;
     let area = (e[2] - e[0]) * (e[3] - e[1]);
-    let spacing = b.rng.range(3.5, 6.0) / density.sqrt();
+    // Mature trees 4.5–6.5 m apart (240–490 a hectare), then an understory of young trees.
+    let spacing = b.rng.range(4.5, 6.5) / density.sqrt();
     for _ in 0..(area / (spacing * spacing) * 2.5) as usize {
         let p = b.random_point();
         let edge = !b.inside(p, 0.0);
         let s = pick_species(&mut b.rng, &mix);
         let room = 0.5 * spacing * b.rng.range(0.8, 1.2);
         b.plant(s, if edge { Habit::Edge } else { Habit::Stand }, p, room);
+    }
+    for _ in 0..(area / 70.0 * density) as usize {
+        let p = b.random_point();
+        let s = pick_species(&mut b.rng, &mix);
+        b.plant(s, Habit::Young, p, 1.2);
     }
     b.rng = Rng::derive(b.seed, 13);
     for _ in 0..(area / 40.0) as usize {
@@ -473,7 +493,8 @@ fn forest(b: &mut Builder) {
 fn garden(b: &mut Builder) {
     let mut rng = Rng::derive(b.seed, 10);
     let r = b.inner;
-    let c = DVec2::new(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3])) + DVec2::new(rng.range(-8.0, 8.0), rng.range(-8.0, 8.0));
+    let shift = DVec2::new(rng.range(-8.0, 8.0), rng.range(-8.0, 8.0));
+    let c = DVec2::new(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3])) + shift;
     let a = rng.range(0.0, TAU);
     let up = DVec2::new(a.cos(), a.sin());
     let across = DVec2::new(-up.y, up.x);
@@ -493,30 +514,33 @@ fn garden(b: &mut Builder) {
     let half_across = rng.range(15.0, 21.0);
     let half_up = period * rng.range(0.9, 1.05);
     let inner = b.inner;
-    let inside = |p: DVec2, m: f64| p.x >= inner[0] + m && p.x <= inner[2] - m && p.y >= inner[1] + m && p.y <= inner[3] - m;
-    // The main path straight up the slope across the whole walkable area.
+    let inside = |p: DVec2, m: f64| within(inner, p, m);
+    // The main path straight up the slope, through the gates and 6 m on into the meadow.
     let mut main = Vec::new();
     let mut y = 0.0;
-    while inside(at(0.0, y - 1.0), 1.5) {
+    while inside(at(0.0, y - 1.0), 1.5) && y > -half_up - 6.0 {
         y -= 1.0;
     }
-    while inside(at(0.0, y), 1.5) {
+    while inside(at(0.0, y), 1.5) && y <= half_up + 6.0 {
         main.push(at(0.0, y));
         y += 1.0;
     }
     let main_w = rng.range(0.7, 0.9);
     let (gravel, stone) = (b.mats.gravel, b.mats.stone);
-    b.path(&main, PathLook { half_width: main_w, flat: gravel, riser: 0.03, steps: Some((stone, 0.15, 0.07)), sunk: false });
+    let steps = Some((stone, 0.15, 0.07));
+    b.path(&main, PathLook { half_width: main_w, flat: gravel, riser: 0.03, steps, sunk: false });
     // Paths along the two terraces, inside the hedges.
     let cross_w = rng.range(0.6, 0.8);
     let terraces = [-0.5 * period, 0.5 * period];
     for &ty in &terraces {
-        let line: Vec<DVec2> = (0..=(2.0 * (half_across - 1.8)) as usize).map(|i| at(-(half_across - 1.8) + i as f64, ty)).collect();
+        let reach = half_across - 1.8;
+        let line: Vec<DVec2> = (0..=(2.0 * reach) as usize).map(|i| at(i as f64 - reach, ty)).collect();
         b.path(&line, PathLook { half_width: cross_w, flat: gravel, riser: 0.03, steps: None, sunk: false });
     }
     b.rng = Rng::derive(b.seed, 11);
     // The boundary: hedge, fence or low wall per side.
-    let corners = [at(-half_across, -half_up), at(half_across, -half_up), at(half_across, half_up), at(-half_across, half_up)];
+    let (ha, hu) = (half_across, half_up);
+    let corners = [at(-ha, -hu), at(ha, -hu), at(ha, hu), at(-ha, hu)];
     let (hedge, stone_m) = (b.mats.hedge, b.mats.stone);
     for k in 0..4 {
         let (p0, p1) = (corners[k], corners[(k + 1) % 4]);
@@ -543,7 +567,8 @@ fn garden(b: &mut Builder) {
         for sgn in [-1.0, 1.0] {
             let bw = b.rng.range(0.4, 0.7);
             let len = b.rng.range(2.5, 4.0);
-            let m = at(sgn * (main_w + 0.35 + bw), ty + sgn * b.rng.range(-0.5, 0.5) + (cross_w + 0.4 + len) * if b.rng.chance(0.5) { 1.0 } else { -1.0 });
+            let side = if b.rng.chance(0.5) { 1.0 } else { -1.0 };
+            let m = at(sgn * (main_w + 0.35 + bw), ty + sgn * b.rng.range(-0.5, 0.5) + (cross_w + 0.4 + len) * side);
             let parts = b.flower_bed(m, DVec2::new(bw, len), up.x.atan2(up.y));
             b.commit(&parts);
             let x0 = b.rng.range(main_w + 2.0, half_across - 6.0);
@@ -553,15 +578,52 @@ fn garden(b: &mut Builder) {
             b.commit(&parts);
         }
     }
+    // Clipped balls along the main path on the terraces, in pairs.
+    if b.rng.chance(0.6) {
+        let r = b.rng.range(0.35, 0.6);
+        for &ty in &terraces {
+            let mut y = ty + cross_w + 1.5;
+            while y < ty + 0.25 * period {
+                for sgn in [-1.0, 1.0] {
+                    let p = at(sgn * (main_w + 0.35 + r), y);
+                    let parts = b.topiary(p, r);
+                    b.commit(&parts);
+                }
+                y += b.rng.range(2.5, 3.5);
+            }
+        }
+    }
+    // A pergola over part of one terrace path, its posts beside it and beams above 2.5 m.
+    if b.rng.chance(0.5) {
+        let ty = *b.rng.pick(&terraces);
+        let sgn = if b.rng.chance(0.5) { 1.0 } else { -1.0 };
+        let x0 = main_w + 2.0;
+        let x1 = (x0 + b.rng.range(4.0, 8.0)).min(half_across - 3.0);
+        if x1 > x0 + 2.0 {
+            let parts = b.pergola(at(sgn * x0, ty), at(sgn * x1, ty), cross_w + 0.45);
+            b.commit(&parts);
+        }
+    }
+    // A vegetable patch: beds of green rows.
+    if b.rng.chance(0.5) {
+        let ty = *b.rng.pick(&terraces);
+        let sgn = if b.rng.chance(0.5) { 1.0 } else { -1.0 };
+        for k in 0..3 {
+            let m = at(sgn * (half_across - 4.0 - 1.4 * k as f64), ty - cross_w - 2.5);
+            let parts = b.vegetable_bed(m, DVec2::new(0.5, 1.5), across.x.atan2(across.y));
+            b.commit(&parts);
+        }
+    }
     // The shed in a corner of one terrace, its door towards the garden.
     let sx = if b.rng.chance(0.5) { 1.0 } else { -1.0 };
     let ty = *b.rng.pick(&terraces);
-    let (sw, sd) = (b.rng.range(2.4, 3.4), b.rng.range(2.0, 2.8));
-    let sc = at(sx * (half_across - 1.2 - 0.5 * sd - 0.5), ty + cross_w + 1.0 + 0.5 * sw);
+    // Its width runs up the slope, its depth across it towards the door.
+    let (width, depth) = (b.rng.range(2.4, 3.4), b.rng.range(2.0, 2.8));
+    let sc = at(sx * (half_across - 1.7 - 0.5 * depth), ty + cross_w + 1.0 + 0.5 * width);
     let facing = -across * sx;
-    let parts = b.shed(sc, facing.x.atan2(facing.y), sd, sw);
+    let parts = b.shed(sc, facing.x.atan2(facing.y), width, depth);
     if b.commit(&parts) {
-        b.discs.insert(sc, 0.5 * sw.max(sd) + 0.5);
+        b.discs.insert(sc, 0.5 * width.max(depth) + 0.5);
     }
     // Benches beside the terrace paths, facing them.
     for &ty in &terraces {
@@ -579,7 +641,7 @@ fn garden(b: &mut Builder) {
     }
     // Fruit trees, an ornamental conifer or birch, bushes along the boundary.
     b.rng = Rng::derive(b.seed, 12);
-    let local = |b: &mut Builder| at(b.rng.range(-half_across + 2.0, half_across - 2.0), b.rng.range(-half_up + 2.0, half_up - 2.0));
+    let local = |b: &mut Builder| at(b.rng.range(2.0 - ha, ha - 2.0), b.rng.range(2.0 - hu, hu - 2.0));
     for _ in 0..40 {
         let p = local(b);
         b.plant(Species::Broadleaf, Habit::Fruit, p, 2.5);

@@ -140,10 +140,11 @@ fn foot_points(shape: &Shape) -> (f64, Vec<(f64, f64)>) {
 
 #[test]
 fn objects_sit_on_the_terrain() {
-    for seed in 0..12 {
+    for seed in 0..50 {
         let w = world(seed);
         let Ground::Terrain(t) = &w.ground else { panic!("terrain") };
-        let water = w.materials.iter().position(|m| *m == Material::Plain { color: [0.02, 0.045, 0.045], noise: 0.15, salt: 9 });
+        let water_m = Material::Plain { color: [0.02, 0.045, 0.045], noise: 0.15, salt: 9 };
+        let water = w.materials.iter().position(|m| *m == water_m);
         let mut objects: std::collections::BTreeMap<u32, bool> = std::collections::BTreeMap::new();
         for p in &w.statics {
             let (bottom, pts) = foot_points(&p.shape);
@@ -214,6 +215,28 @@ fn models_mix_with_procedural_plants() {
 }
 
 #[test]
+fn photo_textures_dress_the_ground_and_paths() {
+    use crate::synth::assets::PhotoTexture;
+    use crate::synth::texture::{Texture, TextureLibrary};
+    let mut lib = TextureLibrary::default();
+    let grass = lib.push(Texture::from_srgb8("grass", 2, 2, &[40, 90, 20, 50, 100, 30, 45, 95, 25, 35, 85, 20]));
+    let gravel = lib.push(Texture::from_srgb8("gravel", 1, 1, &[120, 110, 100]));
+    let assets = Assets {
+        textures: Arc::new(lib),
+        photos: vec![
+            PhotoTexture { texture: grass, class: SurfaceClass::Grass, repeat: 2.0 },
+            PhotoTexture { texture: gravel, class: SurfaceClass::Gravel, repeat: 1.0 },
+        ],
+        models: Vec::new(),
+    };
+    let w = generate(&of_style(NatureStyle::Park), 3, &assets);
+    let Ground::Terrain(t) = &w.ground else { panic!("terrain") };
+    assert!(matches!(w.materials[usize::from(t.material)], Material::Photo { texture, .. } if texture == grass));
+    assert!(w.materials.iter().any(|m| matches!(m, Material::Photo { texture, .. } if *texture == gravel)));
+    assert!(Arc::ptr_eq(&w.textures, &assets.textures));
+}
+
+#[test]
 fn resampling_keeps_ends_and_spacing() {
     let line = [DVec2::ZERO, DVec2::new(3.0, 0.0), DVec2::new(3.0, 4.5)];
     let r = resample(&line, 2.0);
@@ -223,47 +246,42 @@ fn resampling_keeps_ends_and_spacing() {
     assert_eq!(r.len(), 5);
 }
 
-/// Renders three worlds per style at 1024 × 512 to /tmp/nature_*.png and times a 512 × 128
-/// cylinder frame (`cargo test --release --lib nature::tests::look -- --ignored --nocapture`).
+/// Renders three worlds per style at 1024 × 512, from a third of the way along the first walk
+/// and from the middle of the last, to /tmp/nature_<style>_<seed>[_b].png
+/// (`NATURE_SEEDS=1,2,3 cargo test --release --lib nature::tests::look -- --ignored --nocapture`).
 #[test]
-#[ignore = "writes images and measures time"]
+#[ignore = "writes images"]
 fn look() {
     let big = PanoCamera::new(ProjectionKind::Equirect, 1024, 512).expect("camera");
-    let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).expect("camera");
     let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
     let seeds: Vec<u64> = std::env::var("NATURE_SEEDS")
         .map(|s| s.split(',').filter_map(|v| v.parse().ok()).collect())
         .unwrap_or_else(|_| vec![1, 2, 3]);
+    let view = |walk: &WalkPath, at: usize, height: f64| {
+        let (p, q) = (walk[at], walk[(at + 1).min(walk.len() - 1)]);
+        Pose::from_yaw_pitch_roll((q.x - p.x).atan2(q.z - p.z), 0.0, 0.0, p - DVec3::Y * height)
+    };
     for style in NatureStyle::ALL {
         for &seed in &seeds {
             let t0 = std::time::Instant::now();
             let w = generate(&of_style(style), seed, &Assets::default());
             let gen_ms = t0.elapsed().as_secs_f64() * 1e3;
-            let n = w.statics.len();
-            let walk = w.walks[0].clone();
-            let p = walk[walk.len() / 3];
-            let q = walk[walk.len() / 3 + 1];
-            let yaw = (q.x - p.x).atan2(q.z - p.z);
-            let pose = Pose::from_yaw_pitch_roll(yaw, 0.0, 0.0, p - DVec3::Y * 1.5);
-            let t0 = std::time::Instant::now();
+            let (first, last) = (w.walks[0].clone(), w.walks.last().expect("walks").clone());
             let scene = Scene::new(w);
-            let grid_ms = t0.elapsed().as_secs_f64() * 1e3;
             let snap = scene.at(0.0);
-            let frame = render(&snap, &big, &pose, &opts);
             let name = format!("/tmp/nature_{style:?}_{seed}.png").to_lowercase();
-            frame.to_rgb8().save(&name).expect("png");
-            let t0 = std::time::Instant::now();
-            let reps = 5;
-            for k in 0..reps {
-                let pose = Pose::from_yaw_pitch_roll(yaw, 0.0, 0.0, walk[(walk.len() / 3 + k).min(walk.len() - 1)] - DVec3::Y * 1.5);
-                render(&snap, &cyl, &pose, &opts);
-            }
-            let fps = f64::from(reps as u32) / t0.elapsed().as_secs_f64();
+            render(&snap, &big, &view(&first, first.len() / 3, 1.5), &opts).to_rgb8().save(&name).expect("png");
+            let b = name.replace(".png", "_b.png");
+            render(&snap, &big, &view(&last, last.len() / 2, 1.6), &opts).to_rgb8().save(&b).expect("png");
+            let world = &scene.world;
+            let walked: f64 = world.walks.iter().flat_map(|w| w.windows(2)).map(|s| (s[1] - s[0]).length()).sum();
             println!(
-                "{name}: {n} statics, gen {gen_ms:.0} ms, grid {grid_ms:.0} ms, 512x128 cylinder {fps:.1} frames/s, \
-                 L = {:.3}, max height {:.1}",
-                match &scene.world.ground { Ground::Terrain(t) => t.lipschitz(), _ => 0.0 },
-                scene.world.max_height
+                "{name}: {} statics, {} movers, {} walks ({walked:.0} m), generated in {gen_ms:.0} ms, \
+                 max height {:.1} m",
+                world.statics.len(),
+                world.movers.len(),
+                world.walks.len(),
+                world.max_height
             );
         }
     }
@@ -287,126 +305,148 @@ fn fps_on_two_cores(n: usize, mut f: impl FnMut(usize)) -> f64 {
     2.0 * n as f64 / (cpu_seconds() - c0)
 }
 
+/// What ambient occlusion costs with and without marching the terrain: the same 8 rays per
+/// hit point of a 512 × 128 cylinder frame, traced in the world and in a copy whose ground is
+/// the plane `Y = 0` (rays from the terrain, nearly all upwards, then meet primitives only).
+#[test]
+#[ignore = "measures time"]
+fn profile_ao_without_terrain() {
+    use rayon::prelude::*;
+    let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).expect("camera");
+    // Shade.rs's cosine-weighted spherical Fibonacci set and Duff et al.'s tangent frame.
+    let frame = |n: DVec3| {
+        let sign = 1f64.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        (DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), DVec3::new(b, sign + n.y * n.y * a, -n.y))
+    };
+    let dirs: Vec<DVec3> = (0..8)
+        .map(|k| {
+            let r2 = (f64::from(k) + 0.5) / 8.0;
+            let phi = f64::from(k) * std::f64::consts::PI * (3.0 - 5f64.sqrt());
+            DVec3::new(r2.sqrt() * phi.cos(), r2.sqrt() * phi.sin(), (1.0 - r2).sqrt())
+        })
+        .collect();
+    for style in NatureStyle::ALL {
+        for seed in [2u64, 5] {
+            let w = generate(&of_style(style), seed, &Assets::default());
+            let walk = &w.walks[0];
+            let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, walk[walk.len() / 3] - DVec3::Y * 1.5);
+            let mut plane = w.clone();
+            plane.ground = Ground::Plane { material: 0 };
+            let (st, sp) = (Scene::new(w), Scene::new(plane));
+            let (snap_t, snap_p) = (st.at(0.0), sp.at(0.0));
+            let world = &st.world;
+            let points: Vec<(DVec3, DVec3)> = (0..512 * 128)
+                .into_par_iter()
+                .filter_map(|i| {
+                    let d = pose.transform_vector(cyl.direction(f64::from(i % 512), f64::from(i / 512)));
+                    let ray = Ray::new(pose.translation, d);
+                    let hit = snap_t.trace(&ray)?;
+                    let p = ray.at(hit.t);
+                    let n = match hit.target {
+                        crate::synth::scene::Target::Ground => match &world.ground {
+                            Ground::Terrain(t) => t.normal(p.x, p.z),
+                            _ => DVec3::NEG_Y,
+                        },
+                        crate::synth::scene::Target::Primitive { prim, face, .. } => {
+                            prim.shape.surface(p, face, &world.meshes, d.normalize()).normal
+                        }
+                    };
+                    Some((p, n))
+                })
+                .collect();
+            let ao = |snap: &crate::synth::Snapshot<'_>| {
+                fps_on_two_cores(4, |_| {
+                    let hits: usize = points
+                        .par_iter()
+                        .map(|&(p, n)| {
+                            let (t, b) = frame(n);
+                            dirs.iter()
+                                .filter(|h| {
+                                    let dir = t * h.x + b * h.y + n * h.z;
+                                    snap.trace_between(&Ray::new(p + n * 1e-3, dir), 0.0, 1.2).is_some()
+                                })
+                                .count()
+                        })
+                        .sum();
+                    std::hint::black_box(hits);
+                })
+            };
+            let (with, without) = (ao(&snap_t), ao(&snap_p));
+            println!(
+                "{style:?} {seed}: AO alone {:.0} ms/frame with the terrain, {:.0} ms without (2 cores)",
+                1e3 / with,
+                1e3 / without
+            );
+        }
+    }
+}
+
+/// Frames per second on 2 cores of 512 × 128 cylinder frames (CPU time, so other load on the
+/// machine matters little), for a town and four worlds per style from three points of their
+/// first walk each, flat, with shadows, and with shadows and occlusion (the dataset default);
+/// and how many primitives a grid cell lists
+/// (`cargo test --release --lib nature::tests::profile -- --ignored --nocapture`).
 #[test]
 #[ignore = "measures time"]
 fn profile() {
     let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).expect("camera");
+    let shades = [
+        ("flat", ShadeOptions::FLAT),
+        ("shadows", ShadeOptions { shadows: true, ao_rays: 0 }),
+        ("default", ShadeOptions::default()),
+    ];
+    let measure = |scene: &Scene, poses: &[Pose]| -> Vec<f64> {
+        let snap = scene.at(0.0);
+        shades
+            .iter()
+            .map(|&(_, shade)| {
+                let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade };
+                fps_on_two_cores(poses.len(), |k| drop(render(&snap, &cyl, &poses[k], &opts)))
+            })
+            .collect()
+    };
     let town = crate::synth::town::generate(&crate::synth::TownConfig::default(), 1);
     let street = town.streets().expect("streets").clone();
-    let town_pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, DVec3::new(street.xs[1] + 1.75, -1.6, street.zs[1] + 10.0));
-    let scenes: Vec<(String, Scene, Pose)> = std::iter::once(("town".to_string(), Scene::new(town), town_pose))
-        .chain(NatureStyle::ALL.into_iter().map(|s| {
-            let w = generate(&of_style(s), 2, &Assets::default());
-            let walk = &w.walks[0];
-            let p = walk[walk.len() / 3];
-            (format!("{s:?}"), Scene::new(w.clone()), Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, p - DVec3::Y * 1.5))
-        }))
+    let poses: Vec<Pose> = (0..3)
+        .map(|k| {
+            let at = DVec3::new(street.xs[1] + 1.75, -1.6, street.zs[1] + 10.0 + 15.0 * f64::from(k));
+            Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, at)
+        })
         .collect();
-    for (name, scene, pose) in &scenes {
-        let snap = scene.at(0.0);
-        for (label, shade) in [
-            ("flat", ShadeOptions::FLAT),
-            ("shadows", ShadeOptions { shadows: true, ao_rays: 0 }),
-            ("default", ShadeOptions::default()),
-        ] {
-            let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade };
-            let fps = fps_on_two_cores(8, |_| drop(render(&snap, &cyl, pose, &opts)));
-            println!("{name} {label}: {fps:.1} frames/s on 2 cores");
-        }
-    }
-}
-
-#[test]
-#[ignore = "measures time"]
-fn profile_terrain() {
-    let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).expect("camera");
-    for s in NatureStyle::ALL {
-        let w = generate(&of_style(s), 2, &Assets::default());
-        let walk = &w.walks[0];
-        let p = walk[walk.len() / 3];
-        let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, p - DVec3::Y * 1.5);
-        let Ground::Terrain(t) = &w.ground else { panic!() };
-        println!("{s:?}: {} hills, {} waves, L {:.3}", t.hills.len(), t.waves.len(), t.lipschitz());
-        let t0 = std::time::Instant::now();
-        let mut acc = 0.0;
-        for i in 0..1_000_000 {
-            acc += t.height(f64::from(i % 1000) * 0.1, f64::from(i / 1000) * 0.1);
-        }
-        println!("  height(): {:.1} ns ({acc:.0})", t0.elapsed().as_secs_f64() * 1e3);
-        let mut bare = w.clone();
-        bare.statics.clear();
-        for (name, world) in [("bare", bare), ("full", w)] {
-            let scene = Scene::new(world);
-            let snap = scene.at(0.0);
-            for (label, shade) in [
-                ("flat", ShadeOptions::FLAT),
-                ("shadows", ShadeOptions { shadows: true, ao_rays: 0 }),
-                ("default", ShadeOptions::default()),
-            ] {
-                let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade };
-                let fps = fps_on_two_cores(8, |_| drop(render(&snap, &cyl, &pose, &opts)));
-                println!("  {name} {label}: {fps:.1} frames/s on 2 cores");
+    println!("town: {:.1?} frames/s (flat, shadows, default)", measure(&Scene::new(town), &poses));
+    for style in NatureStyle::ALL {
+        let mut sum = [0.0; 3];
+        let (mut prims, mut entries) = (0.0, 0.0);
+        for seed in 1..=4u64 {
+            let w = generate(&of_style(style), seed, &Assets::default());
+            let walk = &w.walks[0];
+            let poses: Vec<Pose> = (1..=3u32)
+                .map(|k| {
+                    let at = walk[walk.len() * k as usize / 4] - DVec3::Y * 1.5;
+                    Pose::from_yaw_pitch_roll(0.3 * f64::from(k), 0.0, 0.0, at)
+                })
+                .collect();
+            let cells = (w.extent[2] - w.extent[0]) * (w.extent[3] - w.extent[1]) / (w.cell * w.cell);
+            prims += w.statics.len() as f64 / 4.0;
+            entries += w
+                .statics
+                .iter()
+                .map(|p| {
+                    let f = p.shape.footprint();
+                    let n = |a: f64, b: f64| (b / w.cell).floor() - (a / w.cell).floor() + 1.0;
+                    n(f[0], f[2]) * n(f[1], f[3])
+                })
+                .sum::<f64>()
+                / cells
+                / 4.0;
+            // Frame time adds up: average the times, not the rates.
+            for (s, fps) in sum.iter_mut().zip(measure(&Scene::new(w), &poses)) {
+                *s += 1.0 / fps / 4.0;
             }
         }
-    }
-}
-
-#[test]
-#[ignore = "measures time"]
-fn profile_counts() {
-    let cyl = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).expect("camera");
-    for s in NatureStyle::ALL {
-        let w = generate(&of_style(s), 2, &Assets::default());
-        let Ground::Terrain(t) = &w.ground else { panic!() };
-        let walk = &w.walks[0];
-        let p = walk[walk.len() / 3] - DVec3::Y * 1.5;
-        // Mean march steps of primary rays over the bare terrain (a copy of Terrain::intersect).
-        let (mut steps, mut rays) = (0usize, 0usize);
-        for y in (0..128).step_by(4) {
-            for x in (0..512).step_by(4) {
-                let d = cyl.direction(f64::from(x), f64::from(y));
-                let rate = t.lipschitz() * DVec2::new(d.x, d.z).length() + d.y.abs();
-                let mut tt = 0.05;
-                for _ in 0..400 {
-                    steps += 1;
-                    let q = p + d * tt;
-                    let g = -q.y - t.height(q.x, q.z);
-                    if g < 1e-6 {
-                        break;
-                    }
-                    tt += g / rate;
-                    if tt > 400.0 {
-                        break;
-                    }
-                }
-                rays += 1;
-            }
-        }
-        let cells: f64 = w.statics.iter().map(|p| {
-            let f = p.shape.footprint();
-            (((f[2] / 2.0).floor() - (f[0] / 2.0).floor() + 1.0) * ((f[3] / 2.0).floor() - (f[1] / 2.0).floor() + 1.0)).max(1.0)
-        }).sum();
-        let n_cells = (w.extent[2] - w.extent[0]) * (w.extent[3] - w.extent[1]) / 4.0;
-        let mut by_kind = std::collections::BTreeMap::new();
-        for p in &w.statics {
-            let f = p.shape.footprint();
-            let c = (((f[2] / 2.0).floor() - (f[0] / 2.0).floor() + 1.0) * ((f[3] / 2.0).floor() - (f[1] / 2.0).floor() + 1.0)).max(1.0);
-            let kind = match (&p.shape, &w.materials[usize::from(p.material)]) {
-                (Shape::Ellipsoid(_), Material::Foliage { .. }) => "foliage",
-                (Shape::Ellipsoid(_), _) => "ellipsoid",
-                (Shape::Cylinder(_), _) => "cylinder",
-                (Shape::Box(_), Material::Bark { .. }) => "branch",
-                (Shape::Box(_), _) => "box",
-                (Shape::Mesh(_), _) => "mesh",
-            };
-            let e = by_kind.entry(kind).or_insert((0usize, 0.0f64));
-            e.0 += 1;
-            e.1 += c / n_cells;
-        }
-        println!("  {by_kind:?}");
-        println!(
-            "{s:?}: {} statics, {:.1} per cell, {} hills {} waves, {:.1} march steps per primary ray",
-            w.statics.len(), cells / n_cells, t.hills.len(), t.waves.len(), steps as f64 / rays as f64
-        );
+        let fps: Vec<f64> = sum.iter().map(|t| 1.0 / t).collect();
+        println!("{style:?}: {fps:.1?} frames/s (flat, shadows, default), {prims:.0} statics, {entries:.1} per cell");
     }
 }

@@ -1,0 +1,308 @@
+//! Depth over the whole sphere: planes beyond the network's band.
+//!
+//! The network sees only its cylinder's band `|h| ≤ h_max` (±45° for the bundled model), so the
+//! rows of an equirectangular panorama towards the poles come back NaN. [`fill_beyond_band`]
+//! gives them the depth of two planes fitted to the band's own depth with the RANSAC of the
+//! metric scale ([`crate::mesh::fit_plane`]):
+//! - below the horizon the **ground** or floor ([`PlaneSearch::GROUND`]: points ≥ 20° down);
+//! - above it a **ceiling** ([`PlaneSearch::CEILING`]: points ≥ 20° up, the top of the band),
+//!   when one fits (indoors: a plane within 15° of horizontal holding ≥ 30% of the points).
+//!   Outdoors none does, and the sky stays NaN (infinitely far).
+//!
+//! A plane is `n·p = c` (`n` a unit normal pointing from the camera towards it, `c > 0`). The
+//! ray of a pixel scaled to unit axis distance, `r = (sin θ, h, cos θ)`, meets it at `p = d·r`:
+//!
+//! ```text
+//! d_plane = c / (n·r)        (no depth when n·r ≤ 0: parallel to the plane, or it is behind)
+//! ```
+//!
+//! which is directly the axis distance `d` a depth map holds.
+//!
+//! **Blend.** The network's depth and the plane's disagree at the band's edge, so the network's
+//! is cross-faded into the plane's inside the band, in disparity, over the outer
+//! [`BLEND_FRACTION`] (10%) of the band's height `2·h_max` on each side:
+//!
+//! ```text
+//! t = clamp((h_max − |h|) / (2·BLEND_FRACTION·h_max), 0, 1),   w = t²·(3 − 2t)
+//! 1/d = w / d_net + (1 − w) / d_plane
+//! ```
+//!
+//! `w` is 1 in the inner 80% of the band (the network's depth, untouched), falls smoothly (C¹)
+//! to 0 at the edge, and is 0 beyond it, where `d = d_plane`: the output is continuous across
+//! the edge. Where a pixel has no plane depth (no plane fitted on its side, or its ray misses the
+//! plane) the network's depth, or NaN beyond the band, is kept; where it has no network depth
+//! (beyond the band, or a straddling row the network left NaN), the plane's depth is used.
+//!
+//! The fill is one pass of per-pixel arithmetic, in parallel over rows.
+
+use crate::camera::PanoCamera;
+use crate::mesh::{PlaneFit, PlaneSearch, fit_plane};
+use crate::pano::DepthMap;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Half-height of the cross-fade at each edge of the band, as a fraction of the band's height:
+/// 10% of a 64-row network band is 6 network rows (±3.6° at h_max = 1), wide enough that the
+/// change from network to plane is gradual rather than a visible kink, narrow enough to keep
+/// 80% of the band as the network saw it.
+pub const BLEND_FRACTION: f64 = 0.1;
+
+/// Why the fill could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FillError {
+    /// The depth map is not the camera's size.
+    #[error("depth map is {dw}x{dh} but its camera is {cw}x{ch}")]
+    Size {
+        /// Depth width.
+        dw: u32,
+        /// Depth height.
+        dh: u32,
+        /// Camera width.
+        cw: u32,
+        /// Camera height.
+        ch: u32,
+    },
+    /// The band's `h_max` is not a positive finite number.
+    #[error("the network band's h_max must be positive and finite (got {0})")]
+    BandHMax(f64),
+}
+
+/// The planes that fill the depth beyond the band.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SpherePlanes {
+    /// The ground or floor, below the camera.
+    pub ground: Option<PlaneFit>,
+    /// A ceiling above the camera (none outdoors: the sky stays NaN).
+    pub ceiling: Option<PlaneFit>,
+}
+
+impl SpherePlanes {
+    /// Fits the ground and the ceiling to `depth` (seen through `camera`, same size): the
+    /// network's depth, NaN beyond its band.
+    pub fn fit(camera: &PanoCamera, depth: &DepthMap) -> Self {
+        Self {
+            ground: fit_plane(camera, depth, &PlaneSearch::GROUND),
+            ceiling: fit_plane(camera, depth, &PlaneSearch::CEILING),
+        }
+    }
+
+    /// The plane on the side of `h`: the ground below the horizon (`h > 0`), the ceiling above.
+    pub fn on_side_of(&self, h: f64) -> Option<&PlaneFit> {
+        if h > 0.0 {
+            self.ground.as_ref()
+        } else if h < 0.0 {
+            self.ceiling.as_ref()
+        } else {
+            None
+        }
+    }
+
+    /// The planes as JSON (`null` for a missing one): normal, offset (depth units), tilt from
+    /// horizontal (degrees) and inlier fraction.
+    pub fn to_json(&self) -> serde_json::Value {
+        let plane = |p: &Option<PlaneFit>| {
+            p.map(|p| {
+                serde_json::json!({
+                    "normal": p.normal.to_array(),
+                    "distance": p.offset,
+                    "tilt_deg": tilt_deg(&p),
+                    "inlier_fraction": p.inlier_fraction,
+                })
+            })
+        };
+        serde_json::json!({ "ground": plane(&self.ground), "ceiling": plane(&self.ceiling) })
+    }
+}
+
+/// Angle between a plane and the horizontal, degrees.
+fn tilt_deg(p: &PlaneFit) -> f64 {
+    p.normal.y.abs().clamp(0.0, 1.0).acos().to_degrees()
+}
+
+impl std::fmt::Display for SpherePlanes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plane = |f: &mut std::fmt::Formatter<'_>, name: &str, where_: &str, p: &Option<PlaneFit>| match p {
+            Some(p) => write!(
+                f,
+                "{name} plane {:.3} units {where_} (tilt {:.1}°, {:.0}% of points fit)",
+                p.offset,
+                tilt_deg(p),
+                p.inlier_fraction * 100.0
+            ),
+            None => write!(f, "no {name} plane"),
+        };
+        plane(f, "ground", "below", &self.ground)?;
+        f.write_str(", ")?;
+        plane(f, "ceiling", "above", &self.ceiling)?;
+        if self.ceiling.is_none() {
+            f.write_str(" (sky: no depth above the band)")?;
+        }
+        Ok(())
+    }
+}
+
+/// Axis distance at which the ray `r = (sin θ, h, cos θ)` meets `plane`: `c / (n·r)`, NaN
+/// when it does not (`n·r ≤ 0`: parallel, or the plane is behind).
+pub fn plane_depth(plane: &PlaneFit, ray: DVec3) -> f64 {
+    let along = plane.normal.dot(ray);
+    if along > 0.0 { plane.offset / along } else { f64::NAN }
+}
+
+/// Weight of the network's depth at `h` in a band `|h| ≤ band_h_max`: 1 in the inner part,
+/// smoothstep down to 0 over the outer [`BLEND_FRACTION`] of the band's height, 0 beyond.
+pub fn network_weight(h: f64, band_h_max: f64) -> f64 {
+    let t = ((band_h_max - h.abs()) / (2.0 * BLEND_FRACTION * band_h_max)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Fits [`SpherePlanes`] to `depth` (the network's, NaN beyond its band `|h| ≤ band_h_max`)
+/// and fills and blends it with them in place ([`fill_with`]). Returns the planes.
+pub fn fill_beyond_band(
+    camera: &PanoCamera,
+    depth: &mut DepthMap,
+    band_h_max: f64,
+) -> Result<SpherePlanes, FillError> {
+    check(camera, depth, band_h_max)?;
+    let planes = SpherePlanes::fit(camera, depth);
+    fill_with(camera, depth, band_h_max, &planes)?;
+    Ok(planes)
+}
+
+/// Fills `depth` (seen through `camera`) beyond the band `|h| ≤ band_h_max` with `planes` and
+/// cross-fades it into them inside the band, by the formula of the [module](self) docs. Rows
+/// in the inner part of the band are left bit for bit as they are.
+pub fn fill_with(
+    camera: &PanoCamera,
+    depth: &mut DepthMap,
+    band_h_max: f64,
+    planes: &SpherePlanes,
+) -> Result<(), FillError> {
+    check(camera, depth, band_h_max)?;
+    let (w, _) = camera.size();
+    let columns: Vec<(f64, f64)> = (0..w)
+        .map(|x| {
+            let theta = camera.pixel_to_theta_h(f64::from(x), 0.0).0;
+            (theta.sin(), theta.cos())
+        })
+        .collect();
+    depth.data.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
+        let h = camera.pixel_to_theta_h(0.0, y as f64).1;
+        let weight = network_weight(h, band_h_max);
+        // Non-finite h (an equirectangular pole row, never at pixel centres) has no ray.
+        let Some(plane) = planes.on_side_of(h).filter(|_| weight < 1.0 && h.is_finite()) else { return };
+        for (d, &(s, c)) in row.iter_mut().zip(&columns) {
+            let p = plane_depth(plane, DVec3::new(s, h, c));
+            if !(p.is_finite() && p > 0.0) {
+                continue;
+            }
+            let net = f64::from(*d);
+            *d = if weight > 0.0 && net.is_finite() && net > 0.0 {
+                (weight / net + (1.0 - weight) / p).recip() as f32
+            } else {
+                p as f32
+            };
+        }
+    });
+    Ok(())
+}
+
+fn check(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Result<(), FillError> {
+    let (cw, ch) = camera.size();
+    if (depth.width, depth.height) != (cw, ch) {
+        return Err(FillError::Size { dw: depth.width, dh: depth.height, cw, ch });
+    }
+    if !(band_h_max.is_finite() && band_h_max > 0.0) {
+        return Err(FillError::BandHMax(band_h_max));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::{Cylinder, Equirect};
+
+    /// Exact depth of a floor `below` and a ceiling `above` the camera, NaN beyond `|h| > 1`,
+    /// walls at axis distance `wall` where they come first.
+    fn room(cam: &PanoCamera, below: f64, above: f64, wall: f64, band: bool) -> DepthMap {
+        let (w, h) = cam.size();
+        DepthMap::from_fn(w, h, |x, y| {
+            let hh = cam.pixel_to_theta_h(f64::from(x), f64::from(y)).1;
+            if band && hh.abs() > 1.0 {
+                return f32::NAN;
+            }
+            let plane = if hh > 0.0 { below / hh } else { above / -hh };
+            plane.min(wall) as f32
+        })
+    }
+
+    #[test]
+    fn weight_is_one_inside_zero_outside_and_smooth() {
+        assert_eq!(network_weight(0.0, 1.0), 1.0);
+        assert_eq!(network_weight(0.8, 1.0), 1.0);
+        assert_eq!(network_weight(-1.0, 1.0), 0.0);
+        assert_eq!(network_weight(3.0, 1.0), 0.0);
+        assert!((network_weight(0.9, 1.0) - 0.5).abs() < 1e-12);
+        // C¹ at both ends: the slope vanishes.
+        let e = 1e-6;
+        assert!((1.0 - network_weight(0.8 + e, 1.0)) < 1e-9);
+        assert!(network_weight(1.0 - e, 1.0) < 1e-9);
+    }
+
+    #[test]
+    fn ray_plane_depth_is_the_axis_distance() {
+        let floor = PlaneFit { normal: DVec3::Y, offset: 1.6, inlier_fraction: 1.0 };
+        // 45° down: the floor 1.6 below is 1.6 away along the ground.
+        assert!((plane_depth(&floor, DVec3::new(0.0, 1.0, 1.0)) - 1.6).abs() < 1e-12);
+        assert!(plane_depth(&floor, DVec3::new(0.0, -1.0, 1.0)).is_nan(), "behind");
+        assert!(plane_depth(&floor, DVec3::new(1.0, 0.0, 0.0)).is_nan(), "parallel");
+    }
+
+    #[test]
+    fn a_room_is_filled_exactly_and_the_inner_band_is_untouched() {
+        let cam = PanoCamera::Equirect(Equirect::new(256, 128).unwrap());
+        let truth = room(&cam, 1.5, 1.0, 100.0, false);
+        let mut depth = room(&cam, 1.5, 1.0, 100.0, true);
+        let before = depth.clone();
+        let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
+        let (g, c) = (planes.ground.unwrap(), planes.ceiling.unwrap());
+        assert!((g.offset - 1.5).abs() < 1e-6 && (c.offset - 1.0).abs() < 1e-6, "{planes}");
+        for y in 0..128 {
+            let h = cam.pixel_to_theta_h(0.0, f64::from(y)).1;
+            for x in 0..256 {
+                let (d, t) = (depth.get(x, y), truth.get(x, y));
+                if h.abs() < 0.8 {
+                    assert_eq!(d.to_bits(), before.get(x, y).to_bits());
+                } else {
+                    assert!((d - t).abs() <= 1e-4 * t, "({x}, {y}): {d} vs {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn no_plane_keeps_the_band_and_nan_beyond() {
+        let cam = PanoCamera::Equirect(Equirect::new(128, 64).unwrap());
+        let mut rng = crate::rng::Rng::new(3);
+        let mut depth = DepthMap::from_fn(128, 64, |x, y| {
+            let h = cam.pixel_to_theta_h(f64::from(x), f64::from(y)).1;
+            if h.abs() > 1.0 { f32::NAN } else { 0.0 }
+        });
+        for d in depth.data.iter_mut().filter(|d| !d.is_nan()) {
+            *d = 0.5 + 50.0 * (rng.next_u64() % 1000) as f32 / 1000.0;
+        }
+        let before = depth.clone();
+        let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
+        assert_eq!(planes, SpherePlanes::default(), "random depth has no plane");
+        assert!(depth.data.iter().zip(&before.data).all(|(a, b)| a.to_bits() == b.to_bits()));
+    }
+
+    #[test]
+    fn bad_inputs_are_typed_errors() {
+        let cam = PanoCamera::Cylinder(Cylinder::new(16, 8, 1.0).unwrap());
+        let mut depth = DepthMap::filled(16, 4, 1.0);
+        assert!(matches!(fill_beyond_band(&cam, &mut depth, 1.0), Err(FillError::Size { .. })));
+        let mut depth = DepthMap::filled(16, 8, 1.0);
+        assert_eq!(fill_beyond_band(&cam, &mut depth, 0.0), Err(FillError::BandHMax(0.0)));
+    }
+}
