@@ -1,6 +1,7 @@
 //! `cylstereo export-weights`: the depth network of a training run, in the depth command's
 //! weights format ([`crate::depth::save_weights`]).
 
+use crate::train::loss::Supervision;
 use super::OutputArgs;
 use crate::depth::{WeightsInfo, save_weights};
 use super::train::command_line;
@@ -37,11 +38,12 @@ fn training_description(state: &TrainState, note: Option<&str>) -> String {
         steps: state.step,
         ..state.config.clone()
     };
-    let mut text = format!(
-        "self-supervised (SfMLearner on the cylinder) for {} steps; retrain: {}",
-        state.step,
-        command_line(&config, Path::new("RUN"))
-    );
+    let how = match config.loss.supervision {
+        Supervision::None => "self-supervised (SfMLearner on the cylinder)",
+        Supervision::Gt => "supervised by synthetic ground-truth depth (scale-invariant log loss)",
+        Supervision::Both => "self-supervised (SfMLearner on the cylinder) plus synthetic ground-truth depth",
+    };
+    let mut text = format!("{how} for {} steps; retrain: {}", state.step, command_line(&config, Path::new("RUN")));
     if let Some(note) = note {
         text += "; ";
         text += note;

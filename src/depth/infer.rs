@@ -14,6 +14,8 @@
 //!
 //! Pixels whose viewing direction lies outside the cylinder's band `|h| > h_max` (the rows near
 //! the poles of an equirectangular image) are **NaN**: the network never saw them.
+//! [`super::sphere`] fills them with the ground and ceiling planes fitted to the band (what the
+//! `depth` and `stereo` commands do unless `--band-only`).
 
 use super::cpu::{CpuDispNet, FeatureMap};
 use super::device::DeviceChoice;

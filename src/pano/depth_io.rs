@@ -135,10 +135,13 @@ pub fn write_depth_preview(path: &Path, depth: &DepthMap, force: bool) -> Result
     write_png(path, force, &image::DynamicImage::ImageRgb8(img))
 }
 
-/// The preview image: Turbo colour map of `1/d` normalised between its 2nd and 98th percentiles.
+/// The preview image: Turbo colour map of `1/d` normalised between the 2nd and 98th
+/// percentiles of the middle half of the rows (the view around the horizon: on a whole-sphere
+/// map the floor under the camera has `d → 0` and would otherwise take the whole range).
 pub fn depth_preview(depth: &DepthMap) -> image::RgbImage {
-    let mut inv: Vec<f32> =
-        depth.data.iter().filter(|d| d.is_finite() && **d > 0.0).map(|d| 1.0 / d).collect();
+    let (w, h) = (depth.width as usize, depth.height as usize);
+    let middle = &depth.data[(h / 4) * w..(h - h / 4) * w];
+    let mut inv: Vec<f32> = middle.iter().filter(|d| d.is_finite() && **d > 0.0).map(|d| 1.0 / d).collect();
     let (lo, hi) = if inv.is_empty() {
         (0.0, 1.0)
     } else {

@@ -239,6 +239,20 @@ impl Shape {
         }
     }
 
+    /// `(smallest, largest)` world Y of the shape (its highest and lowest points).
+    pub fn y_range(&self) -> (f64, f64) {
+        let bottom = match *self {
+            Shape::Box(b) => {
+                // A yawed box's Y extent does not depend on the yaw.
+                b.centre.y + b.half.y
+            }
+            Shape::Cylinder(c) => c.y1,
+            Shape::Ellipsoid(e) => e.centre.y + e.radii.y,
+            Shape::Mesh(m) => m.hi.y,
+        };
+        (self.top_y(), bottom)
+    }
+
     /// The nearest intersection with `t ∈ (t_min, t_max)`: `(t, face)`, where `face` tells
     /// [`Shape::surface`] which face (or mesh triangle) was hit. A ray starting inside an
     /// analytic shape does not hit it. `meshes` is the world's mesh table.

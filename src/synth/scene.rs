@@ -20,6 +20,9 @@ pub struct Scene {
     pub world: World,
     layout: GridLayout,
     statics: CellLists,
+    /// `(min, max)` world Y of each static primitive: a ray passing a cell wholly above or
+    /// below a primitive skips it (eye-level rays under forest crowns).
+    static_y: Vec<(f64, f64)>,
 }
 
 /// What a ray hit.
@@ -54,6 +57,7 @@ pub struct Snapshot<'a> {
     pub scene: &'a Scene,
     movers: Vec<Primitive>,
     mover_lists: CellLists,
+    mover_y: Vec<(f64, f64)>,
 }
 
 impl Scene {
@@ -64,7 +68,8 @@ impl Scene {
             &layout,
             world.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
         );
-        Self { world, layout, statics }
+        let static_y = world.statics.iter().map(|p| p.shape.y_range()).collect();
+        Self { world, layout, statics, static_y }
     }
 
     /// The scene with the moving actors placed at time `t` (s).
@@ -85,7 +90,8 @@ impl Scene {
             &self.layout,
             movers.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
         );
-        Snapshot { scene: self, movers, mover_lists }
+        let mover_y = movers.iter().map(|p| p.shape.y_range()).collect();
+        Snapshot { scene: self, movers, mover_lists, mover_y }
     }
 }
 
@@ -129,12 +135,20 @@ impl<'a> Snapshot<'a> {
         let t_end = t_max.min(self.exit(ray).max(t_min));
         let mut best: Option<Hit<'a>> = None;
         let mut best_t = t_end;
+        let mut t_enter = t_min;
         self.scene.layout.walk(ray, t_min, t_end, |cell, t_exit| {
-            for (list, prims, moving) in [
-                (self.scene.statics.cell(cell), &world.statics, false),
-                (self.mover_lists.cell(cell), &self.movers, true),
+            // The ray's Y range inside this cell (Y is linear in t).
+            let (ya, yb) = (ray.origin.y + ray.dir.y * t_enter, ray.origin.y + ray.dir.y * t_exit.min(best_t));
+            let (y_lo, y_hi) = (ya.min(yb), ya.max(yb));
+            for (list, prims, ys, moving) in [
+                (self.scene.statics.cell(cell), &world.statics, &self.scene.static_y, false),
+                (self.mover_lists.cell(cell), &self.movers, &self.mover_y, true),
             ] {
                 for &i in list {
+                    let (top, bottom) = ys[i as usize];
+                    if top > y_hi || bottom < y_lo {
+                        continue;
+                    }
                     let prim = &prims[i as usize];
                     if let Some((t, face)) = prim.shape.intersect(ray, t_min, best_t, &world.meshes) {
                         best_t = t;
@@ -142,15 +156,65 @@ impl<'a> Snapshot<'a> {
                     }
                 }
             }
+            t_enter = t_exit;
             best_t <= t_exit
         });
         best
     }
 
+    /// The nearest hit within `(t_min, t_max)` of an ambient-occlusion ray: like
+    /// [`Self::trace_between`] but a terrain does not occlude itself (its slopes bend by
+    /// millimetres over an occlusion range, and marching it is most of a park frame's cost).
+    pub fn occluder(&'a self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit<'a>> {
+        match self.scene.world.ground {
+            Ground::Terrain(_) => self.nearest_primitive(ray, t_min, t_max),
+            _ => self.trace_between(ray, t_min, t_max),
+        }
+    }
+
     /// True when anything (ground included) lies along `ray` for `t ∈ (t_min, t_max)`: a
-    /// shadow ray's test.
+    /// shadow ray's test, which stops at the first primitive found instead of the nearest.
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
-        self.trace_between(ray, t_min, t_max).is_some()
+        let world = &self.scene.world;
+        let t_ground = match &world.ground {
+            Ground::Terrain(_) => f64::INFINITY,
+            _ if ray.dir.y > 0.0 => -ray.origin.y / ray.dir.y,
+            _ => f64::INFINITY,
+        };
+        if t_ground > t_min && t_ground < t_max {
+            return true;
+        }
+        let t_end = t_max.min(self.exit(ray).max(t_min));
+        let mut hit = false;
+        let mut t_enter = t_min;
+        self.scene.layout.walk(ray, t_min, t_end, |cell, t_exit| {
+            let (ya, yb) = (ray.origin.y + ray.dir.y * t_enter, ray.origin.y + ray.dir.y * t_exit.min(t_end));
+            let (y_lo, y_hi) = (ya.min(yb), ya.max(yb));
+            for (list, prims, ys) in [
+                (self.scene.statics.cell(cell), &world.statics, &self.scene.static_y),
+                (self.mover_lists.cell(cell), &self.movers, &self.mover_y),
+            ] {
+                for &i in list {
+                    let (top, bottom) = ys[i as usize];
+                    if top > y_hi || bottom < y_lo {
+                        continue;
+                    }
+                    if prims[i as usize].shape.intersect(ray, t_min, t_end, &world.meshes).is_some() {
+                        hit = true;
+                        return true;
+                    }
+                }
+            }
+            t_enter = t_exit;
+            false
+        });
+        if hit {
+            return true;
+        }
+        match &world.ground {
+            Ground::Terrain(terrain) => terrain.intersect(ray, t_min, t_end).is_some(),
+            _ => false,
+        }
     }
 }
 

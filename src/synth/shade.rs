@@ -3,7 +3,8 @@
 //! `E(p, n) = A(p, n)·E_sky(n) + V(p, s)·E_sun(n) + Σ_lamps V(p, ℓ)·E_ℓ(p, n)`:
 //! * `E_sky`, `E_sun`, `E_ℓ` are the unshadowed terms of [`Lighting`];
 //! * `V(p, ·) ∈ {0, 1}` is a shadow ray towards the sun (to infinity) or a lamp (to its bulb);
-//! * `A(p, n) = 1 − (1/K) Σₖ w(tₖ)` is ambient obscurance over `K` fixed directions `ωₖ` of the
+//! * `A(p, n) = 1 − (1/K) Σₖ w(tₖ)` is ambient obscurance (by everything but a terrain, which
+//!   is too smooth to occlude itself within the range) over `K` fixed directions `ωₖ` of the
 //!   cosine-weighted hemisphere about `n` (a spherical Fibonacci set in the tangent frame of
 //!   Duff et al. 2017): `tₖ` is the distance to the first hit within the range `R`
 //!   ([`Lighting::ao_radius`]) and `w(t) = (1 − t/R)²` (0 without a hit), so nearby occluders
@@ -14,10 +15,18 @@
 //! every frame (brightness constancy), and only moving actors' shadows move.
 
 use super::light::Lighting;
+use super::pattern::smoothstep;
 use super::material::Rgb;
 use super::primitive::Ray;
 use super::scene::Snapshot;
 use glam::DVec3;
+
+/// Lamps whose unshadowed light at a point is below `LAMP_FADE.0` of the point's sky and
+/// ambient light are skipped (no shadow ray), fading in smoothly up to `LAMP_FADE.1`: a
+/// table lamp two rooms away adds under 1 % there, well under one 8-bit step after the tone
+/// curve, and the fade keeps the radiance continuous. Depends on the point alone, so
+/// brightness constancy holds.
+const LAMP_FADE: (f64, f64) = (0.01, 0.03);
 
 /// Shadow and occlusion rays start this far along the normal (m): above the 1e-6 m the terrain
 /// march stops at and the rounding of hit points, below any modelled gap (1 cm).
@@ -73,7 +82,7 @@ pub fn ambient_occlusion(snap: &Snapshot<'_>, p: DVec3, n: DVec3, radius: f64, r
     for k in 0..rays {
         let h = hemisphere(k, rays);
         let dir = t * h.x + b * h.y + n * h.z;
-        if let Some(hit) = snap.trace_between(&Ray::new(origin, dir), 0.0, radius) {
+        if let Some(hit) = snap.occluder(&Ray::new(origin, dir), 0.0, radius) {
             let f = 1.0 - hit.t / radius;
             dark += f * f;
         }
@@ -91,18 +100,24 @@ pub fn irradiance(snap: &Snapshot<'_>, light: &Lighting, p: DVec3, n: DVec3, opt
         let s = light.sun_irradiance(n);
         e = [e[0] + s[0], e[1] + s[1], e[2] + s[2]];
     }
+    let base = (sky[0] + sky[1] + sky[2]).max(1e-6);
     for lamp in &light.lamps {
         let to = lamp.pos - origin;
         let dist = to.length();
         if n.dot(to) <= 0.0 || dist <= 0.0 {
             continue;
         }
+        let l = lamp.irradiance(p, n);
+        let share = (l[0] + l[1] + l[2]) / base;
+        let w = if opts.shadows { smoothstep(LAMP_FADE.0, LAMP_FADE.1, share) } else { 1.0 };
+        if w <= 0.0 {
+            continue;
+        }
         let reach = dist - lamp.radius;
         if opts.shadows && reach > 0.0 && snap.occluded(&Ray::new(origin, to / dist), 0.0, reach) {
             continue;
         }
-        let l = lamp.irradiance(p, n);
-        e = [e[0] + l[0], e[1] + l[1], e[2] + l[2]];
+        e = [e[0] + w * l[0], e[1] + w * l[1], e[2] + w * l[2]];
     }
     e
 }

@@ -162,10 +162,12 @@ pub fn simulate_walk(world: &World, rig: Rig, frames: usize, fps: f64, seed: u64
     let height = rng.range(p.height.0, p.height.1);
     let cruise = rng.range(p.speed.0, p.speed.1);
     // Vertices where the walker stops, with their waits.
-    let stops: Vec<(f64, f64)> = line.s[1..line.s.len() - 1]
-        .iter()
-        .filter_map(|&s| rng.chance(p.stop_probability).then(|| (s, rng.range(p.stop_duration.0, p.stop_duration.1))))
-        .collect();
+    let mut stops: Vec<(f64, f64)> = Vec::new();
+    for &s in &line.s[1..line.s.len() - 1] {
+        if rng.chance(p.stop_probability) {
+            stops.push((s, rng.range(p.stop_duration.0, p.stop_duration.1)));
+        }
+    }
     let look = Wobble::new(&mut rng, p.look, (0.03, 0.15));
     let pitch = Wobble::new(&mut rng, p.sway.0, (0.2, 1.5));
     let roll = Wobble::new(&mut rng, p.sway.1, (0.2, 1.5));

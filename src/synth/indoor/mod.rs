@@ -2,68 +2,78 @@
 //! garden or a street, furniture and lamps, for training the depth network on interiors
 //! (homes, hotels, real-estate tours) as well as streets.
 //!
-//! # Plans ([`plan`])
+//! # Plans (`plan`)
 //! A plan is drawn on a 0.1 m grid. A **home** has 2–6 rooms ([`IndoorConfig::rooms`]): its
 //! rectangle (floor area from a 16–35 m² living room plus 9–20 m² per other room, aspect
 //! 1–1.8) is cut by a slicing tree — each cut across the longer side at 30–70 %, no room side
-//! under 2.6 m — optionally after taking out a corridor strip 1.3–1.8 m wide along the long
-//! side (which may stop short at a room spanning the whole depth); two rooms that share part of
-//! an edge can merge into an L. The largest room is the living room (sometimes with a kitchen
-//! corner), the smallest of three or more a bathroom, then a kitchen, bedrooms, an office or a
-//! dining room. A **hotel** is a corridor with one or two rooms on one side, each an L of
-//! entry and bedroom with a bathroom off the entry, and doors of other rooms drawn on the far
-//! wall. Rooms are joined along a random spanning tree (bathrooms are leaves) by walkable
-//! doorways 1.05–1.2 m wide (or 1.4–2.4 m openings between living spaces) and 2.22–2.4 m high,
-//! plus a few extra doorways that make loops; outside walls get windows (sill 0.8–1.0 m,
-//! 1.2–1.6 m high, at least 0.15 m under the ceiling) and, in living rooms and bedrooms,
-//! sometimes glass doors to the floor. Ceilings are 2.4–2.8 m (a fifth of buildings 3–4 m),
-//! dropped by up to 0.25 m over corridors and bathrooms.
+//! under 2.6 m, no room but a corridor more than 2.6 times as long as wide — optionally after
+//! taking out a corridor strip 1.3–1.8 m wide along the long side (which may stop short at a
+//! room spanning the whole depth); two rooms that share part of an edge can merge into an L.
+//! The largest room at least 3.2 m wide is the living room (sometimes with a kitchen corner),
+//! the smallest of three or more a bathroom, then a kitchen, bedrooms (the first in the
+//! squarest room left: a bed is 2 m long), an office or a dining room. A **hotel** is a
+//! corridor with one or two rooms on one side, each an L of entry and bedroom with a bathroom
+//! off the entry, and doors of other rooms drawn on the far wall. Rooms are joined along a
+//! random spanning tree (bathrooms are leaves) by walkable doorways 1.05–1.2 m wide (or
+//! 1.4–2.4 m openings between living spaces) and 2.25–2.4 m high, plus a few extra doorways
+//! that make loops; outside walls get windows (sill 0.8–1.0 m, 1.2–1.6 m high, at least
+//! 0.15 m under the ceiling) and, in living rooms and bedrooms, sometimes glass doors to the
+//! floor. Ceilings are 2.4–2.8 m (a fifth of buildings 3–4 m), dropped by up to 0.25 m over
+//! corridors and bathrooms. In some homes ([`IndoorConfig::stair_probability`]) 4.6 m of a
+//! living or dining room wall is kept free of openings for a staircase.
 //!
-//! # Shell ([`shell`])
+//! # Shell (`shell`)
 //! Every room is closed: walls stand on every grid line between different spaces, each side a
 //! separate slab (6 cm on a room side, 20 cm outside), cut only where there is an opening, with
 //! sills and lintels; floors are 1 cm slabs (planks 12–22 cm wide, tiles, carpet or photo
-//! textures), ceilings slabs up to a common roof. Door leaves stand open 60–90° where they keep
-//! the walk clear; windows have frames and are otherwise open, so the sky, the sun (which casts
-//! window-shaped patches on the floors) and the outside ([`outdoor`]: lawn or paving, a hedge,
-//! trees and neighbouring houses 10–30 m away) show through them.
+//! textures), ceilings slabs up to a common roof. Door leaves stand swung back against the
+//! wall (150–175°), or square to it, where they keep the walk clear; windows have frames and
+//! are otherwise open, so the sky, the sun (which casts window-shaped patches on the floors)
+//! and the outside (`outdoor`: lawn or paving, a hedge, trees and neighbouring houses 10–30 m
+//! away) show through them.
 //!
-//! # Furniture ([`furnish`], [`props`])
+//! # Furniture (`furnish`, `props`)
 //! Each room kind gets its pieces in order of importance, with real sizes: dining tables
-//! 0.72–0.76 m high with chairs (seat 0.45 m, back 0.85–0.95 m), sofas 1.8–2.4 m wide, 0.85–0.95
-//! m deep and 0.8–0.9 m high facing a TV (43–65″ on a 0.42–0.55 m stand or on the wall) 2–3.6 m
-//! away, coffee tables 0.4–0.45 m, beds 0.9 m (single) or 1.4–1.8 m wide and 2.0 m long with the
-//! mattress top at 0.5–0.6 m and a 0.9–1.2 m headboard, nightstands 0.5–0.6 m, wardrobes 2.0–2.2
-//! m high and 0.6 m deep, bookcases 0.3 m deep with books 16–30 cm tall, kitchen counters 0.9 m
-//! high and 0.6 m deep with wall cabinets from 1.45 m, desks 0.72–0.76 m, floor lamps 1.5–1.7 m,
-//! plants, 5 mm rugs, pictures with their lower edge at 1.05–1.4 m, radiators under windows,
-//! curtains, baths 1.6–1.7 × 0.75 m, toilets and basins (rim 0.85 m). Most stand against walls,
-//! some free (tables with chairs round them, the sofa group). With models in [`Assets`]
+//! 0.72–0.76 m high with chairs (seat 0.45 m, back 0.85–0.95 m), sofas 1.8–2.4 m wide,
+//! 0.85–0.95 m deep and 0.8–0.9 m high facing a TV (43–65″ on a 0.42–0.55 m stand or on the
+//! wall) 2–3.6 m away, coffee tables 0.4–0.45 m, beds in the European mattress sizes (90, 140,
+//! 160 or 180 × 200 cm) with the mattress top at 0.5–0.6 m and a 0.9–1.2 m headboard,
+//! nightstands 0.5–0.6 m, wardrobes 2.0–2.2 m high and 0.6 m deep (a coat hanger's width),
+//! bookcases 0.3 m deep with books 16–30 cm tall, kitchen counters 0.9 m high and 0.6 m deep
+//! (the co-ordinating sizes of EN 1116) with wall cabinets from 1.45 m, desks 0.72–0.76 m,
+//! floor lamps 1.5–1.7 m, plants, 5 mm rugs, pictures with their lower edge at 1.05–1.4 m,
+//! radiators under windows, curtains, baths 1.6–1.7 × 0.75 m, toilets (seat 0.4 m) and basins
+//! (rim 0.85 m), and straight stairs of 18–20 cm rises whose runs follow Blondel's rule
+//! (2 × rise + run = 63 cm) up into a stairwell. Most pieces stand against walls, some free
+//! (tables with chairs round them, the sofa group). With models in [`Assets`]
 //! ([`IndoorConfig::model_share`]) a real model of about the wanted size stands in for part
 //! of the pieces of each class.
 //!
 //! # Light
 //! The sun of [`Lighting::random`] lowered to 15–50° (so it reaches into rooms) and 1.6–2.6
 //! times as strong as outdoors relative to the interior light, as a camera exposed for the
-//! room sees it; an ambient term of 0.16–0.24 for the light bounced around the rooms (it is the
-//! sky term of the shading, so it also lights the outside's shadows); a ceiling light per room
-//! (about 1 unit of irradiance at 1 m per 15 m² of floor), floor and table lamps, all with
-//! shadows. Walls of albedo 0.5 then come out at a linear radiance of about 0.1–0.4.
+//! room sees it (a quarter of worlds are overcast instead); an ambient term of 0.16–0.24 for
+//! the light bounced round the rooms (it is the sky term of the shading, so it also lights the
+//! outside's shadows); a ceiling light per room (about 1 unit of irradiance at 1 m per 15 m²
+//! of floor: a panel with its light just under it and a weaker one over it for the glow on
+//! the ceiling), floor and table lamps, all with shadows. Walls of albedo 0.5 then come out at
+//! a linear radiance of about 0.1–0.4.
 //!
 //! # Walk paths
-//! [`World::walks`] holds one tour ([`paths::tour`]) from the corridor or living room through
+//! [`World::walks`] holds one tour (`paths::tour`) from the corridor or living room through
 //! every doorway, depth first and back: in each room from its most open spot (and a second
-//! stop in big rooms) round the furniture to 0.9 m in front of a doorway, straight through its
+//! stop in big rooms) round the furniture to 0.7 m in front of a doorway, straight through its
 //! middle, and on to the next room's open spot. Inside a room the path is planned after the
-//! furniture ([`paths::plan_room`]: a 0.1 m grid of cells with the clearance plus half a cell
+//! furniture (`paths::plan_room`: a 0.1 m grid of cells with the clearance plus half a cell
 //! diagonal, Dijkstra, then pulled straight wherever a segment keeps the clearance exactly);
 //! if furniture blocks a doorway, the piece whose removal opens it goes. Every segment is
-//! [`WALK_CLEARANCE`] (plus 5 mm) from every static shape reaching between 0.98 m and 2.2 m
+//! [`WALK_CLEARANCE`] (plus 5 mm) from every static shape reaching between 0.98 m and 2.25 m
 //! above the floor and 0.35 m from lower furniture; the generator checks the guarantee —
 //! [`path_clearance`] ≥ [`WALK_CLEARANCE`] for shapes between 1.0 m and 2.0 m — at the end
-//! and removes any piece that breaks it. Passages are at least 2.22 m high and ceilings at
-//! least 2.3 m, and nothing but ceiling lights hangs above 2.2 m, so a camera at 1.9 m also
-//! keeps 0.3 m from lintels and ceilings.
+//! and removes any piece that breaks it. Passages are at least 2.25 m high, ceilings at least
+//! 2.3 m, and nothing else over a walk hangs lower than 2.25 m (ceiling lights), so a camera
+//! at 1.9 m bobbing 3 cm also keeps 0.3 m from lintels, lights and ceilings. People walking
+//! about ([`IndoorConfig::walkers`]) keep 1.5 m from the path.
 //!
 //! # Determinism
 //! Every random choice comes from [`Rng::derive`]`(seed, stream)` streams in a fixed order,
@@ -78,9 +88,6 @@ mod props;
 mod shell;
 #[cfg(test)]
 mod tests;
-
-pub use plan::RoomKind;
-pub use props::PieceKind;
 
 use super::assets::{Assets, SurfaceClass};
 use super::light::{Lamp, Lighting};
@@ -208,7 +215,11 @@ impl<'a> Builder<'a> {
 
     pub fn add(&mut self, shape: Shape, material: u16, object: u32) {
         self.max_height = self.max_height.max(-shape.top_y());
-        self.statics.push(Primitive { shape, material, object });
+        self.statics.push(Primitive {
+            shape,
+            material,
+            object,
+        });
     }
 
     /// An axis-aligned box between two corners.
@@ -235,7 +246,11 @@ impl<'a> Builder<'a> {
 /// A colour scaled by `1 ± amount` with a little per-channel variation.
 fn jitter(rng: &mut Rng, c: Rgb, amount: f64) -> Rgb {
     let s = 1.0 + rng.range(-amount, amount);
-    [c[0] * s * rng.range(0.95, 1.05), c[1] * s * rng.range(0.95, 1.05), c[2] * s * rng.range(0.95, 1.05)]
+    [
+        c[0] * s * rng.range(0.95, 1.05),
+        c[1] * s * rng.range(0.95, 1.05),
+        c[2] * s * rng.range(0.95, 1.05),
+    ]
 }
 
 /// Generates the indoor world for `seed`: a [`World`] of kind [`WorldKind::Indoor`] on a
@@ -259,16 +274,31 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
     let ext = b.plain(ext_colour, 0.12, style_rng.next_u64());
     shell::walls(&mut b, &plan, &runs, &styles, ext, roof);
     shell::floors_and_ceilings(&mut b, &plan, &styles, roof, &mut Rng::derive(seed, 2));
-    let frame_colour = *style_rng.pick(&[[0.8, 0.8, 0.78], [0.05, 0.05, 0.05], [0.3, 0.18, 0.08], [0.35, 0.36, 0.37]]);
+    let frame_colour = *style_rng.pick(&[
+        [0.8, 0.8, 0.78],
+        [0.05, 0.05, 0.05],
+        [0.3, 0.18, 0.08],
+        [0.35, 0.36, 0.37],
+    ]);
     let frame = b.plain(frame_colour, 0.03, 3);
     let sill = b.plain([0.75, 0.74, 0.7], 0.05, 4);
     shell::window_frames(&mut b, &plan, frame, sill);
     let segments = paths::door_segments(&plan);
-    let door_colour = *style_rng.pick(&[[0.78, 0.78, 0.76], [0.75, 0.74, 0.7], [0.35, 0.22, 0.12], [0.2, 0.2, 0.21]]);
+    let door_colour = *style_rng.pick(&[
+        [0.78, 0.78, 0.76],
+        [0.75, 0.74, 0.7],
+        [0.35, 0.22, 0.12],
+        [0.2, 0.2, 0.21],
+    ]);
     let door = b.plain(door_colour, 0.04, 5);
     let handle = b.plain([0.5, 0.5, 0.52], 0.05, 6);
     let trim = b.plain(jitter(&mut style_rng, [0.8, 0.8, 0.78], 0.05), 0.03, 7);
-    let ctx = shell::LeafContext { segments: &segments, door, handle, trim };
+    let ctx = shell::LeafContext {
+        segments: &segments,
+        door,
+        handle,
+        trim,
+    };
     let leaves = shell::doors(&mut b, &plan, &ctx, &mut Rng::derive(seed, 4));
     shell::closed_doors(&mut b, &plan, door, trim, handle);
     let mats = mats(&mut b, &mut style_rng);
@@ -284,12 +314,26 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
         }
         front_of.push(idx);
     }
-    let centres: Vec<DVec2> =
-        plan.openings.iter().filter(|o| o.kind.passage()).map(|o| o.point(o.centre(), 0.0, o.neg)).collect();
+    let centres: Vec<DVec2> = plan
+        .openings
+        .iter()
+        .filter(|o| o.kind.passage())
+        .map(|o| o.point(o.centre(), 0.0, o.neg))
+        .collect();
     let first_furniture = b.next_object + 1;
     let (report, walks) = {
         let paint = styles.iter().map(|s| s.wall).collect();
-        let mut f = furnish::Furnisher::new(&mut b, &plan, &runs, &mats, Rng::derive(seed, 5), cfg, &leaves, fronts, paint);
+        let mut f = furnish::Furnisher::new(
+            &mut b,
+            &plan,
+            &runs,
+            &mats,
+            Rng::derive(seed, 5),
+            cfg,
+            &leaves,
+            fronts,
+            paint,
+        );
         f.all();
         (f.report, f.walks)
     };
@@ -329,7 +373,13 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
 }
 
 /// Outside wall renders: white, cream, grey, ochre, brick red.
-const EXTERIOR: [Rgb; 5] = [[0.7, 0.68, 0.62], [0.62, 0.55, 0.42], [0.42, 0.42, 0.41], [0.55, 0.4, 0.18], [0.35, 0.13, 0.08]];
+const EXTERIOR: [Rgb; 5] = [
+    [0.7, 0.68, 0.62],
+    [0.62, 0.55, 0.42],
+    [0.42, 0.42, 0.41],
+    [0.55, 0.4, 0.18],
+    [0.35, 0.13, 0.08],
+];
 
 /// Minimum horizontal distance (m) from the walk path to any static shape that reaches
 /// between 1.0 m and 2.0 m above the floor under the path (the path's `y`): boxes as turned
@@ -338,9 +388,21 @@ const EXTERIOR: [Rgb; 5] = [[0.7, 0.68, 0.62], [0.62, 0.55, 0.42], [0.42, 0.42, 
 pub fn path_clearance(world: &World, path: &WalkPath) -> f64 {
     let mut best = f64::INFINITY;
     let segs: Vec<(DVec2, DVec2, f64)> = if path.len() == 1 {
-        vec![(DVec2::new(path[0].x, path[0].z), DVec2::new(path[0].x, path[0].z), path[0].y)]
+        vec![(
+            DVec2::new(path[0].x, path[0].z),
+            DVec2::new(path[0].x, path[0].z),
+            path[0].y,
+        )]
     } else {
-        path.windows(2).map(|w| (DVec2::new(w[0].x, w[0].z), DVec2::new(w[1].x, w[1].z), 0.5 * (w[0].y + w[1].y))).collect()
+        path.windows(2)
+            .map(|w| {
+                (
+                    DVec2::new(w[0].x, w[0].z),
+                    DVec2::new(w[1].x, w[1].z),
+                    0.5 * (w[0].y + w[1].y),
+                )
+            })
+            .collect()
     };
     for p in &world.statics {
         let (outline, y_top, y_bottom) = paths::flat(&p.shape);
@@ -357,11 +419,17 @@ pub fn path_clearance(world: &World, path: &WalkPath) -> f64 {
 /// Removes furniture (objects `furniture`) and door leaves nearer than [`WALK_CLEARANCE`] to the walk path
 /// in the camera's band; if anything else is that near, the path ends before it.
 fn enforce_clearance(world: &mut World, furniture: std::ops::RangeInclusive<u32>, leaves: &[u32]) {
-    let Some(path) = world.walks.first().cloned() else { return };
+    let Some(path) = world.walks.first().cloned() else {
+        return;
+    };
     let mut bad: Vec<u32> = Vec::new();
     let mut cut = path.len();
     for (i, w) in path.windows(2).enumerate() {
-        let (a, b, floor) = (DVec2::new(w[0].x, w[0].z), DVec2::new(w[1].x, w[1].z), 0.5 * (w[0].y + w[1].y));
+        let (a, b, floor) = (
+            DVec2::new(w[0].x, w[0].z),
+            DVec2::new(w[1].x, w[1].z),
+            0.5 * (w[0].y + w[1].y),
+        );
         for p in &world.statics {
             let (outline, y_top, y_bottom) = paths::flat(&p.shape);
             let (top, bottom) = (floor - y_top, floor - y_bottom);
@@ -389,7 +457,11 @@ fn walkers(cfg: &IndoorConfig, world: &mut World, plan: &Plan, rng: &mut Rng) {
     let path: Vec<DVec2> = world.walks[0].iter().map(|p| DVec2::new(p.x, p.z)).collect();
     let near_path = |p: DVec2| path.windows(2).any(|w| paths::seg_point(w[0], w[1], p) < 1.5);
     let mut placed = 0;
-    for room in plan.rooms.iter().filter(|r| r.area() >= 15.0 && r.kind != Kind::Hallway) {
+    for room in plan
+        .rooms
+        .iter()
+        .filter(|r| r.area() >= 15.0 && r.kind != Kind::Hallway)
+    {
         if placed >= cfg.walkers {
             break;
         }
@@ -419,9 +491,18 @@ fn walkers(cfg: &IndoorConfig, world: &mut World, plan: &Plan, rng: &mut Rng) {
             let trousers = [rng.range(0.02, 0.2), rng.range(0.02, 0.2), rng.range(0.02, 0.25)];
             world.materials.push(Material::Person { shirt, trousers });
             let body = (world.materials.len() - 1) as u16;
-            world.materials.push(Material::Plain { color: jitter(rng, [0.45, 0.3, 0.22], 0.3), noise: 0.1, salt: 5 });
+            world.materials.push(Material::Plain {
+                color: jitter(rng, [0.45, 0.3, 0.22], 0.3),
+                noise: 0.1,
+                salt: 5,
+            });
             let skin = (world.materials.len() - 1) as u16;
-            let motion = Motion::Walk { a, b, speed: rng.range(0.6, 1.2), phase: rng.unit() };
+            let motion = Motion::Walk {
+                a,
+                b,
+                speed: rng.range(0.6, 1.2),
+                phase: rng.unit(),
+            };
             world.movers.push(Actor::person(body, skin, motion, object));
             placed += 1;
             break;
@@ -434,10 +515,18 @@ fn lighting(rng: &mut Rng, lamps: Vec<Lamp>) -> Lighting {
     let mut l = Lighting::random(rng);
     let azimuth = rng.range(0.0, std::f64::consts::TAU);
     let elevation = rng.range(15f64.to_radians(), 50f64.to_radians());
-    l.sun = DVec3::new(azimuth.sin() * elevation.cos(), -elevation.sin(), azimuth.cos() * elevation.cos());
+    l.sun = DVec3::new(
+        azimuth.sin() * elevation.cos(),
+        -elevation.sin(),
+        azimuth.cos() * elevation.cos(),
+    );
     let warm = rng.range(0.0, 0.2);
     let overcast = rng.chance(0.25);
-    let s = if overcast { rng.range(0.3, 0.7) } else { rng.range(1.6, 2.6) };
+    let s = if overcast {
+        rng.range(0.3, 0.7)
+    } else {
+        rng.range(1.6, 2.6)
+    };
     l.sun_color = [s, s * (1.0 - 0.3 * warm), s * (1.0 - warm)];
     if overcast {
         l.clouds = rng.range(0.7, 1.0);
@@ -451,8 +540,14 @@ fn lighting(rng: &mut Rng, lamps: Vec<Lamp>) -> Lighting {
 }
 
 /// Neutral wall paints (linear albedo): white, warm white, cream, beige, light grey, greige.
-const PAINTS: [Rgb; 6] =
-    [[0.8, 0.8, 0.78], [0.78, 0.74, 0.66], [0.72, 0.66, 0.55], [0.58, 0.5, 0.38], [0.55, 0.56, 0.56], [0.5, 0.47, 0.42]];
+const PAINTS: [Rgb; 6] = [
+    [0.8, 0.8, 0.78],
+    [0.78, 0.74, 0.66],
+    [0.72, 0.66, 0.55],
+    [0.58, 0.5, 0.38],
+    [0.55, 0.56, 0.56],
+    [0.5, 0.47, 0.42],
+];
 /// Accent paints: sage, navy, terracotta, dusty blue, mustard, forest green, blush, charcoal.
 const ACCENTS: [Rgb; 8] = [
     [0.28, 0.36, 0.26],
@@ -465,10 +560,22 @@ const ACCENTS: [Rgb; 8] = [
     [0.1, 0.1, 0.1],
 ];
 /// Wood floors: oak, light oak, walnut, dark oak, white-washed, grey-washed.
-const WOODS: [Rgb; 6] =
-    [[0.42, 0.26, 0.12], [0.55, 0.38, 0.2], [0.16, 0.08, 0.04], [0.28, 0.16, 0.07], [0.6, 0.52, 0.4], [0.36, 0.32, 0.27]];
+const WOODS: [Rgb; 6] = [
+    [0.42, 0.26, 0.12],
+    [0.55, 0.38, 0.2],
+    [0.16, 0.08, 0.04],
+    [0.28, 0.16, 0.07],
+    [0.6, 0.52, 0.4],
+    [0.36, 0.32, 0.27],
+];
 /// Floor tiles: white, grey, anthracite, beige, terracotta.
-const TILES: [Rgb; 5] = [[0.7, 0.7, 0.68], [0.4, 0.4, 0.4], [0.1, 0.1, 0.11], [0.55, 0.48, 0.38], [0.4, 0.17, 0.08]];
+const TILES: [Rgb; 5] = [
+    [0.7, 0.7, 0.68],
+    [0.4, 0.4, 0.4],
+    [0.1, 0.1, 0.11],
+    [0.55, 0.48, 0.38],
+    [0.4, 0.17, 0.08],
+];
 /// Carpets: beige, grey, blue-grey, sand.
 const CARPETS: [Rgb; 4] = [[0.45, 0.4, 0.32], [0.3, 0.3, 0.3], [0.18, 0.22, 0.3], [0.5, 0.45, 0.35]];
 
@@ -488,11 +595,19 @@ fn shades(b: &mut Builder<'_>, rng: &mut Rng, base: Rgb, n: usize, spread: f64, 
 fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng) -> Vec<RoomStyle> {
     let floor_photos = b.assets.photos_of(SurfaceClass::Floor);
     let wall_photos = b.assets.photos_of(SurfaceClass::Wall);
-    let base_paint = if rng.chance(0.6) { PAINTS[rng.below(2)] } else { *rng.pick(&PAINTS) };
+    let base_paint = if rng.chance(0.6) {
+        PAINTS[rng.below(2)]
+    } else {
+        *rng.pick(&PAINTS)
+    };
     let wood = *rng.pick(&WOODS);
     let plank_w = rng.range(0.12, 0.22);
     let ceiling = b.plain([0.82, 0.82, 0.8], 0.02, 11);
-    let skirting_colour = if rng.chance(0.7) { [0.8, 0.8, 0.78] } else { jitter(rng, wood, 0.1) };
+    let skirting_colour = if rng.chance(0.7) {
+        [0.8, 0.8, 0.78]
+    } else {
+        jitter(rng, wood, 0.1)
+    };
     let skirting = b.plain(skirting_colour, 0.03, 12);
     let wood_floor = shades(b, rng, wood, 5, 0.12, 0.12);
     let mut out = Vec::with_capacity(plan.rooms.len());
@@ -508,17 +623,29 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
         let along_x = room.rects[0].w() >= room.rects[0].d();
         let floor = if !floor_photos.is_empty() && rng.chance(0.6) {
             let p = floor_photos[rng.below(floor_photos.len())];
-            let m = Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint: [1.0; 3], noise: 0.1, salt: rng.next_u64() };
+            let m = Material::Photo {
+                texture: p.texture,
+                repeat: (p.repeat, p.repeat),
+                tint: [1.0; 3],
+                noise: 0.1,
+                salt: rng.next_u64(),
+            };
             FloorStyle::Whole(b.material(m))
         } else {
             match room.kind {
                 Kind::Bathroom => {
                     let c = *rng.pick(&TILES);
-                    FloorStyle::Tiles { shades: shades(b, rng, c, 3, 0.04, 0.05), size: *rng.pick(&[0.3, 0.45, 0.6]) }
+                    FloorStyle::Tiles {
+                        shades: shades(b, rng, c, 3, 0.04, 0.05),
+                        size: *rng.pick(&[0.3, 0.45, 0.6]),
+                    }
                 }
                 Kind::Kitchen if rng.chance(0.6) => {
                     let c = *rng.pick(&TILES);
-                    FloorStyle::Tiles { shades: shades(b, rng, c, 3, 0.04, 0.05), size: *rng.pick(&[0.3, 0.45, 0.6]) }
+                    FloorStyle::Tiles {
+                        shades: shades(b, rng, c, 3, 0.04, 0.05),
+                        size: *rng.pick(&[0.3, 0.45, 0.6]),
+                    }
                 }
                 Kind::Bedroom | Kind::Hotel | Kind::Office if rng.chance(0.35) => {
                     let base = *rng.pick(&CARPETS);
@@ -527,35 +654,58 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
                 }
                 Kind::Hallway if rng.chance(0.3) => {
                     let c = *rng.pick(&TILES);
-                    FloorStyle::Tiles { shades: shades(b, rng, c, 3, 0.04, 0.05), size: 0.6 }
+                    FloorStyle::Tiles {
+                        shades: shades(b, rng, c, 3, 0.04, 0.05),
+                        size: 0.6,
+                    }
                 }
-                _ => FloorStyle::Planks { shades: wood_floor.clone(), width: plank_w, along_x },
+                _ => FloorStyle::Planks {
+                    shades: wood_floor.clone(),
+                    width: plank_w,
+                    along_x,
+                },
             }
         };
-        let accent = if matches!(room.kind, Kind::Living | Kind::Bedroom | Kind::Dining | Kind::Hotel) && rng.chance(0.3) {
-            let own: Vec<usize> =
-                (0..runs.len()).filter(|&i| runs[i].label == label && runs[i].b - runs[i].a > 2.0).collect();
-            if own.is_empty() {
-                None
-            } else {
-                let i = own[rng.below(own.len())];
-                let m = if !wall_photos.is_empty() && rng.chance(0.4) {
-                    let p = wall_photos[rng.below(wall_photos.len())];
-                    b.material(Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint: [1.0; 3], noise: 0.0, salt: 0 })
+        let accent =
+            if matches!(room.kind, Kind::Living | Kind::Bedroom | Kind::Dining | Kind::Hotel) && rng.chance(0.3) {
+                let own: Vec<usize> = (0..runs.len())
+                    .filter(|&i| runs[i].label == label && runs[i].b - runs[i].a > 2.0)
+                    .collect();
+                if own.is_empty() {
+                    None
                 } else {
-                    let base = *rng.pick(&ACCENTS);
-                    let c = jitter(rng, base, 0.08);
-                    b.plain(c, 0.04, rng.next_u64())
-                };
-                Some((i, m))
-            }
-        } else {
-            None
-        };
+                    let i = own[rng.below(own.len())];
+                    let m = if !wall_photos.is_empty() && rng.chance(0.4) {
+                        let p = wall_photos[rng.below(wall_photos.len())];
+                        b.material(Material::Photo {
+                            texture: p.texture,
+                            repeat: (p.repeat, p.repeat),
+                            tint: [1.0; 3],
+                            noise: 0.0,
+                            salt: 0,
+                        })
+                    } else {
+                        let base = *rng.pick(&ACCENTS);
+                        let c = jitter(rng, base, 0.08);
+                        b.plain(c, 0.04, rng.next_u64())
+                    };
+                    Some((i, m))
+                }
+            } else {
+                None
+            };
         let wainscot = (room.kind == Kind::Bathroom).then(|| {
-            let base = *rng.pick(&[[0.75, 0.75, 0.73], [0.6, 0.62, 0.62], [0.45, 0.5, 0.5], [0.7, 0.66, 0.58]]);
+            let base = *rng.pick(&[
+                [0.75, 0.75, 0.73],
+                [0.6, 0.62, 0.62],
+                [0.45, 0.5, 0.5],
+                [0.7, 0.66, 0.58],
+            ]);
             let c = jitter(rng, base, 0.04);
-            (b.plain(c, 0.03, rng.next_u64()), rng.range(1.2, 2.1).min(room.ceiling - 0.2))
+            (
+                b.plain(c, 0.03, rng.next_u64()),
+                rng.range(1.2, 2.1).min(room.ceiling - 0.2),
+            )
         });
         out.push(RoomStyle {
             wall,
@@ -571,9 +721,21 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
 
 /// The furniture materials of a world.
 fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
-    let wood_bases: [Rgb; 5] = [[0.42, 0.26, 0.12], [0.55, 0.38, 0.2], [0.16, 0.08, 0.04], [0.3, 0.17, 0.08], [0.6, 0.5, 0.36]];
-    let lacquer_bases: [Rgb; 6] =
-        [[0.75, 0.75, 0.72], [0.75, 0.75, 0.72], [0.5, 0.5, 0.5], [0.06, 0.06, 0.065], [0.3, 0.36, 0.3], [0.05, 0.07, 0.13]];
+    let wood_bases: [Rgb; 5] = [
+        [0.42, 0.26, 0.12],
+        [0.55, 0.38, 0.2],
+        [0.16, 0.08, 0.04],
+        [0.3, 0.17, 0.08],
+        [0.6, 0.5, 0.36],
+    ];
+    let lacquer_bases: [Rgb; 6] = [
+        [0.75, 0.75, 0.72],
+        [0.75, 0.75, 0.72],
+        [0.5, 0.5, 0.5],
+        [0.06, 0.06, 0.065],
+        [0.3, 0.36, 0.3],
+        [0.05, 0.07, 0.13],
+    ];
     let fabric_bases: [Rgb; 9] = [
         [0.2, 0.2, 0.21],
         [0.45, 0.38, 0.3],
@@ -599,7 +761,19 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
     let lacquer = pick_set(b, rng, &lacquer_bases, 2, 0.03);
     let fabrics = pick_set(b, rng, &fabric_bases, 3, 0.15);
     let cushions = pick_set(b, rng, &fabric_bases, 3, 0.1);
-    let bedding = pick_set(b, rng, &[[0.78, 0.78, 0.76], [0.7, 0.66, 0.58], [0.55, 0.56, 0.57], [0.45, 0.52, 0.6], [0.4, 0.48, 0.4]], 3, 0.06);
+    let bedding = pick_set(
+        b,
+        rng,
+        &[
+            [0.78, 0.78, 0.76],
+            [0.7, 0.66, 0.58],
+            [0.55, 0.56, 0.57],
+            [0.45, 0.52, 0.6],
+            [0.4, 0.48, 0.4],
+        ],
+        3,
+        0.06,
+    );
     let books: Vec<u16> = (0..14)
         .map(|_| {
             let c = [rng.range(0.02, 0.6), rng.range(0.02, 0.5), rng.range(0.02, 0.45)];
@@ -607,7 +781,18 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
             b.plain(c, 0.1, salt)
         })
         .collect();
-    let pots = pick_set(b, rng, &[[0.4, 0.16, 0.07], [0.75, 0.75, 0.72], [0.3, 0.3, 0.3], [0.04, 0.04, 0.04]], 3, 0.08);
+    let pots = pick_set(
+        b,
+        rng,
+        &[
+            [0.4, 0.16, 0.07],
+            [0.75, 0.75, 0.72],
+            [0.3, 0.3, 0.3],
+            [0.04, 0.04, 0.04],
+        ],
+        3,
+        0.08,
+    );
     let foliage: Vec<u16> = (0..3)
         .map(|_| {
             let c = jitter(rng, [0.05, 0.14, 0.03], 0.3);
@@ -615,8 +800,33 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
             b.material(Material::Foliage { color: c, salt })
         })
         .collect();
-    let rugs = pick_set(b, rng, &[[0.5, 0.45, 0.38], [0.2, 0.2, 0.22], [0.35, 0.1, 0.06], [0.1, 0.14, 0.25], [0.6, 0.58, 0.52], [0.3, 0.25, 0.15]], 4, 0.25);
-    let curtains = pick_set(b, rng, &[[0.75, 0.73, 0.68], [0.6, 0.55, 0.45], [0.3, 0.3, 0.32], [0.2, 0.28, 0.35], [0.4, 0.35, 0.25]], 2, 0.1);
+    let rugs = pick_set(
+        b,
+        rng,
+        &[
+            [0.5, 0.45, 0.38],
+            [0.2, 0.2, 0.22],
+            [0.35, 0.1, 0.06],
+            [0.1, 0.14, 0.25],
+            [0.6, 0.58, 0.52],
+            [0.3, 0.25, 0.15],
+        ],
+        4,
+        0.25,
+    );
+    let curtains = pick_set(
+        b,
+        rng,
+        &[
+            [0.75, 0.73, 0.68],
+            [0.6, 0.55, 0.45],
+            [0.3, 0.3, 0.32],
+            [0.2, 0.28, 0.35],
+            [0.4, 0.35, 0.25],
+        ],
+        2,
+        0.1,
+    );
     let art: Vec<u16> = (0..6)
         .map(|_| {
             let c = [rng.range(0.02, 0.75), rng.range(0.02, 0.65), rng.range(0.02, 0.6)];
@@ -624,12 +834,38 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
             b.plain(c, 0.15, salt)
         })
         .collect();
-    let photos: Vec<u32> = b.assets.photos_of(SurfaceClass::Photo).iter().map(|p| p.texture).collect();
-    let frames = pick_set(b, rng, &[[0.03, 0.03, 0.03], [0.78, 0.78, 0.76], [0.3, 0.18, 0.08], [0.5, 0.36, 0.12]], 3, 0.05);
-    let worktop_c = *rng.pick(&[[0.05, 0.05, 0.05], [0.7, 0.7, 0.68], [0.4, 0.26, 0.12], [0.35, 0.35, 0.34]]);
+    let photos: Vec<u32> = b
+        .assets
+        .photos_of(SurfaceClass::Photo)
+        .iter()
+        .map(|p| p.texture)
+        .collect();
+    let frames = pick_set(
+        b,
+        rng,
+        &[
+            [0.03, 0.03, 0.03],
+            [0.78, 0.78, 0.76],
+            [0.3, 0.18, 0.08],
+            [0.5, 0.36, 0.12],
+        ],
+        3,
+        0.05,
+    );
+    let worktop_c = *rng.pick(&[
+        [0.05, 0.05, 0.05],
+        [0.7, 0.7, 0.68],
+        [0.4, 0.26, 0.12],
+        [0.35, 0.35, 0.34],
+    ]);
     let fronts_base = *rng.pick(&lacquer_bases);
     let fronts_c = jitter(rng, fronts_base, 0.05);
-    let splash_base = *rng.pick(&[[0.75, 0.75, 0.73], [0.4, 0.45, 0.45], [0.12, 0.12, 0.12], [0.6, 0.55, 0.45]]);
+    let splash_base = *rng.pick(&[
+        [0.75, 0.75, 0.73],
+        [0.4, 0.45, 0.45],
+        [0.12, 0.12, 0.12],
+        [0.6, 0.55, 0.45],
+    ]);
     let splash_c = jitter(rng, splash_base, 0.05);
     props::Mats {
         woods,

@@ -1,7 +1,7 @@
 //! Walk paths and the plane geometry that keeps them clear: oriented rectangles, distances
 //! from segments to rectangles and circles.
 //!
-//! Every walkable doorway has a *front* point on each side: 0.9 m into the room square to the
+//! Every walkable doorway has a *front* point on each side: 0.7 m into the room square to the
 //! doorway (the middle of a narrower corridor), inside the room rectangle's free box (its
 //! sides inset by [`super::plan::FREE_INSET`]); the walk goes front → doorway centre → front
 //! straight through, half the doorway's width (≥ 0.525 m) from the jambs. Inside a furnished
@@ -15,8 +15,8 @@ use crate::synth::primitive::{Primitive, Shape};
 use glam::DVec2;
 
 /// Parts whose lowest point is at least this high above the floor are out of a walking
-/// camera's way (m): a 1.9 m camera and its 0.3 m.
-pub(super) const OVERHEAD: f64 = 2.2;
+/// camera's way (m): a 1.9 m camera bobbing 3 cm, and its 0.3 m.
+pub(super) const OVERHEAD: f64 = 2.25;
 
 /// An oriented rectangle in the ground plane (x, z), turned like [`crate::synth::primitive::YawBox`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,11 +35,16 @@ impl Obb {
 
     /// Axis-aligned, between two corners.
     pub fn aabb(lo: DVec2, hi: DVec2) -> Self {
-        Self { c: (lo + hi) * 0.5, half: (hi - lo).abs() * 0.5, cos: 1.0, sin: 0.0 }
+        Self {
+            c: (lo + hi) * 0.5,
+            half: (hi - lo).abs() * 0.5,
+            cos: 1.0,
+            sin: 0.0,
+        }
     }
 
-    /// World → own frame (as `YawBox::to_local`).
-    pub fn to_local(&self, p: DVec2) -> DVec2 {
+    /// World → own frame (as `YawBox`'s).
+    pub fn local(&self, p: DVec2) -> DVec2 {
         let d = p - self.c;
         DVec2::new(self.cos * d.x - self.sin * d.y, self.sin * d.x + self.cos * d.y)
     }
@@ -58,7 +63,17 @@ impl Obb {
     /// Corners, edge midpoints and the centre.
     pub fn samples(&self) -> [DVec2; 9] {
         let k = self.corners();
-        [k[0], k[1], k[2], k[3], (k[0] + k[1]) * 0.5, (k[1] + k[2]) * 0.5, (k[2] + k[3]) * 0.5, (k[3] + k[0]) * 0.5, self.c]
+        [
+            k[0],
+            k[1],
+            k[2],
+            k[3],
+            (k[0] + k[1]) * 0.5,
+            (k[1] + k[2]) * 0.5,
+            (k[2] + k[3]) * 0.5,
+            (k[3] + k[0]) * 0.5,
+            self.c,
+        ]
     }
 
     /// Separating-axis test, with both rectangles grown by `gap / 2`.
@@ -81,7 +96,11 @@ impl Obb {
 pub(super) fn seg_point(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     let ab = b - a;
     let l2 = ab.length_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (a + ab * t).distance(p)
 }
 
@@ -118,12 +137,17 @@ fn seg_hits_box(a: DVec2, b: DVec2, h: DVec2) -> bool {
 
 /// Distance from segment `ab` to an oriented rectangle (0 where they meet).
 pub(super) fn seg_obb(a: DVec2, b: DVec2, o: &Obb) -> f64 {
-    let (la, lb) = (o.to_local(a), o.to_local(b));
+    let (la, lb) = (o.local(a), o.local(b));
     if seg_hits_box(la, lb, o.half) {
         return 0.0;
     }
     let h = o.half;
-    let corners = [DVec2::new(-h.x, -h.y), DVec2::new(h.x, -h.y), DVec2::new(h.x, h.y), DVec2::new(-h.x, h.y)];
+    let corners = [
+        DVec2::new(-h.x, -h.y),
+        DVec2::new(h.x, -h.y),
+        DVec2::new(h.x, h.y),
+        DVec2::new(-h.x, h.y),
+    ];
     let mut d = point_box(la, h).min(point_box(lb, h));
     for c in corners {
         d = d.min(seg_point(la, lb, c));
@@ -153,7 +177,12 @@ impl Flat {
 pub(super) fn flat(shape: &Shape) -> (Flat, f64, f64) {
     match *shape {
         Shape::Box(b) => (
-            Flat::Rect(Obb { c: DVec2::new(b.centre.x, b.centre.z), half: DVec2::new(b.half.x, b.half.z), cos: b.cos, sin: b.sin }),
+            Flat::Rect(Obb {
+                c: DVec2::new(b.centre.x, b.centre.z),
+                half: DVec2::new(b.half.x, b.half.z),
+                cos: b.cos,
+                sin: b.sin,
+            }),
             b.centre.y - b.half.y,
             b.centre.y + b.half.y,
         ),
@@ -163,7 +192,11 @@ pub(super) fn flat(shape: &Shape) -> (Flat, f64, f64) {
             e.centre.y - e.radii.y,
             e.centre.y + e.radii.y,
         ),
-        Shape::Mesh(m) => (Flat::Rect(Obb::aabb(DVec2::new(m.lo.x, m.lo.z), DVec2::new(m.hi.x, m.hi.z))), m.lo.y, m.hi.y),
+        Shape::Mesh(m) => (
+            Flat::Rect(Obb::aabb(DVec2::new(m.lo.x, m.lo.z), DVec2::new(m.hi.x, m.hi.z))),
+            m.lo.y,
+            m.hi.y,
+        ),
     }
 }
 
@@ -187,7 +220,11 @@ impl Obstacle {
 pub(super) fn obstacle(p: &Primitive) -> Option<Obstacle> {
     let (outline, y0, y1) = flat(&p.shape);
     let (top, bottom) = (-y0 - FLOOR, -y1 - FLOOR);
-    (top > 0.006 && bottom < OVERHEAD).then_some(Obstacle { outline, band: top > 0.98, object: p.object })
+    (top > 0.006 && bottom < OVERHEAD).then_some(Obstacle {
+        outline,
+        band: top > 0.98,
+        object: p.object,
+    })
 }
 
 /// Whether segment `ab` keeps the walk margins from every obstacle.
@@ -200,11 +237,14 @@ pub(super) fn clear(obstacles: &[Obstacle], a: DVec2, b: DVec2) -> bool {
 pub(super) fn doorways(plan: &Plan) -> Vec<[(usize, DVec2); 2]> {
     let mut out = Vec::new();
     for o in plan.openings.iter().filter(|o| o.kind.passage()) {
-        let (Some(nr), Some(pr)) = (room_of(o.neg), room_of(o.pos)) else { continue };
+        let (Some(nr), Some(pr)) = (room_of(o.neg), room_of(o.pos)) else {
+            continue;
+        };
         let c = o.centre();
-        let (Some((_, fa)), Some((_, fb))) =
-            (plan.front(nr, o.axis, o.line, c, true), plan.front(pr, o.axis, o.line, c, false))
-        else {
+        let (Some((_, fa)), Some((_, fb))) = (
+            plan.front(nr, o.axis, o.line, c, true),
+            plan.front(pr, o.axis, o.line, c, false),
+        ) else {
             continue;
         };
         out.push([(nr, fa), (pr, fb)]);
@@ -245,7 +285,14 @@ const CELL_SLACK: f64 = 0.075;
 /// most room round it that every front reaches; paths follow the grid (Dijkstra from the
 /// hub) and are then pulled straight wherever a straight segment keeps the margins exactly.
 /// `None` when a front cannot reach the others.
-pub(super) fn plan_room(plan: &Plan, room: usize, obstacles: &[Obstacle], fronts: &[DVec2], spur: bool, rng: &mut Rng) -> Option<RoomWalk> {
+pub(super) fn plan_room(
+    plan: &Plan,
+    room: usize,
+    obstacles: &[Obstacle],
+    fronts: &[DVec2],
+    spur: bool,
+    rng: &mut Rng,
+) -> Option<RoomWalk> {
     let label = super::plan::label_of(room);
     let rects = &plan.rooms[room].rects;
     let (mut x0, mut z0, mut x1, mut z1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
@@ -285,7 +332,7 @@ pub(super) fn plan_room(plan: &Plan, room: usize, obstacles: &[Obstacle], fronts
     }
     let cell_of = |p: DVec2| {
         let (i, j) = (((p.x - x0) / STEP).floor(), ((p.y - z0) / STEP).floor());
-        (i >= 0.0 && j >= 0.0 && (i as usize) < nx && (j as usize) < nz).then(|| (i as usize, j as usize))
+        (i >= 0.0 && j >= 0.0 && (i as usize) < nx && (j as usize) < nz).then_some((i as usize, j as usize))
     };
     // Each front joins the grid at a free cell within 0.35 m it sees in a straight line.
     let mut front_cells = Vec::with_capacity(fronts.len());
@@ -300,7 +347,11 @@ pub(super) fn plan_room(plan: &Plan, room: usize, obstacles: &[Obstacle], fronts
                 }
                 let k = j as usize * nx + i as usize;
                 let d = centre(i as usize, j as usize).distance(f);
-                if open[k] >= 0.0 && d <= 0.35 && best.is_none_or(|b| d < b.0) && clear(obstacles, f, centre(i as usize, j as usize)) {
+                if open[k] >= 0.0
+                    && d <= 0.35
+                    && best.is_none_or(|b| d < b.0)
+                    && clear(obstacles, f, centre(i as usize, j as usize))
+                {
                     best = Some((d, k));
                 }
             }
@@ -322,7 +373,14 @@ pub(super) fn plan_room(plan: &Plan, room: usize, obstacles: &[Obstacle], fronts
         for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
             let (a, b) = (i + di, j + dj);
             if a >= 0 && b >= 0 && a < nx as i64 && b < nz as i64 {
-                v[n] = (b as usize * nx + a as usize, if di != 0 && dj != 0 { std::f64::consts::SQRT_2 } else { 1.0 });
+                v[n] = (
+                    b as usize * nx + a as usize,
+                    if di != 0 && dj != 0 {
+                        std::f64::consts::SQRT_2
+                    } else {
+                        1.0
+                    },
+                );
                 n += 1;
             }
         }
@@ -348,7 +406,9 @@ pub(super) fn plan_room(plan: &Plan, room: usize, obstacles: &[Obstacle], fronts
     let scale = (x1 - x0).max(z1 - z0);
     let jitter: Vec<f64> = (0..open.len()).map(|_| rng.range(0.0, 0.15)).collect();
     let score = |k: usize| open[k].min(1.2) - 0.4 * centre(k % nx, k / nx).distance(mid) / scale + jitter[k];
-    let hub = (0..open.len()).filter(|&k| comp[k]).max_by(|&a, &b| score(a).total_cmp(&score(b)))?;
+    let hub = (0..open.len())
+        .filter(|&k| comp[k])
+        .max_by(|&a, &b| score(a).total_cmp(&score(b)))?;
     // Dijkstra from the hub.
     let mut dist = vec![f64::INFINITY; open.len()];
     let mut prev = vec![usize::MAX; open.len()];
@@ -390,13 +450,21 @@ pub(super) fn plan_room(plan: &Plan, room: usize, obstacles: &[Obstacle], fronts
         to_front.push(route(k, Some(f))?);
     }
     let spur = if spur {
-        let cands: Vec<usize> = (0..open.len()).filter(|&k| comp[k] && centre(k % nx, k / nx).distance(hub_p) >= 1.5).collect();
-        let best = cands.into_iter().max_by(|&a, &b| (open[a].min(1.0) + jitter[a] * 3.0).total_cmp(&(open[b].min(1.0) + jitter[b] * 3.0)));
+        let cands: Vec<usize> = (0..open.len())
+            .filter(|&k| comp[k] && centre(k % nx, k / nx).distance(hub_p) >= 1.5)
+            .collect();
+        let best = cands
+            .into_iter()
+            .max_by(|&a, &b| (open[a].min(1.0) + jitter[a] * 3.0).total_cmp(&(open[b].min(1.0) + jitter[b] * 3.0)));
         best.and_then(|k| route(k, None))
     } else {
         None
     };
-    Some(RoomWalk { hub: hub_p, to_front, spur })
+    Some(RoomWalk {
+        hub: hub_p,
+        to_front,
+        spur,
+    })
 }
 
 /// The polyline `pts` with corners cut wherever the straight segment is [`clear`]; `None` if
@@ -448,11 +516,20 @@ pub(super) fn tour(
     let mut visited = vec![false; n];
     let mut path = Vec::new();
     let mut last_new = 0;
-    let Some(root) = (if walks.get(root).is_some_and(Option::is_some) { Some(root) } else { walks.iter().position(Option::is_some) })
-    else {
+    let Some(root) = (if walks.get(root).is_some_and(Option::is_some) {
+        Some(root)
+    } else {
+        walks.iter().position(Option::is_some)
+    }) else {
         return path;
     };
-    let ctx = Tour { walks, doorways, centres, front_of, adj: &adj };
+    let ctx = Tour {
+        walks,
+        doorways,
+        centres,
+        front_of,
+        adj: &adj,
+    };
     ctx.visit(root, &mut visited, &mut path, &mut last_new);
     path.truncate(last_new + 1);
     path.dedup_by(|a, b| a.distance(*b) < 1e-9);

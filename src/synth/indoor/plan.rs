@@ -21,7 +21,7 @@ pub(super) const VOID: u16 = u16::MAX;
 /// planner's cell slack.
 pub(super) const FREE_INSET: f64 = 0.6;
 /// How far (m) into a room a walk path goes straight through a doorway before turning.
-pub(super) const FRONT_DEPTH: f64 = 0.9;
+pub(super) const FRONT_DEPTH: f64 = 0.7;
 /// Wall left beside a doorway before a corner or a crossing wall (m): room for the door
 /// frame and, on the walk side, part of the walk clearance.
 const JAMB: f64 = 0.3;
@@ -68,13 +68,23 @@ impl Rect {
 
     /// Metres, plan frame: `(x0, z0, x1, z1)`.
     pub fn metres(&self) -> [f64; 4] {
-        [f64::from(self.x0) * DM, f64::from(self.z0) * DM, f64::from(self.x1) * DM, f64::from(self.z1) * DM]
+        [
+            f64::from(self.x0) * DM,
+            f64::from(self.z0) * DM,
+            f64::from(self.x1) * DM,
+            f64::from(self.z1) * DM,
+        ]
     }
 
     /// The free box (plan metres) walk points of this rectangle stay in, if any.
     pub fn free_box(&self) -> Option<[f64; 4]> {
         let m = self.metres();
-        let b = [m[0] + FREE_INSET, m[1] + FREE_INSET, m[2] - FREE_INSET, m[3] - FREE_INSET];
+        let b = [
+            m[0] + FREE_INSET,
+            m[1] + FREE_INSET,
+            m[2] - FREE_INSET,
+            m[3] - FREE_INSET,
+        ];
         (b[0] <= b[2] + 1e-9 && b[1] <= b[3] + 1e-9).then_some(b)
     }
 }
@@ -228,6 +238,18 @@ pub(super) struct ClosedDoor {
     pub label: u16,
 }
 
+/// A stretch of wall kept free of openings for a staircase: `[a, b]` (m) of `line`, on the
+/// side (`neg` or not) of room `label`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct StairSite {
+    pub axis: Axis,
+    pub line: i32,
+    pub a: f64,
+    pub b: f64,
+    pub label: u16,
+    pub neg: bool,
+}
+
 /// A floor plan in its own frame (grid steps from its south-west corner).
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Plan {
@@ -239,6 +261,7 @@ pub(super) struct Plan {
     pub openings: Vec<Opening>,
     pub junctions: Vec<Junction>,
     pub closed_doors: Vec<ClosedDoor>,
+    pub stair: Option<StairSite>,
 }
 
 /// Label of room `k`.
@@ -277,7 +300,17 @@ impl Plan {
                 fill(r, label_of(k));
             }
         }
-        Self { nx, nz, labels, rooms, void, openings: Vec::new(), junctions: Vec::new(), closed_doors: Vec::new() }
+        Self {
+            nx,
+            nz,
+            labels,
+            rooms,
+            void,
+            openings: Vec::new(),
+            junctions: Vec::new(),
+            closed_doors: Vec::new(),
+            stair: None,
+        }
     }
 
     /// Label of grid cell `(i, j)` (outside beyond the grid).
@@ -326,7 +359,14 @@ impl Plan {
                     while k < len && self.sides(axis, line, k) == (neg, pos) {
                         k += 1;
                     }
-                    out.push(Run { axis, line, a, b: k, neg, pos });
+                    out.push(Run {
+                        axis,
+                        line,
+                        a,
+                        b: k,
+                        neg,
+                        pos,
+                    });
                 }
             }
         }
@@ -335,9 +375,12 @@ impl Plan {
 
     /// Runs between labels `a` and `b` (either order), longest first.
     fn runs_between(&self, runs: &[Run], a: u16, b: u16) -> Vec<Run> {
-        let mut v: Vec<Run> =
-            runs.iter().copied().filter(|r| (r.neg == a && r.pos == b) || (r.neg == b && r.pos == a)).collect();
-        v.sort_by(|x, y| (y.b - y.a).cmp(&(x.b - x.a)));
+        let mut v: Vec<Run> = runs
+            .iter()
+            .copied()
+            .filter(|r| (r.neg == a && r.pos == b) || (r.neg == b && r.pos == a))
+            .collect();
+        v.sort_by_key(|r| std::cmp::Reverse(r.b - r.a));
         v
     }
 
@@ -377,26 +420,78 @@ impl Plan {
 
     /// Whether `[a, b]` on the line keeps `gap` from every opening already on it.
     fn free_on_line(&self, axis: Axis, line: i32, a: f64, b: f64, gap: f64) -> bool {
-        self.openings.iter().all(|o| o.axis != axis || o.line != line || b + gap <= o.a || a - gap >= o.b)
+        let stair_free = self
+            .stair
+            .is_none_or(|s| s.axis != axis || s.line != line || b + gap <= s.a || a - gap >= s.b);
+        stair_free
+            && self
+                .openings
+                .iter()
+                .all(|o| o.axis != axis || o.line != line || b + gap <= o.a || a - gap >= o.b)
+    }
+
+    /// Keeps a stretch of wall free of openings for a staircase: 4.6 m (or what there is) of
+    /// a wall at least 5 m long in a living or dining room at least 3.5 m wide.
+    fn reserve_stair(&mut self, rng: &mut Rng) {
+        let runs = self.runs();
+        let mut sites = Vec::new();
+        for r in &runs {
+            for (label, neg) in [(r.neg, true), (r.pos, false)] {
+                let Some(k) = room_of(label) else { continue };
+                let room = &self.rooms[k];
+                let wide = room.rects[0].w().min(room.rects[0].d()) >= 35;
+                if matches!(room.kind, RoomKind::Living | RoomKind::Dining) && wide && r.len_m() >= 5.0 {
+                    sites.push((*r, label, neg));
+                }
+            }
+        }
+        if sites.is_empty() {
+            return;
+        }
+        let (r, label, neg) = sites[rng.below(sites.len())];
+        let len = (r.len_m() - 0.6).min(4.6);
+        let a = f64::from(r.a) * DM + 0.3 + rng.range(0.0, r.len_m() - 0.6 - len);
+        self.stair = Some(StairSite {
+            axis: r.axis,
+            line: r.line,
+            a,
+            b: a + len,
+            label,
+            neg,
+        });
     }
 
     /// Tries to open a walkable passage between rooms `u` and `v`.
     fn passage(&mut self, runs: &[Run], u: usize, v: usize, rng: &mut Rng) -> bool {
         let (lu, lv) = (label_of(u), label_of(v));
-        let living = |k: RoomKind| matches!(k, RoomKind::Living | RoomKind::Dining | RoomKind::Kitchen | RoomKind::Hallway);
+        let living = |k: RoomKind| {
+            matches!(
+                k,
+                RoomKind::Living | RoomKind::Dining | RoomKind::Kitchen | RoomKind::Hallway
+            )
+        };
         let (ku, kv) = (self.rooms[u].kind, self.rooms[v].kind);
         let wide = living(ku) && living(kv) && ku != kv && rng.chance(0.5);
         let ceiling = self.rooms[u].ceiling.min(self.rooms[v].ceiling);
-        // Passages are 2.22–2.4 m high: a 1.9 m camera passes 0.3 m under the lintel.
-        let top = rng.range(2.22, 2.4).min(ceiling - 0.08);
+        // Passages are 2.25–2.4 m high (a lintel of at least 5 cm under a 2.3 m ceiling): a
+        // 1.9 m camera bobbing 3 cm passes 0.3 m under it.
+        let top = rng.range(2.25, 2.4).min(ceiling - 0.05);
         for run in self.runs_between(runs, lu, lv) {
             let len = run.len_m();
             let max_w = len - 2.0 * JAMB;
             if max_w < PASSAGE_MIN {
                 continue;
             }
-            let w = if wide { rng.range(1.4, 2.4) } else { rng.range(PASSAGE_MIN, 1.2) }.min(max_w);
-            let (ra, rb) = (f64::from(run.a) * DM + JAMB + 0.5 * w, f64::from(run.b) * DM - JAMB - 0.5 * w);
+            let w = if wide {
+                rng.range(1.4, 2.4)
+            } else {
+                rng.range(PASSAGE_MIN, 1.2)
+            }
+            .min(max_w);
+            let (ra, rb) = (
+                f64::from(run.a) * DM + JAMB + 0.5 * w,
+                f64::from(run.b) * DM - JAMB - 0.5 * w,
+            );
             for _ in 0..12 {
                 let c = (rng.range(ra, rb.max(ra)) / DM).round() * DM;
                 let (a, b) = (c - 0.5 * w, c + 0.5 * w);
@@ -412,7 +507,11 @@ impl Plan {
                 {
                     continue;
                 }
-                let kind = if wide || rng.chance(0.1) { OpeningKind::Arch } else { OpeningKind::Door };
+                let kind = if wide || rng.chance(0.1) {
+                    OpeningKind::Arch
+                } else {
+                    OpeningKind::Door
+                };
                 self.openings.push(Opening {
                     axis: run.axis,
                     line: run.line,
@@ -449,8 +548,8 @@ impl Plan {
                 if !linked[u] || self.rooms[u].kind == RoomKind::Bathroom {
                     continue;
                 }
-                for v in 0..n {
-                    if !linked[v] && adjacent(u, v) {
+                for (v, &done) in linked.iter().enumerate() {
+                    if !done && adjacent(u, v) {
                         cands.push((u, v));
                     }
                 }
@@ -491,7 +590,11 @@ impl Plan {
     fn add_windows(&mut self, cfg: &IndoorConfig, rng: &mut Rng) {
         let runs = self.runs();
         for run in runs {
-            let (label, other) = if run.neg == OUTSIDE { (run.pos, run.neg) } else { (run.neg, run.pos) };
+            let (label, other) = if run.neg == OUTSIDE {
+                (run.pos, run.neg)
+            } else {
+                (run.neg, run.pos)
+            };
             let Some(room) = room_of(label) else { continue };
             if other != OUTSIDE {
                 continue;
@@ -507,8 +610,10 @@ impl Plan {
             if len < 1.6 || !rng.chance(want) {
                 continue;
             }
-            let glass = matches!(kind, RoomKind::Living | RoomKind::Dining | RoomKind::Bedroom | RoomKind::Hotel)
-                && rng.chance(cfg.glass_door_probability);
+            let glass = matches!(
+                kind,
+                RoomKind::Living | RoomKind::Dining | RoomKind::Bedroom | RoomKind::Hotel
+            ) && rng.chance(cfg.glass_door_probability);
             let count = ((len / rng.range(2.6, 4.2)).floor() as usize).clamp(1, 4);
             let slot = len / count as f64;
             for k in 0..count {
@@ -534,11 +639,25 @@ impl Plan {
                     (0.0, (ceiling - 0.15).min(rng.range(2.1, 2.4)), OpeningKind::GlassDoor)
                 } else {
                     // Sill 0.8–1.0 m, window 1.2–1.6 m high, at least 0.15 m under the ceiling.
-                    let sill = if kind == RoomKind::Bathroom { rng.range(0.95, 1.2) } else { rng.range(0.8, 1.0) };
+                    let sill = if kind == RoomKind::Bathroom {
+                        rng.range(0.95, 1.2)
+                    } else {
+                        rng.range(0.8, 1.0)
+                    };
                     let h = rng.range(1.2, 1.6).min(ceiling - 0.15 - sill);
                     (sill, sill + h, OpeningKind::Window)
                 };
-                self.openings.push(Opening { axis: run.axis, line: run.line, a, b, bottom, top, kind, neg: run.neg, pos: run.pos });
+                self.openings.push(Opening {
+                    axis: run.axis,
+                    line: run.line,
+                    a,
+                    b,
+                    bottom,
+                    top,
+                    kind,
+                    neg: run.neg,
+                    pos: run.pos,
+                });
             }
         }
     }
@@ -586,7 +705,10 @@ impl Plan {
                 x1 = x1.max(r.x1);
                 z1 = z1.max(r.z1);
             }
-            x1 - x0 <= max && z1 - z0 <= max && room.rects.iter().all(|r| r.free_box().is_some())
+            let (w, d) = (x1 - x0, z1 - z0);
+            // Rooms other than corridors at most 2.6 times as long as wide.
+            let slim = room.kind != RoomKind::Hallway && f64::from(w.max(d)) > 2.6 * f64::from(w.min(d));
+            w <= max && d <= max && !slim && room.rects.iter().all(|r| r.free_box().is_some())
         });
         sizes_ok
             && self.junctions.iter().all(|j| j.b - j.a >= JUNCTION_MIN - 1e-9)
@@ -599,7 +721,11 @@ impl Plan {
 fn ceiling_heights(cfg: &IndoorConfig, rng: &mut Rng, rooms: &mut [Room]) {
     let (lo, hi) = cfg.ceiling;
     // Most homes have 2.4–2.8 m; old town houses and lofts 3–4 m.
-    let base = if rng.chance(0.2) { rng.range(3.0, hi) } else { rng.range(lo.max(2.4), 2.8f64.min(hi)) };
+    let base = if rng.chance(0.2) {
+        rng.range(3.0, hi)
+    } else {
+        rng.range(lo.max(2.4), 2.8f64.min(hi))
+    };
     for room in rooms.iter_mut() {
         let h = match room.kind {
             RoomKind::Hallway | RoomKind::Bathroom if rng.chance(0.4) => base - rng.range(0.05, 0.25),
@@ -631,9 +757,15 @@ fn split(r: Rect, min: i32, rng: &mut Rng) -> Option<(Rect, Rect)> {
     let t = (f64::from(len) * rng.range(0.3, 0.7)).round() as i32;
     let t = t.clamp(min, len - min);
     Some(if along_x {
-        (Rect::new(r.x0, r.z0, r.x0 + t, r.z1), Rect::new(r.x0 + t, r.z0, r.x1, r.z1))
+        (
+            Rect::new(r.x0, r.z0, r.x0 + t, r.z1),
+            Rect::new(r.x0 + t, r.z0, r.x1, r.z1),
+        )
     } else {
-        (Rect::new(r.x0, r.z0, r.x1, r.z0 + t), Rect::new(r.x0, r.z0 + t, r.x1, r.z1))
+        (
+            Rect::new(r.x0, r.z0, r.x1, r.z0 + t),
+            Rect::new(r.x0, r.z0 + t, r.x1, r.z1),
+        )
     })
 }
 
@@ -652,7 +784,10 @@ fn shared_edge(a: &Rect, b: &Rect) -> i32 {
 /// along its long side first, and two rooms merged into an L.
 fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     let min = dm(cfg.room_side.0.max(2.5)) + 1;
-    let (lo, hi) = (cfg.rooms.0.clamp(2, 6), cfg.rooms.1.clamp(2, 6).max(cfg.rooms.0.clamp(2, 6)));
+    let (lo, hi) = (
+        cfg.rooms.0.clamp(2, 6),
+        cfg.rooms.1.clamp(2, 6).max(cfg.rooms.0.clamp(2, 6)),
+    );
     let n = lo + rng.below(hi - lo + 1);
     let merge = n >= 3 && rng.chance(cfg.l_room_probability);
     let corridor = n >= 4 && rng.chance(cfg.corridor_probability);
@@ -678,7 +813,11 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     if corridor {
         let zc = min + rng.below((d - 2 * min - cw + 1).max(1) as usize) as i32;
         let end = rng.chance(0.5) && w - 2 * min >= 28;
-        let xe = if end { w - range_dm(rng, 2.8, 5.0).min(w - 2 * min) } else { w };
+        let xe = if end {
+            w - range_dm(rng, 2.8, 5.0).min(w - 2 * min)
+        } else {
+            w
+        };
         leaves.push(Rect::new(0, 0, xe, zc));
         leaves.push(Rect::new(0, zc + cw, xe, d));
         let c = Rect::new(0, zc, xe, zc + cw);
@@ -691,8 +830,9 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
         leaves.push(Rect::new(0, 0, w, d));
     }
     while leaves.len() + fixed.len() < leaves_wanted {
-        let splittable: Vec<usize> =
-            (0..leaves.len()).filter(|&k| leaves[k].w() >= 2 * min || leaves[k].d() >= 2 * min).collect();
+        let splittable: Vec<usize> = (0..leaves.len())
+            .filter(|&k| leaves[k].w() >= 2 * min || leaves[k].d() >= 2 * min)
+            .collect();
         if splittable.is_empty() {
             return None;
         }
@@ -730,7 +870,11 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     let mut rooms: Vec<Room> = all
         .iter()
         .map(|&r| Room {
-            kind: if Some(r) == corridor_rect { RoomKind::Hallway } else { RoomKind::Bedroom },
+            kind: if Some(r) == corridor_rect {
+                RoomKind::Hallway
+            } else {
+                RoomKind::Bedroom
+            },
             rects: vec![r],
             ceiling: 2.5,
             kitchen_corner: false,
@@ -757,7 +901,11 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
             return None;
         }
         let (i, j) = *rng.pick(&pairs);
-        let (big, small) = if rooms[i].area() >= rooms[j].area() { (i, j) } else { (j, i) };
+        let (big, small) = if rooms[i].area() >= rooms[j].area() {
+            (i, j)
+        } else {
+            (j, i)
+        };
         let r = rooms[small].rects[0];
         rooms[big].rects.push(r);
         rooms.remove(small);
@@ -775,6 +923,9 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
         .position(|r| r.kind == RoomKind::Hallway)
         .or_else(|| plan.rooms.iter().position(|r| r.kind == RoomKind::Living))
         .unwrap_or(0);
+    if rng.chance(cfg.stair_probability) {
+        plan.reserve_stair(rng);
+    }
     if !plan.connect(rng, root) {
         return None;
     }
@@ -785,9 +936,19 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
 /// Room uses by size: the largest is the living room, the smallest a bathroom (with three
 /// rooms or more), then a kitchen, bedrooms, an office or a dining room.
 fn assign_kinds(rng: &mut Rng, rooms: &mut [Room]) {
-    let mut order: Vec<usize> = (0..rooms.len()).filter(|&k| rooms[k].kind != RoomKind::Hallway).collect();
+    let mut order: Vec<usize> = (0..rooms.len())
+        .filter(|&k| rooms[k].kind != RoomKind::Hallway)
+        .collect();
     order.sort_by(|&a, &b| rooms[b].area().total_cmp(&rooms[a].area()).then(a.cmp(&b)));
-    let Some((&living, rest)) = order.split_first() else { return };
+    // The living room is the largest room at least 3.2 m wide (a sofa facing a TV).
+    let wide = |k: usize| rooms[k].rects[0].w().min(rooms[k].rects[0].d()) >= 32;
+    if let Some(i) = order.iter().position(|&k| wide(k)) {
+        let k = order.remove(i);
+        order.insert(0, k);
+    }
+    let Some((&living, rest)) = order.split_first() else {
+        return;
+    };
     rooms[living].kind = RoomKind::Living;
     let mut rest: Vec<usize> = rest.to_vec();
     if rest.len() >= 2 {
@@ -842,13 +1003,28 @@ fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     void.push(Rect::new(0, 0, nx, back));
     void.push(Rect::new(0, z0, lead, nz));
     void.push(Rect::new(x, z0, nx, nz));
-    rooms.push(Room { kind: RoomKind::Hallway, rects: vec![Rect::new(0, back, nx, z0)], ceiling: 2.5, kitchen_corner: false });
+    rooms.push(Room {
+        kind: RoomKind::Hallway,
+        rects: vec![Rect::new(0, back, nx, z0)],
+        ceiling: 2.5,
+        kitchen_corner: false,
+    });
     for &(x0, w) in &layouts {
         let entry = Rect::new(x0, z0, x0 + entry_w, z0 + entry_d);
         let bath = Rect::new(x0 + entry_w, z0, x0 + w, z0 + entry_d);
         let main = Rect::new(x0, z0 + entry_d, x0 + w, nz);
-        rooms.push(Room { kind: RoomKind::Hotel, rects: vec![main, entry], ceiling: 2.5, kitchen_corner: false });
-        rooms.push(Room { kind: RoomKind::Bathroom, rects: vec![bath], ceiling: 2.5, kitchen_corner: false });
+        rooms.push(Room {
+            kind: RoomKind::Hotel,
+            rects: vec![main, entry],
+            ceiling: 2.5,
+            kitchen_corner: false,
+        });
+        rooms.push(Room {
+            kind: RoomKind::Bathroom,
+            rects: vec![bath],
+            ceiling: 2.5,
+            kitchen_corner: false,
+        });
     }
     ceiling_heights(cfg, rng, &mut rooms);
     let mirror = rng.chance(0.5);
@@ -880,10 +1056,19 @@ fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     plan.add_windows(cfg, rng);
     // The corridor wall facing the void gets the doors of the other rooms every 3.5–4.5 m.
     let hall = label_of(0);
-    for run in runs.iter().filter(|r| (r.neg == hall && r.pos == VOID) || (r.pos == hall && r.neg == VOID)) {
+    for run in runs
+        .iter()
+        .filter(|r| (r.neg == hall && r.pos == VOID) || (r.pos == hall && r.neg == VOID))
+    {
         let mut s = f64::from(run.a) * DM + rng.range(1.0, 2.5);
         while s < f64::from(run.b) * DM - 1.0 {
-            plan.closed_doors.push(ClosedDoor { axis: run.axis, line: run.line, centre: s, width: 0.9, label: hall });
+            plan.closed_doors.push(ClosedDoor {
+                axis: run.axis,
+                line: run.line,
+                centre: s,
+                width: 0.9,
+                label: hall,
+            });
             s += rng.range(3.5, 4.5);
         }
     }
@@ -893,8 +1078,18 @@ fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
 /// Two rooms side by side, for the (never expected) case that random plans keep failing.
 fn fallback(cfg: &IndoorConfig) -> Plan {
     let rooms = vec![
-        Room { kind: RoomKind::Living, rects: vec![Rect::new(0, 0, 50, 45)], ceiling: 2.6, kitchen_corner: true },
-        Room { kind: RoomKind::Bedroom, rects: vec![Rect::new(50, 0, 90, 45)], ceiling: 2.6, kitchen_corner: false },
+        Room {
+            kind: RoomKind::Living,
+            rects: vec![Rect::new(0, 0, 50, 45)],
+            ceiling: 2.6,
+            kitchen_corner: true,
+        },
+        Room {
+            kind: RoomKind::Bedroom,
+            rects: vec![Rect::new(50, 0, 90, 45)],
+            ceiling: 2.6,
+            kitchen_corner: false,
+        },
     ];
     let mut plan = Plan::new(90, 45, rooms, Vec::new());
     plan.openings.push(Opening {

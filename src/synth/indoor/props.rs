@@ -118,7 +118,11 @@ impl Kit {
             return;
         }
         let c = f.at(x, z);
-        let shape = YawBox::new(DVec3::new(c.x, y(0.5 * (h0 + h1)), c.y), DVec3::new(0.5 * w, 0.5 * (h1 - h0), 0.5 * d), f.yaw);
+        let shape = YawBox::new(
+            DVec3::new(c.x, y(0.5 * (h0 + h1)), c.y),
+            DVec3::new(0.5 * w, 0.5 * (h1 - h0), 0.5 * d),
+            f.yaw,
+        );
         self.parts.push((Shape::Box(shape), m));
     }
 
@@ -126,7 +130,16 @@ impl Kit {
     #[allow(clippy::too_many_arguments)]
     pub fn cyl(&mut self, f: &Frame, x: f64, z: f64, r: f64, h0: f64, h1: f64, m: u16) {
         let c = f.at(x, z);
-        self.parts.push((Shape::Cylinder(VCylinder { x: c.x, z: c.y, radius: r, y0: y(h1), y1: y(h0) }), m));
+        self.parts.push((
+            Shape::Cylinder(VCylinder {
+                x: c.x,
+                z: c.y,
+                radius: r,
+                y0: y(h1),
+                y1: y(h0),
+            }),
+            m,
+        ));
     }
 
     /// An ellipsoid centred at local `(x, z)` and height `h`, semi-axes `(rx, ry, rz)` in the
@@ -143,13 +156,23 @@ impl Kit {
         } else {
             (rx, rz)
         };
-        self.parts.push((Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(c.x, y(h), c.y), radii: DVec3::new(wx, ry, wz) }), m));
+        self.parts.push((
+            Shape::Ellipsoid(Ellipsoid {
+                centre: DVec3::new(c.x, y(h), c.y),
+                radii: DVec3::new(wx, ry, wz),
+            }),
+            m,
+        ));
     }
 
     /// A point light at local `(x, z)`, height `h`.
     pub fn lamp(&mut self, f: &Frame, x: f64, z: f64, h: f64, power: [f64; 3], radius: f64) {
         let c = f.at(x, z);
-        self.lamps.push(Lamp { pos: DVec3::new(c.x, -(FLOOR + h), c.y), power, radius });
+        self.lamps.push(Lamp {
+            pos: DVec3::new(c.x, -(FLOOR + h), c.y),
+            power,
+            radius,
+        });
     }
 }
 
@@ -214,7 +237,16 @@ pub(super) fn table(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, round: bool,
 pub(super) fn chair(k: &mut Kit, f: &Frame, wood: u16, seat: u16, back_h: f64) {
     let (w, d, sh) = (0.44, 0.44, 0.45);
     for (sx, sz) in [(-1.0, 0.0), (1.0, 0.0), (1.0, 1.0), (-1.0, 1.0)] {
-        k.bx(f, sx * (0.5 * w - 0.03), 0.03 + sz * (d - 0.06), 0.035, 0.035, 0.0, sh - 0.04, wood);
+        k.bx(
+            f,
+            sx * (0.5 * w - 0.03),
+            0.03 + sz * (d - 0.06),
+            0.035,
+            0.035,
+            0.0,
+            sh - 0.04,
+            wood,
+        );
     }
     k.bx(f, 0.0, 0.5 * d, w, d, sh - 0.04, sh, seat);
     k.bx(f, 0.0, 0.02, w, 0.03, sh, back_h, wood);
@@ -231,7 +263,17 @@ pub(super) fn office_chair(k: &mut Kit, f: &Frame, fabric: u16, metal: u16) {
 /// A sofa `w` wide (1.8–2.4 m), `d` deep (0.9 m), back `h` high (0.85 m), seat at 0.45 m,
 /// arms at 0.62 m, with loose cushions.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn sofa(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, fabric: u16, cushion: u16, feet: u16, rng: &mut Rng) {
+pub(super) fn sofa(
+    k: &mut Kit,
+    f: &Frame,
+    w: f64,
+    d: f64,
+    h: f64,
+    fabric: u16,
+    cushion: u16,
+    feet: u16,
+    rng: &mut Rng,
+) {
     let arm = rng.range(0.14, 0.24);
     for (sx, sz) in [(-1.0, 0.05), (1.0, 0.05), (1.0, d - 0.05), (-1.0, d - 0.05)] {
         k.bx(f, sx * (0.5 * w - 0.06), sz, 0.05, 0.05, 0.0, 0.1, feet);
@@ -241,7 +283,13 @@ pub(super) fn sofa(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, fabric: u16, 
     for s in [-1.0, 1.0] {
         k.bx(f, s * (0.5 * w - 0.5 * arm), 0.5 * d, arm, d, 0.38, 0.62, fabric);
     }
-    let seats = if w > 2.0 { 3 } else if w > 1.2 { 2 } else { 1 };
+    let seats = if w > 2.0 {
+        3
+    } else if w > 1.2 {
+        2
+    } else {
+        1
+    };
     let inner = w - 2.0 * arm;
     let cw = inner / f64::from(seats);
     for i in 0..seats {
@@ -259,12 +307,32 @@ pub(super) fn sofa(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, fabric: u16, 
 /// An armchair (a one-seat sofa, 0.8–0.9 m wide and deep).
 pub(super) fn armchair(k: &mut Kit, f: &Frame, fabric: u16, cushion: u16, feet: u16, rng: &mut Rng) {
     let w = rng.range(0.8, 0.92);
-    sofa(k, f, w, rng.range(0.8, 0.9), rng.range(0.78, 0.95), fabric, cushion, feet, rng);
+    sofa(
+        k,
+        f,
+        w,
+        rng.range(0.8, 0.9),
+        rng.range(0.78, 0.95),
+        fabric,
+        cushion,
+        feet,
+        rng,
+    );
 }
 
 /// A coffee table `w × d`, 0.4–0.45 m high, with a lower shelf.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn coffee_table(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, top: u16, legs: u16, deco: &[u16], rng: &mut Rng) {
+pub(super) fn coffee_table(
+    k: &mut Kit,
+    f: &Frame,
+    w: f64,
+    d: f64,
+    h: f64,
+    top: u16,
+    legs: u16,
+    deco: &[u16],
+    rng: &mut Rng,
+) {
     table(k, f, w, d, h, false, top, legs);
     k.bx(f, 0.0, 0.5 * d, w - 0.1, d - 0.1, 0.1, 0.12, top);
     if rng.chance(0.7) {
@@ -281,19 +349,47 @@ pub(super) fn coffee_table(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, top: 
 /// A bed `w` wide (0.9 single, 1.4–1.8 double) and 2.0 m long, mattress top at `top`
 /// (0.5–0.6 m), headboard `head` high at the back, duvet and pillows.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn bed(k: &mut Kit, f: &Frame, w: f64, top: f64, head: f64, frame: u16, bedding: u16, pillow: u16, throw: u16) {
+pub(super) fn bed(
+    k: &mut Kit,
+    f: &Frame,
+    w: f64,
+    top: f64,
+    head: f64,
+    frame: u16,
+    bedding: u16,
+    pillow: u16,
+    throw: u16,
+) {
     let l = 2.0;
     k.bx(f, 0.0, 0.03, w + 0.06, 0.06, 0.0, head, frame);
     k.bx(f, 0.0, 0.06 + 0.5 * l, w + 0.04, l, 0.05, top - 0.2, frame);
     k.bx(f, 0.0, 0.06 + 0.5 * l, w, l - 0.02, top - 0.2, top, bedding);
     // The duvet hangs 0.2 m over the sides and the foot and covers three quarters.
     let (d0, d1) = (0.5, l + 0.08);
-    k.bx(f, 0.0, 0.06 + 0.5 * (d0 + d1), w + 0.04, d1 - d0, top - 0.22, top + 0.05, bedding);
+    k.bx(
+        f,
+        0.0,
+        0.06 + 0.5 * (d0 + d1),
+        w + 0.04,
+        d1 - d0,
+        top - 0.22,
+        top + 0.05,
+        bedding,
+    );
     k.bx(f, 0.0, 0.06 + l - 0.3, w + 0.06, 0.45, top + 0.05, top + 0.06, throw);
     let n = if w > 1.2 { 2 } else { 1 };
     for i in 0..n {
         let x = if n == 1 { 0.0 } else { (f64::from(i) - 0.5) * 0.5 * w };
-        k.ell(f, x, 0.28, top + 0.07, (0.5 * w / f64::from(n)).min(0.36) - 0.04, 0.07, 0.17, pillow);
+        k.ell(
+            f,
+            x,
+            0.28,
+            top + 0.07,
+            (0.5 * w / f64::from(n)).min(0.36) - 0.04,
+            0.07,
+            0.17,
+            pillow,
+        );
     }
 }
 
@@ -311,7 +407,17 @@ pub(super) fn nightstand(k: &mut Kit, f: &Frame, h: f64, body: u16, handle: u16)
 /// A table lamp standing at height `base` (a 20 cm foot, a shade 14–18 cm in radius) with a
 /// 25–40 W-like light just under the shade.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn table_lamp(k: &mut Kit, f: &Frame, x: f64, z: f64, base: f64, foot: u16, shade: u16, diffuser: u16, power: f64) {
+pub(super) fn table_lamp(
+    k: &mut Kit,
+    f: &Frame,
+    x: f64,
+    z: f64,
+    base: f64,
+    foot: u16,
+    shade: u16,
+    diffuser: u16,
+    power: f64,
+) {
     let r = 0.15;
     k.cyl(f, x, z, 0.06, base, base + 0.22, foot);
     k.cyl(f, x, z, r, base + 0.24, base + 0.44, shade);
@@ -341,20 +447,38 @@ pub(super) fn wardrobe(k: &mut Kit, f: &Frame, w: f64, h: f64, body: u16, doors:
     for i in 0..n {
         let x = -0.5 * w + dw * (i as f64 + 0.5);
         k.bx(f, x, d - 0.01, dw - 0.005, 0.02, 0.085, h - 0.005, doors);
-        let hx = if i % 2 == 0 { x + 0.5 * dw - 0.06 } else { x - 0.5 * dw + 0.06 };
+        let hx = if i % 2 == 0 {
+            x + 0.5 * dw - 0.06
+        } else {
+            x - 0.5 * dw + 0.06
+        };
         k.bx(f, hx, d + 0.01, 0.015, 0.02, 0.9, 1.2, handle);
     }
 }
 
 /// A chest of drawers or sideboard `w × d`, `h` high, with fronts and a top.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn sideboard(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, body: u16, fronts: u16, handle: u16, drawers: bool) {
+pub(super) fn sideboard(
+    k: &mut Kit,
+    f: &Frame,
+    w: f64,
+    d: f64,
+    h: f64,
+    body: u16,
+    fronts: u16,
+    handle: u16,
+    drawers: bool,
+) {
     k.bx(f, 0.0, 0.5 * d, w, d - 0.02, 0.1, h - 0.02, body);
     for s in [-1.0, 1.0] {
         k.bx(f, s * (0.5 * w - 0.04), 0.5 * d, 0.04, d - 0.06, 0.0, 0.1, body);
     }
     k.bx(f, 0.0, 0.5 * d, w + 0.02, d, h - 0.02, h, body);
-    let (rows, cols) = if drawers { (((h - 0.15) / 0.2).floor().max(2.0) as usize, 1) } else { (1, ((w / 0.5).round() as usize).max(1)) };
+    let (rows, cols) = if drawers {
+        (((h - 0.15) / 0.2).floor().max(2.0) as usize, 1)
+    } else {
+        (1, ((w / 0.5).round() as usize).max(1))
+    };
     let (fw, fh) = (w / cols as f64, (h - 0.14) / rows as f64);
     for r in 0..rows {
         for c in 0..cols {
@@ -402,7 +526,15 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
                     if x + 2.0 * r > x1 {
                         break;
                     }
-                    k.cyl(f, x + r, 0.16, r, base, base + rng.range(0.1, room.min(0.25)), pick(rng, &m.pots));
+                    k.cyl(
+                        f,
+                        x + r,
+                        0.16,
+                        r,
+                        base,
+                        base + rng.range(0.1, room.min(0.25)),
+                        pick(rng, &m.pots),
+                    );
                     x += 2.0 * r + 0.03;
                 } else if roll < 0.16 {
                     // A stack of books lying flat.
@@ -416,7 +548,16 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
                         if hh + th > base + room {
                             break;
                         }
-                        k.bx(f, x + 0.5 * bwid, 0.02 + 0.5 * bdep, bwid, bdep, hh, hh + th, pick(rng, &m.books));
+                        k.bx(
+                            f,
+                            x + 0.5 * bwid,
+                            0.02 + 0.5 * bdep,
+                            bwid,
+                            bdep,
+                            hh,
+                            hh + th,
+                            pick(rng, &m.books),
+                        );
                         hh += th;
                     }
                     x += bwid + 0.02;
@@ -429,7 +570,16 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
                     }
                     let bh = rng.range(0.16, 0.3).min(room);
                     let bd = rng.range(0.14, 0.22);
-                    k.bx(f, x + 0.5 * th, 0.02 + 0.5 * bd, th - 0.002, bd, base, base + bh, pick(rng, &m.books));
+                    k.bx(
+                        f,
+                        x + 0.5 * th,
+                        0.02 + 0.5 * bd,
+                        th - 0.002,
+                        bd,
+                        base,
+                        base + bh,
+                        pick(rng, &m.books),
+                    );
                     x += th;
                 }
             }
@@ -440,12 +590,31 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
 /// A TV 0.95–1.45 m wide (43–65″, 16:9) on a low stand `w` wide, 0.4 m deep, 0.45–0.55 m
 /// high; or wall-mounted with its centre at 1.1–1.3 m when `wall` (no stand).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn tv(k: &mut Kit, f: &Frame, stand_w: f64, stand_h: f64, tv_w: f64, wall: bool, m: &Mats, body: u16, rng: &mut Rng) {
+pub(super) fn tv(
+    k: &mut Kit,
+    f: &Frame,
+    stand_w: f64,
+    stand_h: f64,
+    tv_w: f64,
+    wall: bool,
+    m: &Mats,
+    body: u16,
+    rng: &mut Rng,
+) {
     let th = tv_w * 9.0 / 16.0 + 0.02;
     if wall {
         let c = rng.range(1.1, 1.3);
         k.bx(f, 0.0, 0.04, tv_w, 0.035, c - 0.5 * th, c + 0.5 * th, m.black);
-        k.bx(f, 0.0, 0.058, tv_w - 0.02, 0.002, c - 0.5 * th + 0.01, c + 0.5 * th - 0.01, m.screen);
+        k.bx(
+            f,
+            0.0,
+            0.058,
+            tv_w - 0.02,
+            0.002,
+            c - 0.5 * th + 0.01,
+            c + 0.5 * th - 0.01,
+            m.screen,
+        );
         if stand_w > 0.0 {
             sideboard(k, f, stand_w, 0.4, stand_h, body, body, m.metal, false);
         }
@@ -456,10 +625,27 @@ pub(super) fn tv(k: &mut Kit, f: &Frame, stand_w: f64, stand_h: f64, tv_w: f64, 
     k.bx(f, 0.0, 0.2, 0.35, 0.22, base, base + 0.02, m.black);
     k.bx(f, 0.0, 0.2, 0.06, 0.04, base + 0.02, base + 0.1, m.black);
     k.bx(f, 0.0, 0.2, tv_w, 0.04, base + 0.08, base + 0.08 + th, m.black);
-    k.bx(f, 0.0, 0.2205, tv_w - 0.02, 0.002, base + 0.09, base + 0.07 + th, m.screen);
+    k.bx(
+        f,
+        0.0,
+        0.2205,
+        tv_w - 0.02,
+        0.002,
+        base + 0.09,
+        base + 0.07 + th,
+        m.screen,
+    );
     if rng.chance(0.5) {
         let x = 0.5 * stand_w - 0.15;
-        k.cyl(f, x, 0.2, rng.range(0.05, 0.08), base, base + rng.range(0.15, 0.3), pick(rng, &m.pots));
+        k.cyl(
+            f,
+            x,
+            0.2,
+            rng.range(0.05, 0.08),
+            base,
+            base + rng.range(0.15, 0.3),
+            pick(rng, &m.pots),
+        );
     }
 }
 
@@ -476,7 +662,16 @@ pub(super) fn desk(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, top: u16, leg
         k.bx(f, 0.0, 0.15, 0.2, 0.16, h, h + 0.015, m.black);
         k.bx(f, 0.0, 0.13, 0.05, 0.03, h + 0.015, h + 0.12, m.black);
         k.bx(f, 0.0, 0.15, sw, 0.03, h + 0.1, h + 0.1 + sw * 0.56, m.black);
-        k.bx(f, 0.0, 0.166, sw - 0.02, 0.002, h + 0.11, h + 0.09 + sw * 0.56, m.screen);
+        k.bx(
+            f,
+            0.0,
+            0.166,
+            sw - 0.02,
+            0.002,
+            h + 0.11,
+            h + 0.09 + sw * 0.56,
+            m.screen,
+        );
         k.bx(f, 0.0, 0.45, 0.44, 0.14, h, h + 0.02, m.black);
     } else {
         k.bx(f, rng.range(-0.2, 0.2), 0.35, 0.34, 0.24, h, h + 0.02, m.metal);
@@ -487,14 +682,50 @@ pub(super) fn desk(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, top: u16, leg
 /// plinth, a sink and a hob in the worktop, optionally a 2 m fridge column at the right end,
 /// and wall cabinets 0.7 m high and 0.33 m deep from 1.45 m.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn kitchen_run(k: &mut Kit, f: &Frame, w: f64, fridge: bool, wall_units: bool, m: &Mats, handle: u16, rng: &mut Rng) {
+pub(super) fn kitchen_run(
+    k: &mut Kit,
+    f: &Frame,
+    w: f64,
+    fridge: bool,
+    wall_units: bool,
+    m: &Mats,
+    handle: u16,
+    rng: &mut Rng,
+) {
     let (d, h) = (0.6, 0.9);
     let col = if fridge { 0.62 } else { 0.0 };
     let base_w = w - col;
     let x0 = -0.5 * w;
-    k.bx(f, x0 + 0.5 * base_w, 0.5 * (d - 0.06), base_w, d - 0.06, 0.0, 0.1, m.black);
-    k.bx(f, x0 + 0.5 * base_w, 0.5 * (d - 0.02), base_w, d - 0.02, 0.1, h - 0.04, m.fronts);
-    k.bx(f, x0 + 0.5 * base_w, 0.5 * (d + 0.02), base_w, d + 0.02, h - 0.04, h, m.worktop);
+    k.bx(
+        f,
+        x0 + 0.5 * base_w,
+        0.5 * (d - 0.06),
+        base_w,
+        d - 0.06,
+        0.0,
+        0.1,
+        m.black,
+    );
+    k.bx(
+        f,
+        x0 + 0.5 * base_w,
+        0.5 * (d - 0.02),
+        base_w,
+        d - 0.02,
+        0.1,
+        h - 0.04,
+        m.fronts,
+    );
+    k.bx(
+        f,
+        x0 + 0.5 * base_w,
+        0.5 * (d + 0.02),
+        base_w,
+        d + 0.02,
+        h - 0.04,
+        h,
+        m.worktop,
+    );
     let units = ((base_w / 0.6).floor() as usize).max(1);
     let uw = base_w / units as f64;
     for i in 0..units {
@@ -539,7 +770,18 @@ pub(super) fn kitchen_run(k: &mut Kit, f: &Frame, w: f64, fridge: bool, wall_uni
 
 /// A plant in a pot `pot_r` in radius and `pot_h` high, foliage 2–4 blobs up to `h`.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn plant(k: &mut Kit, f: &Frame, x: f64, z: f64, base: f64, pot_r: f64, pot_h: f64, h: f64, m: &Mats, rng: &mut Rng) {
+pub(super) fn plant(
+    k: &mut Kit,
+    f: &Frame,
+    x: f64,
+    z: f64,
+    base: f64,
+    pot_r: f64,
+    pot_h: f64,
+    h: f64,
+    m: &Mats,
+    rng: &mut Rng,
+) {
     k.cyl(f, x, z, pot_r, base, base + pot_h, pick(rng, &m.pots));
     k.cyl(f, x, z, pot_r - 0.01, base + pot_h, base + pot_h + 0.005, m.soil);
     let leaf = pick(rng, &m.foliage);
@@ -550,7 +792,16 @@ pub(super) fn plant(k: &mut Kit, f: &Frame, x: f64, z: f64, base: f64, pot_r: f6
         let r = (pot_r * rng.range(1.3, 2.2)).min(0.5) * (1.1 - 0.5 * t);
         let hc = base + pot_h + span * t;
         let (ox, oz) = (rng.range(-0.3, 0.3) * pot_r, rng.range(-0.3, 0.3) * pot_r);
-        k.ell(f, x + ox, z + oz, hc, r, (0.5 * span / blobs as f64 + 0.05).max(r * 0.7), r, leaf);
+        k.ell(
+            f,
+            x + ox,
+            z + oz,
+            hc,
+            r,
+            (0.5 * span / blobs as f64 + 0.05).max(r * 0.7),
+            r,
+            leaf,
+        );
     }
 }
 
@@ -564,10 +815,39 @@ pub(super) fn rug(k: &mut Kit, f: &Frame, w: f64, d: f64, field: u16, border: u1
 /// A framed picture `w × h` centred at height `c`, its frame 2.5 cm deep (on the wall):
 /// a photo (`art`) or, with `blocks`, an abstract painting of coloured fields over `art`.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn picture(k: &mut Kit, f: &Frame, w: f64, h: f64, c: f64, frame: u16, art: u16, mount: Option<u16>, blocks: &[u16], rng: &mut Rng) {
-    k.bx(f, 0.0, 0.0125, w + 0.05, 0.025, c - 0.5 * h - 0.025, c + 0.5 * h + 0.025, frame);
+pub(super) fn picture(
+    k: &mut Kit,
+    f: &Frame,
+    w: f64,
+    h: f64,
+    c: f64,
+    frame: u16,
+    art: u16,
+    mount: Option<u16>,
+    blocks: &[u16],
+    rng: &mut Rng,
+) {
+    k.bx(
+        f,
+        0.0,
+        0.0125,
+        w + 0.05,
+        0.025,
+        c - 0.5 * h - 0.025,
+        c + 0.5 * h + 0.025,
+        frame,
+    );
     let (aw, ah) = if let Some(mm) = mount {
-        k.bx(f, 0.0, 0.026, w - 0.01, 0.002, c - 0.5 * h + 0.005, c + 0.5 * h - 0.005, mm);
+        k.bx(
+            f,
+            0.0,
+            0.026,
+            w - 0.01,
+            0.002,
+            c - 0.5 * h + 0.005,
+            c + 0.5 * h - 0.005,
+            mm,
+        );
         (0.7 * w, 0.7 * h)
     } else {
         (w - 0.01, h - 0.01)
@@ -581,7 +861,16 @@ pub(super) fn picture(k: &mut Kit, f: &Frame, w: f64, h: f64, c: f64, frame: u16
         let (fw, fh) = (aw * rng.range(0.2, 0.7), ah * rng.range(0.15, 0.6));
         let (x, hc) = (rng.range(-0.5, 0.5) * (aw - fw), c + rng.range(-0.5, 0.5) * (ah - fh));
         let z = 0.029 + 0.001 * i as f64;
-        k.bx(f, x, z, fw, 0.001, hc - 0.5 * fh, hc + 0.5 * fh, blocks[rng.below(blocks.len())]);
+        k.bx(
+            f,
+            x,
+            z,
+            fw,
+            0.001,
+            hc - 0.5 * fh,
+            hc + 0.5 * fh,
+            blocks[rng.below(blocks.len())],
+        );
     }
 }
 
@@ -596,7 +885,7 @@ pub(super) fn radiator(k: &mut Kit, f: &Frame, w: f64, h: f64, m: u16) {
 }
 
 /// A ceiling light under a ceiling `ceiling` high: a square panel `2r` wide on a stem, its
-/// bottom at least 2.2 m up, or a pendant shade whose bottom is at `drop` above the floor.
+/// bottom at least 2.26 m up, or a pendant shade whose bottom is at `drop` above the floor.
 /// The main light is just under the panel (so its flat underside is evenly bright and it
 /// shades the ceiling as a real fitting's opaque top does) or the shade; a panel has a weaker
 /// light between it and the ceiling for the glow a real fitting spreads round it.
@@ -605,13 +894,15 @@ pub(super) fn ceiling_light(k: &mut Kit, f: &Frame, ceiling: f64, drop: Option<f
     let warm = |p: f64| [p, p * 0.88, p * 0.7];
     match drop {
         None => {
-            let t = 0.04;
-            let stem = (ceiling - 2.21 - t).clamp(0.03, 0.12);
+            let t = 0.03;
+            let stem = (ceiling - super::paths::OVERHEAD - 0.01 - t).clamp(0.005, 0.12);
             let bottom = ceiling - stem - t;
             k.cyl(f, 0.0, 0.0, 0.015, bottom + t, ceiling, m.metal);
             k.bx(f, 0.0, 0.0, 2.0 * r, 2.0 * r, bottom, bottom + t, m.diffuser);
-            k.lamp(f, 0.0, 0.0, bottom - 0.03, warm(power), 0.03);
-            k.lamp(f, 0.0, 0.0, 0.5 * (ceiling + bottom + t), warm(0.15 * power), 0.01);
+            // 12 mm under the panel: the panel's shadow on the ceiling reaches some 15 panel
+            // widths out, so the ceiling shows only the upper light's soft glow.
+            k.lamp(f, 0.0, 0.0, bottom - 0.012, warm(power), 0.02);
+            k.lamp(f, 0.0, 0.0, 0.5 * (ceiling + bottom + t), warm(0.2 * power), 0.01);
         }
         Some(bottom) => {
             let sh = 0.22;
@@ -702,7 +993,17 @@ pub(super) fn coat_rack(k: &mut Kit, f: &Frame, w: f64, board: u16, coats: &[u16
 /// steps `rise` high and `run` deep, `width` out from the wall, with balusters and a stepped
 /// rail 0.9 m above the treads on the open side.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn stair(k: &mut Kit, f: &Frame, width: f64, steps: usize, rise: f64, run: f64, flip: bool, tread: u16, rail: u16) {
+pub(super) fn stair(
+    k: &mut Kit,
+    f: &Frame,
+    width: f64,
+    steps: usize,
+    rise: f64,
+    run: f64,
+    flip: bool,
+    tread: u16,
+    rail: u16,
+) {
     let len = steps as f64 * run;
     for i in 0..steps {
         let x = -0.5 * len + (i as f64 + 0.5) * run;

@@ -22,7 +22,11 @@ pub(super) const T_OUT: f64 = 0.2;
 #[derive(Debug, Clone, PartialEq)]
 pub(super) enum FloorStyle {
     /// Wooden planks `width` wide, 1.0–2.4 m long, along X or Z, each one of `shades`.
-    Planks { shades: Vec<u16>, width: f64, along_x: bool },
+    Planks {
+        shades: Vec<u16>,
+        width: f64,
+        along_x: bool,
+    },
     /// Square tiles of side `size`, each one of `shades`.
     Tiles { shades: Vec<u16>, size: f64 },
     /// One material over the whole floor (carpet, a photo texture).
@@ -131,7 +135,13 @@ pub(super) fn slab_runs(plan: &Plan) -> Vec<SlabRun> {
                     let (mut am, mut bm) = (f64::from(a) * DM, f64::from(k) * DM);
                     if axis == Axis::X {
                         // Reflex corner: the cell beyond the end on this side is the same space.
-                        let beyond = |i: i32| if neg { plan.label(i, line - 1) } else { plan.label(i, line) };
+                        let beyond = |i: i32| {
+                            if neg {
+                                plan.label(i, line - 1)
+                            } else {
+                                plan.label(i, line)
+                            }
+                        };
                         if beyond(k) == l {
                             bm += t;
                         }
@@ -139,7 +149,14 @@ pub(super) fn slab_runs(plan: &Plan) -> Vec<SlabRun> {
                             am -= t;
                         }
                     }
-                    out.push(SlabRun { axis, line, a: am, b: bm, neg, label: l });
+                    out.push(SlabRun {
+                        axis,
+                        line,
+                        a: am,
+                        b: bm,
+                        neg,
+                        label: l,
+                    });
                 }
             }
         }
@@ -222,7 +239,12 @@ pub(super) fn floors_and_ceilings(b: &mut Builder<'_>, plan: &Plan, styles: &[Ro
             let m = r.metres();
             let (lo, hi) = (DVec2::new(m[0], m[1]), DVec2::new(m[2], m[3]));
             floor(b, lo, hi, &style.floor, floor_obj, rng);
-            b.add_box(DVec3::new(lo.x, y(roof), lo.y), DVec3::new(hi.x, y(room.ceiling), hi.y), style.ceiling, ceil_obj);
+            b.add_box(
+                DVec3::new(lo.x, y(roof), lo.y),
+                DVec3::new(hi.x, y(room.ceiling), hi.y),
+                style.ceiling,
+                ceil_obj,
+            );
         }
     }
 }
@@ -236,7 +258,11 @@ fn floor(b: &mut Builder<'_>, lo: DVec2, hi: DVec2, style: &FloorStyle, obj: u32
         FloorStyle::Whole(m) => put(b, lo, hi, *m),
         FloorStyle::Planks { shades, width, along_x } => {
             // Rows across the short way, planks along the long way with staggered joints.
-            let (u0, u1, v0, v1) = if *along_x { (lo.x, hi.x, lo.y, hi.y) } else { (lo.y, hi.y, lo.x, hi.x) };
+            let (u0, u1, v0, v1) = if *along_x {
+                (lo.x, hi.x, lo.y, hi.y)
+            } else {
+                (lo.y, hi.y, lo.x, hi.x)
+            };
             // Rows follow a grid from the plan origin so neighbouring rooms' rows line up.
             let rows = ((v0 / width).floor() as i64)..((v1 / width).ceil() as i64);
             for row in rows {
@@ -247,11 +273,19 @@ fn floor(b: &mut Builder<'_>, lo: DVec2, hi: DVec2, style: &FloorStyle, obj: u32
                 let mut u = u0;
                 let mut first = true;
                 while u < u1 - 1e-6 {
-                    let len = if first { rng.range(0.2, 2.0) } else { rng.range(1.0, 2.4) };
+                    let len = if first {
+                        rng.range(0.2, 2.0)
+                    } else {
+                        rng.range(1.0, 2.4)
+                    };
                     first = false;
                     let un = (u + len).min(u1);
                     let m = shades[rng.below(shades.len())];
-                    let (p, q) = if *along_x { (DVec2::new(u, v), DVec2::new(un, vn)) } else { (DVec2::new(v, u), DVec2::new(vn, un)) };
+                    let (p, q) = if *along_x {
+                        (DVec2::new(u, v), DVec2::new(un, vn))
+                    } else {
+                        (DVec2::new(v, u), DVec2::new(vn, un))
+                    };
                     put(b, p, q, m);
                     u = un;
                 }
@@ -284,7 +318,14 @@ pub(super) fn window_frames(b: &mut Builder<'_>, plan: &Plan, frame: u16, sill: 
         // The frame sits in the outer leaf, 8–15 cm outside the wall line.
         let (f0, f1) = (0.08, 0.15);
         let fw = 0.06;
-        let run = SlabRun { axis: o.axis, line: o.line, a: o.a, b: o.b, neg: o.neg == out_side, label: OUTSIDE };
+        let run = SlabRun {
+            axis: o.axis,
+            line: o.line,
+            a: o.a,
+            b: o.b,
+            neg: o.neg == out_side,
+            label: OUTSIDE,
+        };
         let part = |b: &mut Builder<'_>, s0: f64, s1: f64, h0: f64, h1: f64| {
             let (lo, hi) = piece(&run, s0, s1, f0, f1);
             slab(b, lo, hi, h0, h1, frame, obj);
@@ -305,7 +346,14 @@ pub(super) fn window_frames(b: &mut Builder<'_>, plan: &Plan, frame: u16, sill: 
             part(b, o.a + fw, o.b - fw, h - 0.5 * fw, h + 0.5 * fw);
         }
         if o.kind == OpeningKind::Window {
-            let inside = SlabRun { axis: o.axis, line: o.line, a: o.a, b: o.b, neg: o.neg == room_label, label: room_label };
+            let inside = SlabRun {
+                axis: o.axis,
+                line: o.line,
+                a: o.a,
+                b: o.b,
+                neg: o.neg == room_label,
+                label: room_label,
+            };
             let (lo, hi) = piece(&inside, o.a - 0.05, o.b + 0.05, -0.05, T_ROOM + 0.04);
             slab(b, lo, hi, o.bottom - 0.025, o.bottom, sill, obj);
         }
@@ -346,7 +394,11 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
         let mut options = Vec::new();
         let first_side = rng.chance(0.5);
         let first_hinge = rng.chance(0.5);
-        for angle in [rng.range(150.0f64, 175.0), rng.range(85.0, 95.0), rng.range(100.0, 130.0)] {
+        for angle in [
+            rng.range(150.0f64, 175.0),
+            rng.range(85.0, 95.0),
+            rng.range(100.0, 130.0),
+        ] {
             for side in [first_side, !first_side] {
                 for hinge in [first_hinge, !first_hinge] {
                     options.push((angle.to_radians(), side, hinge));
@@ -355,7 +407,14 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
         }
         for (angle, neg_side, hinge_at_a) in options {
             let label = if neg_side { o.neg } else { o.pos };
-            let run = SlabRun { axis: o.axis, line: o.line, a: o.a, b: o.b, neg: neg_side, label };
+            let run = SlabRun {
+                axis: o.axis,
+                line: o.line,
+                a: o.a,
+                b: o.b,
+                neg: neg_side,
+                label,
+            };
             let n = run.normal();
             let along = run.along();
             let (hinge_s, d0) = if hinge_at_a { (o.a, along) } else { (o.b, -along) };
@@ -366,23 +425,47 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
             let yaw = d.x.atan2(d.y);
             let obb = Obb::new(c, DVec2::new(0.02, 0.5 * len), yaw);
             let with_handles = Obb::new(c, DVec2::new(0.075, 0.5 * len), yaw);
-            if ctx.segments.iter().any(|&(p, q)| seg_obb(p, q, &with_handles) < WALK_MARGIN) {
+            if ctx
+                .segments
+                .iter()
+                .any(|&(p, q)| seg_obb(p, q, &with_handles) < WALK_MARGIN)
+            {
                 continue;
             }
-            if !obb.samples().iter().all(|&p| super::furnish::inside(plan, label, p, T_ROOM)) {
+            if !obb
+                .samples()
+                .iter()
+                .all(|&p| super::furnish::inside(plan, label, p, T_ROOM))
+            {
                 continue;
             }
             let leaf_obj = b.object();
             let h = o.top - 0.01;
-            b.add_shape_box(DVec3::new(c.x, y(0.5 * h + 0.005), c.y), DVec3::new(0.02, 0.5 * h - 0.005, 0.5 * len), yaw, ctx.door, leaf_obj);
+            b.add_shape_box(
+                DVec3::new(c.x, y(0.5 * h + 0.005), c.y),
+                DVec3::new(0.02, 0.5 * h - 0.005, 0.5 * len),
+                yaw,
+                ctx.door,
+                leaf_obj,
+            );
             // Handles 1.0 m high, 6 cm from the free edge, on both faces.
             let tip = hinge + d * (len - 0.07);
             let side = DVec2::new(d.y, -d.x);
             for s in [-1.0, 1.0] {
                 let p = tip + side * (s * 0.045);
-                b.add_shape_box(DVec3::new(p.x, y(1.0), p.y), DVec3::new(0.012, 0.012, 0.06), yaw, ctx.handle, leaf_obj);
+                b.add_shape_box(
+                    DVec3::new(p.x, y(1.0), p.y),
+                    DVec3::new(0.012, 0.012, 0.06),
+                    yaw,
+                    ctx.handle,
+                    leaf_obj,
+                );
             }
-            leaves.push(Leaf { obb: with_handles, object: leaf_obj, room: room_of(label).unwrap_or(0) });
+            leaves.push(Leaf {
+                obb: with_handles,
+                object: leaf_obj,
+                room: room_of(label).unwrap_or(0),
+            });
             break;
         }
     }
@@ -394,7 +477,14 @@ fn architrave(b: &mut Builder<'_>, o: &Opening, label: u16, m: u16, obj: u32) {
     if room_of(label).is_none() {
         return;
     }
-    let run = SlabRun { axis: o.axis, line: o.line, a: o.a, b: o.b, neg: label == o.neg, label };
+    let run = SlabRun {
+        axis: o.axis,
+        line: o.line,
+        a: o.a,
+        b: o.b,
+        neg: label == o.neg,
+        label,
+    };
     let (w, p) = (0.07, 0.015);
     for (s0, s1) in [(o.a - w, o.a), (o.b, o.b + w)] {
         let (lo, hi) = piece(&run, s0, s1, T_ROOM, T_ROOM + p);
@@ -411,9 +501,26 @@ pub(super) fn closed_doors(b: &mut Builder<'_>, plan: &Plan, door: u16, trim: u1
         let (a, bb) = (cd.centre - 0.5 * cd.width, cd.centre + 0.5 * cd.width);
         let on_neg = plan.sides(cd.axis, cd.line, (cd.centre / DM).floor() as i32).0 == cd.label;
         let (neg, pos) = if on_neg { (cd.label, VOID) } else { (VOID, cd.label) };
-        let o = Opening { axis: cd.axis, line: cd.line, a, b: bb, bottom: 0.0, top: 2.05, kind: OpeningKind::Door, neg, pos };
+        let o = Opening {
+            axis: cd.axis,
+            line: cd.line,
+            a,
+            b: bb,
+            bottom: 0.0,
+            top: 2.05,
+            kind: OpeningKind::Door,
+            neg,
+            pos,
+        };
         architrave(b, &o, cd.label, trim, obj);
-        let run = SlabRun { axis: o.axis, line: o.line, a, b: bb, neg: o.neg == cd.label, label: cd.label };
+        let run = SlabRun {
+            axis: o.axis,
+            line: o.line,
+            a,
+            b: bb,
+            neg: o.neg == cd.label,
+            label: cd.label,
+        };
         let (lo, hi) = piece(&run, a, bb, T_ROOM, T_ROOM + 0.02);
         slab(b, lo, hi, 0.0, 2.05, door, obj);
         let (lo, hi) = piece(&run, bb - 0.12, bb - 0.06, T_ROOM + 0.02, T_ROOM + 0.05);

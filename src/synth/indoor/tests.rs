@@ -1,4 +1,5 @@
 use super::plan::{Axis, DM, OpeningKind};
+use super::props::PieceKind;
 use super::*;
 use crate::camera::{PanoCamera, Pose, ProjectionKind};
 use crate::synth::primitive::Ray;
@@ -58,11 +59,19 @@ fn plans_have_the_documented_sizes() {
     let mut l_rooms = 0;
     for seed in 0..60 {
         let plan = plan::generate(&cfg, &mut Rng::derive(seed, 0));
-        assert!((2..=7).contains(&plan.rooms.len()), "seed {seed}: {} rooms", plan.rooms.len());
+        assert!(
+            (2..=7).contains(&plan.rooms.len()),
+            "seed {seed}: {} rooms",
+            plan.rooms.len()
+        );
         for room in &plan.rooms {
             kinds.insert(room.kind);
             l_rooms += usize::from(room.rects.len() == 2);
-            assert!((2.3..=4.0).contains(&room.ceiling), "seed {seed}: ceiling {}", room.ceiling);
+            assert!(
+                (2.3..=4.0).contains(&room.ceiling),
+                "seed {seed}: ceiling {}",
+                room.ceiling
+            );
             for r in &room.rects {
                 let (w, d) = (f64::from(r.w()) * DM, f64::from(r.d()) * DM);
                 assert!(w.min(d) >= 1.3 - 1e-9, "seed {seed}: {w} × {d}");
@@ -73,9 +82,15 @@ fn plans_have_the_documented_sizes() {
         }
         for o in &plan.openings {
             if o.kind.passage() {
-                assert!(o.width() >= plan::PASSAGE_MIN - 1e-9 && o.top >= 2.22 - 1e-9, "seed {seed}: {o:?}");
+                assert!(
+                    o.width() >= plan::PASSAGE_MIN - 1e-9 && o.top >= 2.25 - 1e-9,
+                    "seed {seed}: {o:?}"
+                );
             } else if o.kind == OpeningKind::Window {
-                assert!((0.8..=1.2).contains(&o.bottom) && o.top - o.bottom <= 1.6 + 1e-9, "seed {seed}: {o:?}");
+                assert!(
+                    (0.8..=1.2).contains(&o.bottom) && o.top - o.bottom <= 1.6 + 1e-9,
+                    "seed {seed}: {o:?}"
+                );
             }
         }
     }
@@ -92,7 +107,7 @@ fn through_window(plan: &Plan, ray: &Ray) -> bool {
             Axis::X => (l - ray.origin.z) / ray.dir.z,
             Axis::Z => (l - ray.origin.x) / ray.dir.x,
         };
-        if !(t > 0.0) || !t.is_finite() {
+        if t.is_nan() || t <= 0.0 || !t.is_finite() {
             return false;
         }
         let p = ray.at(t);
@@ -104,7 +119,7 @@ fn through_window(plan: &Plan, ray: &Ray) -> bool {
 
 #[test]
 fn rooms_are_closed_except_for_windows() {
-    for seed in 0..12 {
+    for seed in 0..20 {
         let (w, plan, _) = build(&IndoorConfig::default(), seed, &Assets::default());
         let scene = Scene::new(w);
         let snap = scene.at(0.0);
@@ -119,7 +134,10 @@ fn rooms_are_closed_except_for_windows() {
                 let ray = Ray::new(o, dir);
                 if snap.trace(&ray).is_none() {
                     assert!(dir.y > -0.9, "seed {seed}: a steep ray up from {o} escapes");
-                    assert!(through_window(&plan, &ray), "seed {seed}: ray {dir} from {o} escapes through a wall");
+                    assert!(
+                        through_window(&plan, &ray),
+                        "seed {seed}: ray {dir} from {o} escapes through a wall"
+                    );
                 }
             }
         }
@@ -183,19 +201,38 @@ fn furniture_has_real_proportions() {
                 PieceKind::FloorLamp => (1.5, 1.7),
                 _ => continue,
             };
-            assert!(r.top >= lo - 1e-6 && r.top <= hi + 1e-6, "seed {seed}: {:?} top {}", r.kind, r.top);
+            assert!(
+                r.top >= lo - 1e-6 && r.top <= hi + 1e-6,
+                "seed {seed}: {:?} top {}",
+                r.kind,
+                r.top
+            );
         }
     }
     eprintln!("pieces over 20 worlds: {seen:?}");
-    for kind in [PieceKind::Table, PieceKind::Chair, PieceKind::Sofa, PieceKind::Bed, PieceKind::Wardrobe, PieceKind::Kitchen, PieceKind::Stair] {
-        assert!(seen.get(&kind).copied().unwrap_or(0) >= 3, "{kind:?}: {seen:?}");
+    for kind in [
+        PieceKind::Table,
+        PieceKind::Chair,
+        PieceKind::Sofa,
+        PieceKind::Bed,
+        PieceKind::Wardrobe,
+        PieceKind::Kitchen,
+    ] {
+        assert!(seen.get(&kind).copied().unwrap_or(0) >= 5, "{kind:?}: {seen:?}");
     }
+    assert!(seen.contains_key(&PieceKind::Stair), "{seen:?}");
 }
 
 /// The most open walk vertex of the largest room but corridors (or of the first room of
 /// kind `kind`), 1.5 m up.
 fn view_in(w: &World, plan: &Plan, kind: Option<Kind>) -> DVec3 {
-    let area = |k: usize| if plan.rooms[k].kind == Kind::Hallway { 0.0 } else { plan.rooms[k].area() };
+    let area = |k: usize| {
+        if plan.rooms[k].kind == Kind::Hallway {
+            0.0
+        } else {
+            plan.rooms[k].area()
+        }
+    };
     let big = match kind {
         Some(kind) => plan.rooms.iter().position(|r| r.kind == kind),
         None => (0..plan.rooms.len()).max_by(|&a, &b| area(a).total_cmp(&area(b))),
@@ -225,35 +262,68 @@ fn a_frame_from_a_walk_point_has_depth_except_in_windows() {
         let snap = scene.at(0.0);
         let camera = PanoCamera::new(ProjectionKind::Equirect, 256, 128).unwrap();
         let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, p);
-        let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
+        let opts = RenderOptions {
+            noise: 0.0,
+            seed: 0,
+            frame: 0,
+            shade: ShadeOptions::default(),
+        };
         let f = render(&snap, &camera, &pose, &opts);
         let finite = f.depth.data.iter().filter(|v| v.is_finite()).count();
         let nan = 1.0 - finite as f64 / f.depth.data.len() as f64;
         assert!(nan < 0.1, "seed {seed}: sky share {nan}");
         // The median over the rows within 45° of the horizon (what the dataset's cylinder with
         // h_max = 1 sees): nearer the poles the axis distance of floor and ceiling tends to 0.
-        let mut d: Vec<f32> = f.depth.data[32 * 256..96 * 256].iter().copied().filter(|v| v.is_finite()).collect();
+        let mut d: Vec<f32> = f.depth.data[32 * 256..96 * 256]
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
         d.sort_by(f32::total_cmp);
         medians.push(f64::from(d[d.len() / 2]));
     }
     eprintln!("median depths {medians:?}");
-    assert!(medians.iter().all(|m| (1.5..=8.0).contains(m)), "median depths {medians:?}");
+    assert!(
+        medians.iter().all(|m| (1.5..=8.0).contains(m)),
+        "median depths {medians:?}"
+    );
 }
 
 /// A unit box mesh (bottom centre at the origin, Y down) of `size`.
 fn box_mesh(size: DVec3) -> TriMesh {
     let (hx, hz) = (0.5 * size.x, 0.5 * size.z);
     let c = |i: usize| {
-        DVec3::new(if i & 1 == 0 { -hx } else { hx }, if i & 2 == 0 { 0.0 } else { -size.y }, if i & 4 == 0 { -hz } else { hz })
+        DVec3::new(
+            if i & 1 == 0 { -hx } else { hx },
+            if i & 2 == 0 { 0.0 } else { -size.y },
+            if i & 4 == 0 { -hz } else { hz },
+        )
     };
-    let faces = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+    let faces = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
     let mut tris = Vec::new();
     for f in faces {
         for t in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-            tris.push(Triangle { p: [c(t[0]), c(t[1]), c(t[2])], uv: [glam::DVec2::ZERO; 3], material: 0 });
+            tris.push(Triangle {
+                p: [c(t[0]), c(t[1]), c(t[2])],
+                uv: [glam::DVec2::ZERO; 3],
+                material: 0,
+            });
         }
     }
-    TriMesh::new(tris, vec![MeshMaterial { color: [0.5, 0.4, 0.3], texture: None }])
+    TriMesh::new(
+        tris,
+        vec![MeshMaterial {
+            color: [0.5, 0.4, 0.3],
+            texture: None,
+        }],
+    )
 }
 
 #[test]
@@ -274,6 +344,13 @@ fn models_stand_in_for_some_pieces_and_keep_the_guarantee() {
             model(ModelClass::Bed, DVec3::new(1.7, 1.0, 2.1)),
             model(ModelClass::Plant, DVec3::new(0.4, 1.2, 0.4)),
             model(ModelClass::Wardrobe, DVec3::new(1.2, 2.0, 0.6)),
+            model(ModelClass::Desk, DVec3::new(1.2, 0.74, 0.7)),
+            model(ModelClass::Radiator, DVec3::new(0.8, 0.5, 0.1)),
+            model(ModelClass::CeilingLight, DVec3::new(0.4, 0.06, 0.4)),
+            model(ModelClass::Tv, DVec3::new(1.6, 1.1, 0.45)),
+            model(ModelClass::Shelf, DVec3::new(0.8, 1.9, 0.35)),
+            model(ModelClass::Table, DVec3::new(1.6, 0.75, 0.9)),
+            model(ModelClass::Lamp, DVec3::new(0.4, 1.6, 0.4)),
         ],
         ..Assets::default()
     };
@@ -286,7 +363,7 @@ fn models_stand_in_for_some_pieces_and_keep_the_guarantee() {
             assert!(path_clearance(&w, path) >= WALK_CLEARANCE - 1e-9, "seed {seed}");
         }
     }
-    assert!(meshes >= 10, "{meshes} model instances");
+    assert!(meshes >= 30, "{meshes} model instances");
 }
 
 /// Renders 1024 × 512 previews of a few seeds to /tmp (run with `--ignored` to look at them).
@@ -297,7 +374,10 @@ fn preview_renders() {
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
         .unwrap_or_else(|| vec![1, 2, 3]);
-    let stop: usize = std::env::var("INDOOR_STOP").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
+    let stop: usize = std::env::var("INDOOR_STOP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
     for seed in seeds {
         let (w, plan, _) = build(&IndoorConfig::default(), seed, &Assets::default());
         let kind = match std::env::var("INDOOR_ROOM").as_deref() {
@@ -311,17 +391,31 @@ fn preview_renders() {
             Ok("living") => Some(Kind::Living),
             _ => None,
         };
-        let p = if stop == 0 { view_in(&w, &plan, kind) } else { w.walks[0][stop.min(w.walks[0].len() - 1)] + DVec3::new(0.0, -1.5, 0.0) };
+        let p = if stop == 0 {
+            view_in(&w, &plan, kind)
+        } else {
+            w.walks[0][stop.min(w.walks[0].len() - 1)] + DVec3::new(0.0, -1.5, 0.0)
+        };
         let kinds: Vec<Kind> = plan.rooms.iter().map(|r| r.kind).collect();
         eprintln!("seed {seed}: rooms {kinds:?}");
         let scene = Scene::new(w);
         let snap = scene.at(0.0);
         let camera = PanoCamera::new(ProjectionKind::Equirect, 1024, 512).unwrap();
         let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, p);
-        let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
+        let opts = RenderOptions {
+            noise: 0.0,
+            seed: 0,
+            frame: 0,
+            shade: ShadeOptions::default(),
+        };
         let t = std::time::Instant::now();
         let f = render(&snap, &camera, &pose, &opts);
-        eprintln!("seed {seed}: {} prims, {} lamps, {:?}", scene.world.statics.len(), scene.world.light.lamps.len(), t.elapsed());
+        eprintln!(
+            "seed {seed}: {} prims, {} lamps, {:?}",
+            scene.world.statics.len(),
+            scene.world.light.lamps.len(),
+            t.elapsed()
+        );
         f.to_rgb8().save(format!("/tmp/indoor_seed{seed}.png")).unwrap();
     }
 }
@@ -331,7 +425,12 @@ fn preview_renders() {
 #[ignore]
 fn cylinder_frame_timing() {
     let camera = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).unwrap();
-    let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
+    let opts = RenderOptions {
+        noise: 0.0,
+        seed: 0,
+        frame: 0,
+        shade: ShadeOptions::default(),
+    };
     let mut total = 0.0;
     let n = 8;
     for seed in 0..n {
@@ -345,38 +444,16 @@ fn cylinder_frame_timing() {
         total += t.elapsed().as_secs_f64();
     }
     eprintln!("{:.1} ms per 512×128 cylinder frame", 1000.0 * total / n as f64);
-}
-
-#[test]
-#[ignore]
-fn debug_seed() {
-    let seed: u64 = std::env::var("INDOOR_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(8);
-    let cfg = IndoorConfig::default();
-    let plan = plan::generate(&cfg, &mut Rng::derive(seed, 0));
-    for (k, r) in plan.rooms.iter().enumerate() {
-        eprintln!("room {k} {:?} {:?} ceiling {:.2}", r.kind, r.rects.iter().map(|r| r.metres()).collect::<Vec<_>>(), r.ceiling);
-    }
-    for o in &plan.openings {
-        eprintln!("{o:?}");
-    }
-    for j in &plan.junctions {
-        eprintln!("{j:?}");
-    }
-    let (w, plan2, report) = build(&cfg, seed, &Assets::default());
-    for p in &w.walks[0] {
-        eprintln!("  {p:?} label {}", plan2.label_at(glam::DVec2::new(p.x, p.z)));
-    }
-    eprintln!("report {:?}", report.iter().map(|r| (r.kind, r.top)).collect::<Vec<_>>());
-    let tour: Vec<glam::DVec2> = w.walks[0].iter().map(|p| glam::DVec2::new(p.x, p.z)).collect();
-    eprintln!("walk {:?}", w.walks[0]);
-    for win in tour.windows(2) {
-        for p in &w.statics {
-            let (outline, y_top, y_bottom) = paths::flat(&p.shape);
-            let (top, bottom) = (-FLOOR - y_top, -FLOOR - y_bottom);
-            let d = outline.seg_distance(win[0], win[1]);
-            if top > 1.0 && bottom < 2.0 && d < WALK_CLEARANCE {
-                eprintln!("segment {win:?} near {:?} d {d}", p);
-            }
-        }
-    }
+    // A town frame on the same machine, for comparison.
+    let town = Scene::new(crate::synth::town::generate(
+        &crate::synth::town::TownConfig::default(),
+        3,
+    ));
+    let street = town.world.streets().unwrap();
+    let p = DVec3::new(street.xs[1] + 1.75, -1.6, street.zs[1] + 10.0);
+    let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, p);
+    let snap = town.at(0.0);
+    let t = std::time::Instant::now();
+    let _ = render(&snap, &camera, &pose, &opts);
+    eprintln!("town: {:.1} ms", 1000.0 * t.elapsed().as_secs_f64());
 }

@@ -246,9 +246,9 @@ impl Builder<'_> {
         for k in 0..n {
             let f = (k as f64 + 0.5) / n as f64;
             let rv = rng.range(0.3, 0.45) * span;
-            let rr = (rng.range(0.11, 0.17) * h).max(0.6) * (1.0 - 0.35 * f);
+            let rr = (rng.range(0.08, 0.14) * h).max(0.6) * (1.0 - 0.35 * f);
             let a = rng.range(0.0, TAU);
-            let d = rng.range(0.2, 0.8);
+            let d = rng.range(0.4, 1.4) * (1.0 - 0.5 * f);
             let cy = (clear + f * span).clamp(clear + rv, h - rv);
             parts.push((ell(DVec3::new(x + d * a.sin(), -(g + cy), z + d * a.cos()), DVec3::new(rr, rv, rr)), mat));
         }

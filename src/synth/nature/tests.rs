@@ -1,6 +1,6 @@
 use super::*;
 use crate::camera::{PanoCamera, Pose, ProjectionKind};
-use crate::synth::assets::{Model, ModelClass};
+use crate::synth::assets::{Model, ModelClass, SurfaceClass};
 use crate::synth::primitive::Ray;
 use crate::synth::render::{RenderOptions, render};
 use crate::synth::scene::Scene;
