@@ -273,4 +273,33 @@ mod tests {
         std::fs::write(dir.path().join(MANIFEST_FILE), "{").unwrap();
         assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Parse { .. })));
     }
+
+    /// A version-1 manifest (as the default model's dataset has) reads, its new fields taking
+    /// the values version 1 implied; a future version is refused.
+    #[test]
+    fn version_1_manifests_still_read() {
+        let v1 = r#"{"format": "cylstereo-synth", "version": 1,
+            "camera": {"model": "cylinder", "width": 512, "height": 128, "h_max": 1.0,
+                       "theta": "", "h": "", "depth": "", "pose": ""},
+            "fps": 5.0, "frames_per_drive": 3, "sequence_length": 3, "min_step_m": 0.1,
+            "noise": 0.0, "seed": 0, "crops": [],
+            "towns": [{"name": "town00", "role": "train", "seed": 1, "drives": [
+                {"name": "town00_drive00", "dir": "train/town00_drive00", "split": "train",
+                 "rig": "car", "seed": 2, "frames": 3, "samples": 1}]}],
+            "split": {"train": "train.txt", "val": "val.txt", "test": "test.txt",
+                      "counts": {"train": 1, "val": 0, "test": 0},
+                      "train_towns": ["town00"], "test_towns": []}}"#;
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join(MANIFEST_FILE), v1).unwrap();
+        let m = Manifest::read(dir.path()).unwrap();
+        assert_eq!(m.worlds, [WorldKind::Town]);
+        assert_eq!(m.shading, ShadingInfo::default());
+        assert_eq!(m.towns[0].kind, WorldKind::Town);
+        let d = &m.towns[0].drives[0];
+        assert_eq!((d.hidden_movers, d.sun, d.look), (0, None, None));
+        assert_eq!(m.clearance_m, 0.0);
+        assert!(m.split.test_by_kind.is_empty());
+        std::fs::write(dir.path().join(MANIFEST_FILE), v1.replace("\"version\": 1", "\"version\": 9")).unwrap();
+        assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Version { version: 9, .. })));
+    }
 }

@@ -303,21 +303,23 @@ mod tests {
     }
 
     #[test]
-    fn depth_is_exact_on_a_floor_plane_and_the_sky_is_nan() {
+    fn depth_is_exact_on_a_floor_plane_and_the_sky_is_nan_for_both_projections() {
         let scene = Scene::new(World { max_height: 0.0, ..world(Vec::new(), Vec::new()) });
         let cam_h = 1.6;
         let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, DVec3::new(0.0, -cam_h, 0.0));
-        let cam = PanoCamera::new(ProjectionKind::Equirect, 64, 32).unwrap();
-        let f = render(&scene.at(0.0), &cam, &pose, &opts());
-        for y in 0..32u32 {
-            let dir = cam.direction(0.0, f64::from(y));
-            let d = f.depth.data[(y * 64) as usize];
-            if dir.y > 0.0 {
-                // Axis distance of the floor point: cam_h / tan φ.
-                let truth = cam_h * dir.truncate_y().length() / dir.y;
-                assert!((f64::from(d) - truth).abs() / truth < 1e-6, "row {y}: {d} vs {truth}");
-            } else {
-                assert!(d.is_nan(), "row {y} is sky");
+        for cam in cameras() {
+            let f = render(&scene.at(0.0), &cam, &pose, &opts());
+            let (w, h) = cam.size();
+            for y in 0..h {
+                let dir = cam.direction(0.0, f64::from(y));
+                let d = f.depth.data[(y * w) as usize];
+                if dir.y > 0.0 {
+                    // Axis distance of the floor point: cam_h / tan φ.
+                    let truth = cam_h * dir.truncate_y().length() / dir.y;
+                    assert!((f64::from(d) - truth).abs() / truth < 1e-6, "{:?} row {y}: {d} vs {truth}", cam.kind());
+                } else {
+                    assert!(d.is_nan(), "{:?} row {y} is sky", cam.kind());
+                }
             }
         }
     }
@@ -340,14 +342,35 @@ mod tests {
         let prims = vec![Primitive { shape: Shape::Mesh(inst), material: 1, object: 1 }];
         let scene = Scene::new(world(prims, vec![mesh]));
         let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, DVec3::new(0.0, -1.5, 0.0));
-        let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max: 0.45 }, 256, 64).unwrap();
-        let f = render(&scene.at(0.0), &cam, &pose, &opts());
-        // Every column looks exactly along an edge shared by two triangles: no pinholes.
-        for &d in &f.depth.data {
-            assert!((f64::from(d) - r).abs() < 1e-5, "{d}");
+        let cams = [
+            PanoCamera::new(ProjectionKind::Cylinder { h_max: 0.45 }, 256, 64).unwrap(),
+            PanoCamera::new(ProjectionKind::Equirect, 256, 128).unwrap(),
+        ];
+        for cam in cams {
+            let f = render(&scene.at(0.0), &cam, &pose, &opts());
+            let (w, h) = cam.size();
+            let mut wall = 0;
+            for y in 0..h {
+                // Rays reaching the wall below its top (1.5 m up) and above the floor (1.5 m down).
+                let dir = cam.direction(0.0, f64::from(y));
+                let rise = dir.y / dir.truncate_y().length();
+                let d = f.depth.data[(y * w) as usize..((y + 1) * w) as usize].to_vec();
+                if rise.abs() * r < 1.5 - 1e-6 {
+                    // Every column looks exactly along an edge shared by two triangles: no
+                    // pinholes.
+                    assert!(d.iter().all(|&v| (f64::from(v) - r).abs() < 1e-5), "{:?} row {y}: {d:?}", cam.kind());
+                    wall += 1;
+                } else if rise > 0.0 && rise * r > 1.5 + 1e-6 {
+                    // The floor inside the room.
+                    let truth = 1.5 / rise;
+                    assert!(d.iter().all(|&v| (f64::from(v) - truth).abs() / truth < 1e-6), "{:?} row {y}", cam.kind());
+                }
+            }
+            assert!(wall > 10, "{:?}: {wall} wall rows", cam.kind());
+            // The wall is lit: nothing reads as black (the mesh surface's normal faces the camera).
+            let band = (h / 2 - 2) as usize * w as usize * 3..(h / 2 + 2) as usize * w as usize * 3;
+            assert!(f.linear[band].iter().all(|&v| v > 0.01), "{:?}", cam.kind());
         }
-        // The wall is lit: nothing reads as black (the mesh surface's normal faces the camera).
-        assert!(f.linear.iter().all(|&v| v > 0.01));
     }
 
     #[test]
