@@ -178,14 +178,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 if room_of(label).is_none() {
                     continue;
                 }
-                let run = SlabRun {
-                    axis: o.axis,
-                    line: o.line,
-                    a: o.a,
-                    b: o.b,
-                    neg: label == o.neg,
-                    label,
-                };
+                let run = o.run(label);
                 let (depth, lo, hi, grow) = match o.kind {
                     OpeningKind::Window => (0.6, o.bottom - 0.03, o.top, 0.05),
                     OpeningKind::GlassDoor => (0.9, 0.006, OVERHEAD, 0.1),
@@ -1638,14 +1631,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             .collect();
         let hang = self.rng.chance(curtains);
         for o in windows {
-            let run = SlabRun {
-                axis: o.axis,
-                line: o.line,
-                a: o.a,
-                b: o.b,
-                neg: o.neg == label,
-                label,
-            };
+            let run = o.run(label);
             let face = Face { run };
             let f = face.frame(o.centre(), 0.005);
             if radiators && o.kind == OpeningKind::Window && o.bottom > 0.75 {

@@ -195,6 +195,16 @@ impl Opening {
         0.5 * (self.a + self.b)
     }
 
+    /// The wall run along the opening on the side facing the space `label`.
+    pub fn run(&self, label: u16) -> super::shell::SlabRun {
+        self.run_on(label, self.neg == label)
+    }
+
+    /// The run along the opening facing `label` on the negative side when `neg`.
+    pub fn run_on(&self, label: u16, neg: bool) -> super::shell::SlabRun {
+        super::shell::SlabRun { axis: self.axis, line: self.line, a: self.a, b: self.b, neg, label }
+    }
+
     pub fn width(&self) -> f64 {
         self.b - self.a
     }

@@ -318,14 +318,7 @@ pub(super) fn window_frames(b: &mut Builder<'_>, plan: &Plan, frame: u16, sill: 
         // The frame sits in the outer leaf, 8–15 cm outside the wall line.
         let (f0, f1) = (0.08, 0.15);
         let fw = 0.06;
-        let run = SlabRun {
-            axis: o.axis,
-            line: o.line,
-            a: o.a,
-            b: o.b,
-            neg: o.neg == out_side,
-            label: OUTSIDE,
-        };
+        let run = o.run_on(OUTSIDE, o.neg == out_side);
         let part = |b: &mut Builder<'_>, s0: f64, s1: f64, h0: f64, h1: f64| {
             let (lo, hi) = piece(&run, s0, s1, f0, f1);
             slab(b, lo, hi, h0, h1, frame, obj);
@@ -346,14 +339,7 @@ pub(super) fn window_frames(b: &mut Builder<'_>, plan: &Plan, frame: u16, sill: 
             part(b, o.a + fw, o.b - fw, h - 0.5 * fw, h + 0.5 * fw);
         }
         if o.kind == OpeningKind::Window {
-            let inside = SlabRun {
-                axis: o.axis,
-                line: o.line,
-                a: o.a,
-                b: o.b,
-                neg: o.neg == room_label,
-                label: room_label,
-            };
+            let inside = o.run(room_label);
             let (lo, hi) = piece(&inside, o.a - 0.05, o.b + 0.05, -0.05, T_ROOM + 0.04);
             slab(b, lo, hi, o.bottom - 0.025, o.bottom, sill, obj);
         }
@@ -407,14 +393,7 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
         }
         for (angle, neg_side, hinge_at_a) in options {
             let label = if neg_side { o.neg } else { o.pos };
-            let run = SlabRun {
-                axis: o.axis,
-                line: o.line,
-                a: o.a,
-                b: o.b,
-                neg: neg_side,
-                label,
-            };
+            let run = o.run_on(label, neg_side);
             let n = run.normal();
             let along = run.along();
             let (hinge_s, d0) = if hinge_at_a { (o.a, along) } else { (o.b, -along) };
@@ -477,14 +456,7 @@ fn architrave(b: &mut Builder<'_>, o: &Opening, label: u16, m: u16, obj: u32) {
     if room_of(label).is_none() {
         return;
     }
-    let run = SlabRun {
-        axis: o.axis,
-        line: o.line,
-        a: o.a,
-        b: o.b,
-        neg: label == o.neg,
-        label,
-    };
+    let run = o.run(label);
     let (w, p) = (0.07, 0.015);
     for (s0, s1) in [(o.a - w, o.a), (o.b, o.b + w)] {
         let (lo, hi) = piece(&run, s0, s1, T_ROOM, T_ROOM + p);
