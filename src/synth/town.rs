@@ -14,7 +14,7 @@
 //!
 //! 5. **Additions** ([`TownConfig::v2`], all off by default): squares, pedestrian lanes, arcades,
 //!    shop fronts, parked bicycles and photo textures, made after everything else from their own
-//!    random streams (see [`extras`]), so `TownConfig::default()` towns are exactly those of the
+//!    random streams (see `extras`), so `TownConfig::default()` towns are exactly those of the
 //!    first datasets.
 //!
 //! The palette (wall colours, brick share, glass, paving, grass, paint, sky and sun) is drawn per

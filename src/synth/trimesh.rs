@@ -1,8 +1,8 @@
 //! Triangle meshes for the tracer (furniture models, terrain-free props): a bounding-volume
-//! hierarchy in the mesh's own frame, placed in worlds by [`MeshInstance`]s.
+//! hierarchy in the mesh's own frame, placed in worlds by [`MeshInstance`](super::primitive::MeshInstance)s.
 //!
 //! The BVH splits triangles at the median of their centroids along the longest axis of the
-//! centroid bounds until at most [`LEAF`] remain; nodes are stored depth first, so a node's left
+//! centroid bounds until at most `LEAF` (4) remain; nodes are stored depth first, so a node's left
 //! child is the next node. Intersection is Möller–Trumbore, exact to rounding, and a ray starting
 //! inside a closed mesh hits its inside (meshes are not solids).
 
