@@ -28,6 +28,14 @@ pub struct PhotoTexture {
     pub repeat: f64,
 }
 
+impl PhotoTexture {
+    /// A material of this photo repeating at its real size, times `tint`, with large-scale
+    /// noise of contrast `noise` (salt `salt`) so the repeats show less.
+    pub fn material(&self, tint: [f64; 3], noise: f64, salt: u64) -> super::material::Material {
+        super::material::Material::Photo { texture: self.texture, repeat: (self.repeat, self.repeat), tint, noise, salt }
+    }
+}
+
 /// What a 3D model is, for placing it (the furniture catalogue's classes).
 pub use super::furniture::FurnitureClass as ModelClass;
 

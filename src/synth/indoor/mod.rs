@@ -623,13 +623,7 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
         let along_x = room.rects[0].w() >= room.rects[0].d();
         let floor = if !floor_photos.is_empty() && rng.chance(0.6) {
             let p = floor_photos[rng.below(floor_photos.len())];
-            let m = Material::Photo {
-                texture: p.texture,
-                repeat: (p.repeat, p.repeat),
-                tint: [1.0; 3],
-                noise: 0.1,
-                salt: rng.next_u64(),
-            };
+            let m = p.material([1.0; 3], 0.1, rng.next_u64());
             FloorStyle::Whole(b.material(m))
         } else {
             match room.kind {
@@ -677,13 +671,7 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
                     let i = own[rng.below(own.len())];
                     let m = if !wall_photos.is_empty() && rng.chance(0.4) {
                         let p = wall_photos[rng.below(wall_photos.len())];
-                        b.material(Material::Photo {
-                            texture: p.texture,
-                            repeat: (p.repeat, p.repeat),
-                            tint: [1.0; 3],
-                            noise: 0.0,
-                            salt: 0,
-                        })
+                        b.material(p.material([1.0; 3], 0.0, 0))
                     } else {
                         let base = *rng.pick(&ACCENTS);
                         let c = jitter(rng, base, 0.08);

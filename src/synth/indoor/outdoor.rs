@@ -15,13 +15,7 @@ fn photo_or(b: &mut Builder<'_>, rng: &mut Rng, class: SurfaceClass, fallback: M
     let photos = b.assets.photos_of(class);
     if !photos.is_empty() && rng.chance(0.7) {
         let p = photos[rng.below(photos.len())];
-        let m = Material::Photo {
-            texture: p.texture,
-            repeat: (p.repeat, p.repeat),
-            tint: [1.0; 3],
-            noise: 0.15,
-            salt: rng.next_u64(),
-        };
+        let m = p.material([1.0; 3], 0.15, rng.next_u64());
         return b.material(m);
     }
     b.material(fallback)

@@ -115,7 +115,7 @@ impl Builder<'_> {
         }
         let p = *self.rng.pick(&photos);
         let salt = self.rng.next_u64();
-        Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint, noise: 0.25, salt }
+        p.material(tint, 0.25, salt)
     }
 
     pub(super) fn make_materials(&mut self) {

@@ -161,7 +161,7 @@ impl Builder<'_> {
         let photos: Vec<_> = classes.iter().flat_map(|&c| self.assets.photos_of(c)).collect();
         let m = if !photos.is_empty() && rng.chance(self.cfg.photos) {
             let p = *rng.pick(&photos);
-            Material::Photo { texture: p.texture, repeat: (p.repeat, p.repeat), tint, noise: 0.2, salt: rng.next_u64() }
+            p.material(tint, 0.2, rng.next_u64())
         } else {
             fallback
         };
@@ -284,13 +284,7 @@ impl Builder<'_> {
         let photos = self.assets.photos_of(SurfaceClass::Paving);
         let p = *rng.pick(&photos);
         let tint = jitter(rng, [1.0; 3], 0.1);
-        let m = self.material(Material::Photo {
-            texture: p.texture,
-            repeat: (p.repeat, p.repeat),
-            tint,
-            noise: 0.2,
-            salt: rng.next_u64(),
-        });
+        let m = self.material(p.material(tint, 0.2, rng.next_u64()));
         let (s, base, id) = (self.cfg.sidewalk, self.cfg.kerb, self.object());
         let v = |x, z| DVec2::new(x, z);
         let strips = [
