@@ -1,6 +1,6 @@
 //! Cars and people, parked or moving: rigid sets of primitives placed by a motion over time.
 
-use super::primitive::{Ellipsoid, MeshInstance, Primitive, Shape, VCylinder, YawBox};
+use super::primitive::{Ellipsoid, MeshInstance, Primitive, Shape, VCylinder, YawBox, transformed_bounds};
 use super::route::Route;
 use glam::{DVec2, DVec3};
 
@@ -129,17 +129,7 @@ impl Actor {
                 Shape::Ellipsoid(e) => Shape::Ellipsoid(Ellipsoid { centre: to_world(e.centre), ..e }),
                 // A mesh turns with the actor; its world bounds are those of its turned box.
                 Shape::Mesh(m) => {
-                    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-                    for k in 0..8 {
-                        let c = DVec3::new(
-                            if k & 1 == 0 { m.lo.x } else { m.hi.x },
-                            if k & 2 == 0 { m.lo.y } else { m.hi.y },
-                            if k & 4 == 0 { m.lo.z } else { m.hi.z },
-                        );
-                        let w = to_world(c);
-                        lo = lo.min(w);
-                        hi = hi.max(w);
-                    }
+                    let (lo, hi) = transformed_bounds(m.lo, m.hi, to_world);
                     Shape::Mesh(MeshInstance {
                         origin: to_world(m.origin),
                         cos: m.cos * cos - m.sin * sin,

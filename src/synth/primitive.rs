@@ -118,19 +118,7 @@ impl MeshInstance {
         let mut inst = Self { mesh: id, origin: DVec3::ZERO, scale, cos, sin, lo: DVec3::ZERO, hi: DVec3::ZERO };
         inst.origin = at - inst.rotate(anchor * scale);
         let (lo, hi) = mesh.bounds();
-        let (mut wlo, mut whi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for k in 0..8 {
-            let c = DVec3::new(
-                if k & 1 == 0 { lo.x } else { hi.x },
-                if k & 2 == 0 { lo.y } else { hi.y },
-                if k & 4 == 0 { lo.z } else { hi.z },
-            );
-            let w = inst.origin + inst.rotate(c * scale);
-            wlo = wlo.min(w);
-            whi = whi.max(w);
-        }
-        inst.lo = wlo;
-        inst.hi = whi;
+        (inst.lo, inst.hi) = transformed_bounds(lo, hi, |c| inst.origin + inst.rotate(c * scale));
         inst
     }
 
@@ -157,6 +145,23 @@ impl MeshInstance {
     pub fn world_normal(&self, n: DVec3) -> DVec3 {
         self.rotate(n / self.scale).normalize()
     }
+}
+
+/// The axis-aligned bounds of the box `[lo, hi]` mapped by `to_world` (exact for affine maps:
+/// the bounds of its eight mapped corners).
+pub fn transformed_bounds(lo: DVec3, hi: DVec3, to_world: impl Fn(DVec3) -> DVec3) -> (DVec3, DVec3) {
+    let (mut wlo, mut whi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for k in 0..8 {
+        let c = DVec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        let w = to_world(c);
+        wlo = wlo.min(w);
+        whi = whi.max(w);
+    }
+    (wlo, whi)
 }
 
 /// One analytic shape or mesh instance.

@@ -117,21 +117,16 @@ pub fn render(snap: &Snapshot<'_>, camera: &PanoCamera, pose: &Pose, opts: &Rend
     Frame { width: w, height: h, rgb, linear, depth: DepthMap { width: w, height: h, data: depth }, moving }
 }
 
-/// Albedo and normal of the ground at `p`, footprint `fw` metres.
-fn ground_surface(snap: &Snapshot<'_>, p: DVec3, fw: f64) -> (Rgb, DVec3) {
+/// Albedo of the ground at `p` (unit normal `normal`), footprint `fw` metres.
+fn ground_albedo_at(snap: &Snapshot<'_>, p: DVec3, normal: DVec3, fw: f64) -> Rgb {
     let world = &snap.scene.world;
-    match &world.ground {
-        Ground::Streets { grid, road } => (ground_albedo(grid, road, &world.extent, p.x, p.z, fw), DVec3::NEG_Y),
-        Ground::Plane { material } => {
-            let s = Surface { normal: DVec3::NEG_Y, u: p.x, v: p.z, width: 0.0, top: true, mesh: None };
-            (world.materials[usize::from(*material)].albedo(&s, p, fw, &world.textures), DVec3::NEG_Y)
-        }
-        Ground::Terrain(t) => {
-            let normal = t.normal(p.x, p.z);
-            let s = Surface { normal, u: p.x, v: p.z, width: 0.0, top: true, mesh: None };
-            (world.materials[usize::from(t.material)].albedo(&s, p, fw, &world.textures), normal)
-        }
-    }
+    let material = match &world.ground {
+        Ground::Streets { grid, road } => return ground_albedo(grid, road, &world.extent, p.x, p.z, fw),
+        Ground::Plane { material } => *material,
+        Ground::Terrain(t) => t.material,
+    };
+    let s = Surface { normal, u: p.x, v: p.z, width: 0.0, top: true, mesh: None };
+    world.materials[usize::from(material)].albedo(&s, p, fw, &world.textures)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -157,13 +152,9 @@ fn shade_pixel(
             let dist = hit.t * dir.length();
             let (albedo, normal, moving) = match hit.target {
                 Target::Ground => {
-                    let n = match &world.ground {
-                        Ground::Terrain(t) => t.normal(p.x, p.z),
-                        _ => DVec3::NEG_Y,
-                    };
+                    let n = world.ground.normal(p.x, p.z);
                     let fw = (dist * pixel_angle / n.dot(unit).abs().max(MIN_COS)).max(near_fw);
-                    let (albedo, normal) = ground_surface(snap, p, fw);
-                    (albedo, normal, false)
+                    (ground_albedo_at(snap, p, n, fw), n, false)
                 }
                 Target::Primitive { prim, face, moving } => {
                     let s = prim.shape.surface(p, face, &world.meshes, unit);

@@ -130,6 +130,12 @@ impl<'a> Snapshot<'a> {
 
     /// The nearest static or moving primitive hit with `t ∈ (t_min, t_max)`.
     fn nearest_primitive(&'a self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit<'a>> {
+        self.primitive_hit(ray, t_min, t_max, false)
+    }
+
+    /// A primitive hit with `t ∈ (t_min, t_max)`: the nearest, or with `first` the first one
+    /// found (enough for a shadow ray).
+    fn primitive_hit(&'a self, ray: &Ray, t_min: f64, t_max: f64, first: bool) -> Option<Hit<'a>> {
         let world = &self.scene.world;
         // Above the tallest object nothing but sky: leave the walk once the ray climbs past it.
         let t_end = t_max.min(self.exit(ray).max(t_min));
@@ -153,6 +159,9 @@ impl<'a> Snapshot<'a> {
                     if let Some((t, face)) = prim.shape.intersect(ray, t_min, best_t, &world.meshes) {
                         best_t = t;
                         best = Some(Hit { t, target: Target::Primitive { prim, face, moving } });
+                        if first {
+                            return true;
+                        }
                     }
                 }
             }
@@ -185,30 +194,7 @@ impl<'a> Snapshot<'a> {
             return true;
         }
         let t_end = t_max.min(self.exit(ray).max(t_min));
-        let mut hit = false;
-        let mut t_enter = t_min;
-        self.scene.layout.walk(ray, t_min, t_end, |cell, t_exit| {
-            let (ya, yb) = (ray.origin.y + ray.dir.y * t_enter, ray.origin.y + ray.dir.y * t_exit.min(t_end));
-            let (y_lo, y_hi) = (ya.min(yb), ya.max(yb));
-            for (list, prims, ys) in [
-                (self.scene.statics.cell(cell), &world.statics, &self.scene.static_y),
-                (self.mover_lists.cell(cell), &self.movers, &self.mover_y),
-            ] {
-                for &i in list {
-                    let (top, bottom) = ys[i as usize];
-                    if top > y_hi || bottom < y_lo {
-                        continue;
-                    }
-                    if prims[i as usize].shape.intersect(ray, t_min, t_end, &world.meshes).is_some() {
-                        hit = true;
-                        return true;
-                    }
-                }
-            }
-            t_enter = t_exit;
-            false
-        });
-        if hit {
+        if self.primitive_hit(ray, t_min, t_end, true).is_some() {
             return true;
         }
         match &world.ground {

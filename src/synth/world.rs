@@ -89,6 +89,14 @@ impl Ground {
             _ => 0.0,
         }
     }
+
+    /// Upward unit normal of the ground at `(x, z)` (world frame: `y < 0`).
+    pub fn normal(&self, x: f64, z: f64) -> DVec3 {
+        match self {
+            Ground::Terrain(t) => t.normal(x, z),
+            _ => DVec3::NEG_Y,
+        }
+    }
 }
 
 /// A path the camera may walk: a polyline of floor points (world frame, `y` = the floor's `Y`
