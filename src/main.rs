@@ -1,14 +1,50 @@
 //! The `cylstereo` binary: a thin shell over [`cylstereo::cli`].
 
+/// Exit status of a run that hit a bug (a panic): `EX_SOFTWARE` from BSD's sysexits, "internal
+/// software error", distinct from the 1 of an ordinary error so scripts and tests can tell.
+const EXIT_BUG: u8 = 70;
+
 fn main() -> std::process::ExitCode {
     quiet_headless_vulkan();
-    match cylstereo::cli::run() {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
+    report_panics_as_errors();
+    match std::panic::catch_unwind(|| {
+        // Lets tests/reliability.rs check what a user sees when there is a bug.
+        if std::env::var_os("CYLSTEREO_TEST_PANIC").is_some() {
+            panic!("CYLSTEREO_TEST_PANIC is set");
+        }
+        cylstereo::cli::run()
+    }) {
+        Ok(Ok(())) => std::process::ExitCode::SUCCESS,
+        Ok(Err(e)) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }
+        // The hook has printed the one-line report.
+        Err(_) => std::process::ExitCode::from(EXIT_BUG),
     }
+}
+
+/// Replaces the panic message and backtrace with one error line that says it is a bug and where
+/// to report it; `RUST_BACKTRACE=1` still shows the backtrace for whoever debugs it. Every panic
+/// is a bug: inputs and GPU failures are meant to give typed errors (docs/reliability.md).
+fn report_panics_as_errors() {
+    std::panic::set_hook(Box::new(|info| {
+        let message = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        let place = info.location().map_or(String::new(), |l| format!(" at {}:{}", l.file(), l.line()));
+        eprintln!(
+            "error: internal error (a bug in cylstereo {}): {message}{place}; please open an issue \
+             with the command line and input that caused it (RUST_BACKTRACE=1 shows a backtrace)",
+            env!("CARGO_PKG_VERSION")
+        );
+        if std::env::var_os("RUST_BACKTRACE").is_some_and(|v| v != "0") {
+            eprintln!("{}", std::backtrace::Backtrace::force_capture());
+        }
+    }));
 }
 
 /// Mesa's implicit Vulkan device-select layer asks Wayland for the display's GPU and, on a

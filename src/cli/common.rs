@@ -27,6 +27,9 @@ pub struct InputArgs {
     /// Refuse inputs whose processing would need more memory than this (MiB).
     #[arg(long, default_value_t = 4096)]
     pub memory_budget_mib: u64,
+    /// Use a truncated or corrupt photo anyway (its missing part decodes grey), with a warning.
+    #[arg(long)]
+    pub allow_truncated: bool,
 }
 
 impl InputArgs {
@@ -45,7 +48,11 @@ impl InputArgs {
 
     /// Options for [`crate::pano::read_panorama`].
     pub fn read_options(&self) -> ReadOptions {
-        ReadOptions { projection: self.projection_kind(), budget: self.budget() }
+        ReadOptions {
+            projection: self.projection_kind(),
+            budget: self.budget(),
+            allow_truncated: self.allow_truncated,
+        }
     }
 }
 

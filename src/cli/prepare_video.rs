@@ -27,6 +27,9 @@ pub struct PrepareVideoArgs {
     /// Skip frames whose mean absolute sRGB difference from the last kept frame is below this.
     #[arg(long, default_value_t = DEFAULT_MIN_DIFF)]
     pub min_diff: f64,
+    /// Use truncated or corrupt frames anyway (their missing part decodes grey), with a warning.
+    #[arg(long)]
+    pub allow_truncated: bool,
     /// Output policy.
     #[command(flatten)]
     pub out: OutputArgs,
@@ -47,6 +50,7 @@ pub fn run(args: PrepareVideoArgs) -> Result<()> {
         fps: args.fps,
         min_diff: args.min_diff,
         force: args.out.force,
+        allow_truncated: args.allow_truncated,
     };
     let summary = with_progress("frames", |progress| prepare_video(&args.input, &args.output, &cfg, progress))?;
     println!(

@@ -12,7 +12,7 @@
 
 use super::Mesh;
 use crate::camera::from_gltf_frame;
-use crate::pano::{sample_bilinear, srgb_to_linear};
+use crate::pano::{damaged, decode_jpeg_strict, is_jpeg, open_image_strict, sample_bilinear, srgb_to_linear};
 use glam::{Mat4, Vec3};
 use image::RgbImage;
 use std::path::{Path, PathBuf};
@@ -87,19 +87,22 @@ pub fn load_mesh(path: &Path) -> Result<Mesh, LoadError> {
 fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
     let err = |reason: String| LoadError::Obj { path: path.to_path_buf(), reason };
     let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-    let (models, materials) = tobj::load_obj(path, &opts).map_err(|e| err(e.to_string()))?;
-    let materials = materials.map_err(|e| err(format!("material library: {e}")))?;
+    let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
     let dir = path.parent().unwrap_or(Path::new("."));
+    let (models, materials) =
+        tobj::load_obj_buf(&mut std::io::BufReader::new(file), &opts, |mtl| load_mtl_checked(&dir.join(mtl)))
+            .map_err(|e| err(e.to_string()))?;
+    let materials = materials.map_err(|e| err(format!("material library: {e}")))?;
     let mut images: Vec<RgbImage> = Vec::new();
     let mut image_of: Vec<Option<usize>> = Vec::with_capacity(materials.len());
     for m in &materials {
         image_of.push(match &m.diffuse_texture {
             Some(file) => {
                 let tex_path = dir.join(file);
-                let img = image::open(&tex_path).map_err(|e| LoadError::Texture {
+                let img = open_image_strict(&tex_path).map_err(|reason| LoadError::Texture {
                     path: path.to_path_buf(),
                     texture: tex_path.display().to_string(),
-                    reason: e.to_string(),
+                    reason,
                 })?;
                 images.push(img.to_rgb8());
                 Some(images.len() - 1)
@@ -129,10 +132,32 @@ fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
     Ok((parts, images))
 }
 
+/// Reads an MTL file for tobj, refusing a colour statement (`Ka`, `Kd`, `Ks`, `Ke`) with fewer
+/// than three values first: tobj 4.0.5 unwraps those and panics (found by tests/fuzz.rs).
+fn load_mtl_checked(path: &Path) -> tobj::MTLLoadResult {
+    let bytes = std::fs::read(path).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+    for line in String::from_utf8_lossy(&bytes).lines() {
+        let mut words = line.split_whitespace();
+        if matches!(words.next(), Some("Ka" | "Kd" | "Ks" | "Ke")) && words.count() < 3 {
+            return Err(tobj::LoadError::MaterialParseError);
+        }
+    }
+    tobj::load_mtl_buf(&mut bytes.as_slice())
+}
+
 /// Reads a glTF or GLB with its buffers and images, applying the default scene's transforms.
 fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
     let err = |reason: String| LoadError::Gltf { path: path.to_path_buf(), reason };
-    let (doc, buffers, gimages) = gltf::import(path).map_err(|e| err(e.to_string()))?;
+    let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| err(e.to_string()))?;
+    let json = document.into_json();
+    check_position_accessors(&json).map_err(err)?;
+    let doc = gltf::Document::from_json(json).map_err(|e| err(e.to_string()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let buffers = gltf::import_buffers(&doc, Some(base), blob).map_err(|e| err(e.to_string()))?;
+    check_buffer_views(&doc, &buffers).map_err(err)?;
+    check_gltf_jpegs(path, &doc, base, &buffers)?;
+    let gimages = gltf::import_images(&doc, Some(base), &buffers).map_err(|e| err(e.to_string()))?;
     let images = gimages
         .iter()
         .enumerate()
@@ -155,6 +180,7 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
+            check_read_accessors(&prim).map_err(|e| err(format!("mesh {} primitive {}: {e}", mesh.index(), prim.index())))?;
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let Some(pos) = reader.read_positions() else { continue };
             let positions: Vec<[f32; 3]> =
@@ -181,6 +207,111 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
         }
     }
     Ok((parts, images))
+}
+
+/// Checks that every primitive's `POSITION` accessor exists, which gltf-json 1.4.1's validator
+/// assumes (it indexes the accessor list unchecked and panics; found by tests/fuzz.rs).
+fn check_position_accessors(json: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::validation::Checked;
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let pos = prim.attributes.get(&Checked::Valid(gltf::json::mesh::Semantic::Positions));
+            if let Some(index) = pos.filter(|i| i.value() >= json.accessors.len()) {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION accessor {} does not exist ({} accessors)",
+                    index.value(),
+                    json.accessors.len()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks that every buffer view lies inside its buffer's data, which `gltf::import_images`
+/// assumes for images (it slices unchecked and panics; found by tests/fuzz.rs).
+fn check_buffer_views(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<(), String> {
+    for view in doc.views() {
+        let (start, len) = (view.offset(), view.length());
+        let data = buffers.get(view.buffer().index()).map_or(0, |b| b.0.len());
+        if start.checked_add(len).is_none_or(|end| end > data) {
+            return Err(format!(
+                "buffer view {} (bytes {start}..{start}+{len}) lies outside its {data}-byte buffer",
+                view.index()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the accessors the loader reads from `prim` (POSITION, COLOR_0, the base-colour
+/// texture's TEXCOORD set, indices): a component type and shape glTF 2.0 allows for them, at
+/// least one element, and a byte stride no shorter than one element. gltf 1.4.1's reader hits
+/// `unreachable!` on other component types and an assertion on short strides (found by
+/// tests/fuzz.rs).
+fn check_read_accessors(prim: &gltf::Primitive) -> Result<(), String> {
+    use gltf::accessor::{DataType as T, Dimensions as D};
+    use gltf::mesh::Semantic;
+    let texcoord = prim.material().pbr_metallic_roughness().base_color_texture().map(|t| t.tex_coord());
+    let read = [
+        ("POSITION", prim.get(&Semantic::Positions), &[T::F32][..], &[D::Vec3][..]),
+        ("COLOR_0", prim.get(&Semantic::Colors(0)), &[T::U8, T::U16, T::F32], &[D::Vec3, D::Vec4]),
+        ("TEXCOORD", texcoord.and_then(|set| prim.get(&Semantic::TexCoords(set))), &[T::U8, T::U16, T::F32], &[D::Vec2]),
+        ("indices", prim.indices(), &[T::U8, T::U16, T::U32], &[D::Scalar]),
+    ];
+    for (what, accessor, types, dims) in read {
+        let Some(a) = accessor else { continue };
+        let (t, d) = (a.data_type(), a.dimensions());
+        if !types.contains(&t) || !dims.contains(&d) {
+            return Err(format!("{what} accessor {} is {t:?} {d:?}, which glTF does not allow there", a.index()));
+        }
+        if a.count() == 0 {
+            return Err(format!("{what} accessor {} has no elements", a.index()));
+        }
+        let element = t.size() * d.multiplicity();
+        if let Some(stride) = a.view().and_then(|v| v.stride()).filter(|&s| s < element) {
+            return Err(format!("{what} accessor {}: byte stride {stride} is shorter than its {element}-byte elements", a.index()));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses damaged JPEG images of a glTF (in a buffer view or a file beside it): `gltf` decodes
+/// them leniently, filling a truncated one with grey. Data URIs are left to `gltf`'s decoder.
+/// First checks each image names a source the way `gltf::Image::source` expects: a buffer view
+/// with a MIME type, or a URI. gltf 1.4.1 does not validate that and unwraps (found by
+/// tests/fuzz.rs).
+fn check_gltf_jpegs(path: &Path, doc: &gltf::Document, base: &Path, buffers: &[gltf::buffer::Data]) -> Result<(), LoadError> {
+    for (i, image) in doc.as_json().images.iter().enumerate() {
+        let sound = match &image.buffer_view {
+            Some(view) => image.mime_type.is_some() && view.value() < doc.views().len(),
+            None => image.uri.is_some(),
+        };
+        if !sound {
+            return Err(LoadError::Gltf {
+                path: path.to_path_buf(),
+                reason: format!("image {i} needs a bufferView with a mimeType, or a uri"),
+            });
+        }
+    }
+    for image in doc.images() {
+        let bytes = match image.source() {
+            gltf::image::Source::View { view, .. } => buffers
+                .get(view.buffer().index())
+                .and_then(|b| b.0.get(view.offset()..view.offset().saturating_add(view.length())))
+                .map(<[u8]>::to_vec),
+            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => std::fs::read(base.join(uri)).ok(),
+            gltf::image::Source::Uri { .. } => None,
+        };
+        if let Some(bytes) = bytes.filter(|b| is_jpeg(b)) {
+            decode_jpeg_strict(&bytes).map_err(|problem| LoadError::Texture {
+                path: path.to_path_buf(),
+                texture: format!("image {}", image.index()),
+                reason: damaged(problem),
+            })?;
+        }
+    }
+    Ok(())
 }
 
 /// An sRGB 8-bit RGB copy of a decoded glTF image (8-bit formats only).

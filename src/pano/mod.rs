@@ -4,6 +4,7 @@
 //! in `[0, 1]` (what the network and vertex colours use); for HDR/EXR sources
 //! [`Panorama::linear`] also keeps the scene-linear radiance.
 
+mod decode;
 mod depth;
 mod depth_io;
 mod read;
@@ -12,6 +13,7 @@ mod sample;
 mod tonemap;
 mod write;
 
+pub use decode::{damaged, decode_jpeg_strict, is_jpeg, open_image_strict};
 pub use depth::{DepthError, DepthMap};
 pub use depth_io::{
     read_depth, read_depth_exr, read_depth_png16, write_depth_exr, write_depth_png16,

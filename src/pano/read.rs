@@ -2,8 +2,10 @@
 //!
 //! The format is found from the file's contents, not its name. Float sources (EXR, HDR) are
 //! kept scene-linear in [`Panorama::linear`] and tone-mapped with
-//! [`reinhard_tonemap`](super::reinhard_tonemap) for [`Panorama::image`].
+//! [`reinhard_tonemap`](super::reinhard_tonemap) for [`Panorama::image`]. JPEGs are decoded
+//! strictly ([`super::decode_jpeg_strict`]): a truncated or corrupt one is refused.
 
+use super::decode::{damaged, decode_jpeg_strict};
 use super::{Panorama, reinhard_tonemap};
 use crate::camera::{PanoCamera, ProjectionKind};
 use crate::io::{BudgetError, MemoryBudget};
@@ -54,6 +56,18 @@ pub enum PanoError {
         /// `width/height`.
         aspect: f64,
     },
+    /// The decoder reported damage it could paper over (e.g. a JPEG cut off early, which
+    /// would otherwise decode with its missing part filled grey).
+    #[error(
+        "{}: {message}; refusing to use it (pass --allow-truncated to accept it anyway)",
+        path.display()
+    )]
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// What the strict decoder said.
+        message: String,
+    },
     /// Too big for the memory budget.
     #[error(transparent)]
     Budget(#[from] BudgetError),
@@ -75,6 +89,9 @@ pub struct ReadOptions {
     pub projection: Option<ProjectionKind>,
     /// Refuse images that would need more memory than this.
     pub budget: MemoryBudget,
+    /// Accept a damaged (truncated or corrupt) image as the lenient decoder fills it, with a
+    /// warning on stderr, instead of refusing it with [`PanoError::Damaged`].
+    pub allow_truncated: bool,
 }
 
 /// The projection of a `width×height` image: `given` if set, else equirectangular when the
@@ -106,6 +123,7 @@ pub fn read_panorama(path: &Path, opts: &ReadOptions) -> Result<Panorama, PanoEr
     if reader.format().is_none() {
         return Err(decode_err("not a JPEG, PNG, EXR or Radiance HDR file".into()));
     }
+    let reader_is_jpeg = reader.format() == Some(image::ImageFormat::Jpeg);
     let mut decoder = reader.into_decoder().map_err(|e| decode_err(e.to_string()))?;
     let (width, height) = decoder.dimensions();
     if width == 0 || height == 0 {
@@ -125,7 +143,20 @@ pub fn read_panorama(path: &Path, opts: &ReadOptions) -> Result<Panorama, PanoEr
         decoder.color_type(),
         image::ColorType::Rgb32F | image::ColorType::Rgba32F
     );
-    let img = DynamicImage::from_decoder(decoder).map_err(|e| decode_err(e.to_string()))?;
+    let img = if reader_is_jpeg {
+        let bytes = std::fs::read(path).map_err(|source| PanoError::Open { path: path.to_owned(), source })?;
+        match decode_jpeg_strict(&bytes) {
+            Ok(img) => img,
+            Err(problem) if opts.allow_truncated => {
+                // The user asked for damaged files to be used; say so where they will see it.
+                eprintln!("warning: {}: {}; using it anyway (--allow-truncated)", path.display(), damaged(problem));
+                DynamicImage::from_decoder(decoder).map_err(|e| decode_err(e.to_string()))?
+            }
+            Err(problem) => return Err(PanoError::Damaged { path: path.to_owned(), message: damaged(problem) }),
+        }
+    } else {
+        DynamicImage::from_decoder(decoder).map_err(|e| decode_err(e.to_string()))?
+    };
     let camera = PanoCamera::new(kind, width, height)
         .map_err(|source| PanoError::Camera { path: path.to_owned(), source })?;
     let (image, linear) = if is_float {

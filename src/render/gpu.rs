@@ -3,9 +3,14 @@
 //! Off-screen only (no window, no surface). A real GPU is preferred; without one, Mesa's
 //! lavapipe (software Vulkan, adapter name "llvmpipe") is used. With no adapter at all the
 //! error says how to install lavapipe.
+//!
+//! wgpu's default reaction to a validation error, an out-of-memory error or a lost device is a
+//! panic. Here every resource creation and submission runs inside [`ErrorScopes`], the
+//! uncaptured-error handler and the device-lost callback record what happened instead, and
+//! [`GpuContext::wait`] turns a recorded failure into a [`RenderError::Gpu`].
 
 use super::RenderError;
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// A device, its queue and what adapter they came from.
 #[derive(Debug)]
@@ -16,6 +21,33 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     /// The adapter's name, backend and type, for messages.
     pub info: wgpu::AdapterInfo,
+    /// The first error wgpu reported outside any error scope, or that the device was lost.
+    failure: Arc<Mutex<Option<String>>>,
+}
+
+/// Validation, out-of-memory and internal error scopes pushed around a block of wgpu calls
+/// (on this thread, like wgpu's scope stack); [`ErrorScopes::finish`] pops them.
+pub(crate) struct ErrorScopes<'a> {
+    ctx: &'a GpuContext,
+    /// In push order; popped in reverse.
+    guards: Vec<wgpu::ErrorScopeGuard>,
+}
+
+impl ErrorScopes<'_> {
+    /// Pops the scopes; the first captured error (or a recorded device loss) becomes an error
+    /// naming `what` was being done.
+    pub(crate) fn finish(mut self, what: &str) -> Result<(), RenderError> {
+        let mut first = None;
+        while let Some(guard) = self.guards.pop() {
+            if let Some(e) = pollster::block_on(guard.pop()) {
+                first.get_or_insert(e.to_string());
+            }
+        }
+        match first {
+            Some(e) => Err(RenderError::Gpu(format!("{what}: {e}"))),
+            None => self.ctx.check_failure(what),
+        }
+    }
 }
 
 /// The process-wide context (or the reason there is none, as text: errors are not `Clone`).
@@ -64,7 +96,45 @@ impl GpuContext {
             .request_device(&descriptor)
             .await
             .map_err(|e| RenderError::NoAdapter(format!("adapter {} refused a device: {e}", info.name)))?;
-        Ok(GpuContext { device, queue, info })
+        let failure = Arc::new(Mutex::new(None));
+        let record = |slot: &Arc<Mutex<Option<String>>>, message: String| {
+            if let Ok(mut s) = slot.lock() {
+                s.get_or_insert(message);
+            }
+        };
+        let slot = failure.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| record(&slot, e.to_string())));
+        let slot = failure.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            record(&slot, format!("the GPU device was lost ({reason:?}): {message}"));
+        });
+        Ok(GpuContext { device, queue, info, failure })
+    }
+
+    /// Pushes error scopes for the wgpu calls that follow; see [`ErrorScopes`].
+    pub(crate) fn scopes(&self) -> ErrorScopes<'_> {
+        let guards = [wgpu::ErrorFilter::Validation, wgpu::ErrorFilter::OutOfMemory, wgpu::ErrorFilter::Internal]
+            .map(|f| self.device.push_error_scope(f))
+            .into();
+        ErrorScopes { ctx: self, guards }
+    }
+
+    /// An error if wgpu reported a failure outside any scope or lost the device. Sticky: a
+    /// lost device stays lost, so every later render fails too.
+    fn check_failure(&self, what: &str) -> Result<(), RenderError> {
+        match self.failure.lock().map(|f| f.clone()) {
+            Ok(None) => Ok(()),
+            Ok(Some(e)) => Err(RenderError::Gpu(format!("{what}: {e}"))),
+            Err(_) => Err(RenderError::Gpu(format!("{what}: the GPU error record is poisoned"))),
+        }
+    }
+
+    /// Fails with [`RenderError::Limit`] when `needed` exceeds the device limit `name` = `max`.
+    pub(crate) fn check_limit(&self, what: &str, needed: u64, name: &'static str, max: u64) -> Result<(), RenderError> {
+        if needed > max {
+            return Err(RenderError::Limit { what: what.to_owned(), needed, name, max, adapter: self.describe() });
+        }
+        Ok(())
     }
 
     /// Human-readable adapter description, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
@@ -76,8 +146,8 @@ impl GpuContext {
     pub fn wait(&self) -> Result<(), RenderError> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map(|_| ())
-            .map_err(|e| RenderError::Gpu(format!("waiting for the GPU failed: {e}")))
+            .map_err(|e| RenderError::Gpu(format!("waiting for the GPU failed: {e}")))?;
+        self.check_failure("rendering")
     }
 }
 
@@ -91,5 +161,45 @@ mod tests {
         let b = GpuContext::shared().unwrap();
         assert!(std::ptr::eq(a, b));
         assert!(!a.describe().is_empty());
+    }
+
+    #[test]
+    fn a_validation_error_in_a_scope_is_a_typed_error() {
+        let ctx = GpuContext::shared().unwrap();
+        let scopes = ctx.scopes();
+        // A buffer both mappable for reading and writing is invalid.
+        let _bad = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("invalid on purpose"),
+            size: 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::MAP_WRITE,
+            mapped_at_creation: false,
+        });
+        let e = scopes.finish("making a test buffer").unwrap_err();
+        assert!(matches!(&e, RenderError::Gpu(m) if m.starts_with("making a test buffer:")), "{e}");
+        // Captured by the scope, so the shared context is still healthy.
+        ctx.wait().unwrap();
+    }
+
+    #[test]
+    fn an_error_outside_any_scope_fails_the_next_wait_instead_of_panicking() {
+        // A context of its own: the failure is sticky and would poison the shared one.
+        let ctx = pollster::block_on(GpuContext::create()).unwrap();
+        let _bad = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("invalid on purpose"),
+            size: 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::MAP_WRITE,
+            mapped_at_creation: false,
+        });
+        let e = ctx.wait().unwrap_err();
+        assert!(e.to_string().contains("GPU error: rendering"), "{e}");
+    }
+
+    #[test]
+    fn limits_are_named_in_the_error() {
+        let ctx = GpuContext::shared().unwrap();
+        assert!(ctx.check_limit("a buffer (bytes)", 10, "max_buffer_size", 10).is_ok());
+        let e = ctx.check_limit("a buffer (bytes)", 11, "max_buffer_size", 10).unwrap_err();
+        let text = e.to_string();
+        assert!(text.contains("a buffer (bytes): 11 exceeds the GPU's max_buffer_size limit of 10"), "{text}");
     }
 }

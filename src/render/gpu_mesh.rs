@@ -27,6 +27,8 @@ impl GpuMesh {
     pub fn upload(renderer: &Renderer, mesh: &Mesh) -> Result<Self, RenderError> {
         check_mesh(mesh)?;
         let ctx = renderer.ctx;
+        check_limits(ctx, mesh)?;
+        let scopes = ctx.scopes();
         let vertices: Vec<GpuVertex> = mesh
             .positions
             .iter()
@@ -65,13 +67,15 @@ impl GpuMesh {
             wgpu::util::TextureDataOrder::LayerMajor,
             &rgba,
         );
-        Ok(GpuMesh {
+        let mesh = GpuMesh {
             vertices,
             indices,
             index_count: mesh.indices.len() as u32,
             texture: texture.create_view(&Default::default()),
             no_pulled: index_buffer(renderer, &[], "no pulled triangles"),
-        })
+        };
+        scopes.finish("uploading the mesh")?;
+        Ok(mesh)
     }
 }
 
@@ -86,6 +90,29 @@ pub(crate) fn index_buffer(renderer: &Renderer, indices: &[u32], label: &str) ->
         contents: bytemuck::cast_slice(contents),
         usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE,
     })
+}
+
+/// Checks, before anything is created, that `mesh` fits the device: its vertex and index arrays
+/// are bound whole as storage buffers (vertex pulling), so each must fit one binding and one
+/// buffer; the per-view triangle lists are subsets of the indices, so they fit too.
+fn check_limits(ctx: &super::gpu::GpuContext, mesh: &Mesh) -> Result<(), RenderError> {
+    let limits = ctx.device.limits();
+    let vertex_bytes = (mesh.positions.len() * std::mem::size_of::<GpuVertex>()) as u64;
+    let index_bytes = (mesh.indices.len() * std::mem::size_of::<u32>()) as u64;
+    for (what, bytes) in [
+        (format!("the vertex buffer of the {}-vertex mesh (bytes)", mesh.positions.len()), vertex_bytes),
+        (format!("the index buffer of the {}-triangle mesh (bytes)", mesh.indices.len() / 3), index_bytes),
+    ] {
+        let binding = limits.max_storage_buffer_binding_size;
+        ctx.check_limit(&what, bytes, "max_storage_buffer_binding_size", binding)?;
+        ctx.check_limit(&what, bytes, "max_buffer_size", limits.max_buffer_size)?;
+    }
+    if let (Some(t), Some(_)) = (&mesh.texture, &mesh.uvs) {
+        let side = u64::from(t.width().max(t.height()));
+        let what = format!("the mesh's {}x{} texture (pixels per side)", t.width(), t.height());
+        ctx.check_limit(&what, side, "max_texture_dimension_2d", u64::from(limits.max_texture_dimension_2d))?;
+    }
+    Ok(())
 }
 
 /// Rejects meshes the GPU cannot draw: no triangles, indices out of range, attribute arrays of

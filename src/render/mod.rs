@@ -51,6 +51,23 @@ pub enum RenderError {
     /// The mesh cannot be drawn.
     #[error("mesh cannot be rendered: {0}")]
     BadMesh(String),
+    /// A resource would exceed one of the device's limits; checked before creating it.
+    #[error(
+        "{what}: {needed} exceeds the GPU's {name} limit of {max} ({adapter}); use a smaller \
+         input or output (rendering this size needs a GPU with a larger limit)"
+    )]
+    Limit {
+        /// What would be created.
+        what: String,
+        /// Its size, in the limit's unit (bytes, or pixels for texture sides).
+        needed: u64,
+        /// The wgpu limit's name.
+        name: &'static str,
+        /// The limit's value.
+        max: u64,
+        /// The adapter, for the report.
+        adapter: String,
+    },
     /// The output is empty or larger than the device's textures.
     #[error("output size {width}x{height} is empty or exceeds the device limit of {max} pixels")]
     Size {

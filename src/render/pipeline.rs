@@ -84,6 +84,7 @@ impl Renderer {
     fn create() -> Result<Renderer, RenderError> {
         let ctx = GpuContext::shared()?;
         let device = &ctx.device;
+        let scopes = ctx.scopes();
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
@@ -192,6 +193,7 @@ impl Renderer {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
+        scopes.finish("compiling the render pipelines")?;
         Ok(Renderer { ctx, layout, sampler, pinhole, ods, ods_seam, columns })
     }
 

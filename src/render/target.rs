@@ -49,6 +49,11 @@ pub(crate) fn render_frame(
     if width == 0 || height == 0 || width > max || height > max {
         return Err(RenderError::Size { width, height, max });
     }
+    let unpadded = width * 4;
+    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let readback_bytes = u64::from(padded) * u64::from(height);
+    ctx.check_limit(&format!("the {width}x{height} readback buffer (bytes)"), readback_bytes, "max_buffer_size", device.limits().max_buffer_size)?;
+    let scopes = ctx.scopes();
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
     let texture = |label, format, usage| {
         device.create_texture(&wgpu::TextureDescriptor {
@@ -124,11 +129,9 @@ pub(crate) fn render_frame(
         pass.set_bind_group(0, &bind_group, &[]);
         encode(&mut pass);
     }
-    let unpadded = width * 4;
-    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
-        size: u64::from(padded) * u64::from(height),
+        size: readback_bytes,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
@@ -150,6 +153,7 @@ pub(crate) fn render_frame(
         size,
     );
     ctx.queue.submit([encoder.finish()]);
+    scopes.finish("rendering a view")?;
     let (tx, rx) = std::sync::mpsc::channel();
     readback.map_async(wgpu::MapMode::Read, .., move |r| {
         // The receiver outlives the wait below; a send can only fail if it is gone.

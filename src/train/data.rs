@@ -252,9 +252,9 @@ pub fn load_rgb(path: &Path, size: (u32, u32)) -> Result<Vec<f32>, DataError> {
 
 /// Reads an image as float RGB at its own size.
 pub fn open_rgb(path: &Path) -> Result<Rgb32FImage, DataError> {
-    let img = image::open(path).map_err(|e| DataError::Image {
+    let img = crate::pano::open_image_strict(path).map_err(|message| DataError::Image {
         path: path.to_owned(),
-        message: e.to_string(),
+        message,
     })?;
     Ok(img.to_rgb32f())
 }

@@ -40,6 +40,8 @@ pub struct VideoConfig {
     pub min_diff: f64,
     /// Overwrite existing files.
     pub force: bool,
+    /// Use truncated or corrupt frames anyway (see [`ReadOptions::allow_truncated`]).
+    pub allow_truncated: bool,
 }
 
 /// `prepare-video` errors.
@@ -183,7 +185,7 @@ pub fn prepare_video(
     let mut last: Option<Rgb32FImage> = None;
     let mut kept = 0usize;
     for (i, f) in frames.iter().enumerate() {
-        let pano = read_panorama(f, &ReadOptions::default())?.reprojected(cyl);
+        let pano = read_panorama(f, &ReadOptions { allow_truncated: cfg.allow_truncated, ..ReadOptions::default() })?.reprojected(cyl);
         let moving = last
             .as_ref()
             .is_none_or(|l| mean_abs_diff(l, &pano.image) >= cfg.min_diff);

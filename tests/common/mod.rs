@@ -115,3 +115,20 @@ pub fn red_centroid(img: &image::RgbImage) -> f64 {
     assert!(!xs.is_empty(), "marker not visible");
     xs.iter().sum::<f64>() / xs.len() as f64
 }
+
+/// The tensors of a safetensors buffer by name: `(shape, bytes)`. The byte layout of a file
+/// depends on map iteration order, so weights are compared tensor by tensor.
+pub fn safetensors_tensors(bytes: &[u8]) -> std::collections::BTreeMap<String, (serde_json::Value, Vec<u8>)> {
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header: serde_json::Map<String, serde_json::Value> = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    let data = &bytes[8 + n..];
+    header
+        .into_iter()
+        .filter(|(k, _)| k != "__metadata__")
+        .map(|(k, v)| {
+            let o = v["data_offsets"].as_array().unwrap();
+            let (a, b) = (o[0].as_u64().unwrap() as usize, o[1].as_u64().unwrap() as usize);
+            (k, (v["shape"].clone(), data[a..b].to_vec()))
+        })
+        .collect()
+}
