@@ -279,6 +279,23 @@ impl Shape {
         }
     }
 
+    /// Whether the shape lies along `ray` within `(t_min, t_max)` (a shadow ray's test: meshes
+    /// stop at the first triangle found, [`TriMesh::occludes`]).
+    pub fn occludes(&self, ray: &Ray, t_min: f64, t_max: f64, meshes: &[Arc<TriMesh>]) -> bool {
+        match self {
+            Shape::Mesh(m) => {
+                let Some(mesh) = meshes.get(m.mesh as usize) else { return false };
+                let a = (m.lo - ray.origin) * ray.inv_dir;
+                let b = (m.hi - ray.origin) * ray.inv_dir;
+                if a.min(b).max_element().max(t_min) > a.max(b).min_element().min(t_max) {
+                    return false;
+                }
+                mesh.occludes(&m.local_ray(ray), t_min, t_max)
+            }
+            _ => self.intersect(ray, t_min, t_max, meshes).is_some(),
+        }
+    }
+
     /// Surface frame at the hit point `p` on `face`; the normal faces the ray's side for
     /// meshes (`towards` is the ray direction).
     pub fn surface(&self, p: DVec3, face: u32, meshes: &[Arc<TriMesh>], towards: DVec3) -> Surface {

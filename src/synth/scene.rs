@@ -4,6 +4,7 @@
 use super::grid::{CellLists, GridLayout};
 use super::primitive::{Primitive, Ray};
 use super::world::{Ground, World};
+use std::cell::RefCell;
 
 /// Town grid cell side (m): about a car's length, so a cell holds a handful of primitives while
 /// a ray along a 300 m street crosses fewer than a hundred cells. Worlds choose their own
@@ -133,10 +134,27 @@ impl<'a> Snapshot<'a> {
         self.primitive_hit(ray, t_min, t_max, false)
     }
 
-    /// A primitive hit with `t ∈ (t_min, t_max)`: the nearest, or with `first` the first one
-    /// found (enough for a shadow ray).
+    /// A primitive hit with `t ∈ (t_min, t_max)`: the nearest, or with `first` the first
+    /// primitive found to lie in the range (enough for a shadow ray; that hit's `t` is then
+    /// only a bound, the range's end, and its `face` 0).
+    ///
+    /// A primitive listed in several cells is intersected once per ray ([`Mailbox`]): a second
+    /// test could only search a shorter range for a hit the first one did not find nearer.
     fn primitive_hit(&'a self, ray: &Ray, t_min: f64, t_max: f64, first: bool) -> Option<Hit<'a>> {
+        MAILBOX.with_borrow_mut(|mailbox| self.primitive_hit_with(ray, t_min, t_max, first, mailbox))
+    }
+
+    fn primitive_hit_with(
+        &'a self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        first: bool,
+        mailbox: &mut Mailbox,
+    ) -> Option<Hit<'a>> {
         let world = &self.scene.world;
+        let stamp = mailbox.next_ray(world.statics.len() + self.movers.len());
+        let offsets = [0, world.statics.len()];
         // Above the tallest object nothing but sky: leave the walk once the ray climbs past it.
         let t_end = t_max.min(self.exit(ray).max(t_min));
         let mut best: Option<Hit<'a>> = None;
@@ -146,22 +164,29 @@ impl<'a> Snapshot<'a> {
             // The ray's Y range inside this cell (Y is linear in t).
             let (ya, yb) = (ray.origin.y + ray.dir.y * t_enter, ray.origin.y + ray.dir.y * t_exit.min(best_t));
             let (y_lo, y_hi) = (ya.min(yb), ya.max(yb));
-            for (list, prims, ys, moving) in [
-                (self.scene.statics.cell(cell), &world.statics, &self.scene.static_y, false),
-                (self.mover_lists.cell(cell), &self.movers, &self.mover_y, true),
+            for (list, prims, ys, moving, offset) in [
+                (self.scene.statics.cell(cell), &world.statics, &self.scene.static_y, false, offsets[0]),
+                (self.mover_lists.cell(cell), &self.movers, &self.mover_y, true, offsets[1]),
             ] {
                 for &i in list {
                     let (top, bottom) = ys[i as usize];
                     if top > y_hi || bottom < y_lo {
                         continue;
                     }
+                    let seen = &mut mailbox.stamps[offset + i as usize];
+                    if *seen == stamp {
+                        continue;
+                    }
+                    *seen = stamp;
                     let prim = &prims[i as usize];
-                    if let Some((t, face)) = prim.shape.intersect(ray, t_min, best_t, &world.meshes) {
-                        best_t = t;
-                        best = Some(Hit { t, target: Target::Primitive { prim, face, moving } });
-                        if first {
+                    if first {
+                        if prim.shape.occludes(ray, t_min, best_t, &world.meshes) {
+                            best = Some(Hit { t: best_t, target: Target::Primitive { prim, face: 0, moving } });
                             return true;
                         }
+                    } else if let Some((t, face)) = prim.shape.intersect(ray, t_min, best_t, &world.meshes) {
+                        best_t = t;
+                        best = Some(Hit { t, target: Target::Primitive { prim, face, moving } });
                     }
                 }
             }
@@ -202,6 +227,34 @@ impl<'a> Snapshot<'a> {
             _ => false,
         }
     }
+}
+
+/// Per-thread "already intersected" marks: `stamps[i] == ray` when primitive `i` (statics
+/// first, then the snapshot's movers) was tested along the current ray.
+#[derive(Debug, Default)]
+struct Mailbox {
+    stamps: Vec<u32>,
+    ray: u32,
+}
+
+impl Mailbox {
+    /// A fresh stamp for a new ray over `n` primitives.
+    fn next_ray(&mut self, n: usize) -> u32 {
+        if self.stamps.len() < n {
+            self.stamps.resize(n, 0);
+        }
+        self.ray = self.ray.wrapping_add(1);
+        if self.ray == 0 {
+            // After 2³² rays: forget the old stamps so none collides with the new ones.
+            self.stamps.fill(0);
+            self.ray = 1;
+        }
+        self.ray
+    }
+}
+
+thread_local! {
+    static MAILBOX: RefCell<Mailbox> = RefCell::new(Mailbox::default());
 }
 
 #[cfg(test)]

@@ -82,20 +82,23 @@ impl TriMesh {
 
     /// The nearest hit with `t ∈ (t_min, t_max)` of a ray in the mesh frame.
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<MeshHit> {
-        if self.nodes.is_empty() {
-            return None;
-        }
+        let root = self.nodes.first()?;
+        let t_root = slab(ray, root.lo, root.hi, t_min, t_max)?;
         let mut best: Option<MeshHit> = None;
         let mut t_best = t_max;
-        let mut stack = [0u32; 64];
+        // Nodes to visit with the ray's entry into their box; the nearer child is visited
+        // first, so the best hit shrinks early and prunes the farther one.
+        let mut stack = [(0u32, 0.0f64); 64];
+        stack[0] = (0, t_root);
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let at = stack[top];
-            let node = self.nodes[at as usize];
-            if !slab(ray, node.lo, node.hi, t_min, t_best) {
+            let (at, t_enter) = stack[top];
+            // Hits lie in the open range (t_min, t_best): a box entered at t_best holds none.
+            if t_enter >= t_best {
                 continue;
             }
+            let node = self.nodes[at as usize];
             if node.count > 0 {
                 for i in node.index..node.index + node.count {
                     if let Some(t) = hit_triangle(&self.triangles[i as usize], ray, t_min, t_best) {
@@ -103,15 +106,58 @@ impl TriMesh {
                         best = Some(MeshHit { t, triangle: i });
                     }
                 }
+                continue;
+            }
+            // Depth-first layout: the left child follows its parent. A median split keeps the
+            // depth at log2(n / LEAF), far below the stack's 64.
+            let child = |i: u32| {
+                let c = &self.nodes[i as usize];
+                slab(ray, c.lo, c.hi, t_min, t_best).map(|t| (i, t))
+            };
+            match (child(at + 1), child(node.index)) {
+                (Some(a), Some(b)) => {
+                    let (near, far) = if a.1 <= b.1 { (a, b) } else { (b, a) };
+                    stack[top] = far;
+                    stack[top + 1] = near;
+                    top += 2;
+                }
+                (Some(only), None) | (None, Some(only)) => {
+                    stack[top] = only;
+                    top += 1;
+                }
+                (None, None) => {}
+            }
+        }
+        best
+    }
+
+    /// Whether any triangle lies along `ray` within `(t_min, t_max)`: a shadow ray's test,
+    /// which stops at the first triangle found instead of searching for the nearest.
+    pub fn occludes(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let at = stack[top];
+            let node = self.nodes[at as usize];
+            if slab(ray, node.lo, node.hi, t_min, t_max).is_none() {
+                continue;
+            }
+            if node.count > 0 {
+                let tris = &self.triangles[node.index as usize..(node.index + node.count) as usize];
+                if tris.iter().any(|t| hit_triangle(t, ray, t_min, t_max).is_some()) {
+                    return true;
+                }
             } else {
-                // Depth-first layout: the left child follows its parent. A median split keeps
-                // the depth at log2(n / LEAF), far below the stack's 64.
                 stack[top] = node.index;
                 stack[top + 1] = at + 1;
                 top += 2;
             }
         }
-        best
+        false
     }
 
     /// Unit geometric normal of `triangle` (mesh frame, by the corners' winding), the texture
@@ -173,14 +219,14 @@ fn build(tris: &mut [Triangle], start: usize, end: usize, nodes: &mut Vec<Node>)
     me
 }
 
-/// Does the ray meet the box for some `t ∈ (t_min, t_max)`?
-fn slab(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> bool {
+/// Where the ray enters the box within `[t_min, t_max]`, if it meets it there.
+fn slab(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
     let a = (lo - ray.origin) * ray.inv_dir;
     let b = (hi - ray.origin) * ray.inv_dir;
     // NaN (0·∞ for a ray in a face's plane) is ignored by min/max, keeping the slab open.
     let t0 = a.min(b).max_element().max(t_min);
     let t1 = a.max(b).min_element().min(t_max);
-    t0 <= t1
+    (t0 <= t1).then_some(t0)
 }
 
 /// Barycentric slack of [`hit_triangle`]: a ray through the edge two triangles share can
@@ -258,6 +304,11 @@ mod tests {
             let fast = m.intersect(&ray, 0.0, f64::INFINITY).map(|h| h.t);
             let slow = tris.iter().filter_map(|t| hit_triangle(t, &ray, 0.0, f64::INFINITY)).fold(None, |b: Option<f64>, t| Some(b.map_or(t, |b| b.min(t))));
             assert_eq!(fast, slow, "ray {k}");
+            // The shadow-ray test agrees, over the whole ray and up to just before the hit.
+            assert_eq!(m.occludes(&ray, 0.0, f64::INFINITY), slow.is_some(), "ray {k}");
+            if let Some(t) = slow {
+                assert!(!m.occludes(&ray, 0.0, t * (1.0 - 1e-9)) && m.occludes(&ray, 0.0, t * (1.0 + 1e-9)), "ray {k}");
+            }
         }
     }
 }
