@@ -440,13 +440,6 @@ fn row_h(width: u32, height: u32, y: u32) -> f64 {
     PanoCamera::new(ProjectionKind::Equirect, width, height).unwrap().pixel_to_theta_h(0.0, f64::from(y)).1
 }
 
-/// The bundled model's band `h_max`, or `None` in a build without one.
-fn bundled_h_max() -> Option<f64> {
-    let model = cylstereo::depth::BUNDLED?;
-    let (_, info) =
-        cylstereo::depth::load_weights_bytes(Path::new(model.name), model.bytes.to_vec(), &Device::flex()).unwrap();
-    Some(info.h_max)
-}
 
 /// Acceptance (a): the three bundled photos through `depth` with the bundled model have depth at
 /// every pixel but the sky. Sky, for this test: pixels beyond the band above the horizon when no
@@ -456,7 +449,7 @@ fn bundled_h_max() -> Option<f64> {
 /// band, as its scale falls back to the median.)
 #[test]
 fn bundled_samples_have_depth_everywhere_but_the_sky() {
-    let Some(h_max) = bundled_h_max() else { return };
+    let Some(h_max) = common::bundled_h_max() else { return };
     let case = Case::new();
     let mut grounds = 0;
     for name in ["venice", "city", "forest"] {
@@ -500,7 +493,7 @@ fn bundled_samples_have_depth_everywhere_but_the_sky() {
 fn band_only_is_the_network_depth_byte_for_byte() {
     use cylstereo::depth::{DeviceChoice, InferOptions, InferenceNet, WeightsSource, estimate_depth};
     use cylstereo::pano::{ReadOptions, read_panorama, write_depth_exr, write_depth_preview};
-    let Some(h_max) = bundled_h_max() else { return };
+    let Some(h_max) = common::bundled_h_max() else { return };
     let case = Case::new();
     let sample = common::sample("venice.exr");
     let sample = sample.to_str().unwrap();

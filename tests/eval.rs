@@ -91,6 +91,56 @@ fn depth_metrics_match_hand_computed_values() {
     assert!(!ok && err.contains("--force"), "{err}");
 }
 
+/// `--elevation` evaluates rows of one band only, each image scaled by its band's median;
+/// `--nan-is-far` reads NaN predictions as the far cap; bad bands are clear errors.
+#[test]
+fn elevation_bands_and_nan_as_far() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (gt, pred) = (tmp.path().join("gt"), tmp.path().join("pred"));
+    std::fs::create_dir_all(&gt).unwrap();
+    std::fs::create_dir_all(&pred).unwrap();
+    // A 1×4 equirectangular map: rows at 67.5°, 22.5°, −22.5°, −67.5°. Inside ±45° the
+    // prediction is the truth halved; outside, the top row is NaN (the product's sky) over a
+    // surface 2 m away and the bottom row is exact up to that scale.
+    let g = DepthMap { width: 1, height: 4, data: vec![2.0, 4.0, 6.0, 8.0] };
+    let p = DepthMap { width: 1, height: 4, data: vec![f32::NAN, 2.0, 3.0, 4.0] };
+    write_depth_exr(&gt.join("a.exr"), &g, false).unwrap();
+    write_depth_exr(&pred.join("a.exr"), &p, false).unwrap();
+    let (gs, ps) = (s(&gt), s(&pred));
+    let inner = tmp.path().join("inner.json");
+    let (ok, stdout, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--elevation", "0:45", "--json", &s(&inner)]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("0–45° elevation"), "{stdout}");
+    let j = json(&inner);
+    assert_eq!(j["per_image"][0]["pixels"], 2);
+    close(&j["per_image"][0]["scale"], 2.0);
+    close(&j["mean"]["abs_rel"], 0.0);
+    // Outside the band the NaN is an error unless it reads as far.
+    let (ok, _, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--elevation", "45:75"]);
+    assert!(!ok && err.contains("a.exr"), "{err}");
+    let outer = tmp.path().join("outer.json");
+    let (ok, _, err) = eval(&[
+        "depth", "--pred", &ps, "--gt", &gs, "--elevation", "45:75", "--nan-is-far", "--max-depth", "10", "--json",
+        &s(&outer),
+    ]);
+    assert!(ok, "{err}");
+    let img = &json(&outer)["per_image"][0];
+    // Scale from the finite row only (8 / 4); the NaN row counts as 10 m against 2 m.
+    close(&img["scale"], 2.0);
+    close(&img["abs_rel"], (10.0 - 2.0) / 2.0 / 2.0);
+    // A cylinder's rows are at atan(h): with h_max 2, rows of a 4-row map are at ±56° and ±27°.
+    let (ok, _, err) = eval(&[
+        "depth", "--pred", &ps, "--gt", &gs, "--elevation", "45:90", "--projection", "cylinder", "--h-max", "2",
+        "--nan-is-far", "--json", &s(&tmp.path().join("cyl.json")),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&tmp.path().join("cyl.json"))["per_image"][0]["pixels"], 2);
+    for bad in ["50:40", "0:95", "x:10", "10"] {
+        let (ok, _, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--elevation", bad]);
+        assert!(!ok && (err.contains("elevation") || err.contains("MIN:MAX")), "{bad}: {err}");
+    }
+}
+
 #[test]
 fn depth_errors_name_the_files() {
     let tmp = tempfile::tempdir().unwrap();

@@ -291,16 +291,16 @@ fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
     }
 }
 
-/// The main job fills the network's depth beyond its band (the bundled model's ±45°) with the
-/// ground plane, so the floor below the band has parallax up to the pole merge, and the rows
+/// The main job fills the network's depth beyond its band (±atan h_max of the bundled model:
+/// 63.4° for v2) with the ground plane, so the floor below the band has parallax up to the pole
+/// merge (75°), and the rows
 /// near the nadir, where the merge has taken the IPD to zero, render as the panorama seen from
 /// the centre. `--band-only` keeps the old behaviour: NaN beyond the band, and there the
 /// backdrop, the same in both eyes. Both take the scale from the band alone, so it is the same.
 #[test]
 fn the_floor_beyond_the_band_has_parallax_up_to_the_pole_merge() {
-    if cylstereo::depth::BUNDLED.is_none() {
-        return;
-    }
+    let Some(h_max) = common::bundled_h_max() else { return };
+    let edge = h_max.atan().to_degrees();
     let dir = tempfile::tempdir().unwrap();
     let photo = common::sample("venice.exr");
     let (full, band) = (dir.path().join("full"), dir.path().join("band"));
@@ -319,23 +319,24 @@ fn the_floor_beyond_the_band_has_parallax_up_to_the_pole_merge() {
     };
     let depth = |dir: &Path| cylstereo::pano::read_depth(&dir.join("depth.exr"), Default::default()).unwrap();
     let (d_full, d_band) = (depth(&full), depth(&band));
-    // Below the band (45°–90° down): NaN with --band-only, the ground plane's depth otherwise.
-    for y in rows(46.0, 90.0) {
+    // Below the band: NaN with --band-only, the ground plane's depth otherwise.
+    for y in rows(edge + 1.0, 90.0) {
         for x in 0..512 {
             assert!(d_band.get(x, y).is_nan(), "--band-only ({x}, {y})");
             assert!(d_full.get(x, y).is_finite() && d_full.get(x, y) > 0.0, "({x}, {y})");
         }
     }
-    // Between the band and the merge (50°–58° down) the eyes differ only where there is depth.
+    // Between the band and the merge's end (8° or up to 72° down) the eyes differ only where
+    // there is depth.
     let differing = |dir: &Path, rows: &[u32]| {
         let (l, r) = (load(&dir.join("left.png")), load(&dir.join("right.png")));
         let pixels = rows.iter().flat_map(|&y| (0..512).map(move |x| (x, y)));
         pixels.filter(|&(x, y)| l.get_pixel(x, y) != r.get_pixel(x, y)).count() as f64 / (rows.len() * 512) as f64
     };
-    let below = rows(50.0, 58.0);
+    let below = rows(edge + 1.0, (edge + 9.0).min(72.0));
     let (with_fill, without) = (differing(&full, &below), differing(&band, &below));
     let (f, b) = (100.0 * with_fill, 100.0 * without);
-    eprintln!("eyes differ on {f:.1}% of pixels 50°–58° down ({b:.1}% with --band-only)");
+    eprintln!("eyes differ on {f:.1}% of pixels {:.0}°–{:.0}° down ({b:.1}% with --band-only)", edge + 1.0, (edge + 9.0).min(72.0));
     assert!(without == 0.0, "--band-only shows the backdrop there, the same in both eyes");
     assert!(with_fill > 0.3, "the floor below the band should have parallax");
     // Past the merge (the IPD is zero from 75°) both eyes see the panorama from the centre: the

@@ -60,27 +60,6 @@ fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
         .collect()
 }
 
-/// The tensors of a safetensors buffer by name (the byte layout of a file depends on map
-/// iteration order, so files are compared tensor by tensor).
-fn tensors(bytes: &[u8]) -> BTreeMap<String, (serde_json::Value, Vec<u8>)> {
-    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-    let header: serde_json::Map<String, serde_json::Value> =
-        serde_json::from_slice(&bytes[8..8 + n]).unwrap();
-    let data = &bytes[8 + n..];
-    header
-        .into_iter()
-        .filter(|(k, _)| k != "__metadata__")
-        .map(|(k, v)| {
-            let o = v["data_offsets"].as_array().unwrap();
-            let (a, b) = (
-                o[0].as_u64().unwrap() as usize,
-                o[1].as_u64().unwrap() as usize,
-            );
-            (k, (v["shape"].clone(), data[a..b].to_vec()))
-        })
-        .collect()
-}
-
 fn value(e: &LogEntry, key: &str) -> f64 {
     e.values[key].as_f64().unwrap()
 }
@@ -178,7 +157,7 @@ fn resume_continues_bit_for_bit() {
     };
     let ((sa, ma), (sb, mb)) = (weights(&full), weights(&split));
     assert_eq!(sa, sb);
-    let (ta, tb) = (tensors(&ma), tensors(&mb));
+    let (ta, tb) = (common::safetensors_tensors(&ma), common::safetensors_tensors(&mb));
     assert!(ta.len() > 40 && ta.keys().eq(tb.keys()));
     for (k, v) in &ta {
         assert!(v == &tb[k], "tensor {k} differs");
@@ -204,7 +183,7 @@ fn resume_continues_bit_for_bit() {
         read_weights_info(&wb).unwrap()
     );
     assert!(
-        tensors(&read(&wa)) == tensors(&read(&wb)),
+        common::safetensors_tensors(&read(&wa)) == common::safetensors_tensors(&read(&wb)),
         "exported weights differ"
     );
 }
@@ -213,7 +192,7 @@ fn resume_continues_bit_for_bit() {
 fn network_weights(run_dir: &Path) -> BTreeMap<String, (serde_json::Value, Vec<u8>)> {
     let (_, models, _) =
         load_checkpoint(run_dir, &Device::flex(), AdamConfig::new().init()).unwrap();
-    tensors(&models_to_bytes(&models).unwrap())
+    common::safetensors_tensors(&models_to_bytes(&models).unwrap())
 }
 
 /// `--lr-decay-step` scales the learning rate from that step on, fresh or on `--resume`, and
@@ -808,4 +787,39 @@ fn augmentation_is_shared_by_the_frames_and_deterministic() {
             assert_ne!(draws[i], draws[j]);
         }
     }
+}
+
+/// `--init-depth` starts the depth network from a weights file: a run started from another
+/// run's exported weights begins at that run's validation error (not an untrained one's), the
+/// weights' width must match, and the retrain command records the flag.
+#[test]
+fn init_depth_starts_from_exported_weights() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    toy_data(&data);
+    let first = tmp.path().join("first");
+    train(&data, &first, &["--steps", "6", "--val-every", "6", "--val-samples", "4"]);
+    let w = tmp.path().join("first.safetensors");
+    run_ok(&["export-weights", first.to_str().unwrap(), "-o", w.to_str().unwrap()]);
+    let val = |r: &Path| entries(r, "val").iter().map(|e| value(e, "abs_rel")).collect::<Vec<_>>();
+    let trained = *val(&first).last().unwrap();
+    let untrained = val(&first)[0];
+    assert_ne!(trained, untrained, "six steps changed nothing");
+    let second = tmp.path().join("second");
+    let init = ["--steps", "1", "--val-every", "1", "--val-samples", "4", "--init-depth", w.to_str().unwrap()];
+    train(&data, &second, &init);
+    assert!((val(&second)[0] - trained).abs() < 1e-9, "started at {} not {trained}", val(&second)[0]);
+    let w2 = tmp.path().join("second.safetensors");
+    run_ok(&["export-weights", second.to_str().unwrap(), "-o", w2.to_str().unwrap()]);
+    assert!(read_weights_info(&w2).unwrap().training_data.contains(" --init-depth "));
+    let wide = run(&[
+        "train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("wide").to_str().unwrap(), "--width", "0.5",
+        "--size", "128x32", "--steps", "1", "--init-depth", w.to_str().unwrap(),
+    ]);
+    assert_stderr_has(&wide, "width 0.25 with wrap padding, but this run trains width 0.5");
+    let missing = run(&[
+        "train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("missing").to_str().unwrap(), "--size",
+        "128x32", "--steps", "1", "--init-depth", tmp.path().join("none.safetensors").to_str().unwrap(),
+    ]);
+    assert_stderr_has(&missing, "none.safetensors");
 }

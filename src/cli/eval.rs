@@ -1,7 +1,9 @@
 //! `cylstereo eval depth|pose`: the paper's metrics over folders of predictions (see
 //! [`crate::eval`]).
 
-use crate::eval::{DEFAULT_SNIPPET, DepthEvalOptions, evaluate_depth_dirs, evaluate_pose_dirs};
+use super::common::ProjectionArg;
+use crate::camera::ProjectionKind;
+use crate::eval::{DEFAULT_SNIPPET, DepthEvalOptions, ElevationBand, evaluate_depth_dirs, evaluate_pose_dirs};
 use crate::io::{MemoryBudget, write_atomic};
 use anyhow::Result;
 use clap::{Args, Subcommand};
@@ -47,6 +49,20 @@ pub struct DepthArgs {
     /// Do not scale each prediction by median(gt)/median(pred) (for metric predictions).
     #[arg(long)]
     pub no_median_scaling: bool,
+    /// Evaluate only rows with MIN ≤ |elevation| < MAX degrees, above and below the horizon
+    /// (e.g. 0:45, the paper's band, or 45:75); each image is median-scaled over the band.
+    #[arg(long, value_name = "MIN:MAX", value_parser = parse_band)]
+    pub elevation: Option<(f64, f64)>,
+    /// Read NaN predictions as infinitely far (the sky of `cylstereo depth` beyond the network's
+    /// band): they count as --max-depth and stay out of the median scale.
+    #[arg(long)]
+    pub nan_is_far: bool,
+    /// Projection of the ground-truth maps, for --elevation.
+    #[arg(long, value_enum, default_value = "equirect", requires = "elevation")]
+    pub projection: ProjectionArg,
+    /// tan of the half vertical field of view of cylindrical ground truth, for --elevation.
+    #[arg(long, default_value_t = 1.0, requires = "elevation")]
+    pub h_max: f64,
     /// Also write the results (means and per image) as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -79,10 +95,17 @@ pub struct PoseArgs {
 pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
         EvalCommand::Depth(a) => {
+            let projection = match a.projection {
+                ProjectionArg::Equirect => ProjectionKind::Equirect,
+                ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: a.h_max },
+            };
+            let band = a.elevation.map(|(min, max)| ElevationBand::new(min, max, projection)).transpose()?;
             let opts = DepthEvalOptions {
                 min_depth: a.min_depth,
                 max_depth: a.max_depth,
                 median_scaling: !a.no_median_scaling,
+                band,
+                nan_is_far: a.nan_is_far,
             };
             let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, a.within.as_deref(), MemoryBudget::default())?;
             print!("{}", report.table());
@@ -94,6 +117,13 @@ pub fn run(args: EvalArgs) -> Result<()> {
             write_json(a.json.as_deref(), a.force, &report)
         }
     }
+}
+
+/// Parses `MIN:MAX` (degrees).
+fn parse_band(s: &str) -> Result<(f64, f64), String> {
+    let (min, max) = s.split_once(':').ok_or_else(|| format!("{s:?} is not MIN:MAX (degrees, e.g. 45:75)"))?;
+    let num = |v: &str| v.trim().parse::<f64>().map_err(|e| format!("{v:?} in {s:?}: {e}"));
+    Ok((num(min)?, num(max)?))
 }
 
 fn write_json(path: Option<&Path>, force: bool, value: &impl Serialize) -> Result<()> {

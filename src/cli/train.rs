@@ -121,6 +121,11 @@ pub struct TrainArgs {
     /// with --supervision gt; deterministic from --seed.
     #[arg(long)]
     pub augment: bool,
+    /// Start the depth network from these weights (.safetensors of the same --width and
+    /// padding, any input size: the network is fully convolutional), e.g. the bundled model, to
+    /// fine-tune it; ignored with --resume.
+    #[arg(long, value_name = "WEIGHTS")]
+    pub init_depth: Option<PathBuf>,
     /// Write a checkpoint every N steps (and at the end).
     #[arg(long, default_value_t = 1000)]
     pub checkpoint_every: u64,
@@ -188,6 +193,7 @@ fn train_config(args: &TrainArgs) -> TrainConfig {
         val_every: args.val_every,
         val_samples: args.val_samples,
         augment: args.augment,
+        init_depth: args.init_depth.clone(),
     }
 }
 
@@ -236,6 +242,9 @@ pub fn command_line(config: &TrainConfig, output: &Path) -> String {
     }
     if config.augment {
         cmd += " --augment";
+    }
+    if let Some(w) = &config.init_depth {
+        cmd += &format!(" --init-depth {}", w.display());
     }
     if let Some(d) = config.lr_decay {
         cmd += &format!(" --lr-decay-step {} --lr-decay {}", d.step, d.factor);

@@ -47,6 +47,12 @@ use rayon::prelude::*;
 /// 80% of the band as the network saw it.
 pub const BLEND_FRACTION: f64 = 0.1;
 
+/// A ceiling is kept only if it is at most this many times as far above the camera as the
+/// ground is below it: a hand-held camera at 1.6 m under a ceiling of up to 8 m (a hall) is
+/// within 4×, while a "ceiling" 7× the camera height up is a sky the network gave a depth
+/// (model v2 fitted one 10.7 units above a 1.5-unit ground on the Venice sample).
+pub const MAX_CEILING_RATIO: f64 = 4.0;
+
 /// Why the fill could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FillError {
@@ -79,11 +85,14 @@ pub struct SpherePlanes {
 impl SpherePlanes {
     /// Fits the ground and the ceiling to `depth` (seen through `camera`, same size): the
     /// network's depth, NaN beyond its band.
+    ///
+    /// With both fitted, a ceiling more than [`MAX_CEILING_RATIO`] times as far above as the
+    /// ground is below is dropped (the sky stays NaN).
     pub fn fit(camera: &PanoCamera, depth: &DepthMap) -> Self {
-        Self {
-            ground: fit_plane(camera, depth, &PlaneSearch::GROUND),
-            ceiling: fit_plane(camera, depth, &PlaneSearch::CEILING),
-        }
+        let ground = fit_plane(camera, depth, &PlaneSearch::GROUND);
+        let ceiling = fit_plane(camera, depth, &PlaneSearch::CEILING)
+            .filter(|c| ground.is_none_or(|g| c.offset <= MAX_CEILING_RATIO * g.offset));
+        Self { ground, ceiling }
     }
 
     /// The plane on the side of `h`: the ground below the horizon (`h > 0`), the ceiling above.
@@ -277,6 +286,18 @@ mod tests {
                     assert!((d - t).abs() <= 1e-4 * t, "({x}, {y}): {d} vs {t}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_ceiling_far_above_the_ground_is_the_sky() {
+        let cam = PanoCamera::Equirect(Equirect::new(256, 128).unwrap());
+        // A hall 4× the camera height up keeps its ceiling; a "ceiling" 5× up is dropped.
+        for (above, kept) in [(4.0 * 1.5 - 1e-3, true), (5.0 * 1.5, false)] {
+            let mut depth = room(&cam, 1.5, above, 100.0, true);
+            let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
+            assert!(planes.ground.is_some(), "{planes}");
+            assert_eq!(planes.ceiling.is_some(), kept, "{above}: {planes}");
         }
     }
 

@@ -11,6 +11,7 @@
 //!
 //! A dataset's metrics are the plain means of the per-image values.
 
+use super::band::ElevationBand;
 use crate::pano::DepthMap;
 use serde::Serialize;
 
@@ -48,11 +49,17 @@ pub struct DepthEvalOptions {
     /// Scale each prediction by `median(gt)/median(pred)` (for scale-ambiguous monocular
     /// depth); off for metric predictions.
     pub median_scaling: bool,
+    /// Evaluate only the rows of this elevation band (the median scale is then the band's own);
+    /// `None`: every row.
+    pub band: Option<ElevationBand>,
+    /// Read a NaN prediction as infinitely far (the product's sky beyond the network's band):
+    /// it counts as the upper cap and is left out of the median scale. Off: NaN is an error.
+    pub nan_is_far: bool,
 }
 
 impl Default for DepthEvalOptions {
     fn default() -> Self {
-        Self { min_depth: DEFAULT_MIN_DEPTH, max_depth: DEFAULT_MAX_DEPTH, median_scaling: true }
+        Self { min_depth: DEFAULT_MIN_DEPTH, max_depth: DEFAULT_MAX_DEPTH, median_scaling: true, band: None, nan_is_far: false }
     }
 }
 
@@ -174,16 +181,21 @@ pub fn evaluate_depth(
     if (gt.width, gt.height) != (pred.width, pred.height) {
         return Err(DepthEvalError::SizeMismatch { pw: pred.width, ph: pred.height, gw: gt.width, gh: gt.height });
     }
+    let w = gt.width as usize;
+    let rows: Vec<bool> = (0..gt.height).map(|y| opts.band.is_none_or(|b| b.contains_row(y, gt.height))).collect();
     let mut g = Vec::new();
     let mut p = Vec::new();
     for (i, (&gv, &pv)) in gt.data.iter().zip(&pred.data).enumerate() {
+        if !rows[i / w] {
+            continue;
+        }
         let gv = f64::from(gv);
         // NaN compares false, so invalid ground truth drops out here.
         if !(gv > min && gv < max) {
             continue;
         }
-        if !(pv.is_finite() && pv > 0.0) {
-            let w = gt.width as usize;
+        let pv = if pv.is_nan() && opts.nan_is_far { f32::INFINITY } else { pv };
+        if !(pv > 0.0 && (pv.is_finite() || opts.nan_is_far)) {
             return Err(DepthEvalError::BadPrediction { x: (i % w) as u32, y: (i / w) as u32, value: pv });
         }
         g.push(gv);
@@ -192,7 +204,13 @@ pub fn evaluate_depth(
     if g.is_empty() {
         return Err(DepthEvalError::NoValidPixel { min, max });
     }
-    let scale = if opts.median_scaling { median(&mut g.clone()) / median(&mut p.clone()) } else { 1.0 };
+    let scale = if opts.median_scaling {
+        // Over the finite predictions (all of them unless NaN reads as far).
+        let (mut fg, mut fp): (Vec<f64>, Vec<f64>) = g.iter().zip(&p).filter(|(_, p)| p.is_finite()).unzip();
+        if fp.is_empty() { 1.0 } else { median(&mut fg) / median(&mut fp) }
+    } else {
+        1.0
+    };
     for v in &mut p {
         *v = (*v * scale).clamp(min, max);
     }
@@ -258,6 +276,36 @@ mod tests {
         let opts = DepthEvalOptions { max_depth: 3.0, median_scaling: false, ..DepthEvalOptions::default() };
         let r = evaluate_depth(&map(&[2.0]), &map(&[50.0]), &opts).unwrap();
         assert!((r.errors.abs_rel - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_band_evaluates_its_rows_only_with_its_own_scale() {
+        use crate::camera::ProjectionKind;
+        // A 1×4 equirectangular map: rows at ±67.5° (outer) and ±22.5° (inner). The inner rows'
+        // prediction is exact up to scale 2; the outer rows' is wrong in ratio (1 vs 3).
+        let gt = DepthMap { width: 1, height: 4, data: vec![1.0, 2.0, 4.0, 3.0] };
+        let pred = DepthMap { width: 1, height: 4, data: vec![5.0, 1.0, 2.0, 5.0] };
+        let inner = ElevationBand::new(0.0, 45.0, ProjectionKind::Equirect).unwrap();
+        let r = evaluate_depth(&gt, &pred, &DepthEvalOptions { band: Some(inner), ..DepthEvalOptions::default() }).unwrap();
+        assert_eq!(r.pixels, 2);
+        assert!((r.scale - 2.0).abs() < 1e-12 && r.errors.abs_rel < 1e-12);
+        let outer = ElevationBand::new(45.0, 75.0, ProjectionKind::Equirect).unwrap();
+        let r = evaluate_depth(&gt, &pred, &DepthEvalOptions { band: Some(outer), ..DepthEvalOptions::default() }).unwrap();
+        assert_eq!(r.pixels, 2);
+        // Medians 2 and 5: scaled predictions 2 and 2 against 1 and 3.
+        assert!((r.errors.abs_rel - 0.5 * (1.0 + 1.0 / 3.0)).abs() < 1e-12);
+        // NaN reads as far: it is clamped to the cap and left out of the median.
+        let gt = map(&[2.0, 4.0, 40.0]);
+        let pred = map(&[1.0, 2.0, f32::NAN]);
+        let opts = DepthEvalOptions { max_depth: 50.0, nan_is_far: true, ..DepthEvalOptions::default() };
+        let r = evaluate_depth(&gt, &pred, &opts).unwrap();
+        assert!((r.scale - 2.0).abs() < 1e-12);
+        assert!((r.errors.abs_rel - (50.0 - 40.0) / 40.0 / 3.0).abs() < 1e-12);
+        assert!(evaluate_depth(&gt, &pred, &DepthEvalOptions::default()).is_err());
+        // A band with no valid pixel is an error, as an image without ground truth.
+        let polar = ElevationBand::new(80.0, 90.0, ProjectionKind::Equirect).unwrap();
+        let opts = DepthEvalOptions { band: Some(polar), ..DepthEvalOptions::default() };
+        assert!(matches!(evaluate_depth(&gt, &pred, &opts), Err(DepthEvalError::NoValidPixel { .. })));
     }
 
     #[test]

@@ -2,16 +2,19 @@
 //!
 //! * [`depth`]: the seven depth metrics (abs_rel, sq_rel, rmse, rmse_log, δ < 1.25, 1.25²,
 //!   1.25³) with per-image median scaling and depth caps.
+//! * [`band`]: elevation bands, to evaluate some rows only (e.g. 45–75°).
 //! * [`ate`]: absolute trajectory error on 5-frame snippets with least-squares scale.
 //! * [`report`]: whole folders of predictions against ground truth ([`files`] pairs them by
 //!   relative path), as a table or JSON.
 
 pub mod ate;
+pub mod band;
 pub mod depth;
 pub mod files;
 pub mod report;
 
 pub use ate::{DEFAULT_SNIPPET, compute_ate, mean_std, snippet_ates};
+pub use band::{BadBand, ElevationBand};
 pub use depth::{
     DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH, DepthErrors, DepthEvalError, DepthEvalOptions, compute_errors,
     evaluate_depth, mean_errors,

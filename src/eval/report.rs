@@ -27,6 +27,9 @@ pub struct DepthReport {
     pub max_depth: f64,
     /// Whether predictions were median-scaled per image.
     pub median_scaling: bool,
+    /// The elevation band evaluated (e.g. `45–75° elevation (equirectangular)`); `None`: every
+    /// row.
+    pub band: Option<String>,
     /// Means over images.
     pub mean: DepthErrors,
     /// Means per world kind of a synthetic dataset ([`kind_of`]), in name order; empty when
@@ -144,6 +147,7 @@ pub fn evaluate_depth_dirs(
         min_depth: opts.min_depth,
         max_depth: opts.max_depth,
         median_scaling: opts.median_scaling,
+        band: opts.band.map(|b| b.to_string()),
         mean: mean_errors(&all),
         by_kind: kind_means(&per_image),
         per_image,
@@ -196,11 +200,12 @@ impl DepthReport {
     pub fn table(&self) -> String {
         let m = &self.mean;
         let mut s = format!(
-            "depth: {} images, caps {}..{} m, {}\n",
+            "depth: {} images, caps {}..{} m, {}{}\n",
             self.images,
             self.min_depth,
             self.max_depth,
-            if self.median_scaling { "per-image median scaling" } else { "no scaling" }
+            if self.median_scaling { "per-image median scaling" } else { "no scaling" },
+            self.band.as_ref().map(|b| format!(", rows at {b}")).unwrap_or_default()
         );
         let _ = writeln!(s, "{:<12}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}", "", "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3");
         let row = |s: &mut String, label: &str, m: &DepthErrors| {

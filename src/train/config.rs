@@ -58,6 +58,11 @@ pub struct TrainConfig {
     /// it existed, which read as off.
     #[serde(default)]
     pub augment: bool,
+    /// Depth weights (.safetensors of the same width and padding) the depth network starts
+    /// from instead of a random initialisation, e.g. the bundled model to fine-tune it; the pose
+    /// network always starts afresh. Absent in older checkpoints, which read as `None`.
+    #[serde(default)]
+    pub init_depth: Option<PathBuf>,
 }
 
 impl TrainConfig {
@@ -96,6 +101,7 @@ mod tests {
         );
         assert_eq!(config.loss.gt_weight, 1.0);
         assert!(!config.augment);
+        assert_eq!(config.init_depth, None);
         assert_eq!(config.lr_at(1_000_000), 0.001);
         config.lr_decay = Some(LrDecay {
             step: 6,

@@ -13,9 +13,10 @@ use super::step::{StepLosses, train_step_with_gt};
 use super::validate::validate;
 use super::view::CylView;
 use crate::camera::{CameraError, Cylinder};
-use crate::depth::{DeviceChoice, NoGpuSupport, check_input_size};
+use crate::depth::{DeviceChoice, DispNetConfig, NoGpuSupport, WeightsError, check_input_size, load_weights};
 use crate::eval::DepthErrors;
 use burn::optim::{AdamConfig, ModuleOptimizer};
+use burn::tensor::Device;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -58,6 +59,22 @@ pub enum TrainError {
         total: usize,
         /// The first missing file.
         first: PathBuf,
+    },
+    /// The `--init-depth` weights cannot be read.
+    #[error(transparent)]
+    InitWeights(#[from] WeightsError),
+    /// The `--init-depth` weights are another network than the run's.
+    #[error(
+        "{}: a network of width {} with {} padding, but this run trains width {} with {} padding",
+        path.display(), found.width, padding(found.wrap), wanted.width, padding(wanted.wrap)
+    )]
+    InitMismatch {
+        /// The weights file.
+        path: PathBuf,
+        /// Its network.
+        found: DispNetConfig,
+        /// The run's network.
+        wanted: DispNetConfig,
     },
     /// The run folder could not be created.
     #[error("{path}")]
@@ -157,6 +174,26 @@ fn ground_truth(
     ))
 }
 
+fn padding(wrap: bool) -> &'static str {
+    if wrap { "wrap" } else { "zero" }
+}
+
+/// Fresh networks for `state`: random, or the depth network from `state.config.init_depth`.
+fn init_models(state: &TrainState, device: &Device) -> Result<TrainModels, TrainError> {
+    device.seed(state.config.seed);
+    let mut models = TrainModels::init(state.depth_config(), state.pose_config(), device);
+    if let Some(path) = &state.config.init_depth {
+        let (depth, info) = load_weights(path, device)?;
+        let wanted = state.depth_config();
+        if (info.config.width, info.config.wrap) != (wanted.width, wanted.wrap) {
+            return Err(TrainError::InitMismatch { path: path.clone(), found: info.config, wanted });
+        }
+        models.depth = depth;
+        models = models.renumbered();
+    }
+    Ok(models)
+}
+
 fn adam() -> ModuleOptimizer {
     AdamConfig::new().with_beta_1(ADAM_BETA1).init()
 }
@@ -182,8 +219,7 @@ pub fn train(
                 step: 0,
                 h_max: train.h_max,
             };
-            device.seed(state.config.seed);
-            let models = TrainModels::init(state.depth_config(), state.pose_config(), &device);
+            let models = init_models(&state, &device)?;
             (state, models, adam())
         }
         Start::Resume { steps, lr_decay } => {

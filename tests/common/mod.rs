@@ -132,3 +132,11 @@ pub fn safetensors_tensors(bytes: &[u8]) -> std::collections::BTreeMap<String, (
         })
         .collect()
 }
+
+/// The bundled model's band `h_max`, or `None` in a build without one.
+pub fn bundled_h_max() -> Option<f64> {
+    let model = cylstereo::depth::BUNDLED?;
+    let device = burn::tensor::Device::flex();
+    let (_, info) = cylstereo::depth::load_weights_bytes(Path::new(model.name), model.bytes.to_vec(), &device).unwrap();
+    Some(info.h_max)
+}
