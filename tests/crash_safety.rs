@@ -11,15 +11,12 @@
 
 mod common;
 
-use burn::optim::AdamConfig;
-use burn::tensor::Device;
-use common::{bin, run_ok, safetensors_tensors};
+use common::{bin, run_ok};
 use cylstereo::camera::{Equirect, PanoCamera};
 use cylstereo::pano::{srgb8, write_depth_exr, write_png};
 use cylstereo::render::raycast::AnalyticScene;
-use cylstereo::train::checkpoint::{CHECKPOINT_FILE, load_checkpoint, models_to_bytes};
+use cylstereo::train::checkpoint::CHECKPOINT_FILE;
 use cylstereo::train::log::read_log;
-use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -204,60 +201,21 @@ fn killed_stereo_runs_leave_no_partial_outputs() {
     );
 }
 
-/// A run's checkpoint: its step and both networks' tensors.
-fn checkpoint(run: &Path) -> (u64, Tensors) {
-    let (state, models, _) =
-        load_checkpoint(run, &Device::flex(), AdamConfig::new().init()).unwrap();
-    (
-        state.step,
-        safetensors_tensors(&models_to_bytes(&models).unwrap()),
-    )
-}
-
-type Tensors = std::collections::BTreeMap<String, (serde_json::Value, Vec<u8>)>;
-
 #[test]
 fn training_killed_at_a_random_step_resumes_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
-    let toy = ToyDataset {
-        size: (128, 32),
-        h_max: 1.0,
-        drives: 3,
-        frames: 8,
-        step: 0.25,
-    };
-    write_toy_dataset(&data, &toy).unwrap();
+    common::toy_train_data(&data);
     const EVERY: u64 = 3;
     let every = EVERY.to_string();
     let train_args = |run: &Path| {
-        [
-            "train",
-            "--data",
-            data.to_str().unwrap(),
-            "-o",
-            run.to_str().unwrap(),
-            "--width",
-            "0.25",
-            "--size",
-            "128x32",
-            "--seed",
-            "3",
-            "--steps",
-            "12",
-            "--checkpoint-every",
-            &every,
-            "--val-every",
-            "0",
-            "--force",
-        ]
-        .map(str::to_owned)
+        common::train_args(&data, run, &["--steps", "12", "--checkpoint-every", &every, "--val-every", "0", "--force"])
     };
     let full = tmp.path().join("full");
     let started = Instant::now();
-    run_ok(&train_args(&full).each_ref().map(String::as_str));
+    run_ok(&train_args(&full).iter().map(String::as_str).collect::<Vec<_>>());
     let duration = started.elapsed();
-    let (full_step, full_weights) = checkpoint(&full);
+    let (full_step, full_weights) = common::checkpoint_tensors(&full);
     assert_eq!(full_step, 12);
     assert!(full_weights.len() > 40);
     let full_log = std::fs::read_to_string(full.join("log.jsonl")).unwrap();
@@ -268,7 +226,7 @@ fn training_killed_at_a_random_step_resumes_bit_for_bit() {
         let run = tmp.path().join(format!("killed{k}"));
         let after = duration.mul_f64(0.1 + 0.8 * rng.unit());
         kill_after(
-            &train_args(&run).each_ref().map(String::as_str),
+            &train_args(&run).iter().map(String::as_str).collect::<Vec<_>>(),
             after,
             None,
         );
@@ -277,7 +235,7 @@ fn training_killed_at_a_random_step_resumes_bit_for_bit() {
         let saved = run
             .join(CHECKPOINT_FILE)
             .exists()
-            .then(|| checkpoint(&run).0);
+            .then(|| common::checkpoint_tensors(&run).0);
         // At most one interval of work is lost: the checkpoint is no older than that.
         let kept = saved.unwrap_or(0);
         assert!(
@@ -298,10 +256,10 @@ fn training_killed_at_a_random_step_resumes_bit_for_bit() {
             }
             // Killed before the first checkpoint: nothing to resume, so it starts over.
             None => {
-                run_ok(&train_args(&run).each_ref().map(String::as_str));
+                run_ok(&train_args(&run).iter().map(String::as_str).collect::<Vec<_>>());
             }
         }
-        let (step, weights) = checkpoint(&run);
+        let (step, weights) = common::checkpoint_tensors(&run);
         assert_eq!(step, 12, "kill {k}");
         assert!(
             weights == full_weights,

@@ -15,41 +15,14 @@ use cylstereo::train::data::Sample;
 use cylstereo::train::gt::{GtScale, SI_LAMBDA, si_log_loss};
 use cylstereo::train::log::{LogEntry, read_log};
 use cylstereo::train::loss::Supervision;
-use cylstereo::train::toy::{ToyDataset, write_toy_dataset};
 use cylstereo::train::view::CylView;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
 
-/// 128×32 (the depth net needs widths divisible by 128), three drives of 8 frames moving 0.25
-/// per frame through the toy room: two for training, one for validation.
-fn toy_data(dir: &Path) {
-    let cfg = ToyDataset {
-        size: (128, 32),
-        h_max: 1.0,
-        drives: 3,
-        frames: 8,
-        step: 0.25,
-    };
-    write_toy_dataset(dir, &cfg).unwrap();
-}
-
 fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "-o",
-        run_dir.to_str().unwrap(),
-        "--width",
-        "0.25",
-        "--size",
-        "128x32",
-        "--seed",
-        "3",
-    ];
-    args.extend_from_slice(extra);
-    run_ok(&args)
+    let args = common::train_args(data, run_dir, extra);
+    run_ok(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
 fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
@@ -71,7 +44,7 @@ fn value(e: &LogEntry, key: &str) -> f64 {
 fn short_training_learns_deterministically() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let opts = |steps: &'static str| {
         [
             "--steps",
@@ -117,7 +90,7 @@ fn short_training_learns_deterministically() {
 fn resume_continues_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let (full, split) = (tmp.path().join("full"), tmp.path().join("split"));
     let args = [
         "--steps",
@@ -190,9 +163,7 @@ fn resume_continues_bit_for_bit() {
 
 /// Both networks' weights in a run's checkpoint, tensor by tensor.
 fn network_weights(run_dir: &Path) -> BTreeMap<String, (serde_json::Value, Vec<u8>)> {
-    let (_, models, _) =
-        load_checkpoint(run_dir, &Device::flex(), AdamConfig::new().init()).unwrap();
-    common::safetensors_tensors(&models_to_bytes(&models).unwrap())
+    common::checkpoint_tensors(run_dir).1
 }
 
 /// `--lr-decay-step` scales the learning rate from that step on, fresh or on `--resume`, and
@@ -202,7 +173,7 @@ fn network_weights(run_dir: &Path) -> BTreeMap<String, (serde_json::Value, Vec<u
 fn learning_rate_decay_applies_from_its_step_and_is_recorded() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let (two, frozen, resumed, four) = (
         tmp.path().join("two"),
         tmp.path().join("frozen"),
@@ -267,7 +238,7 @@ fn learning_rate_decay_applies_from_its_step_and_is_recorded() {
 fn exported_weights_run_in_the_depth_command() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let r = tmp.path().join("run");
     train(&data, &r, &["--steps", "2", "--val-every", "0"]);
     let w = tmp.path().join("m.safetensors");
@@ -333,7 +304,7 @@ fn train_reports_bad_inputs() {
     ]);
     assert_stderr_has(&out, "no checkpoint");
     let data = tmp.path().join("data");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let out = run(&[
         "train",
         "--data",
@@ -566,7 +537,7 @@ fn gpu_training_without_the_feature_is_a_clear_error() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("toy");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let run_dir = tmp.path().join("run");
     let out = run(&["train", "--data", data.to_str().unwrap(), "-o", run_dir.to_str().unwrap(), "--size", "128x32", "--steps", "1", "--device", "gpu"]);
     assert!(!out.status.success());
@@ -691,7 +662,7 @@ fn both_supervisions_and_augmentation_train_and_resume() {
 fn ground_truth_supervision_without_ground_truth_is_a_clear_error() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("toy");
-    toy_data(&data);
+    common::toy_train_data(&data);
     std::fs::remove_dir_all(data.join("drive00/fov360/depth")).unwrap();
     for sup in ["gt", "both"] {
         let r = tmp.path().join(sup);
@@ -796,7 +767,7 @@ fn augmentation_is_shared_by_the_frames_and_deterministic() {
 fn init_depth_starts_from_exported_weights() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
-    toy_data(&data);
+    common::toy_train_data(&data);
     let first = tmp.path().join("first");
     train(&data, &first, &["--steps", "6", "--val-every", "6", "--val-samples", "4"]);
     let w = tmp.path().join("first.safetensors");

@@ -15,6 +15,16 @@ pub enum ProjectionArg {
     Cylinder,
 }
 
+impl ProjectionArg {
+    /// The projection, a cylinder of half-height `h_max`.
+    pub fn kind(self, h_max: f64) -> ProjectionKind {
+        match self {
+            Self::Equirect => ProjectionKind::Equirect,
+            Self::Cylinder => ProjectionKind::Cylinder { h_max },
+        }
+    }
+}
+
 /// How to interpret input panoramas.
 #[derive(Debug, Clone, Args)]
 pub struct InputArgs {
@@ -35,10 +45,7 @@ pub struct InputArgs {
 impl InputArgs {
     /// The projection the user chose, if any.
     pub fn projection_kind(&self) -> Option<ProjectionKind> {
-        self.projection.map(|p| match p {
-            ProjectionArg::Equirect => ProjectionKind::Equirect,
-            ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: self.h_max },
-        })
+        self.projection.map(|p| p.kind(self.h_max))
     }
 
     /// The memory budget.

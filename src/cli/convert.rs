@@ -39,10 +39,7 @@ pub struct ConvertArgs {
 }
 
 fn target_camera(args: &ConvertArgs, in_width: u32) -> Result<PanoCamera> {
-    let kind = match args.to {
-        ProjectionArg::Equirect => ProjectionKind::Equirect,
-        ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: args.out_h_max },
-    };
+    let kind = args.to.kind(args.out_h_max);
     let (w, h) = args.size.unwrap_or_else(|| match kind {
         ProjectionKind::Equirect => (in_width, (in_width / 2).max(1)),
         // Square pixels at the equator: H/W = 2·h_max / 2π.

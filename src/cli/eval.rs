@@ -2,7 +2,6 @@
 //! [`crate::eval`]).
 
 use super::common::ProjectionArg;
-use crate::camera::ProjectionKind;
 use crate::eval::{DEFAULT_SNIPPET, DepthEvalOptions, ElevationBand, evaluate_depth_dirs, evaluate_pose_dirs};
 use crate::io::{MemoryBudget, write_atomic};
 use anyhow::Result;
@@ -95,10 +94,7 @@ pub struct PoseArgs {
 pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
         EvalCommand::Depth(a) => {
-            let projection = match a.projection {
-                ProjectionArg::Equirect => ProjectionKind::Equirect,
-                ProjectionArg::Cylinder => ProjectionKind::Cylinder { h_max: a.h_max },
-            };
+            let projection = a.projection.kind(a.h_max);
             let band = a.elevation.map(|(min, max)| ElevationBand::new(min, max, projection)).transpose()?;
             let opts = DepthEvalOptions {
                 min_depth: a.min_depth,

@@ -131,6 +131,15 @@ impl MeshInstance {
         DVec3::new(self.cos * v.x - self.sin * v.z, v.y, self.sin * v.x + self.cos * v.z)
     }
 
+    /// Whether the ray meets the instance's world bounding box for some `t ∈ [t_min, t_max]`
+    /// (the slab test; a NaN from a ray in a face's plane keeps the slab open).
+    pub fn bounds_meet(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        let a = (self.lo - ray.origin) * ray.inv_dir;
+        let b = (self.hi - ray.origin) * ray.inv_dir;
+        let (enter, exit) = (a.min(b).max_element().max(t_min), a.max(b).min_element().min(t_max));
+        enter.partial_cmp(&exit) != Some(std::cmp::Ordering::Greater)
+    }
+
     /// The ray in the mesh frame (same parameter `t`).
     pub fn local_ray(&self, ray: &Ray) -> Ray {
         Ray::new(self.unrotate(ray.origin - self.origin) / self.scale, self.unrotate(ray.dir) / self.scale)
@@ -268,10 +277,7 @@ impl Shape {
             Shape::Ellipsoid(e) => intersect_ellipsoid(e, ray, t_min, t_max).map(|(t, f)| (t, u32::from(f))),
             Shape::Mesh(m) => {
                 let mesh = meshes.get(m.mesh as usize)?;
-                let (lo, hi) = (m.lo, m.hi);
-                let a = (lo - ray.origin) * ray.inv_dir;
-                let b = (hi - ray.origin) * ray.inv_dir;
-                if a.min(b).max_element().max(t_min) > a.max(b).min_element().min(t_max) {
+                if !m.bounds_meet(ray, t_min, t_max) {
                     return None;
                 }
                 mesh.intersect(&m.local_ray(ray), t_min, t_max).map(|h| (h.t, h.triangle))
@@ -285,12 +291,7 @@ impl Shape {
         match self {
             Shape::Mesh(m) => {
                 let Some(mesh) = meshes.get(m.mesh as usize) else { return false };
-                let a = (m.lo - ray.origin) * ray.inv_dir;
-                let b = (m.hi - ray.origin) * ray.inv_dir;
-                if a.min(b).max_element().max(t_min) > a.max(b).min_element().min(t_max) {
-                    return false;
-                }
-                mesh.occludes(&m.local_ray(ray), t_min, t_max)
+                m.bounds_meet(ray, t_min, t_max) && mesh.occludes(&m.local_ray(ray), t_min, t_max)
             }
             _ => self.intersect(ray, t_min, t_max, meshes).is_some(),
         }

@@ -140,3 +140,27 @@ pub fn bundled_h_max() -> Option<f64> {
     let (_, info) = cylstereo::depth::load_weights_bytes(Path::new(model.name), model.bytes.to_vec(), &device).unwrap();
     Some(info.h_max)
 }
+
+/// The toy training set of the train and crash-safety tests: 128×32 (the depth net needs widths
+/// divisible by 128), three drives of 8 frames moving 0.25 per frame through the toy room (two
+/// for training, one for validation).
+pub fn toy_train_data(dir: &Path) {
+    let cfg = cylstereo::train::toy::ToyDataset { size: (128, 32), h_max: 1.0, drives: 3, frames: 8, step: 0.25 };
+    cylstereo::train::toy::write_toy_dataset(dir, &cfg).unwrap();
+}
+
+/// `cylstereo train` on `data` into `run` with the tests' small network (width 0.25, 128×32,
+/// seed 3), then `extra`.
+pub fn train_args(data: &Path, run: &Path, extra: &[&str]) -> Vec<String> {
+    let base = ["train", "--data", data.to_str().unwrap(), "-o", run.to_str().unwrap()];
+    let net = ["--width", "0.25", "--size", "128x32", "--seed", "3"];
+    base.iter().chain(&net).chain(extra).map(|s| (*s).to_owned()).collect()
+}
+
+/// Weights of a run's checkpoint by tensor: its step and both networks' tensors.
+pub fn checkpoint_tensors(run: &Path) -> (u64, std::collections::BTreeMap<String, (serde_json::Value, Vec<u8>)>) {
+    use cylstereo::train::checkpoint::{load_checkpoint, models_to_bytes};
+    let (state, models, _) =
+        load_checkpoint(run, &burn::tensor::Device::flex(), burn::optim::AdamConfig::new().init()).unwrap();
+    (state.step, safetensors_tensors(&models_to_bytes(&models).unwrap()))
+}
