@@ -347,7 +347,7 @@ mod tests {
         }
 
         proptest! {
-            #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+            #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
             #[test]
             fn indoor_cameras_keep_clear(seed in any::<u64>()) {
                 check(indoor::generate(&indoor::IndoorConfig::default(), seed, &Assets::default()), seed);

@@ -127,8 +127,8 @@ pub struct IndoorConfig {
     pub room_side: (f64, f64),
     /// Range of ceiling heights.
     pub ceiling: (f64, f64),
-    /// Range of corridor widths (at least 1.3 m: 0.5 m walk clearance each side of the middle
-    /// plus the wall slabs and some trim).
+    /// Range of corridor widths (m); a drawn width under `paths::MIN_CORRIDOR` (1.41 m: the
+    /// walk clearance each side of the middle plus the wall slabs and door trim) is raised to it.
     pub corridor_width: (f64, f64),
     /// Chance of a hotel instead of a home.
     pub hotel_probability: f64,
@@ -154,7 +154,7 @@ impl Default for IndoorConfig {
             rooms: (2, 6),
             room_side: (2.5, 12.0),
             ceiling: (2.3, 4.0),
-            corridor_width: (1.3, 1.8),
+            corridor_width: (1.5, 1.8),
             hotel_probability: 0.2,
             corridor_probability: 0.5,
             l_room_probability: 0.5,

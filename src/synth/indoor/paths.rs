@@ -9,6 +9,7 @@
 //! round the furniture; [`tour`] strings the rooms together.
 
 use super::plan::{Plan, room_of};
+use super::shell::{T_ROOM, TRIM_PROUD};
 use super::{FLOOR, LOW_MARGIN, WALK_MARGIN};
 use crate::rng::Rng;
 use crate::synth::primitive::{Primitive, Shape};
@@ -279,6 +280,10 @@ const STEP: f64 = 0.1;
 /// Extra margin of a free grid cell (m): more than half a diagonal step, so the segment
 /// between two free neighbours keeps the margins too.
 const CELL_SLACK: f64 = 0.075;
+/// The narrowest corridor (m, grid line to grid line) whose middle the planner always finds
+/// free: the cell margin ([`WALK_MARGIN`] + [`CELL_SLACK`]) on both sides of a cell at most
+/// half a step off the middle, inside the room slabs and door trim of both walls.
+pub(super) const MIN_CORRIDOR: f64 = 2.0 * (WALK_MARGIN + CELL_SLACK + 0.5 * STEP + T_ROOM + TRIM_PROUD);
 
 /// Plans the walk in room `room` round `obstacles`: cells of a 0.1 m grid are free when they
 /// are in the room and [`CELL_SLACK`] beyond the margins; the hub is the free cell with the

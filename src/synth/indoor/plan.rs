@@ -7,6 +7,7 @@
 //! construction; openings are intervals of those lines.
 
 use super::IndoorConfig;
+use super::paths::MIN_CORRIDOR;
 use crate::rng::Rng;
 use glam::DVec2;
 
@@ -290,6 +291,12 @@ fn dm(m: f64) -> i32 {
 
 fn range_dm(rng: &mut Rng, lo: f64, hi: f64) -> i32 {
     dm(rng.range(lo, hi))
+}
+
+/// A corridor width (dm) drawn from `lo..hi` m, never under [`MIN_CORRIDOR`] so that the walk
+/// fits down its middle.
+fn corridor_dm(rng: &mut Rng, lo: f64, hi: f64) -> i32 {
+    range_dm(rng, lo, hi).max((MIN_CORRIDOR / DM).ceil() as i32)
 }
 
 impl Plan {
@@ -810,7 +817,7 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     let aspect = rng.range(1.0, 1.8);
     let mut w = dm((area * aspect).sqrt());
     let mut d = dm(area / (area * aspect).sqrt());
-    let cw = range_dm(rng, cfg.corridor_width.0, cfg.corridor_width.1);
+    let cw = corridor_dm(rng, cfg.corridor_width.0, cfg.corridor_width.1);
     if corridor {
         d = d.max(2 * min + cw);
         w = w.max(2 * min + 2);
@@ -991,7 +998,7 @@ fn assign_kinds(rng: &mut Rng, rooms: &mut [Room]) {
 /// their doors drawn on the wall.
 fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     let count = if cfg.rooms.1 >= 5 && rng.chance(0.4) { 2 } else { 1 };
-    let cw = range_dm(rng, cfg.corridor_width.0.max(1.5), cfg.corridor_width.1.max(1.6));
+    let cw = corridor_dm(rng, cfg.corridor_width.0.max(1.5), cfg.corridor_width.1.max(1.6));
     let back = 40;
     let depth = range_dm(rng, 6.0, 8.0);
     let entry_w = range_dm(rng, 1.6, 1.8);

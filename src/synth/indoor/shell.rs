@@ -451,13 +451,16 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
     leaves
 }
 
-/// Door trim on the `label` side of a doorway: two 7 cm jambs and a head, 1.5 cm proud.
+/// How far door trim stands proud of the room's wall slab (m).
+pub(super) const TRIM_PROUD: f64 = 0.015;
+
+/// Door trim on the `label` side of a doorway: two 7 cm jambs and a head, [`TRIM_PROUD`] proud.
 fn architrave(b: &mut Builder<'_>, o: &Opening, label: u16, m: u16, obj: u32) {
     if room_of(label).is_none() {
         return;
     }
     let run = o.run(label);
-    let (w, p) = (0.07, 0.015);
+    let (w, p) = (0.07, TRIM_PROUD);
     for (s0, s1) in [(o.a - w, o.a), (o.b, o.b + w)] {
         let (lo, hi) = piece(&run, s0, s1, T_ROOM, T_ROOM + p);
         slab(b, lo, hi, 0.0, o.top + w, m, obj);

@@ -457,3 +457,16 @@ fn cylinder_frame_timing() {
     let _ = render(&snap, &camera, &pose, &opts);
     eprintln!("town: {:.1} ms", 1000.0 * t.elapsed().as_secs_f64());
 }
+
+/// Every world has a walk of some metres: 150 seeds and the two that once had none (a door's
+/// trim narrowed a 1.3 m corridor below the walk's margins, cutting the tour at its first
+/// room).
+#[test]
+fn every_world_has_a_walk() {
+    let seeds = (0..150u64).map(|s| s.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    for seed in seeds.chain([581_554_829_071_332_034, 8_709_371_129_873_690_708]) {
+        let w = world(seed);
+        let len: f64 = w.walks[0].windows(2).map(|p| p[0].distance(p[1])).sum();
+        assert!(len >= 2.0, "seed {seed}: walk of {len:.2} m");
+    }
+}
