@@ -20,9 +20,7 @@
 //! printed. `DEPTH_BENCH_QUICK=1` runs only the small size.
 
 use burn::tensor::{Device, Tensor, TensorData};
-use cylstereo::depth::{
-    CpuDispNet, DispNetConfig, FeatureMap, OPS, OpProfile, WeightsInfo, save_weights,
-};
+use cylstereo::depth::{CpuDispNet, DispNetConfig, FeatureMap, OPS, OpProfile, WeightsInfo, save_weights};
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -36,15 +34,7 @@ fn vm_kib(key: &str) -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     status
         .lines()
-        .find_map(|l| {
-            l.strip_prefix(key)?
-                .strip_prefix(':')?
-                .trim()
-                .strip_suffix("kB")?
-                .trim()
-                .parse()
-                .ok()
-        })
+        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':')?.trim().strip_suffix("kB")?.trim().parse().ok())
         .unwrap_or(0)
 }
 
@@ -53,12 +43,7 @@ fn cpu_ms() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .skip(11)
-        .take(2)
-        .filter_map(|v| v.parse().ok())
-        .collect();
+    let f: Vec<f64> = rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
     // Clock ticks are 100 Hz on Linux (USER_HZ).
     f.iter().sum::<f64>() * 10.0
 }
@@ -82,24 +67,14 @@ fn random_input(h: usize, w: usize) -> Vec<f32> {
 /// Child: loads the weights, times the forward pass of one engine, prints one JSON line.
 fn run_case(spec: &str) {
     let parts: Vec<&str> = spec.split(',').collect();
-    let (weights, input, output) = (
-        Path::new(parts[0]),
-        Path::new(parts[1]),
-        Path::new(parts[2]),
-    );
-    let (h, w, runs): (usize, usize, usize) = (
-        parts[3].parse().unwrap(),
-        parts[4].parse().unwrap(),
-        parts[5].parse().unwrap(),
-    );
+    let (weights, input, output) = (Path::new(parts[0]), Path::new(parts[1]), Path::new(parts[2]));
+    let (h, w, runs): (usize, usize, usize) =
+        (parts[3].parse().unwrap(), parts[4].parse().unwrap(), parts[5].parse().unwrap());
     let engine = Engine::parse(parts[6]);
     let device = Device::flex();
     let (model, _) = cylstereo::depth::load_weights(weights, &device).expect("bench weights");
     let bytes = std::fs::read(input).unwrap();
-    let data: Vec<f32> = bytes
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
-        .collect();
+    let data: Vec<f32> = bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
     let packed = CpuDispNet::new(&model);
     let map = FeatureMap::from_vec(3, h, w, data.clone());
     let x = Tensor::<4>::from_data(TensorData::new(data, [1, 3, h, w]), &device);
@@ -107,13 +82,9 @@ fn run_case(spec: &str) {
     let forward = |profile: &mut OpProfile| -> Vec<f32> {
         match engine {
             Engine::Cpu => packed.forward_profiled(&map, profile)[0].data.clone(),
-            Engine::Burn => model
-                .forward_profiled(x.clone(), profile)
-                .finest()
-                .clone()
-                .into_data()
-                .try_into_vec()
-                .unwrap(),
+            Engine::Burn => {
+                model.forward_profiled(x.clone(), profile).finest().clone().into_data().try_into_vec().unwrap()
+            }
         }
     };
     reset_peak();
@@ -132,19 +103,9 @@ fn run_case(spec: &str) {
     let t = Instant::now();
     let _ = forward(&mut profile);
     let profiled = t.elapsed().as_secs_f64() * 1e3;
-    std::fs::write(
-        output,
-        finest
-            .iter()
-            .flat_map(|v| v.to_le_bytes())
-            .collect::<Vec<u8>>(),
-    )
-    .unwrap();
+    std::fs::write(output, finest.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
     times.sort_by(f64::total_cmp);
-    let ops: Vec<String> = OPS
-        .iter()
-        .map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3))
-        .collect();
+    let ops: Vec<String> = OPS.iter().map(|&op| format!("{:.1}", profile.get(op).as_secs_f64() * 1e3)).collect();
     println!(
         "{{\"median_ms\": {}, \"min_ms\": {}, \"cpu_ms\": {cpu}, \"peak_mib\": {}, \"profiled_ms\": {profiled}, \"ops_ms\": [{}]}}",
         times[times.len() / 2],
@@ -183,12 +144,7 @@ fn run_child(engine: Engine, spec: &str) -> serde_json::Value {
         .env("RAYON_NUM_THREADS", THREADS.to_string())
         .output()
         .expect("bench child runs");
-    assert!(
-        child.status.success(),
-        "{} case failed: {}",
-        engine.name(),
-        String::from_utf8_lossy(&child.stderr)
-    );
+    assert!(child.status.success(), "{} case failed: {}", engine.name(), String::from_utf8_lossy(&child.stderr));
     json(&String::from_utf8_lossy(&child.stdout)).expect("case JSON")
 }
 
@@ -197,11 +153,7 @@ fn json(out: &str) -> Option<serde_json::Value> {
 }
 
 fn read_f32(path: &Path) -> Vec<f32> {
-    std::fs::read(path)
-        .unwrap()
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
-        .collect()
+    std::fs::read(path).unwrap().chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
 }
 
 /// One side's results over all rounds of a case.
@@ -238,20 +190,12 @@ impl Side {
         m.sort_by(f64::total_cmp);
         let best = self.mins.iter().copied().fold(f64::INFINITY, f64::min);
         let cpu = self.cpus.iter().copied().fold(f64::INFINITY, f64::min);
-        Some((
-            m[m.len() / 2],
-            best,
-            cpu,
-            self.peaks.iter().copied().fold(0.0, f64::max),
-        ))
+        Some((m[m.len() / 2], best, cpu, self.peaks.iter().copied().fold(0.0, f64::max)))
     }
 }
 
 fn env_usize(name: &str, default: usize) -> usize {
-    std::env::var(name)
-        .ok()
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(default)
+    std::env::var(name).ok().and_then(|r| r.parse().ok()).unwrap_or(default)
 }
 
 fn main() {
@@ -264,11 +208,7 @@ fn main() {
     let python = std::env::var("DEPTH_PEER_PYTHON").unwrap_or_else(|_| "python3".into());
     let peer_script = cylstereo_root().join("benches/peer_dispnet.py");
     let quick = std::env::var("DEPTH_BENCH_QUICK").is_ok_and(|v| v == "1");
-    let sizes: &[(usize, usize)] = if quick {
-        &[(128, 512)]
-    } else {
-        &[(128, 512), (512, 2048)]
-    };
+    let sizes: &[(usize, usize)] = if quick { &[(128, 512)] } else { &[(128, 512), (512, 2048)] };
     let dir = tempfile::tempdir().unwrap();
     println!(
         "depth forward, {THREADS} threads; {rounds} alternating rounds of {runs} runs per side \
@@ -293,10 +233,7 @@ fn main() {
         "peer MiB",
         "ratio",
         "max diff",
-        OPS.iter()
-            .map(|o| format!("{o:?}"))
-            .collect::<Vec<_>>()
-            .join(" / ")
+        OPS.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(" / ")
     );
     let engines = [Engine::Cpu, Engine::Burn];
     for &width in &[1.0, 0.25] {
@@ -310,36 +247,20 @@ fn main() {
                 save_weights(&weights, &config.init(&device), &info, true).unwrap();
             }
             let input = dir.path().join(format!("in{h}.f32"));
-            std::fs::write(
-                &input,
-                random_input(h, w)
-                    .iter()
-                    .flat_map(|v| v.to_le_bytes())
-                    .collect::<Vec<u8>>(),
-            )
-            .unwrap();
+            std::fs::write(&input, random_input(h, w).iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
+                .unwrap();
             let outs = engines.map(|e| dir.path().join(format!("{}.f32", e.name())));
             let peer_out = dir.path().join("peer.f32");
             let mut ours: [Side; 2] = Default::default();
             let mut peer = Side::default();
             for _ in 0..rounds {
                 for ((engine, side), out) in engines.iter().zip(&mut ours).zip(&outs) {
-                    let spec = format!(
-                        "{},{},{},{h},{w},{runs}",
-                        weights.display(),
-                        input.display(),
-                        out.display()
-                    );
+                    let spec = format!("{},{},{},{h},{w},{runs}", weights.display(), input.display(), out.display());
                     side.add(&run_child(*engine, &spec));
                 }
                 let out = Command::new(&python)
                     .arg(&peer_script)
-                    .args([
-                        "--weights",
-                        &weights.to_string_lossy(),
-                        "--input",
-                        &input.to_string_lossy(),
-                    ])
+                    .args(["--weights", &weights.to_string_lossy(), "--input", &input.to_string_lossy()])
                     .args([
                         "--output",
                         &peer_out.to_string_lossy(),
@@ -348,12 +269,7 @@ fn main() {
                         "--width",
                         &w.to_string(),
                     ])
-                    .args([
-                        "--threads",
-                        &THREADS.to_string(),
-                        "--runs",
-                        &runs.to_string(),
-                    ])
+                    .args(["--threads", &THREADS.to_string(), "--runs", &runs.to_string()])
                     .env("OMP_NUM_THREADS", THREADS.to_string())
                     .output();
                 match out {
@@ -361,13 +277,7 @@ fn main() {
                         peer.add(&json(&String::from_utf8_lossy(&o.stdout)).expect("peer JSON"))
                     }
                     Ok(o) => {
-                        eprintln!(
-                            "peer failed: {}",
-                            String::from_utf8_lossy(&o.stderr)
-                                .lines()
-                                .last()
-                                .unwrap_or("")
-                        );
+                        eprintln!("peer failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
                         break;
                     }
                     Err(e) => {
@@ -381,10 +291,7 @@ fn main() {
                 let (o_med, o_min, o_cpu, o_mib) = side.summary().unwrap();
                 let diff = p.map(|_| {
                     let (a, b) = (read_f32(out), read_f32(&peer_out));
-                    a.iter()
-                        .zip(&b)
-                        .map(|(x, y)| (x - y).abs())
-                        .fold(0.0f32, f32::max)
+                    a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max)
                 });
                 let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
                 let r = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
@@ -401,11 +308,7 @@ fn main() {
                     f(p.map(|p| p.3)),
                     r(p.map(|p| o_mib / p.3.max(1e-3))),
                     diff.map_or("-".into(), |d| format!("{d:.1e}")),
-                    side.ops
-                        .iter()
-                        .map(|v| format!("{v:.0}"))
-                        .collect::<Vec<_>>()
-                        .join(" / ")
+                    side.ops.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(" / ")
                 );
             }
         }

@@ -49,7 +49,11 @@ fn main() -> anyhow::Result<()> {
     for stage in ["read", "depth", "mesh", "render", "composite", "write"] {
         println!("  {stage:<10} {:.3} s", report["timings_s"][stage].as_f64().unwrap_or(0.0));
     }
-    println!("main job: {total:.2} s wall ({:.2}× the 10 s target; {:.1}× the decode+encode reference of {reference:.2} s)", total / 10.0, total / reference);
+    println!(
+        "main job: {total:.2} s wall ({:.2}× the 10 s target; {:.1}× the decode+encode reference of {reference:.2} s)",
+        total / 10.0,
+        total / reference
+    );
     println!("peak memory: {:.0} MB ({:.2}× the 2 GB target)", peak / 1e6, peak / 2e9);
     Ok(())
 }

@@ -81,5 +81,10 @@ fn main() {
     println!("  time        {:8.1} ms   (target 300 ms: {:.2}x of budget)", best * 1e3, best / 0.3);
     println!("  peak heap   {peak_mb:8.1} MB   (target 300 MB: {:.2}x of budget)", peak_mb / 300.0);
     println!("  GLB size    {:8.1} MB", bytes as f64 / 1e6);
-    println!("  reference: writing {:.1} MB raw takes {:.1} ms -> mesh+GLB is {:.1}x the I/O floor", bytes as f64 / 1e6, floor * 1e3, best / floor);
+    println!(
+        "  reference: writing {:.1} MB raw takes {:.1} ms -> mesh+GLB is {:.1}x the I/O floor",
+        bytes as f64 / 1e6,
+        floor * 1e3,
+        best / floor
+    );
 }

@@ -22,11 +22,19 @@ const TRAINING_SIZE: (u32, u32) = (512, 256);
 const TARGET_S: f64 = 60.0 * 60.0;
 
 fn load() -> String {
-    std::fs::read_to_string("/proc/loadavg").map_or_else(|_| "n/a".into(), |s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+    std::fs::read_to_string("/proc/loadavg")
+        .map_or_else(|_| "n/a".into(), |s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
 }
 
 /// Median frames per second over three passes of rendering `frames` poses of drive 0.
-fn render_fps(cfg: &DatasetConfig, scene: &Scene, kind: WorldKind, camera: &PanoCamera, frames: usize, shade: ShadeOptions) -> f64 {
+fn render_fps(
+    cfg: &DatasetConfig,
+    scene: &Scene,
+    kind: WorldKind,
+    camera: &PanoCamera,
+    frames: usize,
+    shade: ShadeOptions,
+) -> f64 {
     let drive = drive_samples_for(cfg, scene, kind, 0, 11);
     let mut times = Vec::new();
     for _ in 0..3 {
@@ -47,7 +55,12 @@ fn main() {
         Some(dir) => cylstereo::synth::assets::load(std::path::Path::new(&dir)).expect("assets load"),
         None => Assets::default(),
     };
-    println!("assets: {} textures, {} photo textures, {} models", assets.textures.textures.len(), assets.photos.len(), assets.models.len());
+    println!(
+        "assets: {} textures, {} photo textures, {} models",
+        assets.textures.textures.len(),
+        assets.photos.len(),
+        assets.models.len()
+    );
     let cfg = DatasetConfig { frames: 60, ..DatasetConfig::v2() };
     let small = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).unwrap();
     let large = PanoCamera::new(ProjectionKind::Equirect, 1024, 512).unwrap();

@@ -35,14 +35,7 @@ fn peak_mib() -> f64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     let kib: f64 = status
         .lines()
-        .find_map(|l| {
-            l.strip_prefix("VmHWM:")?
-                .trim()
-                .strip_suffix("kB")?
-                .trim()
-                .parse()
-                .ok()
-        })
+        .find_map(|l| l.strip_prefix("VmHWM:")?.trim().strip_suffix("kB")?.trim().parse().ok())
         .unwrap_or(0.0);
     kib / 1024.0
 }
@@ -52,22 +45,12 @@ fn run_case(width: f64, runs: usize) {
     let device = Device::flex().autodiff();
     device.seed(0);
     let (w, h) = SIZE;
-    let mut models =
-        TrainModels::init(DispNetConfig::new(width), PoseNetConfig::default(), &device);
+    let mut models = TrainModels::init(DispNetConfig::new(width), PoseNetConfig::default(), &device);
     let mut optim = AdamConfig::new().with_beta_1(0.9).init();
-    let cyl = Cylinder::new(
-        w as u32,
-        h as u32,
-        std::f64::consts::PI * h as f64 / w as f64,
-    )
-    .unwrap();
+    let cyl = Cylinder::new(w as u32, h as u32, std::f64::consts::PI * h as f64 / w as f64).unwrap();
     let objective = Objective::new(LossConfig::default(), CylView::full(cyl), &device);
     let img = || Tensor::<4>::random([BATCH, 3, h, w], Distribution::Uniform(0.0, 1.0), &device);
-    let batch = Batch {
-        target: img(),
-        sources: vec![img(), img()],
-        depth: None,
-    };
+    let batch = Batch { target: img(), sources: vec![img(), img()], depth: None };
     let mut times = Vec::new();
     for i in 0..=runs {
         let t0 = Instant::now();
@@ -78,11 +61,7 @@ fn run_case(width: f64, runs: usize) {
         }
     }
     times.sort_by(f64::total_cmp);
-    println!(
-        "{{\"median_ms\": {}, \"peak_mib\": {}}}",
-        times[times.len() / 2],
-        peak_mib()
-    );
+    println!("{{\"median_ms\": {}, \"peak_mib\": {}}}", times[times.len() / 2], peak_mib());
 }
 
 fn field(json: &str, key: &str) -> Option<f64> {
@@ -91,17 +70,13 @@ fn field(json: &str, key: &str) -> Option<f64> {
 }
 
 fn main() {
-    let runs: usize = std::env::var("TRAIN_BENCH_RUNS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3);
+    let runs: usize = std::env::var("TRAIN_BENCH_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(3);
     if let Ok(w) = std::env::var(CASE_VAR) {
         run_case(w.parse().expect("width"), runs);
         return;
     }
     let python = std::env::var("TRAIN_PEER_PYTHON").unwrap_or_else(|_| "python3".into());
-    let peer_script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/peer_train.py");
+    let peer_script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/peer_train.py");
     println!(
         "train step, {BATCH}x3x{}x{} (target + 2 sources), {THREADS} threads, median of {runs} runs",
         SIZE.1, SIZE.0
@@ -118,38 +93,17 @@ fn main() {
             .output()
             .expect("bench re-runs itself");
         let burn = String::from_utf8_lossy(&out.stdout).to_string();
-        let (b_ms, b_mib) = (
-            field(&burn, "median_ms").expect("burn case output"),
-            field(&burn, "peak_mib").unwrap(),
-        );
+        let (b_ms, b_mib) = (field(&burn, "median_ms").expect("burn case output"), field(&burn, "peak_mib").unwrap());
         let peer = Command::new(&python)
             .arg(&peer_script)
-            .args([
-                "--width",
-                &width.to_string(),
-                "--size",
-                &format!("{}x{}", SIZE.0, SIZE.1),
-            ])
-            .args([
-                "--batch",
-                &BATCH.to_string(),
-                "--runs",
-                &runs.to_string(),
-                "--threads",
-                &THREADS.to_string(),
-            ])
+            .args(["--width", &width.to_string(), "--size", &format!("{}x{}", SIZE.0, SIZE.1)])
+            .args(["--batch", &BATCH.to_string(), "--runs", &runs.to_string(), "--threads", &THREADS.to_string()])
             .env("OMP_NUM_THREADS", THREADS.to_string())
             .output();
         let peer = match peer {
             Ok(o) if o.status.success() => Some(String::from_utf8_lossy(&o.stdout).to_string()),
             Ok(o) => {
-                eprintln!(
-                    "peer failed: {}",
-                    String::from_utf8_lossy(&o.stderr)
-                        .lines()
-                        .last()
-                        .unwrap_or("")
-                );
+                eprintln!("peer failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
                 None
             }
             Err(e) => {

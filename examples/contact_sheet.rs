@@ -23,13 +23,7 @@ fn main() -> anyhow::Result<()> {
     let mut rows: Vec<RgbImage> = Vec::new();
     for kind in &m.worlds {
         // Frames spread over the held-out world's drives (then the training worlds').
-        let drives: Vec<_> = m
-            .towns
-            .iter()
-            .filter(|w| w.kind == *kind)
-            .rev()
-            .flat_map(|w| w.drives.iter())
-            .collect();
+        let drives: Vec<_> = m.towns.iter().filter(|w| w.kind == *kind).rev().flat_map(|w| w.drives.iter()).collect();
         for k in 0..per_kind {
             let drive = drives[k % drives.len()];
             let frame = format!("{:06}", (drive.frames / (per_kind + 1)) * (k + 1));

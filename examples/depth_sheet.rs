@@ -9,9 +9,7 @@
 //!
 //! Without `--model` the bundled model is used. Each panorama is shown at 512 columns.
 
-use cylstereo::depth::{
-    DeviceChoice, InferOptions, InferenceNet, WeightsSource, estimate_depth, fill_beyond_band,
-};
+use cylstereo::depth::{DeviceChoice, InferOptions, InferenceNet, WeightsSource, estimate_depth, fill_beyond_band};
 use cylstereo::pano::{ReadOptions, depth_preview, read_panorama, srgb8};
 use image::{RgbImage, imageops};
 use std::path::PathBuf;

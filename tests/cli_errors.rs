@@ -122,7 +122,17 @@ fn bad_depth_values() {
 fn unwritable_output_and_unknown_format() {
     let c = Case::new();
     let (i, d) = (c.s("img.png"), c.s("depth.exr"));
-    let out = common::run(&["mesh", "--image", &i, "--depth", &d, "-o", "/nonexistent-dir/x.glb", "--projection", "cylinder"]);
+    let out = common::run(&[
+        "mesh",
+        "--image",
+        &i,
+        "--depth",
+        &d,
+        "-o",
+        "/nonexistent-dir/x.glb",
+        "--projection",
+        "cylinder",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("/nonexistent-dir/x.glb"), "{err}");
     let (ok, err) = c.mesh("img.png", "depth.exr", "x.ply", &[]);

@@ -31,15 +31,9 @@ struct Rng(u64);
 
 impl Rng {
     fn new() -> Self {
-        let seed = std::env::var("CYLSTEREO_KILL_SEED")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or_else(|| {
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .unwrap()
-                    .as_nanos() as u64
-            });
+        let seed = std::env::var("CYLSTEREO_KILL_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos() as u64
+        });
         println!("CYLSTEREO_KILL_SEED={seed}");
         Self(seed | 1)
     }
@@ -56,12 +50,7 @@ impl Rng {
 /// Starts the binary with `args`, kills it (SIGKILL) `after` it started or, with `watch`, `after`
 /// the first file appeared in that folder; whether it was still running.
 fn kill_after(args: &[&str], after: Duration, watch: Option<&Path>) -> bool {
-    let mut child = Command::new(bin())
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = Command::new(bin()).args(args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     if let Some(dir) = watch {
         while names(dir).is_empty() && child.try_wait().unwrap().is_none() {
             std::thread::sleep(Duration::from_micros(200));
@@ -82,10 +71,7 @@ fn is_temporary(name: &str) -> bool {
 
 fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
-        .map(|d| {
-            d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                .collect()
-        })
+        .map(|d| d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect())
         .unwrap_or_default();
     v.sort();
     v
@@ -94,8 +80,8 @@ fn names(dir: &Path) -> Vec<String> {
 #[test]
 fn killed_stereo_runs_leave_no_partial_outputs() {
     let tmp = tempfile::tempdir().unwrap();
-    let (img, depth) = AnalyticScene::floor_and_objects()
-        .render_panorama(&PanoCamera::Equirect(Equirect::new(512, 256).unwrap()));
+    let (img, depth) =
+        AnalyticScene::floor_and_objects().render_panorama(&PanoCamera::Equirect(Equirect::new(512, 256).unwrap()));
     let (pano, depth_path) = (tmp.path().join("pano.png"), tmp.path().join("depth.exr"));
     write_png(&pano, false, &srgb8(&img)).unwrap();
     write_depth_exr(&depth_path, &depth, false).unwrap();
@@ -125,10 +111,7 @@ fn killed_stereo_runs_leave_no_partial_outputs() {
         .min()
         .unwrap();
     let expected = names(&reference);
-    assert!(
-        expected.len() >= 6 && expected.iter().all(|n| !is_temporary(n)),
-        "{expected:?}"
-    );
+    assert!(expected.len() >= 6 && expected.iter().all(|n| !is_temporary(n)), "{expected:?}");
 
     let mut rng = Rng::new();
     let (mut mid_run, mut partial_outputs, mut temporaries) = (0, 0, 0);
@@ -151,11 +134,7 @@ fn killed_stereo_runs_leave_no_partial_outputs() {
         if watch.is_some() {
             std::fs::create_dir_all(&out).unwrap();
         }
-        mid_run += usize::from(kill_after(
-            &args(&out).each_ref().map(String::as_str),
-            after,
-            watch,
-        ));
+        mid_run += usize::from(kill_after(&args(&out).each_ref().map(String::as_str), after, watch));
         let found = names(&out);
         let outputs: Vec<&String> = found.iter().filter(|n| !is_temporary(n)).collect();
         temporaries += found.len() - outputs.len();
@@ -163,30 +142,18 @@ fn killed_stereo_runs_leave_no_partial_outputs() {
             partial_outputs += 1;
         }
         for n in outputs {
-            assert!(
-                expected.contains(n),
-                "kill {i} after {after:?}: unexpected file {n}"
-            );
+            assert!(expected.contains(n), "kill {i} after {after:?}: unexpected file {n}");
             let (got, want) = (out.join(n), reference.join(n));
             if n.ends_with(".png") {
                 let (a, b) = (image::open(&got), image::open(&want).unwrap());
-                let a =
-                    a.unwrap_or_else(|e| panic!("kill {i} after {after:?}: {n} is damaged: {e}"));
-                assert_eq!(
-                    a.to_rgb8(),
-                    b.to_rgb8(),
-                    "kill {i} after {after:?}: {n} differs from the reference"
-                );
+                let a = a.unwrap_or_else(|e| panic!("kill {i} after {after:?}: {n} is damaged: {e}"));
+                assert_eq!(a.to_rgb8(), b.to_rgb8(), "kill {i} after {after:?}: {n} differs from the reference");
             } else if n.ends_with(".json") {
                 let text = std::fs::read(&got).unwrap();
                 serde_json::from_slice::<serde_json::Value>(&text)
                     .unwrap_or_else(|e| panic!("kill {i} after {after:?}: {n} is damaged: {e}"));
             } else {
-                assert_eq!(
-                    std::fs::read(&got).unwrap(),
-                    std::fs::read(&want).unwrap(),
-                    "kill {i}: {n}"
-                );
+                assert_eq!(std::fs::read(&got).unwrap(), std::fs::read(&want).unwrap(), "kill {i}: {n}");
             }
         }
     }
@@ -195,10 +162,7 @@ fn killed_stereo_runs_leave_no_partial_outputs() {
          {temporaries} temporaries left"
     );
     // The kill times must reach into the run, or nothing was tested.
-    assert!(
-        mid_run >= STEREO_KILLS / 4,
-        "only {mid_run} kills landed while the run was going"
-    );
+    assert!(mid_run >= STEREO_KILLS / 4, "only {mid_run} kills landed while the run was going");
 }
 
 #[test]
@@ -225,34 +189,16 @@ fn training_killed_at_a_random_step_resumes_bit_for_bit() {
     for k in 0..TRAIN_KILLS {
         let run = tmp.path().join(format!("killed{k}"));
         let after = duration.mul_f64(0.1 + 0.8 * rng.unit());
-        kill_after(
-            &train_args(&run).iter().map(String::as_str).collect::<Vec<_>>(),
-            after,
-            None,
-        );
-        let logged = read_log(&run.join("log.jsonl"))
-            .map_or(0, |l| l.iter().map(|e| e.step).max().unwrap_or(0));
-        let saved = run
-            .join(CHECKPOINT_FILE)
-            .exists()
-            .then(|| common::checkpoint_tensors(&run).0);
+        kill_after(&train_args(&run).iter().map(String::as_str).collect::<Vec<_>>(), after, None);
+        let logged = read_log(&run.join("log.jsonl")).map_or(0, |l| l.iter().map(|e| e.step).max().unwrap_or(0));
+        let saved = run.join(CHECKPOINT_FILE).exists().then(|| common::checkpoint_tensors(&run).0);
         // At most one interval of work is lost: the checkpoint is no older than that.
         let kept = saved.unwrap_or(0);
-        assert!(
-            logged <= kept + EVERY,
-            "kill {k} after {after:?}: logged step {logged}, checkpoint {saved:?}"
-        );
+        assert!(logged <= kept + EVERY, "kill {k} after {after:?}: logged step {logged}, checkpoint {saved:?}");
         killed_at.push((logged, saved));
         match saved {
             Some(_) => {
-                run_ok(&[
-                    "train",
-                    "--data",
-                    data.to_str().unwrap(),
-                    "-o",
-                    run.to_str().unwrap(),
-                    "--resume",
-                ]);
+                run_ok(&["train", "--data", data.to_str().unwrap(), "-o", run.to_str().unwrap(), "--resume"]);
             }
             // Killed before the first checkpoint: nothing to resume, so it starts over.
             None => {
@@ -265,13 +211,7 @@ fn training_killed_at_a_random_step_resumes_bit_for_bit() {
             weights == full_weights,
             "kill {k} after {after:?} (checkpoint {saved:?}): weights differ from the uninterrupted run"
         );
-        assert_eq!(
-            std::fs::read_to_string(run.join("log.jsonl")).unwrap(),
-            full_log,
-            "kill {k}: log differs"
-        );
+        assert_eq!(std::fs::read_to_string(run.join("log.jsonl")).unwrap(), full_log, "kill {k}: log differs");
     }
-    println!(
-        "uninterrupted run {duration:?}; killed at (last logged step, checkpoint): {killed_at:?}"
-    );
+    println!("uninterrupted run {duration:?}; killed at (last logged step, checkpoint): {killed_at:?}");
 }

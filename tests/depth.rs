@@ -27,11 +27,7 @@ impl Case {
         let dir = tempfile::tempdir().unwrap();
         // 2:1, so detected as equirectangular: coloured stripes with a horizontal gradient.
         let img = image::RgbImage::from_fn(256, 128, |x, y| {
-            image::Rgb([
-                ((x / 32) * 30) as u8,
-                (y * 2) as u8,
-                if (x / 16) % 2 == 0 { 200 } else { 40 },
-            ])
+            image::Rgb([((x / 32) * 30) as u8, (y * 2) as u8, if (x / 16) % 2 == 0 { 200 } else { 40 }])
         });
         img.save(dir.path().join("pano.png")).unwrap();
         Self { dir }
@@ -103,12 +99,8 @@ fn without_tensor(
     data: &[u8],
     name: &str,
 ) -> (serde_json::Map<String, Value>, Vec<u8>) {
-    let range = |v: &Value| {
-        (
-            v["data_offsets"][0].as_u64().unwrap() as usize,
-            v["data_offsets"][1].as_u64().unwrap() as usize,
-        )
-    };
+    let range =
+        |v: &Value| (v["data_offsets"][0].as_u64().unwrap() as usize, v["data_offsets"][1].as_u64().unwrap() as usize);
     let mut tensors: Vec<(String, Value)> = header
         .iter()
         .filter(|(k, _)| *k != "__metadata__" && *k != name)
@@ -142,8 +134,7 @@ fn weights_round_trip_through_files() {
     let (again, info2) = load_weights(&case.path("again.safetensors"), &dev).unwrap();
     assert_eq!(info, info2);
     let x = Tensor::<4>::random([1, 3, 64, 256], Distribution::Uniform(0.0, 1.0), &dev);
-    let d =
-        (model.forward(x.clone()).finest().clone() - again.forward(x).finest().clone()).abs().max();
+    let d = (model.forward(x.clone()).finest().clone() - again.forward(x).finest().clone()).abs().max();
     assert_eq!(d.into_scalar::<f32>(), 0.0, "reloaded network differs");
     // A different seed gives a different network; the same seed the same file.
     case.init_weights("same.safetensors", &["--seed", "7"]);
@@ -170,10 +161,7 @@ fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
         let margin = 2.0 * info.h_max / 64.0;
         if h.abs() < info.h_max - margin {
             inside += 1;
-            assert!(
-                row.iter().all(|d| d.is_finite() && *d > 0.0),
-                "row {y} (h = {h}) should be depth"
-            );
+            assert!(row.iter().all(|d| d.is_finite() && *d > 0.0), "row {y} (h = {h}) should be depth");
         } else if h.abs() > info.h_max + margin {
             outside += 1;
             assert!(row.iter().all(|d| d.is_nan()), "row {y} (h = {h}) is outside the band");
@@ -195,24 +183,18 @@ fn cylinder_flag_writes_the_network_cylinder_at_the_input_width() {
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
     // Network aspect 128:64 at the input's width 256.
     assert_eq!((depth.width, depth.height), (256, 128));
-    assert!(
-        depth.data.iter().all(|d| d.is_finite() && *d > 0.0),
-        "a cylinder has no rows outside its band"
-    );
+    assert!(depth.data.iter().all(|d| d.is_finite() && *d > 0.0), "a cylinder has no rows outside its band");
 }
 
 #[test]
 fn cylindrical_input_gets_depth_of_its_own_size() {
     let case = Case::new();
     case.init_weights("w.safetensors", &[]);
-    let img = image::RgbImage::from_fn(384, 40, |x, y| {
-        image::Rgb([(x % 200) as u8, (y * 5) as u8, 60])
-    });
+    let img = image::RgbImage::from_fn(384, 40, |x, y| image::Rgb([(x % 200) as u8, (y * 5) as u8, 60]));
     img.save(case.path("cyl.png")).unwrap();
     let (i, o, w) = (case.s("cyl.png"), case.s("depth.exr"), case.s("w.safetensors"));
     // A narrower band (h_max 0.5) than the network's (π/4): every row is inside.
-    let args =
-        ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "0.5"];
+    let args = ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "0.5"];
     let (ok, err) = case.run(&args);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
@@ -221,9 +203,7 @@ fn cylindrical_input_gets_depth_of_its_own_size() {
     // A taller band (h_max 1.5): the top and bottom rows lie outside the network's and are NaN
     // with --band-only (by default they may be filled with planes).
     std::fs::remove_file(case.path("depth.exr")).unwrap();
-    let args = [
-        "depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "1.5", "--band-only",
-    ];
+    let args = ["depth", &i, "-o", &o, "--weights", &w, "--projection", "cylinder", "--h-max", "1.5", "--band-only"];
     let (ok, err) = case.run(&args);
     assert!(ok, "{err}");
     let depth = read_depth(&case.path("depth.exr"), MemoryBudget::default()).unwrap();
@@ -304,20 +284,12 @@ fn truncated_and_corrupt_weights_are_reported() {
     let mut padded = bytes.clone();
     padded.extend_from_slice(&[0; 16]);
     std::fs::write(case.path("long.safetensors"), &padded).unwrap();
-    case.expect_depth_error(
-        Some("long.safetensors"),
-        &[],
-        &["long.safetensors", "corrupt", "16 bytes after"],
-    );
+    case.expect_depth_error(Some("long.safetensors"), &[], &["long.safetensors", "corrupt", "16 bytes after"]);
     let mut garbled = bytes.clone();
     garbled[8..40].fill(b'#');
     std::fs::write(case.path("bad.safetensors"), &garbled).unwrap();
     case.expect_depth_error(Some("bad.safetensors"), &[], &["bad.safetensors", "corrupt"]);
-    case.expect_depth_error(
-        Some("absent.safetensors"),
-        &[],
-        &["absent.safetensors", "cannot read"],
-    );
+    case.expect_depth_error(Some("absent.safetensors"), &[], &["absent.safetensors", "cannot read"]);
 }
 
 #[test]
@@ -334,11 +306,7 @@ fn wrong_architecture_and_missing_tensors_are_reported() {
     let mut bare = header.clone();
     bare.remove("__metadata__");
     join(&case.path("bare.safetensors"), &bare, &data);
-    case.expect_depth_error(
-        Some("bare.safetensors"),
-        &[],
-        &["wrong architecture", "no cylstereo metadata"],
-    );
+    case.expect_depth_error(Some("bare.safetensors"), &[], &["wrong architecture", "no cylstereo metadata"]);
 
     let victim = header.keys().find(|k| k.contains("heads")).unwrap().clone();
     let (missing, rest) = without_tensor(&header, &data, &victim);
@@ -355,24 +323,13 @@ fn wrong_architecture_and_missing_tensors_are_reported() {
 fn bad_options_are_refused() {
     let case = Case::new();
     case.init_weights("w.safetensors", &[]);
-    case.expect_depth_error(
-        Some("w.safetensors"),
-        &["--net-size", "300x64"],
-        &["--net-size", "128"],
-    );
-    let (ok, err) = case.run(&[
-        "depth",
-        &case.s("pano.png"),
-        "-o",
-        &case.s("depth.png"),
-        "--weights",
-        &case.s("w.safetensors"),
-    ]);
+    case.expect_depth_error(Some("w.safetensors"), &["--net-size", "300x64"], &["--net-size", "128"]);
+    let (ok, err) =
+        case.run(&["depth", &case.s("pano.png"), "-o", &case.s("depth.png"), "--weights", &case.s("w.safetensors")]);
     assert!(!ok && err.contains(".exr"), "{err}");
     #[cfg(not(feature = "gpu"))]
     case.expect_depth_error(Some("w.safetensors"), &["--device", "gpu"], &["--features gpu"]);
-    let (ok, err) =
-        case.run(&["init-weights", "-o", &case.s("x.safetensors"), "--size", "500x128"]);
+    let (ok, err) = case.run(&["init-weights", "-o", &case.s("x.safetensors"), "--size", "500x128"]);
     assert!(!ok && err.contains("128"), "{err}");
     assert!(!case.path("x.safetensors").exists());
 }
@@ -394,11 +351,7 @@ fn bundled_model_orders_the_analytic_floor_by_depth() {
     let (ok, err) = case.run(&["depth", common::sample("objects.png").to_str().unwrap(), "-o", &case.s("pred.exr")]);
     assert!(ok, "{err}");
     let pred = read_depth(&case.path("pred.exr"), MemoryBudget::default()).unwrap();
-    let gt = read_depth(
-        &common::sample("objects_depth.exr"),
-        MemoryBudget::default(),
-    )
-    .unwrap();
+    let gt = read_depth(&common::sample("objects_depth.exr"), MemoryBudget::default()).unwrap();
     let camera = Equirect::new(gt.width, gt.height).unwrap();
     // Floor pixels: the exact point lies on the plane Y = +1.6 m (Y down), within 1 cm.
     let mut floor = Vec::new();
@@ -413,11 +366,7 @@ fn bundled_model_orders_the_analytic_floor_by_depth() {
             }
         }
     }
-    assert!(
-        floor.len() > 10_000,
-        "{} floor pixels in the band",
-        floor.len()
-    );
+    assert!(floor.len() > 10_000, "{} floor pixels in the band", floor.len());
     let mut rng = Rng::new(7);
     let (mut pairs, mut right) = (0u32, 0u32);
     while pairs < 20_000 {
@@ -428,10 +377,7 @@ fn bundled_model_orders_the_analytic_floor_by_depth() {
         }
     }
     let ordered = f64::from(right) / f64::from(pairs);
-    eprintln!(
-        "{} floor pixels; {ordered:.3} of {pairs} pairs ordered right",
-        floor.len()
-    );
+    eprintln!("{} floor pixels; {ordered:.3} of {pairs} pairs ordered right", floor.len());
     assert!(ordered > 0.9, "floor pairs ordered right: {ordered:.3}");
 }
 
@@ -439,7 +385,6 @@ fn bundled_model_orders_the_analytic_floor_by_depth() {
 fn row_h(width: u32, height: u32, y: u32) -> f64 {
     PanoCamera::new(ProjectionKind::Equirect, width, height).unwrap().pixel_to_theta_h(0.0, f64::from(y)).1
 }
-
 
 /// Acceptance (a): the three bundled photos through `depth` with the bundled model have depth at
 /// every pixel but the sky. Sky, for this test: pixels beyond the band above the horizon when no

@@ -81,7 +81,8 @@ fn depth_metrics_match_hand_computed_values() {
     close(&b["a3"], 0.0);
     // Caps of 3..6 m drop gt = 2 and 90 of a and 10 of b.
     let out3 = tmp.path().join("caps.json");
-    let (ok, _, err) = eval(&["depth", "--pred", &pd, "--gt", &gtd, "--min-depth", "3", "--max-depth", "6", "--json", &s(&out3)]);
+    let (ok, _, err) =
+        eval(&["depth", "--pred", &pd, "--gt", &gtd, "--min-depth", "3", "--max-depth", "6", "--json", &s(&out3)]);
     assert!(ok, "{err}");
     let a = &json(&out3)["per_image"][0];
     assert_eq!(a["pixels"], 1);
@@ -120,7 +121,17 @@ fn elevation_bands_and_nan_as_far() {
     assert!(!ok && err.contains("a.exr"), "{err}");
     let outer = tmp.path().join("outer.json");
     let (ok, _, err) = eval(&[
-        "depth", "--pred", &ps, "--gt", &gs, "--elevation", "45:75", "--nan-is-far", "--max-depth", "10", "--json",
+        "depth",
+        "--pred",
+        &ps,
+        "--gt",
+        &gs,
+        "--elevation",
+        "45:75",
+        "--nan-is-far",
+        "--max-depth",
+        "10",
+        "--json",
         &s(&outer),
     ]);
     assert!(ok, "{err}");
@@ -130,8 +141,20 @@ fn elevation_bands_and_nan_as_far() {
     close(&img["abs_rel"], (10.0 - 2.0) / 2.0 / 2.0);
     // A cylinder's rows are at atan(h): with h_max 2, rows of a 4-row map are at ±56° and ±27°.
     let (ok, _, err) = eval(&[
-        "depth", "--pred", &ps, "--gt", &gs, "--elevation", "45:90", "--projection", "cylinder", "--h-max", "2",
-        "--nan-is-far", "--json", &s(&tmp.path().join("cyl.json")),
+        "depth",
+        "--pred",
+        &ps,
+        "--gt",
+        &gs,
+        "--elevation",
+        "45:90",
+        "--projection",
+        "cylinder",
+        "--h-max",
+        "2",
+        "--nan-is-far",
+        "--json",
+        &s(&tmp.path().join("cyl.json")),
     ]);
     assert!(ok, "{err}");
     assert_eq!(json(&tmp.path().join("cyl.json"))["per_image"][0]["pixels"], 2);
@@ -204,7 +227,8 @@ fn ate_ignores_a_global_scale_and_catches_errors() {
     write_tum(&gt.join("poses.txt"), &truth, false).unwrap();
     // The truth itself, moved rigidly: zero error on all 12 − 5 + 1 = 8 snippets.
     let moved = Pose::from_yaw_pitch_roll(1.0, 0.1, 0.05, DVec3::new(5.0, 1.0, -3.0));
-    let rigid: Vec<StampedPose> = truth.iter().map(|p| StampedPose { time: p.time, pose: moved.compose(&p.pose) }).collect();
+    let rigid: Vec<StampedPose> =
+        truth.iter().map(|p| StampedPose { time: p.time, pose: moved.compose(&p.pose) }).collect();
     write_tum(&pred.join("poses.txt"), &rigid, true).unwrap();
     let j = ate(&gtd, &pd, &out);
     assert_eq!(j["snippets"], 8);

@@ -11,15 +11,11 @@
 mod common;
 
 use cylstereo::camera::{Equirect, PanoCamera, read_tum};
-use cylstereo::depth::{
-    DispNetConfig, WeightsInfo, load_weights_bytes, read_weights_info, save_weights,
-};
+use cylstereo::depth::{DispNetConfig, WeightsInfo, load_weights_bytes, read_weights_info, save_weights};
 use cylstereo::export::{write_glb, write_obj};
 use cylstereo::io::MemoryBudget;
 use cylstereo::mesh::{Mesh, load_mesh};
-use cylstereo::pano::{
-    DepthMap, ReadOptions, read_depth, read_panorama, srgb8, write_depth_exr, write_depth_png16,
-};
+use cylstereo::pano::{DepthMap, ReadOptions, read_depth, read_panorama, srgb8, write_depth_exr, write_depth_png16};
 use cylstereo::render::raycast::AnalyticScene;
 use cylstereo::train::data::{Dataset, load_sample};
 use cylstereo::train::video::{VideoConfig, prepare_video};
@@ -117,12 +113,7 @@ enum Mutation {
     /// Copy a chunk of the file over another place (a spliced or duplicated chunk).
     Splice { from: Pos, to: Pos, len: usize },
     /// Overwrite 2, 4 or 8 bytes with a huge value (a declared size or count).
-    Huge {
-        at: Pos,
-        width: usize,
-        big_endian: bool,
-        value: u64,
-    },
+    Huge { at: Pos, width: usize, big_endian: bool, value: u64 },
     /// Replace the number at or after a position with an odd one (text formats' sizes, counts
     /// and indices).
     Number { at: Pos, text: &'static str },
@@ -142,24 +133,13 @@ impl Pos {
         if len == 0 {
             return 0;
         }
-        self.index
-            .index(if self.head { len.min(1024) } else { len })
+        self.index.index(if self.head { len.min(1024) } else { len })
     }
 }
 
 /// Numbers that break parsers and size computations.
-const ODD_NUMBERS: [&str; 10] = [
-    "99999999999",
-    "-1",
-    "0",
-    "4294967295",
-    "4294967296",
-    "1e308",
-    "nan",
-    "-0",
-    "18446744073709551616",
-    "65536",
-];
+const ODD_NUMBERS: [&str; 10] =
+    ["99999999999", "-1", "0", "4294967295", "4294967296", "1e308", "nan", "-0", "18446744073709551616", "65536"];
 
 fn pos() -> impl Strategy<Value = Pos> {
     (any::<bool>(), any::<Index>()).prop_map(|(head, index)| Pos { head, index })
@@ -195,37 +175,17 @@ fn apply(b: &mut Vec<u8>, m: &Mutation) {
             let end = (t + chunk.len()).min(len);
             b[t..end].copy_from_slice(&chunk[..end - t]);
         }
-        Mutation::Huge {
-            at,
-            width,
-            big_endian,
-            value,
-        } => {
-            let bytes = if *big_endian {
-                value.to_be_bytes()
-            } else {
-                value.to_le_bytes()
-            };
-            let bytes = if *big_endian {
-                &bytes[8 - width..]
-            } else {
-                &bytes[..*width]
-            };
+        Mutation::Huge { at, width, big_endian, value } => {
+            let bytes = if *big_endian { value.to_be_bytes() } else { value.to_le_bytes() };
+            let bytes = if *big_endian { &bytes[8 - width..] } else { &bytes[..*width] };
             let i = at.get(len);
             let end = (i + bytes.len()).min(len);
             b[i..end].copy_from_slice(&bytes[..end - i]);
         }
         Mutation::Number { at, text } => {
             let start = at.get(len);
-            if let Some(s) = b[start..]
-                .iter()
-                .position(u8::is_ascii_digit)
-                .map(|s| s + start)
-            {
-                let e = b[s..]
-                    .iter()
-                    .position(|c| !c.is_ascii_digit() && *c != b'.')
-                    .map_or(len, |e| e + s);
+            if let Some(s) = b[start..].iter().position(u8::is_ascii_digit).map(|s| s + start) {
+                let e = b[s..].iter().position(|c| !c.is_ascii_digit() && *c != b'.').map_or(len, |e| e + s);
                 b.splice(s..e, text.bytes());
             }
         }
@@ -274,28 +234,14 @@ fn run_case(t: &Target, file: usize, muts: &[Mutation]) -> Result<bool, TestCase
     let result = match rx.recv_timeout(TIME_BOUND) {
         Ok(r) => r,
         Err(_) => {
-            return Err(TestCaseError::fail(format!(
-                "{}: {rel} hung (> {TIME_BOUND:?})",
-                t.name
-            )));
+            return Err(TestCaseError::fail(format!("{}: {rel} hung (> {TIME_BOUND:?})", t.name)));
         }
     };
     let used = PEAK.load(Ordering::Relaxed).saturating_sub(base) as u64;
     let result = result.map_err(|p| {
-        let msg = p
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| p.downcast_ref::<String>().cloned());
-        let place = LAST_PANIC
-            .lock()
-            .ok()
-            .and_then(|l| l.clone())
-            .unwrap_or_default();
-        TestCaseError::fail(format!(
-            "{}: {rel} panicked at {place}: {}",
-            t.name,
-            msg.unwrap_or_default()
-        ))
+        let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
+        let place = LAST_PANIC.lock().ok().and_then(|l| l.clone()).unwrap_or_default();
+        TestCaseError::fail(format!("{}: {rel} panicked at {place}: {}", t.name, msg.unwrap_or_default()))
     })?;
     if used > BUDGET {
         return Err(TestCaseError::fail(format!(
@@ -315,10 +261,7 @@ fn run_case(t: &Target, file: usize, muts: &[Mutation]) -> Result<bool, TestCase
             dir.path().display().to_string()
         };
         if !e.contains(&want) {
-            return Err(TestCaseError::fail(format!(
-                "{}: error for {rel} does not name {want}: {e}",
-                t.name
-            )));
+            return Err(TestCaseError::fail(format!("{}: error for {rel} does not name {want}: {e}", t.name)));
         }
     }
     Ok(result.is_err())
@@ -368,10 +311,7 @@ fn budget() -> MemoryBudget {
 }
 
 fn pano_opts() -> ReadOptions {
-    ReadOptions {
-        budget: budget(),
-        ..ReadOptions::default()
-    }
+    ReadOptions { budget: budget(), ..ReadOptions::default() }
 }
 
 /// The seed folders, made once per test process.
@@ -387,8 +327,7 @@ fn seeds() -> &'static Seeds {
 
 /// A small textured panorama (the analytic scene) and its depth, the base of most seeds.
 fn scene(w: u32, h: u32) -> (image::Rgb32FImage, DepthMap) {
-    AnalyticScene::floor_and_objects()
-        .render_panorama(&PanoCamera::Equirect(Equirect::new(w, h).unwrap()))
+    AnalyticScene::floor_and_objects().render_panorama(&PanoCamera::Equirect(Equirect::new(w, h).unwrap()))
 }
 
 fn make_seeds() -> Seeds {
@@ -403,12 +342,8 @@ fn make_seeds() -> Seeds {
     let rgb8 = srgb8(&img).to_rgb8();
     rgb8.save(sub("jpeg").join("pano.jpg")).unwrap();
     rgb8.save(sub("png").join("pano.png")).unwrap();
-    image::DynamicImage::ImageRgb32F(img.clone())
-        .save(sub("hdr").join("pano.hdr"))
-        .unwrap();
-    image::DynamicImage::ImageRgb32F(img.clone())
-        .save(sub("exr").join("pano.exr"))
-        .unwrap();
+    image::DynamicImage::ImageRgb32F(img.clone()).save(sub("hdr").join("pano.hdr")).unwrap();
+    image::DynamicImage::ImageRgb32F(img.clone()).save(sub("exr").join("pano.exr")).unwrap();
     write_depth_exr(&sub("depth-exr").join("depth.exr"), &depth, false).unwrap();
     write_depth_png16(&sub("depth-png").join("depth.png"), &depth, false).unwrap();
 
@@ -420,19 +355,11 @@ fn make_seeds() -> Seeds {
     glb_to_gltf(&glb, &sub("gltf"));
 
     // Weights: a tiny untrained network (82 k parameters).
-    let cfg = DispNetConfig {
-        width: 0.05,
-        ..DispNetConfig::default()
-    };
+    let cfg = DispNetConfig { width: 0.05, ..DispNetConfig::default() };
     let dev = burn::tensor::Device::flex();
     let model = cfg.init(&dev);
-    save_weights(
-        &sub("weights").join("w.safetensors"),
-        &model,
-        &WeightsInfo::untrained(cfg, (128, 32), 0.8, 1),
-        false,
-    )
-    .unwrap();
+    save_weights(&sub("weights").join("w.safetensors"), &model, &WeightsInfo::untrained(cfg, (128, 32), 0.8, 1), false)
+        .unwrap();
 
     // A synthetic dataset (manifest, lists, frames, depth, poses) from the binary.
     let ds = root.join("dataset");
@@ -453,11 +380,7 @@ fn make_seeds() -> Seeds {
         "-o",
         ds.to_str().unwrap(),
     ]);
-    std::fs::copy(
-        ds.join("dataset.json"),
-        sub("manifest").join("dataset.json"),
-    )
-    .unwrap();
+    std::fs::copy(ds.join("dataset.json"), sub("manifest").join("dataset.json")).unwrap();
     let mut tum = String::from("# timestamp tx ty tz qx qy qz qw\n");
     tum += &std::fs::read_to_string(ds.join("train/town00_drive00/poses.txt")).unwrap();
     std::fs::write(sub("tum").join("poses.txt"), tum).unwrap();
@@ -466,8 +389,7 @@ fn make_seeds() -> Seeds {
     let frames = sub("video").join("frames");
     std::fs::create_dir_all(&frames).unwrap();
     for k in 0..4u32 {
-        let shifted =
-            image::RgbImage::from_fn(64, 32, |x, y| *rgb8.get_pixel((x * 2 + k * 9) % 128, y * 2));
+        let shifted = image::RgbImage::from_fn(64, 32, |x, y| *rgb8.get_pixel((x * 2 + k * 9) % 128, y * 2));
         let ext = if k % 2 == 0 { "jpg" } else { "png" };
         shifted.save(frames.join(format!("{k:03}.{ext}"))).unwrap();
     }
@@ -477,20 +399,12 @@ fn make_seeds() -> Seeds {
 /// A 16×4 grid on a cylinder textured with `tex`.
 fn textured_mesh(tex: &image::RgbImage) -> Mesh {
     let (w, h) = (16u32, 4u32);
-    let mut m = Mesh {
-        uvs: Some(Vec::new()),
-        texture: Some(tex.clone()),
-        ..Default::default()
-    };
+    let mut m = Mesh { uvs: Some(Vec::new()), texture: Some(tex.clone()), ..Default::default() };
     for y in 0..h {
         for x in 0..=w {
             let a = x as f32 / w as f32 * std::f32::consts::TAU;
-            m.positions
-                .push([a.sin() * 3.0, y as f32 - 1.5, a.cos() * 3.0]);
-            m.uvs
-                .as_mut()
-                .unwrap()
-                .push([x as f32 / w as f32, y as f32 / (h - 1) as f32]);
+            m.positions.push([a.sin() * 3.0, y as f32 - 1.5, a.cos() * 3.0]);
+            m.uvs.as_mut().unwrap().push([x as f32 / w as f32, y as f32 / (h - 1) as f32]);
         }
     }
     for y in 0..h - 1 {
@@ -508,19 +422,10 @@ fn glb_to_gltf(glb: &Path, dir: &Path) {
     let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     let mut json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
     let bin_start = 20 + json_len + 8;
-    let bin_len =
-        u32::from_le_bytes(bytes[20 + json_len..24 + json_len].try_into().unwrap()) as usize;
-    std::fs::write(
-        dir.join("scene.bin"),
-        &bytes[bin_start..bin_start + bin_len],
-    )
-    .unwrap();
+    let bin_len = u32::from_le_bytes(bytes[20 + json_len..24 + json_len].try_into().unwrap()) as usize;
+    std::fs::write(dir.join("scene.bin"), &bytes[bin_start..bin_start + bin_len]).unwrap();
     json["buffers"][0]["uri"] = "scene.bin".into();
-    std::fs::write(
-        dir.join("scene.gltf"),
-        serde_json::to_vec_pretty(&json).unwrap(),
-    )
-    .unwrap();
+    std::fs::write(dir.join("scene.gltf"), serde_json::to_vec_pretty(&json).unwrap()).unwrap();
 }
 
 fn targets() -> Vec<Target> {
@@ -529,56 +434,14 @@ fn targets() -> Vec<Target> {
              dir: &str,
              mutable: Vec<&'static str>,
              load: fn(&Path) -> Result<(), String>,
-             names_file: bool| Target {
-        name,
-        seed: root.join(dir),
-        mutable,
-        load,
-        names_file,
-    };
+             names_file: bool| Target { name, seed: root.join(dir), mutable, load, names_file };
     vec![
-        t(
-            "panorama-jpeg",
-            "jpeg",
-            vec!["pano.jpg"],
-            |d| msg(read_panorama(&d.join("pano.jpg"), &pano_opts())),
-            true,
-        ),
-        t(
-            "panorama-png",
-            "png",
-            vec!["pano.png"],
-            |d| msg(read_panorama(&d.join("pano.png"), &pano_opts())),
-            true,
-        ),
-        t(
-            "panorama-exr",
-            "exr",
-            vec!["pano.exr"],
-            |d| msg(read_panorama(&d.join("pano.exr"), &pano_opts())),
-            true,
-        ),
-        t(
-            "panorama-hdr",
-            "hdr",
-            vec!["pano.hdr"],
-            |d| msg(read_panorama(&d.join("pano.hdr"), &pano_opts())),
-            true,
-        ),
-        t(
-            "depth-exr",
-            "depth-exr",
-            vec!["depth.exr"],
-            |d| msg(read_depth(&d.join("depth.exr"), budget())),
-            true,
-        ),
-        t(
-            "depth-png",
-            "depth-png",
-            vec!["depth.png"],
-            |d| msg(read_depth(&d.join("depth.png"), budget())),
-            true,
-        ),
+        t("panorama-jpeg", "jpeg", vec!["pano.jpg"], |d| msg(read_panorama(&d.join("pano.jpg"), &pano_opts())), true),
+        t("panorama-png", "png", vec!["pano.png"], |d| msg(read_panorama(&d.join("pano.png"), &pano_opts())), true),
+        t("panorama-exr", "exr", vec!["pano.exr"], |d| msg(read_panorama(&d.join("pano.exr"), &pano_opts())), true),
+        t("panorama-hdr", "hdr", vec!["pano.hdr"], |d| msg(read_panorama(&d.join("pano.hdr"), &pano_opts())), true),
+        t("depth-exr", "depth-exr", vec!["depth.exr"], |d| msg(read_depth(&d.join("depth.exr"), budget())), true),
+        t("depth-png", "depth-png", vec!["depth.png"], |d| msg(read_depth(&d.join("depth.png"), budget())), true),
         t(
             "mesh-obj",
             "obj",
@@ -586,48 +449,20 @@ fn targets() -> Vec<Target> {
             |d| msg(load_mesh(&d.join("scene.obj"))),
             false,
         ),
-        t(
-            "mesh-glb",
-            "glb",
-            vec!["scene.glb"],
-            |d| msg(load_mesh(&d.join("scene.glb"))),
-            true,
-        ),
-        t(
-            "mesh-gltf",
-            "gltf",
-            vec!["scene.gltf", "scene.bin"],
-            |d| msg(load_mesh(&d.join("scene.gltf"))),
-            false,
-        ),
-        t(
-            "weights-info",
-            "weights",
-            vec!["w.safetensors"],
-            |d| msg(read_weights_info(&d.join("w.safetensors"))),
-            true,
-        ),
+        t("mesh-glb", "glb", vec!["scene.glb"], |d| msg(load_mesh(&d.join("scene.glb"))), true),
+        t("mesh-gltf", "gltf", vec!["scene.gltf", "scene.bin"], |d| msg(load_mesh(&d.join("scene.gltf"))), false),
+        t("weights-info", "weights", vec!["w.safetensors"], |d| msg(read_weights_info(&d.join("w.safetensors"))), true),
         t(
             "weights-load",
             "weights",
             vec!["w.safetensors"],
             |d| {
                 let p = d.join("w.safetensors");
-                msg(load_weights_bytes(
-                    &p,
-                    std::fs::read(&p).unwrap(),
-                    &burn::tensor::Device::flex(),
-                ))
+                msg(load_weights_bytes(&p, std::fs::read(&p).unwrap(), &burn::tensor::Device::flex()))
             },
             true,
         ),
-        t(
-            "manifest",
-            "manifest",
-            vec!["dataset.json"],
-            |d| msg(cylstereo::synth::manifest::Manifest::read(d)),
-            true,
-        ),
+        t("manifest", "manifest", vec!["dataset.json"], |d| msg(cylstereo::synth::manifest::Manifest::read(d)), true),
         t(
             "dataset",
             "dataset",
@@ -646,13 +481,7 @@ fn targets() -> Vec<Target> {
             },
             false,
         ),
-        t(
-            "tum",
-            "tum",
-            vec!["poses.txt"],
-            |d| msg(read_tum(&d.join("poses.txt"))),
-            true,
-        ),
+        t("tum", "tum", vec!["poses.txt"], |d| msg(read_tum(&d.join("poses.txt"))), true),
         t(
             "video-frames",
             "video",
@@ -666,12 +495,7 @@ fn targets() -> Vec<Target> {
                     force: false,
                     allow_truncated: false,
                 };
-                msg(prepare_video(
-                    &d.join("frames"),
-                    &d.join("out"),
-                    &cfg,
-                    &mut |_, _| {},
-                ))
+                msg(prepare_video(&d.join("frames"), &d.join("out"), &cfg, &mut |_, _| {}))
             },
             true,
         ),
@@ -704,15 +528,9 @@ fn quiet_case_panics() {
 fn binary(dir: &Path, args: &[&str]) -> Result<(), String> {
     let args: Vec<String> = args
         .iter()
-        .map(|a| {
-            a.strip_prefix('@')
-                .map_or_else(|| (*a).to_owned(), |p| dir.join(p).display().to_string())
-        })
+        .map(|a| a.strip_prefix('@').map_or_else(|| (*a).to_owned(), |p| dir.join(p).display().to_string()))
         .collect();
-    let out = std::process::Command::new(common::bin())
-        .args(&args)
-        .output()
-        .unwrap();
+    let out = std::process::Command::new(common::bin()).args(&args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     match out.status.code() {
         Some(0) => Ok(()),
@@ -725,10 +543,7 @@ fn binary(dir: &Path, args: &[&str]) -> Result<(), String> {
 /// meshes through `stereo --mesh` (rendered on the GPU, small) and the weights through `depth`.
 fn binary_targets() -> Vec<Target> {
     let root = &seeds().root;
-    let t = |name: &'static str,
-             dir: &str,
-             mutable: Vec<&'static str>,
-             load: fn(&Path) -> Result<(), String>| Target {
+    let t = |name: &'static str, dir: &str, mutable: Vec<&'static str>, load: fn(&Path) -> Result<(), String>| Target {
         name,
         seed: root.join(dir),
         mutable,
@@ -736,62 +551,20 @@ fn binary_targets() -> Vec<Target> {
         names_file: true,
     };
     vec![
-        t("bin-jpeg", "jpeg", vec!["pano.jpg"], |d| {
-            binary(d, &["info", "@pano.jpg"])
-        }),
-        t("bin-png", "png", vec!["pano.png"], |d| {
-            binary(d, &["info", "@pano.png"])
-        }),
-        t("bin-exr", "exr", vec!["pano.exr"], |d| {
-            binary(d, &["info", "@pano.exr"])
-        }),
-        t("bin-hdr", "hdr", vec!["pano.hdr"], |d| {
-            binary(d, &["info", "@pano.hdr"])
-        }),
-        t("bin-depth-exr", "depth-exr", vec!["depth.exr"], |d| {
-            binary(d, &["info", "@depth.exr"])
-        }),
+        t("bin-jpeg", "jpeg", vec!["pano.jpg"], |d| binary(d, &["info", "@pano.jpg"])),
+        t("bin-png", "png", vec!["pano.png"], |d| binary(d, &["info", "@pano.png"])),
+        t("bin-exr", "exr", vec!["pano.exr"], |d| binary(d, &["info", "@pano.exr"])),
+        t("bin-hdr", "hdr", vec!["pano.hdr"], |d| binary(d, &["info", "@pano.hdr"])),
+        t("bin-depth-exr", "depth-exr", vec!["depth.exr"], |d| binary(d, &["info", "@depth.exr"])),
         t("bin-glb", "glb", vec!["scene.glb"], |d| {
-            binary(
-                d,
-                &[
-                    "stereo",
-                    "--mesh",
-                    "@scene.glb",
-                    "--size",
-                    "64x32",
-                    "-o",
-                    "@out",
-                ],
-            )
+            binary(d, &["stereo", "--mesh", "@scene.glb", "--size", "64x32", "-o", "@out"])
         }),
         t("bin-obj", "obj", vec!["scene.obj"], |d| {
-            binary(
-                d,
-                &[
-                    "stereo",
-                    "--mesh",
-                    "@scene.obj",
-                    "--size",
-                    "64x32",
-                    "-o",
-                    "@out",
-                ],
-            )
+            binary(d, &["stereo", "--mesh", "@scene.obj", "--size", "64x32", "-o", "@out"])
         }),
         t("bin-weights", "weights", vec!["w.safetensors"], |d| {
             std::fs::copy(seeds().root.join("png/pano.png"), d.join("pano.png")).unwrap();
-            binary(
-                d,
-                &[
-                    "depth",
-                    "@pano.png",
-                    "--weights",
-                    "@w.safetensors",
-                    "-o",
-                    "@depth.exr",
-                ],
-            )
+            binary(d, &["depth", "@pano.png", "--weights", "@w.safetensors", "-o", "@depth.exr"])
         }),
     ]
 }
@@ -824,11 +597,7 @@ fn run_all(cases: u32, seed: u64) -> (u32, u32, Vec<String>) {
         let started = Instant::now();
         match fuzz(&t, cases, seed) {
             Ok((a, b)) => {
-                println!(
-                    "{:<14} {a:>6} cases, {b:>6} refused, {:.1} s",
-                    t.name,
-                    started.elapsed().as_secs_f64()
-                );
+                println!("{:<14} {a:>6} cases, {b:>6} refused, {:.1} s", t.name, started.elapsed().as_secs_f64());
                 n += a;
                 refused += b;
             }
@@ -846,16 +615,10 @@ fn every_loader_survives_mutated_seeds() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let started = Instant::now();
     let (n, refused, findings) = run_all(SHORT_CASES, 19);
-    println!(
-        "short fuzz run: {n} cases, {refused} refused with an error, {:.1} s",
-        started.elapsed().as_secs_f64()
-    );
+    println!("short fuzz run: {n} cases, {refused} refused with an error, {:.1} s", started.elapsed().as_secs_f64());
     assert!(findings.is_empty(), "{}", findings.join("\n"));
     // Most mutations must actually break the file, or the harness is not testing the loaders.
-    assert!(
-        refused > n / 3,
-        "only {refused} of {n} mutated files were refused"
-    );
+    assert!(refused > n / 3, "only {refused} of {n} mutated files were refused");
 }
 
 /// Every seed is valid: the mutations start from files the loaders accept.
@@ -875,34 +638,20 @@ fn seeds_load() {
 #[test]
 #[ignore]
 fn long_fuzz_run() {
-    let seconds: u64 = std::env::var("CYLSTEREO_FUZZ_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(600);
+    let seconds: u64 = std::env::var("CYLSTEREO_FUZZ_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(600);
     let started = Instant::now();
     let (mut n, mut refused, mut round, mut findings) = (0u64, 0u64, 0u64, Vec::new());
     while started.elapsed() < Duration::from_secs(seconds) {
         round += 1;
         let out = std::process::Command::new(std::env::current_exe().unwrap())
-            .args([
-                "--exact",
-                "fuzz_round",
-                "--ignored",
-                "--nocapture",
-                "--test-threads",
-                "1",
-            ])
+            .args(["--exact", "fuzz_round", "--ignored", "--nocapture", "--test-threads", "1"])
             .env("CYLSTEREO_FUZZ_ROUND", (1000 + round).to_string())
             .output()
             .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout).into_owned()
-            + &String::from_utf8_lossy(&out.stderr);
+        let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
         for line in text.lines() {
             if let Some(rest) = line.strip_prefix("round totals: ") {
-                let v: Vec<u64> = rest
-                    .split_whitespace()
-                    .filter_map(|w| w.parse().ok())
-                    .collect();
+                let v: Vec<u64> = rest.split_whitespace().filter_map(|w| w.parse().ok()).collect();
                 n += v[0];
                 refused += v[1];
             }
@@ -941,10 +690,7 @@ fn long_fuzz_run() {
 #[test]
 #[ignore]
 fn fuzz_round() {
-    let Some(seed) = std::env::var("CYLSTEREO_FUZZ_ROUND")
-        .ok()
-        .and_then(|s| s.parse().ok())
-    else {
+    let Some(seed) = std::env::var("CYLSTEREO_FUZZ_ROUND").ok().and_then(|s| s.parse().ok()) else {
         return;
     };
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
@@ -959,10 +705,7 @@ mod regressions {
 
     fn refused(file: &Path, load: impl FnOnce(&Path) -> Result<(), String>) -> String {
         let e = load(file).expect_err("must be refused");
-        assert!(
-            e.contains(file.file_name().unwrap().to_str().unwrap()),
-            "{e}"
-        );
+        assert!(e.contains(file.file_name().unwrap().to_str().unwrap()), "{e}");
         e
     }
 
@@ -972,11 +715,7 @@ mod regressions {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("a.mtl"), "newmtl m\nKd 0.5\n").unwrap();
         let obj = dir.path().join("a.obj");
-        std::fs::write(
-            &obj,
-            "mtllib a.mtl\nusemtl m\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 2 3\n",
-        )
-        .unwrap();
+        std::fs::write(&obj, "mtllib a.mtl\nusemtl m\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 2 3\n").unwrap();
         let e = refused(&obj, |p| msg(load_mesh(p)));
         assert!(e.contains("material"), "{e}");
     }
@@ -1001,9 +740,13 @@ mod regressions {
     fn gltf_image_without_mime_type() {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("a.gltf");
-        std::fs::write(&file, r#"{"asset":{"version":"2.0"},
+        std::fs::write(
+            &file,
+            r#"{"asset":{"version":"2.0"},
             "buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="}],
-            "bufferViews":[{"buffer":0,"byteLength":4}],"images":[{"bufferView":0}],"scenes":[{"nodes":[]}]}"#).unwrap();
+            "bufferViews":[{"buffer":0,"byteLength":4}],"images":[{"bufferView":0}],"scenes":[{"nodes":[]}]}"#,
+        )
+        .unwrap();
         let e = refused(&file, |p| msg(load_mesh(p)));
         assert!(e.contains("mimeType"), "{e}");
     }
@@ -1013,10 +756,14 @@ mod regressions {
     fn gltf_image_view_past_its_buffer() {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("a.gltf");
-        std::fs::write(&file, r#"{"asset":{"version":"2.0"},
+        std::fs::write(
+            &file,
+            r#"{"asset":{"version":"2.0"},
             "buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="}],
             "bufferViews":[{"buffer":0,"byteLength":4294968655}],"images":[{"bufferView":0,"mimeType":"image/png"}],
-            "scenes":[{"nodes":[]}]}"#).unwrap();
+            "scenes":[{"nodes":[]}]}"#,
+        )
+        .unwrap();
         let e = refused(&file, |p| msg(load_mesh(p)));
         assert!(e.contains("lies outside its 4-byte buffer"), "{e}");
     }
@@ -1045,9 +792,7 @@ mod regressions {
         let dir = tempfile::tempdir().unwrap();
         // The intact triangle loads: the case differs from it in the one field only.
         load_mesh(&triangle_gltf(dir.path(), "5123", "")).unwrap();
-        let e = refused(&triangle_gltf(dir.path(), "5126", ""), |p| {
-            msg(load_mesh(p))
-        });
+        let e = refused(&triangle_gltf(dir.path(), "5126", ""), |p| msg(load_mesh(p)));
         assert!(e.contains("indices accessor 1 is F32 Scalar"), "{e}");
     }
 
@@ -1055,14 +800,8 @@ mod regressions {
     #[test]
     fn gltf_stride_shorter_than_a_position() {
         let dir = tempfile::tempdir().unwrap();
-        let e = refused(
-            &triangle_gltf(dir.path(), "5123", r#","byteStride":4"#),
-            |p| msg(load_mesh(p)),
-        );
-        assert!(
-            e.contains("byte stride 4 is shorter than its 12-byte elements"),
-            "{e}"
-        );
+        let e = refused(&triangle_gltf(dir.path(), "5123", r#","byteStride":4"#), |p| msg(load_mesh(p)));
+        assert!(e.contains("byte stride 4 is shorter than its 12-byte elements"), "{e}");
     }
 
     /// gltf-json 1.4.1's validator panicked on a POSITION accessor index past the accessors.
@@ -1070,7 +809,11 @@ mod regressions {
     fn gltf_position_accessor_missing() {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("a.gltf");
-        std::fs::write(&file, r#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]}"#).unwrap();
+        std::fs::write(
+            &file,
+            r#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]}"#,
+        )
+        .unwrap();
         let e = refused(&file, |p| msg(load_mesh(p)));
         assert!(e.contains("POSITION accessor 0 does not exist"), "{e}");
     }

@@ -6,7 +6,7 @@ mod common;
 use cylstereo::camera::{Cylinder, PanoCamera, ProjectionKind, from_gltf_frame};
 use cylstereo::export::{write_glb, write_obj};
 use cylstereo::mesh::{ColorMode, CutOptions, MeshOptions, build_mesh};
-use cylstereo::pano::{DepthMap, Panorama, read_panorama, ReadOptions};
+use cylstereo::pano::{DepthMap, Panorama, ReadOptions, read_panorama};
 
 fn cyl_pano(w: u32, h: u32, h_max: f64) -> Panorama {
     let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max }, w, h).unwrap();
@@ -48,9 +48,7 @@ fn box_room_walls_are_planar() {
     let (w, h) = (360, 90);
     let (a, b) = (2.0, 3.0);
     let cyl = Cylinder::new(w, h, 1.0).unwrap();
-    let depth = DepthMap::from_fn(w, h, |x, _| {
-        box_room_d(cyl.pixel_to_angles(f64::from(x), 0.0).0, a, b) as f32
-    });
+    let depth = DepthMap::from_fn(w, h, |x, _| box_room_d(cyl.pixel_to_angles(f64::from(x), 0.0).0, a, b) as f32);
     let mesh = build_mesh(&cyl_pano(w, h, 1.0), &depth, &MeshOptions::default()).unwrap();
     let mut on_wall = 0;
     for p in &mesh.positions {
@@ -88,7 +86,13 @@ fn uncut_mesh_is_closed_and_cut_mesh_drops_edges() {
 
     let cut = build_mesh(&pano, &depth, &MeshOptions::default()).unwrap();
     for t in cut.indices.chunks_exact(3) {
-        let ds: Vec<f32> = t.iter().map(|&i| { let p = cut.positions[i as usize]; p[0].hypot(p[2]) }).collect();
+        let ds: Vec<f32> = t
+            .iter()
+            .map(|&i| {
+                let p = cut.positions[i as usize];
+                p[0].hypot(p[2])
+            })
+            .collect();
         let (lo, hi) = (ds.iter().cloned().fold(f32::MAX, f32::min), ds.iter().cloned().fold(0.0, f32::max));
         assert!(hi / lo < 1.3, "a triangle spans the depth edge: {ds:?}");
     }

@@ -25,20 +25,14 @@ fn write_jpeg(path: &Path, w: u32, h: u32) {
         state ^= state >> 17;
         state ^= state << 5;
         let n = (state & 63) as u8;
-        image::Rgb([
-            (x * 255 / w) as u8 / 2 + n,
-            (y * 255 / h) as u8 / 2 + n,
-            128 - n,
-        ])
+        image::Rgb([(x * 255 / w) as u8 / 2 + n, (y * 255 / h) as u8 / 2 + n, 128 - n])
     });
     img.save(path).unwrap();
 }
 
 fn files_in(dir: &Path) -> Vec<String> {
-    std::fs::read_dir(dir).map_or(Vec::new(), |d| {
-        d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect()
-    })
+    std::fs::read_dir(dir)
+        .map_or(Vec::new(), |d| d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect())
 }
 
 #[test]
@@ -47,11 +41,7 @@ fn a_jpeg_cut_after_20_kb_is_refused_unless_allowed() {
     let full = dir.path().join("full.jpg");
     write_jpeg(&full, 1024, 512);
     let bytes = std::fs::read(&full).unwrap();
-    assert!(
-        bytes.len() > 100_000,
-        "{} bytes: too small to cut",
-        bytes.len()
-    );
+    assert!(bytes.len() > 100_000, "{} bytes: too small to cut", bytes.len());
     let cut = dir.path().join("half-copied.jpg");
     std::fs::write(&cut, &bytes[..20_000]).unwrap();
 
@@ -59,17 +49,8 @@ fn a_jpeg_cut_after_20_kb_is_refused_unless_allowed() {
     let out = run(&["stereo", s(&cut), "-o", s(&out_dir)]);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("half-copied.jpg")
-            && err.contains("truncated")
-            && err.contains("--allow-truncated"),
-        "{err}"
-    );
-    assert!(
-        files_in(&out_dir).is_empty(),
-        "outputs written: {:?}",
-        files_in(&out_dir)
-    );
+    assert!(err.contains("half-copied.jpg") && err.contains("truncated") && err.contains("--allow-truncated"), "{err}");
+    assert!(files_in(&out_dir).is_empty(), "outputs written: {:?}", files_in(&out_dir));
 
     // The intact file reads; the cut one reads only when allowed, with a warning naming it.
     let ok = run(&["info", s(&full)]);
@@ -77,10 +58,7 @@ fn a_jpeg_cut_after_20_kb_is_refused_unless_allowed() {
     let allowed = run(&["info", "--allow-truncated", s(&cut)]);
     let warn = stderr(&allowed);
     assert!(allowed.status.success(), "{warn}");
-    assert!(
-        warn.contains("warning") && warn.contains("half-copied.jpg") && warn.contains("truncated"),
-        "{warn}"
-    );
+    assert!(warn.contains("warning") && warn.contains("half-copied.jpg") && warn.contains("truncated"), "{warn}");
     assert!(String::from_utf8_lossy(&allowed.stdout).contains("panorama 1024x512"));
 }
 
@@ -88,18 +66,11 @@ fn a_jpeg_cut_after_20_kb_is_refused_unless_allowed() {
 fn an_8k_photo_over_the_gpu_limits_is_a_clean_error_naming_the_limit() {
     let dir = tempfile::tempdir().unwrap();
     let photo = dir.path().join("8k.jpg");
-    image::RgbImage::from_fn(7680, 3840, |x, y| {
-        image::Rgb([(x / 30) as u8, (y / 15) as u8, 90])
-    })
-    .save(&photo)
-    .unwrap();
+    image::RgbImage::from_fn(7680, 3840, |x, y| image::Rgb([(x / 30) as u8, (y / 15) as u8, 90])).save(&photo).unwrap();
     let out_dir = dir.path().join("out");
     let out = run(&["stereo", s(&photo), "-o", s(&out_dir)]);
     let err = stderr(&out);
-    assert!(
-        !err.contains("panicked") && !err.contains("internal error"),
-        "{err}"
-    );
+    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
     if out.status.success() {
         // A GPU whose limits fit the 14.7 M-vertex mesh renders it.
         assert!(out_dir.join("left.png").exists());
@@ -107,16 +78,11 @@ fn an_8k_photo_over_the_gpu_limits_is_a_clean_error_naming_the_limit() {
         assert_eq!(out.status.code(), Some(1), "{err}");
         assert!(
             err.contains("limit")
-                && (err.contains("max_storage_buffer_binding_size")
-                    || err.contains("max_buffer_size")),
+                && (err.contains("max_storage_buffer_binding_size") || err.contains("max_buffer_size")),
             "{err}"
         );
         assert_eq!(err.trim().lines().count(), 1, "{err}");
-        assert!(
-            !files_in(&out_dir).iter().any(|f| f.ends_with(".png")),
-            "{:?}",
-            files_in(&out_dir)
-        );
+        assert!(!files_in(&out_dir).iter().any(|f| f.ends_with(".png")), "{:?}", files_in(&out_dir));
     }
 }
 
@@ -131,14 +97,8 @@ fn a_panic_is_one_error_line_with_an_issue_hint() {
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(70), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(
-        err.starts_with("error: internal error") && err.contains("please open an issue"),
-        "{err}"
-    );
-    assert!(
-        !err.contains("panicked at") && !err.contains("stack backtrace"),
-        "{err}"
-    );
+    assert!(err.starts_with("error: internal error") && err.contains("please open an issue"), "{err}");
+    assert!(!err.contains("panicked at") && !err.contains("stack backtrace"), "{err}");
 }
 
 #[test]
@@ -153,28 +113,13 @@ fn prepare_video_refuses_a_truncated_frame_unless_allowed() {
     let bytes = std::fs::read(&cut).unwrap();
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let out_dir = dir.path().join("data");
-    let args = [
-        "prepare-video",
-        s(&frames),
-        "-o",
-        s(&out_dir),
-        "--size",
-        "128x32",
-        "--min-diff",
-        "0",
-    ];
+    let args = ["prepare-video", s(&frames), "-o", s(&out_dir), "--size", "128x32", "--min-diff", "0"];
     let out = run(&args);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("002.jpg") && err.contains("truncated"),
-        "{err}"
-    );
+    assert!(err.contains("002.jpg") && err.contains("truncated"), "{err}");
     let out = run(&[&args[..], &["--allow-truncated", "--force"]].concat());
     let warn = stderr(&out);
     assert!(out.status.success(), "{warn}");
-    assert!(
-        warn.contains("warning") && warn.contains("002.jpg"),
-        "{warn}"
-    );
+    assert!(warn.contains("warning") && warn.contains("002.jpg"), "{warn}");
 }

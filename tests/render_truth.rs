@@ -169,7 +169,17 @@ fn the_seam_column_is_continuous() {
     let ods = OdsCamera::with_default_merge(EYE.0, EYE.1, 0.064).unwrap();
     let (w, h) = EYE;
     let column_error = |a: &RgbImage, b: &RgbImage, x: u32| -> f64 {
-        (0..h).map(|y| a.get_pixel(x, y).0.iter().zip(b.get_pixel(x, y).0).map(|(p, q)| (f64::from(*p) - f64::from(q)).abs()).sum::<f64>()).sum::<f64>() / f64::from(h)
+        (0..h)
+            .map(|y| {
+                a.get_pixel(x, y)
+                    .0
+                    .iter()
+                    .zip(b.get_pixel(x, y).0)
+                    .map(|(p, q)| (f64::from(*p) - f64::from(q)).abs())
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            / f64::from(h)
     };
     for method in [OdsMethod::Fast, OdsMethod::Columns(ColumnOptions::default())] {
         let eyes = render_eyes(&gpu, &ods, method).unwrap();
@@ -183,7 +193,10 @@ fn the_seam_column_is_continuous() {
             let worst_inside = (2..w - 2).map(|x| column_error(&img, &truth, x)).fold(0.0, f64::max);
             for x in [0, 1, w - 2, w - 1] {
                 let e = column_error(&img, &truth, x);
-                assert!(e <= worst_inside, "{method:?} {eye:?}: column {x} error {e:.2} > worst inside {worst_inside:.2}");
+                assert!(
+                    e <= worst_inside,
+                    "{method:?} {eye:?}: column {x} error {e:.2} > worst inside {worst_inside:.2}"
+                );
             }
         }
     }

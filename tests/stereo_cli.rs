@@ -45,7 +45,8 @@ fn stereo_writes_every_output_with_the_left_eye_on_top() {
     let dir = tempfile::tempdir().unwrap();
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let out = dir.path().join("out");
-    let stdout = ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--side-by-side"]);
+    let stdout =
+        ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--side-by-side"]);
     // The scene's floor is 1.6 m below the camera, and the default camera height is 1.6 m.
     assert!(stdout.contains("ground plane"), "{stdout}");
     let (l, r) = (load(&out.join("left.png")), load(&out.join("right.png")));
@@ -68,10 +69,23 @@ fn stereo_writes_every_output_with_the_left_eye_on_top() {
 
     // Existing outputs are kept without --force, and nothing is rewritten.
     let before = std::fs::read(out.join("left.png")).unwrap();
-    let err = fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1"]);
+    let err =
+        fails(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1"]);
     assert!(err.contains("already exists") && err.contains("--force"), "{err}");
     assert_eq!(std::fs::read(out.join("left.png")).unwrap(), before);
-    ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--ipd", "0.1", "--force"]);
+    ok(&[
+        "stereo",
+        "--image",
+        s(&pano),
+        "--depth",
+        s(&depth),
+        "--allow-missing",
+        "-o",
+        s(&out),
+        "--ipd",
+        "0.1",
+        "--force",
+    ]);
     assert_ne!(std::fs::read(out.join("left.png")).unwrap(), before);
 }
 
@@ -105,7 +119,19 @@ fn glb_and_obj_of_one_mesh_render_the_same_view() {
     let mut views = Vec::new();
     for file in [&glb, &obj] {
         let png = dir.path().join(format!("{}.png", file.extension().unwrap().to_str().unwrap()));
-        ok(&["render", "--mesh", s(file), "--pose", "0.05,0,0,10,5,0", "--fov", "60", "--size", "160x120", "-o", s(&png)]);
+        ok(&[
+            "render",
+            "--mesh",
+            s(file),
+            "--pose",
+            "0.05,0,0,10,5,0",
+            "--fov",
+            "60",
+            "--size",
+            "160x120",
+            "-o",
+            s(&png),
+        ]);
         views.push(load(&png));
     }
     let db = psnr(&views[0], &views[1], None).unwrap();
@@ -119,12 +145,40 @@ fn render_from_the_centre_reproduces_the_panorama() {
     let dir = tempfile::tempdir().unwrap();
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let out = dir.path().join("same.png");
-    ok(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--view", "equirect", "--size", "256x128", "-o", s(&out)]);
+    ok(&[
+        "render",
+        "--image",
+        s(&pano),
+        "--depth",
+        s(&depth),
+        "--allow-missing",
+        "--view",
+        "equirect",
+        "--size",
+        "256x128",
+        "-o",
+        s(&out),
+    ]);
     let db = psnr(&load(&out), &load(&pano), None).unwrap();
     assert!(db >= 35.0, "re-rendered panorama {db:.1} dB");
     // A moved centre changes the view.
     let moved = dir.path().join("moved.png");
-    ok(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--view", "equirect", "--size", "256x128", "--pose", "0.3,0,0.3", "-o", s(&moved)]);
+    ok(&[
+        "render",
+        "--image",
+        s(&pano),
+        "--depth",
+        s(&depth),
+        "--allow-missing",
+        "--view",
+        "equirect",
+        "--size",
+        "256x128",
+        "--pose",
+        "0.3,0,0.3",
+        "-o",
+        s(&moved),
+    ]);
     assert!(psnr(&load(&moved), &load(&pano), None).unwrap() < db - 5.0);
 }
 
@@ -132,10 +186,27 @@ fn render_from_the_centre_reproduces_the_panorama() {
 fn cylinder_band_edges_are_filled_unless_black_is_asked_for() {
     let dir = tempfile::tempdir().unwrap();
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Cylinder(Cylinder::new(256, 82, 1.0).unwrap()));
-    let top_row = |img: &RgbImage| (0..img.width()).map(|x| img.get_pixel(x, 2).0.iter().map(|&c| u32::from(c)).sum::<u32>()).sum::<u32>();
+    let top_row = |img: &RgbImage| {
+        (0..img.width()).map(|x| img.get_pixel(x, 2).0.iter().map(|&c| u32::from(c)).sum::<u32>()).sum::<u32>()
+    };
     for (fill, expect_black) in [("backdrop", false), ("black", true)] {
         let out = dir.path().join(fill);
-        ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--projection", "cylinder", "--fill", fill, "--size", "256x128", "-o", s(&out)]);
+        ok(&[
+            "stereo",
+            "--image",
+            s(&pano),
+            "--depth",
+            s(&depth),
+            "--allow-missing",
+            "--projection",
+            "cylinder",
+            "--fill",
+            fill,
+            "--size",
+            "256x128",
+            "-o",
+            s(&out),
+        ]);
         let l = load(&out.join("left.png"));
         // Row 2 looks 86° up, far above the ±45° band.
         assert_eq!(top_row(&l) == 0, expect_black, "{fill}");
@@ -167,7 +238,18 @@ fn bad_render_inputs_are_clear_errors() {
         let err = fails(&a);
         assert!(err.contains(flag), "{flag}={value}: {err}");
     }
-    let err = fails(&["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--pose", "1,2", "-o", s(&dir.path().join("v.png"))]);
+    let err = fails(&[
+        "render",
+        "--image",
+        s(&pano),
+        "--depth",
+        s(&depth),
+        "--allow-missing",
+        "--pose",
+        "1,2",
+        "-o",
+        s(&dir.path().join("v.png")),
+    ]);
     assert!(err.contains("X,Y,Z"), "{err}");
     // Nothing was left behind by the failures.
     assert!(!dir.path().join("v.png").exists());
@@ -180,7 +262,8 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let direct = dir.path().join("direct.png");
     let view = ["--view", "equirect", "--size", "256x128", "--pose", "0.2,0,0.1", "--black"];
-    let mut a = vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--scale", "1", "-o", s(&direct)];
+    let mut a =
+        vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--scale", "1", "-o", s(&direct)];
     a.extend(view);
     ok(&a);
     for (texture, ext) in [(false, "glb"), (true, "glb"), (false, "obj"), (true, "obj")] {
@@ -225,7 +308,16 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
     let out = dir.path().join("out");
     let photo = common::sample("venice.exr");
     ok(&["stereo", s(&photo), "--weights", s(&weights), "-o", s(&out)]);
-    for name in ["left.png", "right.png", "stereo_over_under.png", "anaglyph.png", "depth.exr", "depth_preview.png", "mesh.glb", "report.json"] {
+    for name in [
+        "left.png",
+        "right.png",
+        "stereo_over_under.png",
+        "anaglyph.png",
+        "depth.exr",
+        "depth_preview.png",
+        "mesh.glb",
+        "report.json",
+    ] {
         assert!(out.join(name).is_file(), "{name} missing");
     }
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
@@ -283,7 +375,15 @@ fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
         args.extend(extra.iter().map(String::as_str));
         let stdout = ok(&args);
         assert!(stdout.contains("scale: "), "{}: {stdout}", photo.display());
-        for name in ["left.png", "right.png", "stereo_over_under.png", "anaglyph.png", "depth_preview.png", "mesh.glb", "report.json"] {
+        for name in [
+            "left.png",
+            "right.png",
+            "stereo_over_under.png",
+            "anaglyph.png",
+            "depth_preview.png",
+            "mesh.glb",
+            "report.json",
+        ] {
             assert!(out.join(name).is_file(), "{}: {name} missing", photo.display());
         }
         let depth = cylstereo::pano::read_depth(&out.join("depth.exr"), Default::default()).unwrap();
@@ -336,7 +436,11 @@ fn the_floor_beyond_the_band_has_parallax_up_to_the_pole_merge() {
     let below = rows(edge + 1.0, (edge + 9.0).min(72.0));
     let (with_fill, without) = (differing(&full, &below), differing(&band, &below));
     let (f, b) = (100.0 * with_fill, 100.0 * without);
-    eprintln!("eyes differ on {f:.1}% of pixels {:.0}°–{:.0}° down ({b:.1}% with --band-only)", edge + 1.0, (edge + 9.0).min(72.0));
+    eprintln!(
+        "eyes differ on {f:.1}% of pixels {:.0}°–{:.0}° down ({b:.1}% with --band-only)",
+        edge + 1.0,
+        (edge + 9.0).min(72.0)
+    );
     assert!(without == 0.0, "--band-only shows the backdrop there, the same in both eyes");
     assert!(with_fill > 0.3, "the floor below the band should have parallax");
     // Past the merge (the IPD is zero from 75°) both eyes see the panorama from the centre: the

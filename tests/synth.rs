@@ -63,7 +63,22 @@ fn depth(path: &Path) -> DepthMap {
 #[test]
 fn same_seed_gives_identical_files_on_any_thread_count_and_another_seed_does_not() {
     let tmp = tempfile::tempdir().unwrap();
-    let flags = ["--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x32", "--fov", "360,100", "--noise", "0.02", "--camera-fx", "none"];
+    let flags = [
+        "--towns",
+        "2",
+        "--drives",
+        "1",
+        "--frames",
+        "3",
+        "--size",
+        "128x32",
+        "--fov",
+        "360,100",
+        "--noise",
+        "0.02",
+        "--camera-fx",
+        "none",
+    ];
     let run = |name: &str, seed: &str, threads: Option<usize>| {
         let dir = tmp.path().join(name);
         let mut f = flags.to_vec();
@@ -93,7 +108,10 @@ fn layout_split_and_static_frames_follow_the_manifest() {
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
     assert_eq!((m.camera.width, m.camera.height, m.camera.h_max, m.fps), (96, 24, 1.0, 5.0));
-    assert_eq!(m.crops.iter().map(|c| (c.fov_deg, c.width)).collect::<Vec<_>>(), [(360, 96), (270, 72), (180, 48), (100, 26)]);
+    assert_eq!(
+        m.crops.iter().map(|c| (c.fov_deg, c.width)).collect::<Vec<_>>(),
+        [(360, 96), (270, 72), (180, 48), (100, 26)]
+    );
     assert_eq!(m.split.test_towns, ["town02"]);
     assert_eq!(m.split.train_towns, ["town00", "town01"]);
     // Lists: test only from the held-out town, train and val never share a drive.
@@ -197,7 +215,8 @@ fn warp_psnr(drive: &Path, poses: &[Pose], cyl: &Cylinder, t: usize, s: usize) -
             // source break the static-scene model.
             let [seen] = sample_bilinear::<1>(&ds.data, w, h, xs, ys);
             let moving = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)].iter().any(|(ox, oy)| {
-                let (xi, yi) = (((xs.floor() + ox) as i64).rem_euclid(i64::from(w)), ((ys.floor() + oy) as u32).min(h - 1));
+                let (xi, yi) =
+                    (((xs.floor() + ox) as i64).rem_euclid(i64::from(w)), ((ys.floor() + oy) as u32).min(h - 1));
                 ms[(yi * w) as usize + xi as usize]
             });
             if !(f64::from(seen) - d_s).abs().lt(&(0.01 * d_s)) || moving {
@@ -216,8 +235,10 @@ fn warp_psnr(drive: &Path, poses: &[Pose], cyl: &Cylinder, t: usize, s: usize) -
 fn gt_depth_and_pose_warp_each_frame_onto_the_next() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("ds");
-    let (ok, err) =
-        synth(&dir, &["--towns", "2", "--drives", "2", "--frames", "4", "--size", "512x128", "--fov", "360", "--seed", "3"]);
+    let (ok, err) = synth(
+        &dir,
+        &["--towns", "2", "--drives", "2", "--frames", "4", "--size", "512x128", "--fov", "360", "--seed", "3"],
+    );
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
     let cyl = Cylinder::new(m.camera.width, m.camera.height, m.camera.h_max).unwrap();
@@ -275,8 +296,22 @@ fn traffic_that_would_drive_through_the_camera_is_left_out() {
 fn mixed_worlds_are_deterministic_recorded_per_kind_and_readable_by_training() {
     let tmp = tempfile::tempdir().unwrap();
     let flags = [
-        "--worlds", "town,indoor,nature", "--towns", "2", "--drives", "1", "--frames", "4", "--size", "128x64",
-        "--h-max", "2", "--fov", "360", "--min-step", "0",
+        "--worlds",
+        "town,indoor,nature",
+        "--towns",
+        "2",
+        "--drives",
+        "1",
+        "--frames",
+        "4",
+        "--size",
+        "128x64",
+        "--h-max",
+        "2",
+        "--fov",
+        "360",
+        "--min-step",
+        "0",
     ];
     let a_dir = tmp.path().join("a");
     let (ok, err) = synth_threads(&a_dir, &flags, None);
@@ -319,7 +354,22 @@ fn mixed_worlds_are_deterministic_recorded_per_kind_and_readable_by_training() {
 fn equirect_datasets_cover_the_whole_sphere() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("eq");
-    let flags = ["--worlds", "indoor", "--towns", "2", "--drives", "1", "--frames", "3", "--size", "128x64", "--projection", "equirect", "--fov", "360"];
+    let flags = [
+        "--worlds",
+        "indoor",
+        "--towns",
+        "2",
+        "--drives",
+        "1",
+        "--frames",
+        "3",
+        "--size",
+        "128x64",
+        "--projection",
+        "equirect",
+        "--fov",
+        "360",
+    ];
     let (ok, err) = synth(&dir, &flags);
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();

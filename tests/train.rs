@@ -26,11 +26,7 @@ fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
 }
 
 fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
-    read_log(&run_dir.join("log.jsonl"))
-        .unwrap()
-        .into_iter()
-        .filter(|e| e.kind == kind)
-        .collect()
+    read_log(&run_dir.join("log.jsonl")).unwrap().into_iter().filter(|e| e.kind == kind).collect()
 }
 
 fn value(e: &LogEntry, key: &str) -> f64 {
@@ -46,18 +42,7 @@ fn short_training_learns_deterministically() {
     let data = tmp.path().join("data");
     common::toy_train_data(&data);
     let opts = |steps: &'static str| {
-        [
-            "--steps",
-            steps,
-            "--lr",
-            "2e-3",
-            "--smooth-weight",
-            "0.01",
-            "--val-every",
-            "150",
-            "--checkpoint-every",
-            "150",
-        ]
+        ["--steps", steps, "--lr", "2e-3", "--smooth-weight", "0.01", "--val-every", "150", "--checkpoint-every", "150"]
     };
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     train(&data, &a, &opts("150"));
@@ -66,16 +51,11 @@ fn short_training_learns_deterministically() {
     let log_b = std::fs::read_to_string(b.join("log.jsonl")).unwrap();
     // b = the step-0 validation, 20 steps, and its final validation (step 20 is its last).
     let prefix: Vec<&str> = log_b.lines().take(21).collect();
-    assert_eq!(
-        prefix,
-        log_a.lines().take(21).collect::<Vec<_>>(),
-        "same seed, same trajectory"
-    );
+    assert_eq!(prefix, log_a.lines().take(21).collect::<Vec<_>>(), "same seed, same trajectory");
 
     let t = entries(&a, "train");
     assert_eq!(t.len(), 150);
-    let mean =
-        |es: &[LogEntry]| es.iter().map(|e| value(e, "photometric")).sum::<f64>() / es.len() as f64;
+    let mean = |es: &[LogEntry]| es.iter().map(|e| value(e, "photometric")).sum::<f64>() / es.len() as f64;
     let (first, last) = (mean(&t[..10]), mean(&t[t.len() - 10..]));
     assert!(last <= 0.7 * first, "photometric {first:.4} → {last:.4}");
     let v = entries(&a, "val");
@@ -92,15 +72,7 @@ fn resume_continues_bit_for_bit() {
     let data = tmp.path().join("data");
     common::toy_train_data(&data);
     let (full, split) = (tmp.path().join("full"), tmp.path().join("split"));
-    let args = [
-        "--steps",
-        "12",
-        "--checkpoint-every",
-        "3",
-        "--val-every",
-        "0",
-        "--explain",
-    ];
+    let args = ["--steps", "12", "--checkpoint-every", "3", "--val-every", "0", "--explain"];
     train(&data, &full, &args);
     let mut first: Vec<&str> = args.to_vec();
     first.extend(["--stop-after", "7"]);
@@ -111,21 +83,13 @@ fn resume_continues_bit_for_bit() {
     let mut text = std::fs::read_to_string(&log).unwrap();
     text.push_str("{\"step\":8,\"kind\":\"train\",\"total\":1.0}\n");
     std::fs::write(&log, text).unwrap();
-    run_ok(&[
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "-o",
-        split.to_str().unwrap(),
-        "--resume",
-    ]);
+    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", split.to_str().unwrap(), "--resume"]);
 
     let read = |p: &Path| std::fs::read(p).unwrap();
     // Both networks (the optimiser state's byte order follows a hash map, so compare through
     // the weights it produced).
     let weights = |r: &Path| {
-        let (state, models, _) =
-            load_checkpoint(r, &Device::flex(), AdamConfig::new().init()).unwrap();
+        let (state, models, _) = load_checkpoint(r, &Device::flex(), AdamConfig::new().init()).unwrap();
         (state, models_to_bytes(&models).unwrap())
     };
     let ((sa, ma), (sb, mb)) = (weights(&full), weights(&split));
@@ -135,26 +99,12 @@ fn resume_continues_bit_for_bit() {
     for (k, v) in &ta {
         assert!(v == &tb[k], "tensor {k} differs");
     }
-    assert_eq!(
-        String::from_utf8(read(&full.join("log.jsonl"))).unwrap(),
-        String::from_utf8(read(&log)).unwrap()
-    );
-    let (wa, wb) = (
-        tmp.path().join("a.safetensors"),
-        tmp.path().join("b.safetensors"),
-    );
+    assert_eq!(String::from_utf8(read(&full.join("log.jsonl"))).unwrap(), String::from_utf8(read(&log)).unwrap());
+    let (wa, wb) = (tmp.path().join("a.safetensors"), tmp.path().join("b.safetensors"));
     for (r, w) in [(&full, &wa), (&split, &wb)] {
-        run_ok(&[
-            "export-weights",
-            r.to_str().unwrap(),
-            "-o",
-            w.to_str().unwrap(),
-        ]);
+        run_ok(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
     }
-    assert_eq!(
-        read_weights_info(&wa).unwrap(),
-        read_weights_info(&wb).unwrap()
-    );
+    assert_eq!(read_weights_info(&wa).unwrap(), read_weights_info(&wb).unwrap());
     assert!(
         common::safetensors_tensors(&read(&wa)) == common::safetensors_tensors(&read(&wb)),
         "exported weights differ"
@@ -174,63 +124,30 @@ fn learning_rate_decay_applies_from_its_step_and_is_recorded() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
     common::toy_train_data(&data);
-    let (two, frozen, resumed, four) = (
-        tmp.path().join("two"),
-        tmp.path().join("frozen"),
-        tmp.path().join("resumed"),
-        tmp.path().join("four"),
-    );
+    let (two, frozen, resumed, four) =
+        (tmp.path().join("two"), tmp.path().join("frozen"), tmp.path().join("resumed"), tmp.path().join("four"));
     let base = ["--val-every", "0", "--checkpoint-every", "2"];
     train(&data, &two, &[&base[..], &["--steps", "2"]].concat());
     train(&data, &four, &[&base[..], &["--steps", "4"]].concat());
     let decay = ["--lr-decay-step", "2", "--lr-decay", "0"];
-    train(
-        &data,
-        &frozen,
-        &[&base[..], &["--steps", "4"], &decay[..]].concat(),
-    );
+    train(&data, &frozen, &[&base[..], &["--steps", "4"], &decay[..]].concat());
     train(&data, &resumed, &[&base[..], &["--steps", "2"]].concat());
     run_ok(
         &[
-            &[
-                "train",
-                "--data",
-                data.to_str().unwrap(),
-                "-o",
-                resumed.to_str().unwrap(),
-            ][..],
+            &["train", "--data", data.to_str().unwrap(), "-o", resumed.to_str().unwrap()][..],
             &["--resume", "--steps", "4"],
             &decay[..],
         ]
         .concat(),
     );
     let w2 = network_weights(&two);
-    assert!(
-        network_weights(&four) != w2,
-        "the undecayed run kept learning"
-    );
-    assert!(
-        network_weights(&frozen) == w2,
-        "a zero learning rate from step 2 still changed weights"
-    );
-    assert!(
-        network_weights(&resumed) == w2,
-        "the decay given on --resume was not applied"
-    );
+    assert!(network_weights(&four) != w2, "the undecayed run kept learning");
+    assert!(network_weights(&frozen) == w2, "a zero learning rate from step 2 still changed weights");
+    assert!(network_weights(&resumed) == w2, "the decay given on --resume was not applied");
     let w = tmp.path().join("m.safetensors");
-    run_ok(&[
-        "export-weights",
-        resumed.to_str().unwrap(),
-        "-o",
-        w.to_str().unwrap(),
-    ]);
+    run_ok(&["export-weights", resumed.to_str().unwrap(), "-o", w.to_str().unwrap()]);
     let info = read_weights_info(&w).unwrap();
-    assert!(
-        info.training_data
-            .contains("--lr-decay-step 2 --lr-decay 0"),
-        "{}",
-        info.training_data
-    );
+    assert!(info.training_data.contains("--lr-decay-step 2 --lr-decay 0"), "{}", info.training_data);
 }
 
 /// Exported weights are what `cylstereo depth` loads.
@@ -242,26 +159,14 @@ fn exported_weights_run_in_the_depth_command() {
     let r = tmp.path().join("run");
     train(&data, &r, &["--steps", "2", "--val-every", "0"]);
     let w = tmp.path().join("m.safetensors");
-    run_ok(&[
-        "export-weights",
-        r.to_str().unwrap(),
-        "-o",
-        w.to_str().unwrap(),
-        "--note",
-        "on a test machine",
-    ]);
+    run_ok(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap(), "--note", "on a test machine"]);
     // The metadata records how to retrain: the run's options with the steps done.
     let info = read_weights_info(&w).unwrap();
     for part in ["for 2 steps", "retrain: cylstereo train --data ", "--steps 2 ", "--seed 3 ", "on a test machine"] {
         assert!(info.training_data.contains(part), "{part:?} not in {}", info.training_data);
     }
     // Refuses to overwrite without --force.
-    let again = run(&[
-        "export-weights",
-        r.to_str().unwrap(),
-        "-o",
-        w.to_str().unwrap(),
-    ]);
+    let again = run(&["export-weights", r.to_str().unwrap(), "-o", w.to_str().unwrap()]);
     assert!(!again.status.success());
     let frame = data.join("drive00/fov360/rgb/000001.png");
     let depth = tmp.path().join("d.exr");
@@ -283,37 +188,14 @@ fn train_reports_bad_inputs() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("run");
     let missing = tmp.path().join("nothing");
-    let out = run(&[
-        "train",
-        "--data",
-        missing.to_str().unwrap(),
-        "-o",
-        r.to_str().unwrap(),
-        "--steps",
-        "1",
-    ]);
+    let out = run(&["train", "--data", missing.to_str().unwrap(), "-o", r.to_str().unwrap(), "--steps", "1"]);
     assert!(!out.status.success());
     assert_stderr_has(&out, "dataset.json");
-    let out = run(&[
-        "train",
-        "--data",
-        missing.to_str().unwrap(),
-        "-o",
-        r.to_str().unwrap(),
-        "--resume",
-    ]);
+    let out = run(&["train", "--data", missing.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume"]);
     assert_stderr_has(&out, "no checkpoint");
     let data = tmp.path().join("data");
     common::toy_train_data(&data);
-    let out = run(&[
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "-o",
-        r.to_str().unwrap(),
-        "--size",
-        "100x32",
-    ]);
+    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--size", "100x32"]);
     assert_stderr_has(&out, "multiple of 128");
 }
 
@@ -344,37 +226,17 @@ fn prepare_video_skips_static_frames_and_needs_ffmpeg_for_files() {
     std::fs::create_dir_all(&frames).unwrap();
     write_repeated_frames(&frames);
     let out_dir = tmp.path().join("ds");
-    run_ok(&[
-        "prepare-video",
-        frames.to_str().unwrap(),
-        "-o",
-        out_dir.to_str().unwrap(),
-        "--size",
-        "128x32",
-    ]);
-    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb"))
-        .unwrap()
-        .count();
+    run_ok(&["prepare-video", frames.to_str().unwrap(), "-o", out_dir.to_str().unwrap(), "--size", "128x32"]);
+    let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
     assert_eq!(kept, 4);
-    assert_eq!(
-        std::fs::read_to_string(out_dir.join("train.txt"))
-            .unwrap()
-            .lines()
-            .count(),
-        2
-    );
+    assert_eq!(std::fs::read_to_string(out_dir.join("train.txt")).unwrap().lines().count(), 2);
     let r = tmp.path().join("run");
     train(&out_dir, &r, &["--steps", "1", "--batch", "2"]);
 
     let video = tmp.path().join("clip.mp4");
     std::fs::write(&video, b"not really a video").unwrap();
     let out = Command::new(bin())
-        .args([
-            "prepare-video",
-            video.to_str().unwrap(),
-            "-o",
-            tmp.path().join("v").to_str().unwrap(),
-        ])
+        .args(["prepare-video", video.to_str().unwrap(), "-o", tmp.path().join("v").to_str().unwrap()])
         .env("PATH", "")
         .output()
         .unwrap();
@@ -411,30 +273,10 @@ fn trains_on_a_field_of_view_crop() {
     synth_data(&data);
     let r = tmp.path().join("run");
     // The 180° crop is 128×32: the helper's --size.
-    train(
-        &data,
-        &r,
-        &[
-            "--fov",
-            "180",
-            "--steps",
-            "2",
-            "--batch",
-            "2",
-            "--val-every",
-            "0",
-        ],
-    );
+    train(&data, &r, &["--fov", "180", "--steps", "2", "--batch", "2", "--val-every", "0"]);
     assert_eq!(entries(&r, "train").len(), 2);
-    let out = run(&[
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "-o",
-        tmp.path().join("r2").to_str().unwrap(),
-        "--fov",
-        "90",
-    ]);
+    let out =
+        run(&["train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("r2").to_str().unwrap(), "--fov", "90"]);
     assert_stderr_has(&out, "no 90° crop");
 }
 
@@ -475,12 +317,16 @@ fn predictions_are_laid_out_for_eval() {
     let plain = tmp.path().join("plain");
     run_ok(&["predict", &s(&r), "-o", &s(&plain), "--depth-only", "--no-mirror", "--net-size", "384x32"]);
     let frame = |root: &Path| {
-        read_depth_exr(&root.join("test").join(&drive).join("fov360/depth/000000.exr"), MemoryBudget::default()).unwrap()
+        read_depth_exr(&root.join("test").join(&drive).join("fov360/depth/000000.exr"), MemoryBudget::default())
+            .unwrap()
     };
     let (a, b) = (frame(&pred), frame(&plain));
     assert_eq!((b.width, b.height), (256, 32));
     assert!(a.data.iter().zip(&b.data).any(|(x, y)| (x - y).abs() > 1e-4 * x.abs()));
-    assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p3")), "--net-size", "100x32"]), "--net-size");
+    assert_stderr_has(
+        &run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p3")), "--net-size", "100x32"]),
+        "--net-size",
+    );
     // The run's own depth network, exported and passed as --weights, predicts the same maps;
     // a missing weights file is named.
     let w = tmp.path().join("w.safetensors");
@@ -489,7 +335,10 @@ fn predictions_are_laid_out_for_eval() {
     run_ok(&["predict", &s(&r), "-o", &s(&via), "--depth-only", "--weights", &s(&w)]);
     assert_eq!(frame(&via).data, a.data);
     let missing = tmp.path().join("none.safetensors");
-    assert_stderr_has(&run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p4")), "--weights", &s(&missing)]), "none.safetensors");
+    assert_stderr_has(
+        &run(&["predict", &s(&r), "-o", &s(&tmp.path().join("p4")), "--weights", &s(&missing)]),
+        "none.safetensors",
+    );
     // Guided upsampling (as `cylstereo depth`): the frame's size, finite, near the bilinear maps.
     let guided = tmp.path().join("guided");
     run_ok(&["predict", &s(&r), "-o", &s(&guided), "--depth-only", "--upsample", "guided"]);
@@ -524,7 +373,16 @@ fn prepare_video_decodes_a_video_file_with_ffmpeg() {
         .unwrap();
     assert!(enc.status.success(), "{}", String::from_utf8_lossy(&enc.stderr));
     let out_dir = tmp.path().join("ds");
-    run_ok(&["prepare-video", video.to_str().unwrap(), "--fps", "5", "--size", "128x32", "-o", out_dir.to_str().unwrap()]);
+    run_ok(&[
+        "prepare-video",
+        video.to_str().unwrap(),
+        "--fps",
+        "5",
+        "--size",
+        "128x32",
+        "-o",
+        out_dir.to_str().unwrap(),
+    ]);
     let kept = std::fs::read_dir(out_dir.join("video/fov360/rgb")).unwrap().count();
     assert_eq!(kept, 4, "static frames of the video were not skipped");
 }
@@ -539,7 +397,19 @@ fn gpu_training_without_the_feature_is_a_clear_error() {
     let data = tmp.path().join("toy");
     common::toy_train_data(&data);
     let run_dir = tmp.path().join("run");
-    let out = run(&["train", "--data", data.to_str().unwrap(), "-o", run_dir.to_str().unwrap(), "--size", "128x32", "--steps", "1", "--device", "gpu"]);
+    let out = run(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        run_dir.to_str().unwrap(),
+        "--size",
+        "128x32",
+        "--steps",
+        "1",
+        "--device",
+        "gpu",
+    ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--features gpu"), "{err}");
@@ -549,8 +419,21 @@ fn gpu_training_without_the_feature_is_a_clear_error() {
 /// held-out town's samples (`test.txt`) serve as the validation split.
 fn synth_gt_data(dir: &Path) {
     run_ok(&[
-        "synth", "--towns", "2", "--drives", "1", "--frames", "8", "--size", "128x32", "--fov", "360",
-        "--min-step", "0", "-o", dir.to_str().unwrap(),
+        "synth",
+        "--towns",
+        "2",
+        "--drives",
+        "1",
+        "--frames",
+        "8",
+        "--size",
+        "128x32",
+        "--fov",
+        "360",
+        "--min-step",
+        "0",
+        "-o",
+        dir.to_str().unwrap(),
     ]);
     std::fs::copy(dir.join("test.txt"), dir.join("val.txt")).unwrap();
 }
@@ -605,8 +488,20 @@ fn ground_truth_supervision_beats_self_supervision_on_a_small_budget() {
     let data = tmp.path().join("synth");
     synth_gt_data(&data);
     let opts = |sup: &'static str| {
-        ["--steps", "50", "--lr", "2e-3", "--smooth-weight", "0.01", "--val-every", "50", "--checkpoint-every", "50",
-            "--supervision", sup]
+        [
+            "--steps",
+            "50",
+            "--lr",
+            "2e-3",
+            "--smooth-weight",
+            "0.01",
+            "--val-every",
+            "50",
+            "--checkpoint-every",
+            "50",
+            "--supervision",
+            sup,
+        ]
     };
     let (gt_run, none_run) = (tmp.path().join("gt"), tmp.path().join("none"));
     train(&data, &gt_run, &opts("gt"));
@@ -637,8 +532,21 @@ fn both_supervisions_and_augmentation_train_and_resume() {
     let data = tmp.path().join("synth");
     synth_gt_data(&data);
     let r = tmp.path().join("both");
-    let args = ["--steps", "4", "--batch", "2", "--val-every", "0", "--checkpoint-every", "2", "--supervision", "both",
-        "--gt-weight", "0.5", "--augment"];
+    let args = [
+        "--steps",
+        "4",
+        "--batch",
+        "2",
+        "--val-every",
+        "0",
+        "--checkpoint-every",
+        "2",
+        "--supervision",
+        "both",
+        "--gt-weight",
+        "0.5",
+        "--augment",
+    ];
     train(&data, &r, &[&args[..], &["--stop-after", "2"]].concat());
     run_ok(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume"]);
     let full = tmp.path().join("full");
@@ -666,8 +574,17 @@ fn ground_truth_supervision_without_ground_truth_is_a_clear_error() {
     std::fs::remove_dir_all(data.join("drive00/fov360/depth")).unwrap();
     for sup in ["gt", "both"] {
         let r = tmp.path().join(sup);
-        let out = run(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--steps", "1",
-            "--supervision", sup]);
+        let out = run(&[
+            "train",
+            "--data",
+            data.to_str().unwrap(),
+            "-o",
+            r.to_str().unwrap(),
+            "--steps",
+            "1",
+            "--supervision",
+            sup,
+        ]);
         assert!(!out.status.success());
         assert_stderr_has(&out, &format!("--supervision {sup} needs ground-truth depth"));
         assert_stderr_has(&out, data.to_str().unwrap());
@@ -784,13 +701,33 @@ fn init_depth_starts_from_exported_weights() {
     run_ok(&["export-weights", second.to_str().unwrap(), "-o", w2.to_str().unwrap()]);
     assert!(read_weights_info(&w2).unwrap().training_data.contains(" --init-depth "));
     let wide = run(&[
-        "train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("wide").to_str().unwrap(), "--width", "0.5",
-        "--size", "128x32", "--steps", "1", "--init-depth", w.to_str().unwrap(),
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        tmp.path().join("wide").to_str().unwrap(),
+        "--width",
+        "0.5",
+        "--size",
+        "128x32",
+        "--steps",
+        "1",
+        "--init-depth",
+        w.to_str().unwrap(),
     ]);
     assert_stderr_has(&wide, "width 0.25 with wrap padding, but this run trains width 0.5");
     let missing = run(&[
-        "train", "--data", data.to_str().unwrap(), "-o", tmp.path().join("missing").to_str().unwrap(), "--size",
-        "128x32", "--steps", "1", "--init-depth", tmp.path().join("none.safetensors").to_str().unwrap(),
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        tmp.path().join("missing").to_str().unwrap(),
+        "--size",
+        "128x32",
+        "--steps",
+        "1",
+        "--init-depth",
+        tmp.path().join("none.safetensors").to_str().unwrap(),
     ]);
     assert_stderr_has(&missing, "none.safetensors");
 }

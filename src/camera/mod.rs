@@ -95,9 +95,5 @@ pub fn from_gltf_frame(p: [f32; 3]) -> [f32; 3] {
 }
 
 fn check_size(width: u32, height: u32) -> Result<(), CameraError> {
-    if width == 0 || height == 0 {
-        Err(CameraError::EmptySize { width, height })
-    } else {
-        Ok(())
-    }
+    if width == 0 || height == 0 { Err(CameraError::EmptySize { width, height }) } else { Ok(()) }
 }

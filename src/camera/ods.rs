@@ -55,9 +55,7 @@ pub enum OdsError {
     #[error(transparent)]
     Camera(#[from] CameraError),
     /// IPD must be finite and ≥ 0.
-    #[error(
-        "interpupillary distance {0} must be finite and ≥ 0 (scene units, metres for metric depth)"
-    )]
+    #[error("interpupillary distance {0} must be finite and ≥ 0 (scene units, metres for metric depth)")]
     BadIpd(f64),
     /// The merge elevations must satisfy `0 ≤ from < to ≤ 90`.
     #[error("pole merge {from}°→{to}° must satisfy 0 ≤ from < to ≤ 90")]
@@ -94,13 +92,7 @@ impl OdsCamera {
     /// let (o, d) = ods.ray(31.5, 15.5, Eye::Left); // looking forward (+Z) at the horizon
     /// assert!((o.x + 0.032).abs() < 1e-12 && (d.z - 1.0).abs() < 1e-12);
     /// ```
-    pub fn new(
-        width: u32,
-        height: u32,
-        ipd: f64,
-        merge_from_deg: f64,
-        merge_to_deg: f64,
-    ) -> Result<Self, OdsError> {
+    pub fn new(width: u32, height: u32, ipd: f64, merge_from_deg: f64, merge_to_deg: f64) -> Result<Self, OdsError> {
         Equirect::new(width, height)?;
         if !(ipd.is_finite() && ipd >= 0.0) {
             return Err(OdsError::BadIpd(ipd));

@@ -21,11 +21,9 @@ impl fmt::Display for ProjectionKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Equirect => write!(f, "equirectangular"),
-            Self::Cylinder { h_max } => write!(
-                f,
-                "cylindrical (h_max = {h_max}, ±{:.1}° vertical)",
-                h_max.atan().to_degrees()
-            ),
+            Self::Cylinder { h_max } => {
+                write!(f, "cylindrical (h_max = {h_max}, ±{:.1}° vertical)", h_max.atan().to_degrees())
+            }
         }
     }
 }
@@ -44,9 +42,7 @@ impl PanoCamera {
     pub fn new(kind: ProjectionKind, width: u32, height: u32) -> Result<Self, CameraError> {
         Ok(match kind {
             ProjectionKind::Equirect => Self::Equirect(Equirect::new(width, height)?),
-            ProjectionKind::Cylinder { h_max } => {
-                Self::Cylinder(Cylinder::new(width, height, h_max)?)
-            }
+            ProjectionKind::Cylinder { h_max } => Self::Cylinder(Cylinder::new(width, height, h_max)?),
         })
     }
 

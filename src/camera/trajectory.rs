@@ -42,8 +42,7 @@ pub enum TrajectoryError {
 
 /// Reads a TUM trajectory; quaternions are normalised (a zero quaternion is an error).
 pub fn read_tum(path: &Path) -> Result<Vec<StampedPose>, TrajectoryError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| TrajectoryError::Io { path: path.to_owned(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| TrajectoryError::Io { path: path.to_owned(), source })?;
     parse_tum(&text, path)
 }
 

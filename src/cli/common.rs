@@ -55,11 +55,7 @@ impl InputArgs {
 
     /// Options for [`crate::pano::read_panorama`].
     pub fn read_options(&self) -> ReadOptions {
-        ReadOptions {
-            projection: self.projection_kind(),
-            budget: self.budget(),
-            allow_truncated: self.allow_truncated,
-        }
+        ReadOptions { projection: self.projection_kind(), budget: self.budget(), allow_truncated: self.allow_truncated }
     }
 }
 
@@ -162,9 +158,8 @@ impl Stages {
 
 /// Parses `WxH` (e.g. `2048x1024`) into a non-empty size.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("size '{s}' must look like WIDTHxHEIGHT, e.g. 2048x1024"))?;
+    let (w, h) =
+        s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' must look like WIDTHxHEIGHT, e.g. 2048x1024"))?;
     let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("size '{s}': {e}"));
     let (w, h) = (parse(w)?, parse(h)?);
     if w == 0 || h == 0 {

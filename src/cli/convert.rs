@@ -1,12 +1,12 @@
 //! `cylstereo convert`: reproject a panorama or depth map between equirectangular and cylindrical.
 
-use super::{InputArgs, OutputArgs, parse_size, progress_bar};
 use super::common::ProjectionArg;
+use super::{InputArgs, OutputArgs, parse_size, progress_bar};
 use crate::camera::{PanoCamera, ProjectionKind};
 use crate::io::check_output;
 use crate::pano::{
-    Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb8, srgb_to_linear,
-    write_depth_exr, write_image,
+    Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb_to_linear, srgb8, write_depth_exr,
+    write_image,
 };
 use anyhow::{Result, bail};
 use clap::Args;
@@ -65,12 +65,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         if ext != "exr" {
             bail!("{}: a depth map converts to .exr only", args.output.display());
         }
-        let kind = detect_projection(
-            &args.input,
-            depth.width,
-            depth.height,
-            args.input_args.projection_kind(),
-        )?;
+        let kind = detect_projection(&args.input, depth.width, depth.height, args.input_args.projection_kind())?;
         let src = PanoCamera::new(kind, depth.width, depth.height)?;
         let dst = target_camera(&args, depth.width)?;
         let out = resample_depth(&depth, &src, &dst, Interp::Bilinear);
@@ -98,10 +93,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
             let format = if ext == "exr" { ImageFormat::OpenExr } else { ImageFormat::Hdr };
             (DynamicImage::ImageRgb32F(linear), format)
         }
-        other => bail!(
-            "{}: unknown image format '.{other}' (use png, jpg, exr or hdr)",
-            args.output.display()
-        ),
+        other => bail!("{}: unknown image format '.{other}' (use png, jpg, exr or hdr)", args.output.display()),
     };
     write_image(&args.output, args.out.force, &img, format)?;
     bar.finish_and_clear();

@@ -63,14 +63,7 @@ pub struct DepthArgs {
 
 /// Runs `depth`.
 pub fn run(args: DepthArgs) -> Result<()> {
-    if args
-        .output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-        != Some("exr")
-    {
+    if args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("exr") {
         bail!("{}: depth is written as .exr", args.output.display());
     }
     check_output(&args.output, args.out.force)?;
@@ -88,11 +81,7 @@ pub fn run(args: DepthArgs) -> Result<()> {
     bar.inc(1);
     let options = InferOptions {
         net_size: args.net.net_size,
-        output: if args.cylinder {
-            OutputCamera::Cylinder
-        } else {
-            OutputCamera::Input
-        },
+        output: if args.cylinder { OutputCamera::Cylinder } else { OutputCamera::Input },
         mirror: !args.net.no_mirror,
         ..InferOptions::default()
     };

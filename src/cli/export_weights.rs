@@ -1,12 +1,12 @@
 //! `cylstereo export-weights`: the depth network of a training run, in the depth command's
 //! weights format ([`crate::depth::save_weights`]).
 
-use crate::train::loss::Supervision;
 use super::OutputArgs;
-use crate::depth::{WeightsInfo, save_weights};
 use super::train::command_line;
+use crate::depth::{WeightsInfo, save_weights};
 use crate::train::checkpoint::{TrainState, load_checkpoint};
 use crate::train::config::TrainConfig;
+use crate::train::loss::Supervision;
 use anyhow::Result;
 use burn::optim::AdamConfig;
 use burn::tensor::Device;
@@ -34,10 +34,7 @@ pub struct ExportWeightsArgs {
 /// retrains them (the run's configuration with the steps actually done, into a run folder
 /// `RUN`, so the record does not depend on where the run lived) and `note`.
 fn training_description(state: &TrainState, note: Option<&str>) -> String {
-    let config = TrainConfig {
-        steps: state.step,
-        ..state.config.clone()
-    };
+    let config = TrainConfig { steps: state.step, ..state.config.clone() };
     let how = match config.loss.supervision {
         Supervision::None => "self-supervised (SfMLearner on the cylinder)",
         Supervision::Gt => "supervised by synthetic ground-truth depth (scale-invariant log loss)",
@@ -63,11 +60,6 @@ pub fn run(args: ExportWeightsArgs) -> Result<()> {
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     save_weights(&args.output, &models.depth, &info, args.out.force)?;
-    eprintln!(
-        "{}: depth network of {} after {} steps",
-        args.output.display(),
-        args.run.display(),
-        state.step
-    );
+    eprintln!("{}: depth network of {} after {} steps", args.output.display(), args.run.display(), state.step);
     Ok(())
 }

@@ -65,11 +65,6 @@ pub fn run(args: MeshArgs) -> Result<()> {
         MeshFormat::Obj => write_obj(&args.output, &mesh, args.out.force)?,
     }
     bar.finish_and_clear();
-    println!(
-        "{}: {} vertices, {} triangles",
-        args.output.display(),
-        mesh.positions.len(),
-        mesh.triangle_count()
-    );
+    println!("{}: {} vertices, {} triangles", args.output.display(), mesh.positions.len(), mesh.triangle_count());
     Ok(())
 }

@@ -41,9 +41,7 @@ pub fn run(args: PrepareVideoArgs) -> Result<()> {
         bail!("--fps must be positive, got {}", args.fps);
     }
     let (w, h) = args.size;
-    let h_max = args
-        .h_max
-        .unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
+    let h_max = args.h_max.unwrap_or(std::f64::consts::PI * f64::from(h) / f64::from(w));
     let cfg = VideoConfig {
         size: args.size,
         h_max,

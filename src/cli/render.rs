@@ -121,7 +121,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
             } else {
                 let w = args.size.map_or(2048, |s| s.0);
                 // Square pixels at the horizon: H/W = 2·h_max / 2π.
-                let h = args.size.map_or((f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32, |s| s.1);
+                let h =
+                    args.size.map_or((f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32, |s| s.1);
                 PanoCamera::Cylinder(Cylinder::new(w, h.max(1), args.out_h_max)?)
             };
             let f = render_panorama(&scene, &cam, &pose)?;

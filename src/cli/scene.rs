@@ -7,8 +7,8 @@ use crate::depth::{
     DepthEstimate, InferOptions, InferenceNet, OutputCamera, SpherePlanes, WeightsSource, estimate_depth, fill_with,
 };
 use crate::mesh::{
-    ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh, estimate_scale,
-    load_mesh, scale_from_ground,
+    ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh, estimate_scale, load_mesh,
+    scale_from_ground,
 };
 use crate::pano::{DepthMap, Panorama, read_depth, read_panorama};
 use anyhow::{Result, bail};
@@ -252,17 +252,9 @@ impl SceneArgs {
             None => (None, estimate_scale(&pano.camera, &depth, &scale_opts)),
         };
         let Some(scale) = scale else {
-            bail!(
-                "{}: no valid depth values",
-                self.depth.as_deref().unwrap_or(image).display()
-            );
+            bail!("{}: no valid depth values", self.depth.as_deref().unwrap_or(image).display());
         };
-        let opts = MeshOptions {
-            cut,
-            allow_missing: true,
-            color: ColorMode::Vertex,
-            ..Default::default()
-        };
+        let opts = MeshOptions { cut, allow_missing: true, color: ColorMode::Vertex, ..Default::default() };
         let mut mesh = build_mesh(&pano, &depth, &opts)?;
         mesh.scale(scale.metres_per_unit as f32);
         depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);

@@ -7,8 +7,8 @@
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
 use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
-use crate::io::{check_output, write_atomic};
 use crate::export::write_glb;
+use crate::io::{check_output, write_atomic};
 use crate::pano::{write_depth_exr, write_depth_preview, write_png};
 use crate::render::background::{Backdrop, Fill};
 use crate::render::ods_columns::ColumnOptions;

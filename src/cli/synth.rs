@@ -118,10 +118,7 @@ pub fn run(args: SynthArgs) -> Result<()> {
         None => Assets::default(),
     };
     if !args.out.force && !is_empty_or_missing(&args.output)? {
-        bail!(
-            "{}: output folder exists and is not empty (pass --force to write into it)",
-            args.output.display()
-        );
+        bail!("{}: output folder exists and is not empty (pass --force to write into it)", args.output.display());
     }
     let total = (cfg.worlds.len() * cfg.towns * cfg.drives * cfg.frames) as u64;
     let bar = progress_bar(total, "frames");

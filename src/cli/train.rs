@@ -155,10 +155,7 @@ pub struct TrainArgs {
 
 /// The learning-rate decay the arguments ask for.
 fn lr_decay(args: &TrainArgs) -> Option<LrDecay> {
-    args.lr_decay_step.map(|step| LrDecay {
-        step,
-        factor: args.lr_decay,
-    })
+    args.lr_decay_step.map(|step| LrDecay { step, factor: args.lr_decay })
 }
 
 /// The run configuration the arguments describe (without `--resume`).
@@ -263,16 +260,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
         if !ckpt.exists() {
             bail!("{}: no checkpoint to resume from", ckpt.display());
         }
-        Start::Resume {
-            steps: args.steps,
-            lr_decay: lr_decay(&args),
-        }
+        Start::Resume { steps: args.steps, lr_decay: lr_decay(&args) }
     } else {
         if ckpt.exists() && !args.out.force {
-            bail!(
-                "{}: a run already exists here (use --resume to continue or --force to restart)",
-                ckpt.display()
-            );
+            bail!("{}: a run already exists here (use --resume to continue or --force to restart)", ckpt.display());
         }
         Start::Fresh
     };
@@ -282,10 +273,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     let mut report = |r: &StepReport| {
         bar.set_length(r.total);
         bar.set_position(r.step);
-        let mut msg = format!(
-            "loss {:.4} photo {:.4}",
-            r.losses.total, r.losses.photometric
-        );
+        let mut msg = format!("loss {:.4} photo {:.4}", r.losses.total, r.losses.photometric);
         if let Some(gt) = r.losses.gt {
             msg.push_str(&format!(" gt {gt:.4}"));
         }
@@ -295,19 +283,10 @@ pub fn run(args: TrainArgs) -> Result<()> {
         }
         bar.set_message(msg);
     };
-    let opts = RunOptions {
-        device: args.device.choice(),
-        workers: args.workers.max(1),
-        stop_after: args.stop_after,
-    };
+    let opts = RunOptions { device: args.device.choice(), workers: args.workers.max(1), stop_after: args.stop_after };
     let state = train(config, &args.output, start, opts, &mut report)?;
     bar.finish();
-    eprintln!(
-        "{}: {} steps done, checkpoint {}",
-        args.output.display(),
-        state.step,
-        ckpt.display()
-    );
+    eprintln!("{}: {} steps done, checkpoint {}", args.output.display(), state.step, ckpt.display());
     Ok(())
 }
 
@@ -318,10 +297,7 @@ mod tests {
     use clap::Parser;
 
     fn parsed(line: &str) -> TrainArgs {
-        match Cli::try_parse_from(line.split_whitespace())
-            .unwrap()
-            .command
-        {
+        match Cli::try_parse_from(line.split_whitespace()).unwrap().command {
             Command::Train(a) => a,
             other => panic!("not train: {other:?}"),
         }

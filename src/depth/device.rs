@@ -16,9 +16,7 @@ pub enum DeviceChoice {
 
 /// The requested device is not available in this build.
 #[derive(Debug, thiserror::Error)]
-#[error(
-    "--device gpu needs a build with GPU support: rebuild with `cargo build --release --features gpu`"
-)]
+#[error("--device gpu needs a build with GPU support: rebuild with `cargo build --release --features gpu`")]
 pub struct NoGpuSupport;
 
 impl DeviceChoice {

@@ -83,11 +83,8 @@ pub fn guided_upsample(
                     let (du, dv) = (qx as f32 - u, qy as f32 - v);
                     let qx = qx.rem_euclid(nw);
                     let g = net_guide.get_pixel(qx as u32, qy as u32).0;
-                    let dc =
-                        (ip[0] - g[0]).powi(2) + (ip[1] - g[1]).powi(2) + (ip[2] - g[2]).powi(2);
-                    let wgt = (-(du * du + dv * dv) * inv_2ss
-                        - (dc * inv_2sr).min(MAX_RANGE_EXPONENT))
-                    .exp();
+                    let dc = (ip[0] - g[0]).powi(2) + (ip[1] - g[1]).powi(2) + (ip[2] - g[2]).powi(2);
+                    let wgt = (-(du * du + dv * dv) * inv_2ss - (dc * inv_2sr).min(MAX_RANGE_EXPONENT)).exp();
                     num += wgt * disp[(qy * nw + qx) as usize];
                     den += wgt;
                 }
@@ -109,8 +106,7 @@ mod tests {
         let net = Cylinder::new(32, 8, 1.0).unwrap();
         let target = PanoCamera::Cylinder(Cylinder::new(128, 32, 1.0).unwrap());
         let disp: Vec<f32> = (0..8 * 32).map(|i| if i % 32 < 16 { 1.0 } else { 5.0 }).collect();
-        let colour =
-            |x: u32, edge: u32| if x < edge { image::Rgb([0.0; 3]) } else { image::Rgb([1.0; 3]) };
+        let colour = |x: u32, edge: u32| if x < edge { image::Rgb([0.0; 3]) } else { image::Rgb([1.0; 3]) };
         let net_guide = Rgb32FImage::from_fn(32, 8, |x, _| colour(x, 16));
         let guide = Rgb32FImage::from_fn(128, 32, |x, _| colour(x, 64));
         guided_upsample(&disp, &net, &net_guide, &guide, &target, config)

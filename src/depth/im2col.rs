@@ -25,12 +25,7 @@ pub const IM2COL_MAX_PIXELS: usize = 512;
 
 /// Convolution of an already padded `x` (no further padding) with `weight` `[O, C, k, k]`,
 /// optional `bias` `[O]` and stride `stride`, as one matrix product.
-pub fn conv2d_im2col(
-    x: Tensor<4>,
-    weight: Tensor<4>,
-    bias: Option<Tensor<1>>,
-    stride: usize,
-) -> Tensor<4> {
+pub fn conv2d_im2col(x: Tensor<4>, weight: Tensor<4>, bias: Option<Tensor<1>>, stride: usize) -> Tensor<4> {
     let [o, c, k, _] = weight.dims();
     let [n, _, h, w] = x.dims();
     let (ho, wo) = ((h - k) / stride + 1, (w - k) / stride + 1);
@@ -68,12 +63,7 @@ mod tests {
             let x = Tensor::<4>::random([2, 3, 9, 12], Distribution::Normal(0.0, 1.0), &dev);
             let w = Tensor::<4>::random([4, 3, k, k], Distribution::Normal(0.0, 1.0), &dev);
             let b = Tensor::<1>::random([4], Distribution::Normal(0.0, 1.0), &dev);
-            let reference = conv2d(
-                x.clone(),
-                w.clone(),
-                Some(b.clone()),
-                ConvOptions::new([s, s], [0, 0], [1, 1], 1),
-            );
+            let reference = conv2d(x.clone(), w.clone(), Some(b.clone()), ConvOptions::new([s, s], [0, 0], [1, 1], 1));
             let ours = conv2d_im2col(x, w, Some(b), s);
             assert_eq!(ours.dims(), reference.dims());
             assert!(max_abs_diff(ours, reference) < 1e-4, "k={k} s={s}");
@@ -83,13 +73,9 @@ mod tests {
     #[test]
     fn gradients_match_burn_convolution() {
         let dev = Device::flex().autodiff();
-        let x =
-            Tensor::<4>::random([1, 3, 7, 10], Distribution::Normal(0.0, 1.0), &dev).require_grad();
-        let w =
-            Tensor::<4>::random([2, 3, 3, 3], Distribution::Normal(0.0, 1.0), &dev).require_grad();
-        let g_ref = conv2d(x.clone(), w.clone(), None, ConvOptions::new([2, 2], [0, 0], [1, 1], 1))
-            .sum()
-            .backward();
+        let x = Tensor::<4>::random([1, 3, 7, 10], Distribution::Normal(0.0, 1.0), &dev).require_grad();
+        let w = Tensor::<4>::random([2, 3, 3, 3], Distribution::Normal(0.0, 1.0), &dev).require_grad();
+        let g_ref = conv2d(x.clone(), w.clone(), None, ConvOptions::new([2, 2], [0, 0], [1, 1], 1)).sum().backward();
         let g = conv2d_im2col(x.clone(), w.clone(), None, 2).sum().backward();
         assert!(max_abs_diff(x.grad(&g).unwrap(), x.grad(&g_ref).unwrap()) < 1e-4);
         assert!(max_abs_diff(w.grad(&g).unwrap(), w.grad(&g_ref).unwrap()) < 1e-4);

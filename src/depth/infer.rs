@@ -20,8 +20,8 @@
 use super::cpu::{CpuDispNet, FeatureMap};
 use super::device::DeviceChoice;
 use super::guided::{GuidedConfig, guided_upsample};
-use super::model::{DispNet, check_input_size};
 use super::mirror::mirror_average;
+use super::model::{DispNet, check_input_size};
 use super::weights::WeightsInfo;
 use crate::camera::{CameraError, Cylinder, PanoCamera};
 use crate::pano::{DepthMap, Interp, Panorama, resample_rgb};
@@ -53,12 +53,7 @@ pub struct InferOptions {
 impl Default for InferOptions {
     /// The weights' size, the input's camera, the default upsampler, mirror averaging on.
     fn default() -> Self {
-        Self {
-            net_size: None,
-            output: OutputCamera::default(),
-            guided: GuidedConfig::default(),
-            mirror: true,
-        }
+        Self { net_size: None, output: OutputCamera::default(), guided: GuidedConfig::default(), mirror: true }
     }
 }
 
@@ -99,10 +94,7 @@ pub fn image_to_map(img: &image::Rgb32FImage) -> FeatureMap {
 
 /// `[1, C, H, W]` tensor of a feature map (e.g. an image's planes, [`image_to_map`]).
 pub fn map_to_tensor(map: &FeatureMap, device: &Device) -> Tensor<4> {
-    Tensor::from_data(
-        TensorData::new(map.data.clone(), [1, map.channels, map.height, map.width]),
-        device,
-    )
+    Tensor::from_data(TensorData::new(map.data.clone(), [1, map.channels, map.height, map.width]), device)
 }
 
 /// A network ready for inference where [`DeviceChoice`] puts it.
@@ -155,12 +147,7 @@ pub fn estimate_depth(
     check_input_size(nw as usize, nh as usize).map_err(InferError::NetSize)?;
     let net = Cylinder::new(nw, nh, info.h_max)?;
     // Only the sRGB image is needed (not the linear HDR copy `Panorama::reprojected` also makes).
-    let net_view = resample_rgb(
-        &pano.image,
-        &pano.camera,
-        &PanoCamera::Cylinder(net),
-        Interp::Bilinear,
-    );
+    let net_view = resample_rgb(&pano.image, &pano.camera, &PanoCamera::Cylinder(net), Interp::Bilinear);
     let planes = image_to_map(&net_view);
     let disp = if options.mirror {
         mirror_average(&planes.data, nw as usize, |x| {

@@ -34,11 +34,7 @@
 /// # Panics
 /// If `width` is 0 or does not divide `values.len()` (the caller's layout is wrong).
 pub fn mirror_rows(values: &mut [f32], width: usize) {
-    assert!(
-        width > 0 && values.len().is_multiple_of(width),
-        "{} values are not rows of {width}",
-        values.len()
-    );
+    assert!(width > 0 && values.len().is_multiple_of(width), "{} values are not rows of {width}", values.len());
     values.chunks_exact_mut(width).for_each(<[f32]>::reverse);
 }
 
@@ -48,21 +44,14 @@ pub fn mirror_rows(values: &mut [f32], width: usize) {
 /// # Panics
 /// If `width` does not divide the input's or the outputs' lengths, or the two outputs differ
 /// in length.
-pub fn mirror_average(
-    input: &[f32],
-    width: usize,
-    mut forward: impl FnMut(&[f32]) -> Vec<f32>,
-) -> Vec<f32> {
+pub fn mirror_average(input: &[f32], width: usize, mut forward: impl FnMut(&[f32]) -> Vec<f32>) -> Vec<f32> {
     let mut direct = forward(input);
     let mut image = input.to_vec();
     mirror_rows(&mut image, width);
     let mut mirrored = forward(&image);
     mirror_rows(&mut mirrored, width);
     assert_eq!(direct.len(), mirrored.len(), "outputs of different sizes");
-    direct
-        .iter_mut()
-        .zip(&mirrored)
-        .for_each(|(d, m)| *d = 0.5 * (*d + m));
+    direct.iter_mut().zip(&mirrored).for_each(|(d, m)| *d = 0.5 * (*d + m));
     direct
 }
 

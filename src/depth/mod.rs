@@ -34,20 +34,17 @@ pub use cpu::{CpuDispNet, FeatureMap};
 pub use device::{DeviceChoice, NoGpuSupport};
 pub use guided::{GuidedConfig, guided_upsample};
 pub use infer::{
-    DepthEstimate, InferError, InferOptions, InferenceNet, OutputCamera, estimate_depth,
-    image_to_map, map_to_tensor,
+    DepthEstimate, InferError, InferOptions, InferenceNet, OutputCamera, estimate_depth, image_to_map, map_to_tensor,
 };
-pub use model::{
-    ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size,
-};
-pub use profile::{OPS, Op, OpProfile};
 pub use mirror::mirror_average;
+pub use model::{ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size};
+pub use profile::{OPS, Op, OpProfile};
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
 pub use sphere::{FillError, SpherePlanes, fill_beyond_band, fill_with};
 pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 pub use upsample::upsample2x;
 pub use weights::{
-    FORMAT_VERSION, WeightsError, WeightsInfo, load_weights, load_weights_bytes, read_weights_info,
-    save_weights, weights_to_bytes,
+    FORMAT_VERSION, WeightsError, WeightsInfo, load_weights, load_weights_bytes, read_weights_info, save_weights,
+    weights_to_bytes,
 };
 pub use wrap::{WrapConv2d, WrapConv2dConfig, wrap_pad_w, wrap_padding};

@@ -106,12 +106,7 @@ impl DispNetConfig {
                 let disp = usize::from(d > FIRST_HEAD_STAGE);
                 let stage = DecoderStage {
                     up: WrapUpConv2dConfig { channels: [c_in, dec[d]], wrap }.init(device),
-                    iconv: WrapConv2dConfig::new(
-                        [dec[d] + skip + disp, dec[d]],
-                        DECODER_KERNEL,
-                        wrap,
-                    )
-                    .init(device),
+                    iconv: WrapConv2dConfig::new([dec[d] + skip + disp, dec[d]], DECODER_KERNEL, wrap).init(device),
                 };
                 c_in = dec[d];
                 stage
@@ -183,10 +178,7 @@ impl DispNet {
     pub fn forward_profiled(&self, image: Tensor<4>, profile: &mut OpProfile) -> Disparities {
         let [_, c, h, w] = image.dims();
         assert_eq!(c, 3, "DispNet takes RGB input");
-        assert!(
-            check_input_size(w, h).is_ok(),
-            "DispNet input width {w} is not a multiple of {TOTAL_STRIDE}"
-        );
+        assert!(check_input_size(w, h).is_ok(), "DispNet input width {w} is not a multiple of {TOTAL_STRIDE}");
         let mut x = profile.time(Op::Pointwise, || image * 2.0 - 1.0);
         let mut skips = Vec::with_capacity(self.encoder.len());
         for stage in &self.encoder {
@@ -224,9 +216,7 @@ impl DispNet {
 /// Input size requirement: width a positive multiple of [`TOTAL_STRIDE`], height ≥ 1.
 pub fn check_input_size(width: usize, height: usize) -> Result<(), String> {
     if width == 0 || !width.is_multiple_of(TOTAL_STRIDE) || height == 0 {
-        return Err(format!(
-            "network input {width}x{height}: width must be a positive multiple of {TOTAL_STRIDE}"
-        ));
+        return Err(format!("network input {width}x{height}: width must be a positive multiple of {TOTAL_STRIDE}"));
     }
     Ok(())
 }

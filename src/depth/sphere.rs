@@ -166,11 +166,7 @@ pub fn network_weight(h: f64, band_h_max: f64) -> f64 {
 
 /// Fits [`SpherePlanes`] to `depth` (the network's, NaN beyond its band `|h| ≤ band_h_max`)
 /// and fills and blends it with them in place ([`fill_with`]). Returns the planes.
-pub fn fill_beyond_band(
-    camera: &PanoCamera,
-    depth: &mut DepthMap,
-    band_h_max: f64,
-) -> Result<SpherePlanes, FillError> {
+pub fn fill_beyond_band(camera: &PanoCamera, depth: &mut DepthMap, band_h_max: f64) -> Result<SpherePlanes, FillError> {
     check(camera, depth, band_h_max)?;
     let planes = SpherePlanes::fit(camera, depth);
     fill_with(camera, depth, band_h_max, &planes)?;

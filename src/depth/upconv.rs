@@ -70,8 +70,7 @@ impl WrapUpConv2d {
         if self.wrap {
             let x = profile.time(Op::Pad, || wrap_pad_w(x, 0, 1));
             let options = ConvTransposeOptions::new([2, 2], [1, 1], [1, 0], [1, 1], 1);
-            profile
-                .time(Op::UpConv, || conv_transpose2d(x, weight, bias, options).narrow(3, 0, 2 * w))
+            profile.time(Op::UpConv, || conv_transpose2d(x, weight, bias, options).narrow(3, 0, 2 * w))
         } else {
             let options = ConvTransposeOptions::new([2, 2], [1, 1], [1, 1], [1, 1], 1);
             profile.time(Op::UpConv, || conv_transpose2d(x, weight, bias, options))

@@ -21,9 +21,7 @@ use burn::tensor::ops::{InterpolateMode, InterpolateOptions};
 pub fn upsample2x(x: Tensor<4>, wrap: bool) -> Tensor<4> {
     let [_, _, h, w] = x.dims();
     let options = |width| {
-        InterpolateOptions::new(InterpolateMode::Bilinear)
-            .with_align_corners(false)
-            .with_output_size([2 * h, width])
+        InterpolateOptions::new(InterpolateMode::Bilinear).with_align_corners(false).with_output_size([2 * h, width])
     };
     if wrap {
         interpolate(wrap_pad_w(x, 1, 1), options(2 * (w + 2))).narrow(3, 2, 2 * w)
@@ -39,10 +37,7 @@ mod tests {
 
     #[test]
     fn wraps_the_seam_columns() {
-        let x = Tensor::<4>::from_data(
-            TensorData::new(vec![0.0f32, 4., 8., 12.], [1, 1, 1, 4]),
-            &Device::flex(),
-        );
+        let x = Tensor::<4>::from_data(TensorData::new(vec![0.0f32, 4., 8., 12.], [1, 1, 1, 4]), &Device::flex());
         let y = upsample2x(x.clone(), true).into_data().try_into_vec::<f32>().unwrap();
         // out[0] = ¾·x[0] + ¼·x[3] = 3, out[7] = ¾·x[3] + ¼·x[0] = 9.
         let expect = [3.0, 1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 9.0];

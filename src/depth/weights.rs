@@ -172,11 +172,8 @@ impl WeightsInfo {
                 detail: "missing".into(),
             })
         };
-        let bad = |key: &'static str, detail: String| WeightsError::BadMetadata {
-            path: path.to_path_buf(),
-            key,
-            detail,
-        };
+        let bad =
+            |key: &'static str, detail: String| WeightsError::BadMetadata { path: path.to_path_buf(), key, detail };
         match meta.get(&format!("{PREFIX}architecture")) {
             Some(a) if a == ARCHITECTURE => {}
             found => {
@@ -188,10 +185,7 @@ impl WeightsInfo {
         }
         let format = get("format")?;
         if format != FORMAT_VERSION {
-            return Err(bad(
-                "format",
-                format!("version {format}, this build reads {FORMAT_VERSION}"),
-            ));
+            return Err(bad("format", format!("version {format}, this build reads {FORMAT_VERSION}")));
         }
         let width: f64 = get("width")?.parse().map_err(|e| bad("width", format!("{e}")))?;
         if !(width.is_finite() && width > 0.0) {
@@ -200,8 +194,7 @@ impl WeightsInfo {
         let wrap: bool = get("wrap")?.parse().map_err(|e| bad("wrap", format!("{e}")))?;
         let size = get("input_size")?;
         let input_size = crate::cli::parse_size(size).map_err(|e| bad("input_size", e))?;
-        check_input_size(input_size.0 as usize, input_size.1 as usize)
-            .map_err(|e| bad("input_size", e))?;
+        check_input_size(input_size.0 as usize, input_size.1 as usize).map_err(|e| bad("input_size", e))?;
         let h_max: f64 = get("h_max")?.parse().map_err(|e| bad("h_max", format!("{e}")))?;
         if !(h_max.is_finite() && h_max > 0.0) {
             return Err(bad("h_max", format!("{h_max} is not positive")));
@@ -228,12 +221,7 @@ pub fn weights_to_bytes(model: &DispNet, info: &WeightsInfo) -> Result<Vec<u8>, 
 }
 
 /// Writes `model` and `info` to `path` atomically (refusing to overwrite unless `force`).
-pub fn save_weights(
-    path: &Path,
-    model: &DispNet,
-    info: &WeightsInfo,
-    force: bool,
-) -> Result<(), WeightsError> {
+pub fn save_weights(path: &Path, model: &DispNet, info: &WeightsInfo, force: bool) -> Result<(), WeightsError> {
     let bytes = weights_to_bytes(model, info)?;
     write_atomic(path, force, |f| std::io::Write::write_all(f, &bytes).map_err(|e| e.to_string()))?;
     Ok(())
@@ -291,10 +279,7 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     let truncated = |detail: String| WeightsError::Truncated { path: path.to_path_buf(), detail };
     let corrupt = |detail: String| WeightsError::Corrupt { path: path.to_path_buf(), detail };
     let Some(len_bytes) = bytes.get(..LEN_BYTES) else {
-        return Err(truncated(format!(
-            "{} bytes, shorter than the {LEN_BYTES}-byte header length",
-            bytes.len()
-        )));
+        return Err(truncated(format!("{} bytes, shorter than the {LEN_BYTES}-byte header length", bytes.len())));
     };
     let n = u64::from_le_bytes(len_bytes.try_into().expect("8 bytes"));
     if n > MAX_HEADER {
@@ -302,10 +287,7 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     }
     let header_end = LEN_BYTES + n as usize;
     let Some(header) = bytes.get(LEN_BYTES..header_end) else {
-        return Err(truncated(format!(
-            "header needs {header_end} bytes, file has {}",
-            bytes.len()
-        )));
+        return Err(truncated(format!("header needs {header_end} bytes, file has {}", bytes.len())));
     };
     let header: serde_json::Map<String, Value> =
         serde_json::from_slice(header).map_err(|e| corrupt(format!("header is not JSON: {e}")))?;
@@ -336,9 +318,7 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<WeightsInfo, WeightsError> 
     let mut at = 0;
     for (start, end, name) in ranges {
         if start != at || end < start {
-            return Err(corrupt(format!(
-                "tensor `{name}` has bytes {start}..{end}, expected to start at {at}"
-            )));
+            return Err(corrupt(format!("tensor `{name}` has bytes {start}..{end}, expected to start at {at}")));
         }
         at = end;
     }
@@ -359,11 +339,9 @@ mod tests {
     fn with_metadata(key: &str, value: &str) -> Vec<u8> {
         let config = DispNetConfig::new(0.03);
         let model = config.init(&Device::flex());
-        let bytes =
-            weights_to_bytes(&model, &WeightsInfo::untrained(config, (128, 32), 1.0, 0)).unwrap();
+        let bytes = weights_to_bytes(&model, &WeightsInfo::untrained(config, (128, 32), 1.0, 0)).unwrap();
         let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-        let mut header: serde_json::Map<String, Value> =
-            serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+        let mut header: serde_json::Map<String, Value> = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
         header["__metadata__"][format!("{PREFIX}{key}")] = Value::from(value);
         let h = serde_json::to_vec(&header).unwrap();
         let mut out = (h.len() as u64).to_le_bytes().to_vec();

@@ -165,10 +165,7 @@ mod tests {
 
     #[test]
     fn wrap_pad_takes_columns_from_the_opposite_edge() {
-        let x = Tensor::<4>::from_data(
-            TensorData::new(vec![0.0f32, 1., 2., 3., 4.], [1, 1, 1, 5]),
-            &device(),
-        );
+        let x = Tensor::<4>::from_data(TensorData::new(vec![0.0f32, 1., 2., 3., 4.], [1, 1, 1, 5]), &device());
         let y = wrap_pad_w(x, 2, 1).into_data().try_into_vec::<f32>().unwrap();
         assert_eq!(y, vec![3., 4., 0., 1., 2., 3., 4., 0.]);
     }
@@ -200,8 +197,7 @@ mod tests {
     fn zero_padded_conv_breaks_roll_commutation_at_the_seam() {
         let layer = WrapConv2dConfig::new([2, 3], 3, false).init(&device());
         let x = Tensor::<4>::random([1, 2, 6, 16], Distribution::Normal(0.0, 1.0), &device());
-        let d =
-            max_abs_diff(layer.forward(x.clone().roll_dim(4, 3)), layer.forward(x).roll_dim(4, 3));
+        let d = max_abs_diff(layer.forward(x.clone().roll_dim(4, 3)), layer.forward(x).roll_dim(4, 3));
         assert!(d > 1e-3, "zero padding unexpectedly commuted with a roll ({d})");
     }
 

@@ -59,7 +59,13 @@ pub struct DepthEvalOptions {
 
 impl Default for DepthEvalOptions {
     fn default() -> Self {
-        Self { min_depth: DEFAULT_MIN_DEPTH, max_depth: DEFAULT_MAX_DEPTH, median_scaling: true, band: None, nan_is_far: false }
+        Self {
+            min_depth: DEFAULT_MIN_DEPTH,
+            max_depth: DEFAULT_MAX_DEPTH,
+            median_scaling: true,
+            band: None,
+            nan_is_far: false,
+        }
     }
 }
 
@@ -286,11 +292,13 @@ mod tests {
         let gt = DepthMap { width: 1, height: 4, data: vec![1.0, 2.0, 4.0, 3.0] };
         let pred = DepthMap { width: 1, height: 4, data: vec![5.0, 1.0, 2.0, 5.0] };
         let inner = ElevationBand::new(0.0, 45.0, ProjectionKind::Equirect).unwrap();
-        let r = evaluate_depth(&gt, &pred, &DepthEvalOptions { band: Some(inner), ..DepthEvalOptions::default() }).unwrap();
+        let r =
+            evaluate_depth(&gt, &pred, &DepthEvalOptions { band: Some(inner), ..DepthEvalOptions::default() }).unwrap();
         assert_eq!(r.pixels, 2);
         assert!((r.scale - 2.0).abs() < 1e-12 && r.errors.abs_rel < 1e-12);
         let outer = ElevationBand::new(45.0, 75.0, ProjectionKind::Equirect).unwrap();
-        let r = evaluate_depth(&gt, &pred, &DepthEvalOptions { band: Some(outer), ..DepthEvalOptions::default() }).unwrap();
+        let r =
+            evaluate_depth(&gt, &pred, &DepthEvalOptions { band: Some(outer), ..DepthEvalOptions::default() }).unwrap();
         assert_eq!(r.pixels, 2);
         // Medians 2 and 5: scaled predictions 2 and 2 against 1 and 3.
         assert!((r.errors.abs_rel - 0.5 * (1.0 + 1.0 / 3.0)).abs() < 1e-12);
@@ -311,7 +319,10 @@ mod tests {
     #[test]
     fn bad_inputs_are_errors() {
         let o = DepthEvalOptions::default();
-        assert!(matches!(evaluate_depth(&map(&[1.0]), &map(&[1.0, 2.0]), &o), Err(DepthEvalError::SizeMismatch { .. })));
+        assert!(matches!(
+            evaluate_depth(&map(&[1.0]), &map(&[1.0, 2.0]), &o),
+            Err(DepthEvalError::SizeMismatch { .. })
+        ));
         assert!(matches!(
             evaluate_depth(&map(&[f32::NAN]), &map(&[1.0]), &o),
             Err(DepthEvalError::NoValidPixel { .. })

@@ -42,9 +42,7 @@ pub fn list_files(dir: &Path, exts: &[&str]) -> Result<Vec<PathBuf>, EvalError> 
 }
 
 fn has_ext(path: &Path, exts: &[&str]) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| exts.contains(&e.to_ascii_lowercase().as_str()))
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| exts.contains(&e.to_ascii_lowercase().as_str()))
 }
 
 /// Pairs every ground-truth file (`gt_exts`) under `gt_dir` — only those below a folder named

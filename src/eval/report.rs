@@ -1,9 +1,9 @@
 //! Evaluating folders of predictions: per-file results, their means, a text table and JSON.
 
+use super::EvalError;
 use super::ate::{mean_std, snippet_ates};
 use super::depth::{DepthErrors, DepthEvalOptions, ImageDepthResult, evaluate_depth, mean_errors};
 use super::files::pair_files;
-use super::EvalError;
 use crate::camera::{Pose, read_tum};
 use crate::io::MemoryBudget;
 use crate::pano::read_depth;
@@ -136,8 +136,11 @@ pub fn evaluate_depth_dirs(
         .map(|p| {
             let gt = read_depth(&p.gt, budget)?;
             let pred = read_depth(&p.pred, budget)?;
-            let result = evaluate_depth(&gt, &pred, opts)
-                .map_err(|reason| EvalError::Depth { pred: p.pred.clone(), gt: p.gt.clone(), reason })?;
+            let result = evaluate_depth(&gt, &pred, opts).map_err(|reason| EvalError::Depth {
+                pred: p.pred.clone(),
+                gt: p.gt.clone(),
+                reason,
+            })?;
             Ok(ImageEntry { file: p.name.to_string_lossy().into_owned(), result })
         })
         .collect::<Result<Vec<_>, EvalError>>()?;
@@ -188,7 +191,12 @@ pub fn evaluate_pose_dirs(gt_dir: &Path, pred_dir: &Path, snippet: usize) -> Res
         let poses = |v: &[crate::camera::StampedPose]| v.iter().map(|s| s.pose).collect::<Vec<Pose>>();
         let ates = snippet_ates(&poses(&gt), &poses(&pred), snippet);
         let (m, s) = mean_std(&ates);
-        per_file.push(TrajectoryEntry { file: p.name.to_string_lossy().into_owned(), snippets: ates.len(), ate_mean: m, ate_std: s });
+        per_file.push(TrajectoryEntry {
+            file: p.name.to_string_lossy().into_owned(),
+            snippets: ates.len(),
+            ate_mean: m,
+            ate_std: s,
+        });
         all.extend(ates);
     }
     let (ate_mean, ate_std) = mean_std(&all);
@@ -207,7 +215,11 @@ impl DepthReport {
             if self.median_scaling { "per-image median scaling" } else { "no scaling" },
             self.band.as_ref().map(|b| format!(", rows at {b}")).unwrap_or_default()
         );
-        let _ = writeln!(s, "{:<12}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}", "", "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3");
+        let _ = writeln!(
+            s,
+            "{:<12}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}",
+            "", "abs_rel", "sq_rel", "rmse", "rmse_log", "a1", "a2", "a3"
+        );
         let row = |s: &mut String, label: &str, m: &DepthErrors| {
             let _ = writeln!(
                 s,

@@ -162,8 +162,7 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         bytemuck::cast_slice(&mesh.indices),
         Some(json::buffer::Target::ElementArrayBuffer),
     );
-    let indices =
-        push_accessor(&mut root, view, mesh.indices.len(), ComponentType::U32, Type::Scalar, None);
+    let indices = push_accessor(&mut root, view, mesh.indices.len(), ComponentType::U32, Type::Scalar, None);
 
     let material = root.push(json::Material {
         name: Some("panorama (unlit)".into()),
@@ -175,9 +174,7 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
             roughness_factor: json::material::StrengthFactor(1.0),
             ..Default::default()
         },
-        extensions: Some(json::extensions::material::Material {
-            unlit: Some(json::extensions::material::Unlit {}),
-        }),
+        extensions: Some(json::extensions::material::Material { unlit: Some(json::extensions::material::Unlit {}) }),
         ..Default::default()
     });
     root.extensions_used.push("KHR_materials_unlit".into());
@@ -213,8 +210,7 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         extras: Default::default(),
     });
     let mesh_node = root.push(json::Node { mesh: Some(gmesh), name: Some("panorama".into()), ..Default::default() });
-    let camera_node =
-        root.push(json::Node { camera: Some(camera), name: Some("viewer".into()), ..Default::default() });
+    let camera_node = root.push(json::Node { camera: Some(camera), name: Some("viewer".into()), ..Default::default() });
     let scene = root.push(json::Scene {
         extensions: None,
         extras: Default::default(),
@@ -238,8 +234,7 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         json: json_bytes.into(),
         bin: Some(bin.into()),
     };
-    glb.to_vec()
-        .map_err(|e| crate::io::OutputError::Encode { path: path.to_owned(), message: e.to_string() }.into())
+    glb.to_vec().map_err(|e| crate::io::OutputError::Encode { path: path.to_owned(), message: e.to_string() }.into())
 }
 
 /// Writes `mesh` to `path` as GLB (atomically; `force` allows overwriting).

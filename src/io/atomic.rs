@@ -63,9 +63,7 @@ where
     // Temporary files are owner-only by default; outputs get the usual 0666 minus the umask.
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let tmp = builder
-        .tempfile_in(parent_dir(path))
-        .map_err(io_err)?;
+    let tmp = builder.tempfile_in(parent_dir(path)).map_err(io_err)?;
     {
         let mut w = BufWriter::new(tmp.as_file());
         write(&mut w).map_err(|message| OutputError::Encode { path: path.to_owned(), message })?;
@@ -114,10 +112,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("x.bin");
         write_atomic(&out, false, |w| w.write_all(b"a").map_err(|e| e.to_string())).unwrap();
-        assert!(matches!(
-            write_atomic(&out, false, |_| Ok(())),
-            Err(OutputError::Exists { .. })
-        ));
+        assert!(matches!(write_atomic(&out, false, |_| Ok(())), Err(OutputError::Exists { .. })));
         write_atomic(&out, true, |w| w.write_all(b"b").map_err(|e| e.to_string())).unwrap();
         assert_eq!(std::fs::read(&out).unwrap(), b"b");
     }

@@ -43,13 +43,7 @@ impl MemoryBudget {
     }
 
     /// Checks that `count` items of `item_bytes` each fit; `what` and `path` name them in the error.
-    pub fn check(
-        &self,
-        path: &Path,
-        what: &str,
-        count: u64,
-        item_bytes: u64,
-    ) -> Result<(), BudgetError> {
+    pub fn check(&self, path: &Path, what: &str, count: u64, item_bytes: u64) -> Result<(), BudgetError> {
         let needed = count.saturating_mul(item_bytes);
         if needed > self.bytes {
             return Err(BudgetError {

@@ -34,13 +34,7 @@ pub struct MeshOptions {
 
 impl Default for MeshOptions {
     fn default() -> Self {
-        Self {
-            step: 1,
-            cut: CutOptions::default(),
-            caps: false,
-            color: ColorMode::Vertex,
-            allow_missing: false,
-        }
+        Self { step: 1, cut: CutOptions::default(), caps: false, color: ColorMode::Vertex, allow_missing: false }
     }
 }
 
@@ -136,10 +130,7 @@ pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
             if let Some(t) = uvs.as_mut() {
                 // The duplicated seam column sits one full turn to the right.
                 let xf = if i >= xs.len() { f64::from(w) } else { f64::from(x) };
-                t.push([
-                    ((xf + 0.5) / f64::from(w)) as f32,
-                    ((f64::from(y) + 0.5) / f64::from(h)) as f32,
-                ]);
+                t.push([((xf + 0.5) / f64::from(w)) as f32, ((f64::from(y) + 0.5) / f64::from(h)) as f32]);
             }
         }
     }
@@ -174,9 +165,7 @@ pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
         add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
     }
 
-    let texture = textured.then(|| {
-        image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8()
-    });
+    let texture = textured.then(|| image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8());
     Ok(Mesh { positions, colors, uvs, texture, indices })
 }
 

@@ -149,7 +149,8 @@ fn load_mtl_checked(path: &Path) -> tobj::MTLLoadResult {
 fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
     let err = |reason: String| LoadError::Gltf { path: path.to_path_buf(), reason };
     let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
-    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| err(e.to_string()))?;
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| err(e.to_string()))?;
     let json = document.into_json();
     check_position_accessors(&json).map_err(err)?;
     let doc = gltf::Document::from_json(json).map_err(|e| err(e.to_string()))?;
@@ -161,11 +162,13 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
     let images = gimages
         .iter()
         .enumerate()
-        .map(|(i, im)| gltf_image_to_rgb(im).ok_or_else(|| LoadError::Texture {
-            path: path.to_path_buf(),
-            texture: format!("image {i}"),
-            reason: format!("unsupported pixel format {:?}", im.format),
-        }))
+        .map(|(i, im)| {
+            gltf_image_to_rgb(im).ok_or_else(|| LoadError::Texture {
+                path: path.to_path_buf(),
+                texture: format!("image {i}"),
+                reason: format!("unsupported pixel format {:?}", im.format),
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| err("no scene".into()))?;
     let mut parts = Vec::new();
@@ -180,7 +183,8 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
-            check_read_accessors(&prim).map_err(|e| err(format!("mesh {} primitive {}: {e}", mesh.index(), prim.index())))?;
+            check_read_accessors(&prim)
+                .map_err(|e| err(format!("mesh {} primitive {}: {e}", mesh.index(), prim.index())))?;
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let Some(pos) = reader.read_positions() else { continue };
             let positions: Vec<[f32; 3]> =
@@ -256,7 +260,12 @@ fn check_read_accessors(prim: &gltf::Primitive) -> Result<(), String> {
     let read = [
         ("POSITION", prim.get(&Semantic::Positions), &[T::F32][..], &[D::Vec3][..]),
         ("COLOR_0", prim.get(&Semantic::Colors(0)), &[T::U8, T::U16, T::F32], &[D::Vec3, D::Vec4]),
-        ("TEXCOORD", texcoord.and_then(|set| prim.get(&Semantic::TexCoords(set))), &[T::U8, T::U16, T::F32], &[D::Vec2]),
+        (
+            "TEXCOORD",
+            texcoord.and_then(|set| prim.get(&Semantic::TexCoords(set))),
+            &[T::U8, T::U16, T::F32],
+            &[D::Vec2],
+        ),
         ("indices", prim.indices(), &[T::U8, T::U16, T::U32], &[D::Scalar]),
     ];
     for (what, accessor, types, dims) in read {
@@ -270,7 +279,10 @@ fn check_read_accessors(prim: &gltf::Primitive) -> Result<(), String> {
         }
         let element = t.size() * d.multiplicity();
         if let Some(stride) = a.view().and_then(|v| v.stride()).filter(|&s| s < element) {
-            return Err(format!("{what} accessor {}: byte stride {stride} is shorter than its {element}-byte elements", a.index()));
+            return Err(format!(
+                "{what} accessor {}: byte stride {stride} is shorter than its {element}-byte elements",
+                a.index()
+            ));
         }
     }
     Ok(())
@@ -281,7 +293,12 @@ fn check_read_accessors(prim: &gltf::Primitive) -> Result<(), String> {
 /// First checks each image names a source the way `gltf::Image::source` expects: a buffer view
 /// with a MIME type, or a URI. gltf 1.4.1 does not validate that and unwraps (found by
 /// tests/fuzz.rs).
-fn check_gltf_jpegs(path: &Path, doc: &gltf::Document, base: &Path, buffers: &[gltf::buffer::Data]) -> Result<(), LoadError> {
+fn check_gltf_jpegs(
+    path: &Path,
+    doc: &gltf::Document,
+    base: &Path,
+    buffers: &[gltf::buffer::Data],
+) -> Result<(), LoadError> {
     for (i, image) in doc.as_json().images.iter().enumerate() {
         let sound = match &image.buffer_view {
             Some(view) => image.mime_type.is_some() && view.value() < doc.views().len(),
@@ -369,7 +386,10 @@ fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, Loa
     let linear: Vec<Option<LinearTexture>> = images
         .iter()
         .enumerate()
-        .map(|(i, img)| (keep.is_none() && parts.iter().any(|p| p.uvs.is_some() && p.texture == Some(i))).then(|| LinearTexture::new(img)))
+        .map(|(i, img)| {
+            (keep.is_none() && parts.iter().any(|p| p.uvs.is_some() && p.texture == Some(i)))
+                .then(|| LinearTexture::new(img))
+        })
         .collect();
     let mut mesh = Mesh { colors: Some(Vec::new()), ..Default::default() };
     let mut uvs = Vec::new();
@@ -384,12 +404,10 @@ fn merge(path: &Path, parts: Vec<Part>, images: &[RgbImage]) -> Result<Mesh, Loa
         }
         let colors = mesh.colors.as_mut().expect("set above");
         match (&part.uvs, part.texture.and_then(|t| linear.get(t)).and_then(Option::as_ref)) {
-            (Some(t), Some(tex)) => colors.extend(
-                part.colors.iter().zip(t).map(|(c, &uv)| {
-                    let s = tex.sample(uv);
-                    [c[0] * s[0], c[1] * s[1], c[2] * s[2]]
-                }),
-            ),
+            (Some(t), Some(tex)) => colors.extend(part.colors.iter().zip(t).map(|(c, &uv)| {
+                let s = tex.sample(uv);
+                [c[0] * s[0], c[1] * s[1], c[2] * s[2]]
+            })),
             _ => colors.extend(&part.colors),
         }
         if keep.is_some() {

@@ -53,9 +53,7 @@ mod tests {
     use super::*;
 
     fn jpeg() -> Vec<u8> {
-        let img = RgbImage::from_fn(96, 48, |x, y| {
-            image::Rgb([(x * 2) as u8, (y * 5) as u8, (x ^ y) as u8])
-        });
+        let img = RgbImage::from_fn(96, 48, |x, y| image::Rgb([(x * 2) as u8, (y * 5) as u8, (x ^ y) as u8]));
         let mut buf = std::io::Cursor::new(Vec::new());
         img.write_to(&mut buf, image::ImageFormat::Jpeg).unwrap();
         buf.into_inner()

@@ -11,9 +11,7 @@ use super::DepthMap;
 use super::write_png;
 use crate::io::{MemoryBudget, OutputError, write_atomic};
 use exr::prelude::traits::*;
-use exr::prelude::{
-    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, MetaData, SmallVec,
-};
+use exr::prelude::{AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, MetaData, SmallVec};
 use std::path::Path;
 
 /// Scale of the 16-bit PNG encoding: `value = round(d · DEPTH_PNG_SCALE)`.
@@ -104,16 +102,9 @@ pub fn read_depth_png16(path: &Path, budget: MemoryBudget) -> Result<DepthMap, D
     budget.check(path, "the depth map", u64::from(w) * u64::from(h), 8)?;
     let img = image::open(path).map_err(|e| decode_err(path, e))?;
     let image::DynamicImage::ImageLuma16(gray) = img else {
-        return Err(decode_err(
-            path,
-            format!("expected a 16-bit grayscale PNG depth map, found {:?}", img.color()),
-        ));
+        return Err(decode_err(path, format!("expected a 16-bit grayscale PNG depth map, found {:?}", img.color())));
     };
-    let data = gray
-        .as_raw()
-        .iter()
-        .map(|&v| if v == 0 { f32::NAN } else { f32::from(v) / DEPTH_PNG_SCALE })
-        .collect();
+    let data = gray.as_raw().iter().map(|&v| if v == 0 { f32::NAN } else { f32::from(v) / DEPTH_PNG_SCALE }).collect();
     Ok(DepthMap { width: w, height: h, data })
 }
 
@@ -147,8 +138,7 @@ pub fn depth_preview(depth: &DepthMap) -> image::RgbImage {
     } else {
         let n = inv.len() - 1;
         let lo = *inv.select_nth_unstable_by((n as f64 * PREVIEW_CLIP) as usize, f32::total_cmp).1;
-        let hi =
-            *inv.select_nth_unstable_by((n as f64 * (1.0 - PREVIEW_CLIP)) as usize, f32::total_cmp).1;
+        let hi = *inv.select_nth_unstable_by((n as f64 * (1.0 - PREVIEW_CLIP)) as usize, f32::total_cmp).1;
         (lo, if hi > lo { hi } else { lo + 1e-6 })
     };
     let mut img = image::RgbImage::new(depth.width, depth.height);
@@ -166,9 +156,8 @@ pub fn depth_preview(depth: &DepthMap) -> image::RgbImage {
 fn turbo(t: f32) -> [f32; 3] {
     let v4 = [1.0, t, t * t, t * t * t];
     let v2 = [v4[2] * v4[2], v4[2] * v4[3]];
-    let dot = |a: [f32; 4], b: [f32; 2]| {
-        a.iter().zip(&v4).map(|(x, y)| x * y).sum::<f32>() + b[0] * v2[0] + b[1] * v2[1]
-    };
+    let dot =
+        |a: [f32; 4], b: [f32; 2]| a.iter().zip(&v4).map(|(x, y)| x * y).sum::<f32>() + b[0] * v2[0] + b[1] * v2[1];
     [
         dot([0.135_721_38, 4.615_392_6, -42.660_324, 132.131_08], [-152.942_4, 59.286_38]),
         dot([0.091_402_61, 2.194_188_4, 4.842_966_6, -14.185_033], [4.277_298_6, 2.829_566]),

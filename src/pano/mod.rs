@@ -16,14 +16,14 @@ mod write;
 pub use decode::{damaged, decode_jpeg_strict, is_jpeg, open_image_strict};
 pub use depth::{DepthError, DepthMap};
 pub use depth_io::{
-    read_depth, read_depth_exr, read_depth_png16, write_depth_exr, write_depth_png16,
-    write_depth_preview, DEPTH_PNG_SCALE, DepthReadError, depth_preview,
+    DEPTH_PNG_SCALE, DepthReadError, depth_preview, read_depth, read_depth_exr, read_depth_png16, write_depth_exr,
+    write_depth_png16, write_depth_preview,
 };
 pub use read::{PanoError, ReadOptions, detect_projection, read_panorama};
 pub use resample::{Interp, resample_depth, resample_rgb};
 pub use sample::{sample_bilinear, sample_nearest};
-pub use write::{srgb8, write_image, write_png, write_srgb_png};
 pub use tonemap::{linear_to_srgb, reinhard_tonemap, srgb_to_linear};
+pub use write::{srgb8, write_image, write_png, write_srgb_png};
 
 use crate::camera::PanoCamera;
 use image::Rgb32FImage;
@@ -59,10 +59,7 @@ impl Panorama {
         Self {
             camera,
             image: resample_rgb(&self.image, &self.camera, &camera, Interp::Bilinear),
-            linear: self
-                .linear
-                .as_ref()
-                .map(|l| resample_rgb(l, &self.camera, &camera, Interp::Bilinear)),
+            linear: self.linear.as_ref().map(|l| resample_rgb(l, &self.camera, &camera, Interp::Bilinear)),
             source: self.source.clone(),
         }
     }

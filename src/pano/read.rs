@@ -139,10 +139,7 @@ pub fn read_panorama(path: &Path, opts: &ReadOptions) -> Result<Panorama, PanoEr
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(opts.budget.bytes);
     decoder.set_limits(limits).map_err(|e| decode_err(e.to_string()))?;
-    let is_float = matches!(
-        decoder.color_type(),
-        image::ColorType::Rgb32F | image::ColorType::Rgba32F
-    );
+    let is_float = matches!(decoder.color_type(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
     let img = if reader_is_jpeg {
         let bytes = std::fs::read(path).map_err(|source| PanoError::Open { path: path.to_owned(), source })?;
         match decode_jpeg_strict(&bytes) {
@@ -157,8 +154,8 @@ pub fn read_panorama(path: &Path, opts: &ReadOptions) -> Result<Panorama, PanoEr
     } else {
         DynamicImage::from_decoder(decoder).map_err(|e| decode_err(e.to_string()))?
     };
-    let camera = PanoCamera::new(kind, width, height)
-        .map_err(|source| PanoError::Camera { path: path.to_owned(), source })?;
+    let camera =
+        PanoCamera::new(kind, width, height).map_err(|source| PanoError::Camera { path: path.to_owned(), source })?;
     let (image, linear) = if is_float {
         let linear = img.to_rgb32f();
         (reinhard_tonemap(&linear), Some(linear))

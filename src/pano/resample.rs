@@ -60,11 +60,7 @@ fn resample_into<const C: usize>(
                         Interp::Nearest => sample_nearest(data, sw, sh, px, py),
                         Interp::Bilinear => {
                             let b = sample_bilinear(data, sw, sh, px, py);
-                            if b.iter().any(|v| v.is_nan()) {
-                                sample_nearest(data, sw, sh, px, py)
-                            } else {
-                                b
-                            }
+                            if b.iter().any(|v| v.is_nan()) { sample_nearest(data, sw, sh, px, py) } else { b }
                         }
                     };
                     for c in 0..C {
@@ -97,12 +93,7 @@ fn resample_into<const C: usize>(
 /// assert_eq!(cyl.dimensions(), (64, 16));
 /// assert!((cyl.get_pixel(3, 3)[1] - 0.25).abs() < 1e-6);
 /// ```
-pub fn resample_rgb(
-    img: &Rgb32FImage,
-    src: &PanoCamera,
-    dst: &PanoCamera,
-    interp: Interp,
-) -> Rgb32FImage {
+pub fn resample_rgb(img: &Rgb32FImage, src: &PanoCamera, dst: &PanoCamera, interp: Interp) -> Rgb32FImage {
     let (dw, dh) = dst.size();
     let mut out = Rgb32FImage::new(dw, dh);
     resample_into::<3>(img.as_raw(), src, dst, interp, true, 0.0, &mut out);
@@ -112,12 +103,7 @@ pub fn resample_rgb(
 /// Reprojects a depth map (axis distance `d` is the same in every panorama camera sharing the
 /// centre, so values are carried over unchanged). Uncovered pixels are NaN. No supersampling:
 /// averaging across a depth edge would invent depths that belong to neither side.
-pub fn resample_depth(
-    depth: &super::DepthMap,
-    src: &PanoCamera,
-    dst: &PanoCamera,
-    interp: Interp,
-) -> super::DepthMap {
+pub fn resample_depth(depth: &super::DepthMap, src: &PanoCamera, dst: &PanoCamera, interp: Interp) -> super::DepthMap {
     let (dw, dh) = dst.size();
     let mut out = super::DepthMap::filled(dw, dh, f32::NAN);
     resample_into::<1>(&depth.data, src, dst, interp, false, f32::NAN, &mut out.data);

@@ -12,13 +12,7 @@
 /// let v: [f32; 1] = sample_bilinear(&img, 2, 1, 1.5, 0.0);
 /// assert!((v[0] - 0.5).abs() < 1e-6);
 /// ```
-pub fn sample_bilinear<const C: usize>(
-    data: &[f32],
-    w: u32,
-    h: u32,
-    x: f64,
-    y: f64,
-) -> [f32; C] {
+pub fn sample_bilinear<const C: usize>(data: &[f32], w: u32, h: u32, x: f64, y: f64) -> [f32; C] {
     let (w_us, h_us) = (w as usize, h as usize);
     debug_assert_eq!(data.len(), w_us * h_us * C);
     let xf = x.floor();

@@ -39,11 +39,8 @@ pub fn srgb_to_linear(v: f32) -> f32 {
 /// NaN and negative radiance is treated as black, `+∞` as `MAX_RADIANCE` (65504).
 pub fn reinhard_tonemap(linear: &Rgb32FImage) -> Rgb32FImage {
     let clean = |v: f32| if v > 0.0 { v.min(MAX_RADIANCE) } else { 0.0 };
-    let lums: Vec<f32> = linear
-        .as_raw()
-        .chunks_exact(3)
-        .map(|p| luminance(&[clean(p[0]), clean(p[1]), clean(p[2])]))
-        .collect();
+    let lums: Vec<f32> =
+        linear.as_raw().chunks_exact(3).map(|p| luminance(&[clean(p[0]), clean(p[1]), clean(p[2])])).collect();
     let n = lums.len().max(1) as f64;
     let log_avg = (lums.iter().map(|&l| f64::from((LOG_DELTA + l).ln())).sum::<f64>() / n).exp();
     let scale = KEY / log_avg as f32;

@@ -5,12 +5,7 @@ use image::{DynamicImage, ImageFormat, Rgb32FImage};
 use std::path::Path;
 
 /// Encodes `img` in `format` into `path`.
-pub fn write_image(
-    path: &Path,
-    force: bool,
-    img: &DynamicImage,
-    format: ImageFormat,
-) -> Result<(), OutputError> {
+pub fn write_image(path: &Path, force: bool, img: &DynamicImage, format: ImageFormat) -> Result<(), OutputError> {
     write_atomic(path, force, |w| {
         let mut buf = std::io::Cursor::new(Vec::new());
         img.write_to(&mut buf, format).map_err(|e| e.to_string())?;

@@ -97,11 +97,7 @@ pub fn side_by_side(left: &RgbImage, right: &RgbImage) -> Result<RgbImage, Compo
 }
 
 /// Red–cyan anaglyph of two sRGB eye images (red filter over the left eye).
-pub fn anaglyph(
-    left: &RgbImage,
-    right: &RgbImage,
-    mode: AnaglyphMode,
-) -> Result<RgbImage, ComposeError> {
+pub fn anaglyph(left: &RgbImage, right: &RgbImage, mode: AnaglyphMode) -> Result<RgbImage, ComposeError> {
     let (w, h) = check_same(left, right)?;
     let mut out = RgbImage::new(w, h);
     let pixels = out.pixels_mut().zip(left.pixels().zip(right.pixels()));
@@ -231,10 +227,7 @@ mod tests {
         mask[0] = false;
         assert_eq!(psnr(&l, &m, Some(&mask)), Ok(f64::INFINITY));
         assert!(psnr(&l, &m, None).unwrap() < 20.0);
-        assert_eq!(
-            psnr(&l, &m, Some(&[true; 5])),
-            Err(ComposeError::MaskLength { expected: 6, got: 5 })
-        );
+        assert_eq!(psnr(&l, &m, Some(&[true; 5])), Err(ComposeError::MaskLength { expected: 6, got: 5 }));
         assert_eq!(psnr(&l, &m, Some(&[false; 6])), Err(ComposeError::NothingToCompare));
     }
 }

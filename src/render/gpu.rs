@@ -80,9 +80,8 @@ impl GpuContext {
                 break;
             }
         }
-        let adapter = adapter.ok_or_else(|| {
-            RenderError::NoAdapter("wgpu found no GPU and no software Vulkan driver".into())
-        })?;
+        let adapter =
+            adapter.ok_or_else(|| RenderError::NoAdapter("wgpu found no GPU and no software Vulkan driver".into()))?;
         let info = adapter.get_info();
         let descriptor = wgpu::DeviceDescriptor {
             label: Some("cylstereo"),

@@ -22,10 +22,10 @@ mod gpu_mesh;
 pub mod ods_columns;
 pub mod ods_fast;
 mod pipeline;
+pub mod raycast;
 mod seam;
 pub mod stereo;
 mod target;
-pub mod raycast;
 pub mod view;
 
 pub use compose::{AnaglyphMode, ComposeError, anaglyph, over_under, psnr, side_by_side};

@@ -62,6 +62,8 @@ pub(crate) fn render_exact(
 /// Renders both eyes of `ods` (left first) centred at `pose`; the triangle split is shared.
 pub fn render_ods_fast(scene: &Scene, ods: &OdsCamera, pose: &Pose) -> Result<[Frame; 2], RenderError> {
     let split = SplitBuffers::new(scene, pose, 0.5 * ods.ipd);
-    let eye = |e| render_exact(scene, &split, (ods.width, ods.height), &Params::new(pose, ods.width, ods.height).with_eye(ods, e));
+    let eye = |e| {
+        render_exact(scene, &split, (ods.width, ods.height), &Params::new(pose, ods.width, ods.height).with_eye(ods, e))
+    };
     Ok([eye(Eye::Left)?, eye(Eye::Right)?])
 }

@@ -92,9 +92,15 @@ mod tests {
     fn triangles_behind_go_to_the_seam_pass() {
         // In front, straddling the back (θ = ±π), and one around the axis (the floor below).
         let m = mesh(vec![
-            [-0.1, 0.0, 1.0], [0.1, 0.0, 1.0], [0.0, 0.1, 1.0],
-            [-0.1, 0.0, -1.0], [0.1, 0.0, -1.0], [0.0, 0.1, -1.0],
-            [-1.0, 1.0, -1.0], [1.0, 1.0, -1.0], [0.0, 1.0, 1.0],
+            [-0.1, 0.0, 1.0],
+            [0.1, 0.0, 1.0],
+            [0.0, 0.1, 1.0],
+            [-0.1, 0.0, -1.0],
+            [0.1, 0.0, -1.0],
+            [0.0, 0.1, -1.0],
+            [-1.0, 1.0, -1.0],
+            [1.0, 1.0, -1.0],
+            [0.0, 1.0, 1.0],
         ]);
         let split = split_at_seam(&m, &Pose::IDENTITY, 0.0);
         assert_eq!(split.direct, vec![0, 1, 2]);

@@ -52,7 +52,12 @@ pub(crate) fn render_frame(
     let unpadded = width * 4;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let readback_bytes = u64::from(padded) * u64::from(height);
-    ctx.check_limit(&format!("the {width}x{height} readback buffer (bytes)"), readback_bytes, "max_buffer_size", device.limits().max_buffer_size)?;
+    ctx.check_limit(
+        &format!("the {width}x{height} readback buffer (bytes)"),
+        readback_bytes,
+        "max_buffer_size",
+        device.limits().max_buffer_size,
+    )?;
     let scopes = ctx.scopes();
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
     let texture = |label, format, usage| {
@@ -67,11 +72,8 @@ pub(crate) fn render_frame(
             view_formats: &[],
         })
     };
-    let color = texture(
-        "colour target",
-        COLOR_FORMAT,
-        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-    );
+    let color =
+        texture("colour target", COLOR_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
     let depth = texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
     let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("params"),
@@ -84,18 +86,9 @@ pub(crate) fn render_frame(
         entries: &[
             wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 1, resource: mesh.vertices.as_entire_binding() },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: pulled.unwrap_or(&mesh.no_pulled).as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: wgpu::BindingResource::TextureView(&mesh.texture),
-            },
-            wgpu::BindGroupEntry {
-                binding: 4,
-                resource: wgpu::BindingResource::Sampler(&renderer.sampler),
-            },
+            wgpu::BindGroupEntry { binding: 2, resource: pulled.unwrap_or(&mesh.no_pulled).as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&mesh.texture) },
+            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&renderer.sampler) },
         ],
     });
     let color_view = color.create_view(&Default::default());
@@ -116,10 +109,7 @@ pub(crate) fn render_frame(
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &depth_view,
                 // Reversed depth: 0 is infinitely far.
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(0.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Discard }),
                 stencil_ops: None,
             }),
             timestamp_writes: None,

@@ -159,7 +159,8 @@ mod tests {
 
     #[test]
     fn car_faces_its_heading() {
-        let car = Actor::car(0, 1, Motion::Parked { pos: DVec2::new(5.0, 5.0), heading: std::f64::consts::FRAC_PI_2 }, 3);
+        let car =
+            Actor::car(0, 1, Motion::Parked { pos: DVec2::new(5.0, 5.0), heading: std::f64::consts::FRAC_PI_2 }, 3);
         let mut prims = Vec::new();
         car.place(0.0, &mut prims);
         // Facing east, the car is long in X.

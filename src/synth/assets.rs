@@ -32,7 +32,13 @@ impl PhotoTexture {
     /// A material of this photo repeating at its real size, times `tint`, with large-scale
     /// noise of contrast `noise` (salt `salt`) so the repeats show less.
     pub fn material(&self, tint: [f64; 3], noise: f64, salt: u64) -> super::material::Material {
-        super::material::Material::Photo { texture: self.texture, repeat: (self.repeat, self.repeat), tint, noise, salt }
+        super::material::Material::Photo {
+            texture: self.texture,
+            repeat: (self.repeat, self.repeat),
+            tint,
+            noise,
+            salt,
+        }
     }
 }
 
@@ -137,7 +143,11 @@ pub fn load_from(dir: &Path, samples: Option<&Path>) -> Result<Assets, AssetsErr
             let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
             let rgb8 = image::DynamicImage::ImageRgb32F(pano.image).to_rgb8();
             for t in crops_from_panorama(&name, &rgb8, CROPS_PER_PANORAMA, i as u64) {
-                photos.push(PhotoTexture { texture: textures.push(t), class: SurfaceClass::Photo, repeat: CROP_REPEAT });
+                photos.push(PhotoTexture {
+                    texture: textures.push(t),
+                    class: SurfaceClass::Photo,
+                    repeat: CROP_REPEAT,
+                });
             }
         }
     }

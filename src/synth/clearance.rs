@@ -101,7 +101,12 @@ mod tests {
     fn no_movers_no_samples() {
         let town = town_with(Vec::new());
         assert!(movers_in_the_way(&town, &standing(0.0, 0.0, 3), CLEARANCE).is_empty());
-        let town = town_with(vec![Actor::person(0, 0, Motion::Walk { a: DVec2::ZERO, b: DVec2::X, speed: 1.0, phase: 0.0 }, 1)]);
+        let town = town_with(vec![Actor::person(
+            0,
+            0,
+            Motion::Walk { a: DVec2::ZERO, b: DVec2::X, speed: 1.0, phase: 0.0 },
+            1,
+        )]);
         assert_eq!(movers_in_the_way(&town, &[], CLEARANCE), [false]);
     }
 }

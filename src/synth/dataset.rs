@@ -32,29 +32,29 @@
 //! ([`super::split::moving_targets`]). All frames are written, static or not, so trajectories
 //! stay complete for pose evaluation.
 
+use super::assets::Assets;
 use super::clearance::{CLEARANCE, movers_in_the_way};
 use super::crop::Crop;
 use super::drive::{DriveConfig, DriveSample, Rig, simulate};
 use super::effects::{self, CameraLook};
-use super::assets::Assets;
 use super::indoor::{self, IndoorConfig};
-use super::nature::{self, NatureConfig};
 use super::manifest::{
     CameraInfo, CropInfo, DriveInfo, FORMAT, KindList, MANIFEST_FILE, Manifest, ShadingInfo, SplitCounts, SplitInfo,
     TownInfo, VERSION,
 };
-use super::walk::simulate_walk;
-use super::world::{World, WorldKind};
-use crate::rng::Rng;
+use super::nature::{self, NatureConfig};
 use super::render::{Frame, RenderOptions, render};
-use super::shade::ShadeOptions;
-use crate::rng::hash;
 use super::scene::Scene;
+use super::shade::ShadeOptions;
 use super::split::{moving_targets, validation_drives};
 use super::town::{self, TownConfig};
+use super::walk::simulate_walk;
+use super::world::{World, WorldKind};
 use crate::camera::{CameraError, Cylinder, Equirect, PanoCamera, StampedPose, write_tum};
 use crate::io::{OutputError, write_atomic};
 use crate::pano::{DepthMap, write_depth_exr, write_png};
+use crate::rng::Rng;
+use crate::rng::hash;
 use std::path::{Path, PathBuf};
 
 /// Default horizontal fields of view of the crops (degrees): the paper's FOV experiment.
@@ -502,7 +502,9 @@ pub fn write_dataset_with(
             h_max: if cfg.equirect { 0.0 } else { cfg.h_max },
             theta: theta.into(),
             h: h.into(),
-            depth: "d = distance from the camera's vertical axis, metres, float32 EXR channel Z; NaN = sky (nothing hit)".into(),
+            depth:
+                "d = distance from the camera's vertical axis, metres, float32 EXR channel Z; NaN = sky (nothing hit)"
+                    .into(),
             pose: "TUM 'time tx ty tz qx qy qz qw', camera-to-world, world X east, Y down, Z north, metres".into(),
         },
         fps: cfg.fps,
@@ -596,7 +598,14 @@ impl DriveWriter<'_> {
 }
 
 /// Writes one frame's colour `rgb8`, depth and moving mask for every crop.
-fn write_frame(frame: &Frame, rgb8: &image::RgbImage, crops: &[Crop], dir: &Path, i: usize, force: bool) -> Result<(), SynthError> {
+fn write_frame(
+    frame: &Frame,
+    rgb8: &image::RgbImage,
+    crops: &[Crop],
+    dir: &Path,
+    i: usize,
+    force: bool,
+) -> Result<(), SynthError> {
     let name = frame_name(i);
     let mask: Vec<u8> = frame.moving.iter().map(|&m| if m { 255 } else { 0 }).collect();
     for c in crops {

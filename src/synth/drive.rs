@@ -7,9 +7,9 @@
 //! Poses are sampled at the frame rate, camera-to-world, with the camera frame
 //! X right, Y down, Z forward (yaw, pitch and roll as in [`Pose::from_yaw_pitch_roll`]).
 
-use crate::rng::Rng;
 use super::route::{Route, StreetGrid};
 use crate::camera::Pose;
+use crate::rng::Rng;
 use glam::DVec3;
 
 /// Controller step (s): ten steps per frame at 5 fps, fine enough that the discrete braking
@@ -178,7 +178,11 @@ pub fn simulate(streets: &StreetGrid, cfg: &DriveConfig, seed: u64) -> Vec<Drive
     let last_cruise = rng.range(p.speed.0, p.speed.1);
     let cruise = |s: f64| legs.iter().find(|(e, _)| s < *e).map_or(last_cruise, |l| l.1);
     let in_corner = |s: f64| {
-        route.junctions.iter().find(|j| j.radius.is_finite() && s >= j.arc_start && s <= j.arc_end).map(|j| (p.lateral * j.radius).sqrt())
+        route
+            .junctions
+            .iter()
+            .find(|j| j.radius.is_finite() && s >= j.arc_start && s <= j.arc_end)
+            .map(|j| (p.lateral * j.radius).sqrt())
     };
     let wobbles: Vec<Wobble> = p.jitter.iter().map(|&a| Wobble::new(&mut rng, a)).collect();
     let (mut s, mut v, mut wait, mut next_limit) = (start, 0.5 * (p.speed.0 + p.speed.1), 0.0f64, 0usize);
@@ -245,7 +249,8 @@ mod tests {
 
     #[test]
     fn drive_moves_stops_and_stays_level() {
-        let cfg = DriveConfig { rig: Rig::Car, frames: 300, fps: 5.0, stop_probability: 1.0, stop_duration: (2.0, 3.0) };
+        let cfg =
+            DriveConfig { rig: Rig::Car, frames: 300, fps: 5.0, stop_probability: 1.0, stop_duration: (2.0, 3.0) };
         let d = simulate(&grid(), &cfg, 4);
         assert_eq!(d.len(), 300);
         assert!((d[1].time - 0.2).abs() < 1e-9);
@@ -261,7 +266,8 @@ mod tests {
 
     #[test]
     fn same_seed_same_drive() {
-        let cfg = DriveConfig { rig: Rig::Bike, frames: 50, fps: 5.0, stop_probability: 0.3, stop_duration: (1.0, 2.0) };
+        let cfg =
+            DriveConfig { rig: Rig::Bike, frames: 50, fps: 5.0, stop_probability: 0.3, stop_duration: (1.0, 2.0) };
         assert_eq!(simulate(&grid(), &cfg, 9), simulate(&grid(), &cfg, 9));
         assert_ne!(simulate(&grid(), &cfg, 9), simulate(&grid(), &cfg, 10));
     }

@@ -335,10 +335,14 @@ fn blur(src: &[f32], w: usize, h: usize, sigma: f64) -> Vec<f32> {
     across.par_chunks_mut(stride).zip(src.par_chunks(stride)).for_each(|(dst, row)| {
         for x in 0..w {
             for c in 0..3 {
-                let sum: f64 = kernel.iter().enumerate().map(|(k, &wk)| {
-                    let xs = (x as isize + k as isize - r).rem_euclid(w as isize) as usize;
-                    wk * f64::from(clean(row[3 * xs + c]))
-                }).sum();
+                let sum: f64 = kernel
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &wk)| {
+                        let xs = (x as isize + k as isize - r).rem_euclid(w as isize) as usize;
+                        wk * f64::from(clean(row[3 * xs + c]))
+                    })
+                    .sum();
                 dst[3 * x + c] = sum as f32;
             }
         }
@@ -346,10 +350,14 @@ fn blur(src: &[f32], w: usize, h: usize, sigma: f64) -> Vec<f32> {
     let mut down = vec![0f32; src.len()];
     down.par_chunks_mut(stride).enumerate().for_each(|(y, dst)| {
         for (i, d) in dst.iter_mut().enumerate() {
-            let sum: f64 = kernel.iter().enumerate().map(|(k, &wk)| {
-                let ys = (y as isize + k as isize - r).clamp(0, h as isize - 1) as usize;
-                wk * f64::from(across[ys * stride + i])
-            }).sum();
+            let sum: f64 = kernel
+                .iter()
+                .enumerate()
+                .map(|(k, &wk)| {
+                    let ys = (y as isize + k as isize - r).clamp(0, h as isize - 1) as usize;
+                    wk * f64::from(across[ys * stride + i])
+                })
+                .sum();
             *d = sum as f32;
         }
     });
@@ -395,9 +403,7 @@ fn jpeg_round_trip(img: &RgbImage, quality: u8) -> RgbImage {
     if let Err(e) = JpegEncoder::new_with_quality(&mut bytes, quality).encode_image(img) {
         panic!("cannot JPEG-encode a {}×{} frame: {e}", img.width(), img.height());
     }
-    image::load_from_memory_with_format(&bytes, ImageFormat::Jpeg)
-        .expect("the JPEG just encoded decodes")
-        .to_rgb8()
+    image::load_from_memory_with_format(&bytes, ImageFormat::Jpeg).expect("the JPEG just encoded decodes").to_rgb8()
 }
 
 #[cfg(test)]

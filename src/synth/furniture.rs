@@ -55,7 +55,7 @@ pub mod properties;
 pub use classify::FurnitureClass;
 
 use super::texture::{Texture, TextureLibrary};
-use super::trimesh::{MeshMaterial, Triangle, TriMesh};
+use super::trimesh::{MeshMaterial, TriMesh, Triangle};
 use crate::pano::srgb_to_linear;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -390,11 +390,8 @@ pub fn read_catalogs(dir: &Path) -> Result<(Vec<CatalogEntry>, Vec<SkippedModel>
     let root = dir.join("furniture");
     let missing = || FurnitureError::MissingAssets { dir: dir.to_owned() };
     let listing = std::fs::read_dir(&root).map_err(|_| missing())?;
-    let mut libraries: Vec<PathBuf> = listing
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.join(CATALOG_FILE).is_file())
-        .collect();
+    let mut libraries: Vec<PathBuf> =
+        listing.filter_map(Result::ok).map(|e| e.path()).filter(|p| p.join(CATALOG_FILE).is_file()).collect();
     if libraries.is_empty() {
         return Err(missing());
     }

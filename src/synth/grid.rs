@@ -62,8 +62,7 @@ impl GridLayout {
         let x1 = self.x0 + self.cell * self.nx as f64;
         let z1 = self.z0 + self.cell * self.nz as f64;
         let (mut t0, mut t1) = (t_start, t_end);
-        for (o, inv, lo, hi) in
-            [(ray.origin.x, ray.inv_dir.x, self.x0, x1), (ray.origin.z, ray.inv_dir.z, self.z0, z1)]
+        for (o, inv, lo, hi) in [(ray.origin.x, ray.inv_dir.x, self.x0, x1), (ray.origin.z, ray.inv_dir.z, self.z0, z1)]
         {
             if inv.is_infinite() {
                 if o < lo || o > hi {

@@ -254,7 +254,8 @@ impl Manifest {
     pub fn read(dir: &Path) -> Result<Self, ManifestError> {
         let path = dir.join(MANIFEST_FILE);
         let text = std::fs::read_to_string(&path).map_err(|reason| ManifestError::Io { path: path.clone(), reason })?;
-        let m: Self = serde_json::from_str(&text).map_err(|reason| ManifestError::Parse { path: path.clone(), reason })?;
+        let m: Self =
+            serde_json::from_str(&text).map_err(|reason| ManifestError::Parse { path: path.clone(), reason })?;
         if m.format != FORMAT || !(OLDEST_VERSION..=VERSION).contains(&m.version) {
             return Err(ManifestError::Version { path, format: m.format, version: m.version });
         }

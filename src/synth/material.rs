@@ -162,10 +162,7 @@ impl Material {
                 if !s.top {
                     return scale(*tile, 0.8 + 0.15 * fbm(*salt, s.u, s.v, 0.5, 3, fw));
                 }
-                let edge = (p.x - bounds[0])
-                    .min(bounds[2] - p.x)
-                    .min(p.z - bounds[1])
-                    .min(bounds[3] - p.z);
+                let edge = (p.x - bounds[0]).min(bounds[2] - p.x).min(p.z - bounds[1]).min(bounds[3] - p.z);
                 if edge < *sidewalk {
                     // 0.5 m paving slabs with 2 cm joints.
                     let slab = pulse(p.x + 0.01, 0.5, 0.96, fw) * pulse(p.z + 0.01, 0.5, 0.96, fw);
@@ -175,12 +172,8 @@ impl Material {
                     scale(*inner, 1.0 + 0.35 * fbm(*salt + 1, p.x, p.z, 2.0, 5, fw))
                 }
             }
-            Material::Plain { color, noise, salt } => {
-                scale(*color, 1.0 + noise * fbm(*salt, s.u, s.v, 1.0, 3, fw))
-            }
-            Material::Bark { color } => {
-                scale(*color, 1.0 + 0.4 * fbm(11, s.u * 6.0, s.v * 0.5, 1.0, 3, fw * 6.0))
-            }
+            Material::Plain { color, noise, salt } => scale(*color, 1.0 + noise * fbm(*salt, s.u, s.v, 1.0, 3, fw)),
+            Material::Bark { color } => scale(*color, 1.0 + 0.4 * fbm(11, s.u * 6.0, s.v * 0.5, 1.0, 3, fw * 6.0)),
             Material::Foliage { color, salt } => {
                 let n = fbm(*salt, s.u, s.v, 0.8, 5, fw);
                 scale(*color, 0.8 + 0.6 * n)

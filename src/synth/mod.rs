@@ -46,8 +46,8 @@ pub mod world;
 
 pub use assets::Assets;
 pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset, write_dataset_with};
-pub use manifest::{Manifest, ManifestError};
 pub use drive::{DriveConfig, DriveSample, Rig, simulate};
+pub use manifest::{Manifest, ManifestError};
 pub use render::{Frame, RenderOptions, render};
 pub use scene::{Scene, Snapshot};
 pub use town::TownConfig;

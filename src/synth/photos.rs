@@ -376,7 +376,13 @@ mod tests {
         let (w, h) = (64u32, 32u32);
         let pano = image::RgbImage::from_fn(w, h, |x, y| {
             let f = y as f64 / h as f64;
-            let base = if f < 0.2 { [255, 0, 0] } else if f < 0.58 { [0, 255, 0] } else { [0, 0, 255] };
+            let base = if f < 0.2 {
+                [255, 0, 0]
+            } else if f < 0.58 {
+                [0, 255, 0]
+            } else {
+                [0, 0, 255]
+            };
             image::Rgb([base[0], base[1], base[2].max((x * 3) as u8)])
         });
         let crops = crops_from_panorama("test", &pano, 4, 7);

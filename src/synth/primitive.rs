@@ -233,12 +233,9 @@ impl Shape {
                 [b.centre.x - ex, b.centre.z - ez, b.centre.x + ex, b.centre.z + ez]
             }
             Shape::Cylinder(c) => [c.x - c.radius, c.z - c.radius, c.x + c.radius, c.z + c.radius],
-            Shape::Ellipsoid(e) => [
-                e.centre.x - e.radii.x,
-                e.centre.z - e.radii.z,
-                e.centre.x + e.radii.x,
-                e.centre.z + e.radii.z,
-            ],
+            Shape::Ellipsoid(e) => {
+                [e.centre.x - e.radii.x, e.centre.z - e.radii.z, e.centre.x + e.radii.x, e.centre.z + e.radii.z]
+            }
             Shape::Mesh(m) => [m.lo.x, m.lo.z, m.hi.x, m.hi.z],
         }
     }
@@ -311,7 +308,14 @@ impl Shape {
                 }
                 // Texture units per metre: the mesh's ratio over the instance's mean scale.
                 let s = (m.scale.x * m.scale.y * m.scale.z).abs().cbrt().max(1e-12);
-                Surface { normal, u: uv.x, v: uv.y, width: 0.0, top: normal.y < -0.7, mesh: Some((mat, mesh.uv_per_metre(face) / s)) }
+                Surface {
+                    normal,
+                    u: uv.x,
+                    v: uv.y,
+                    width: 0.0,
+                    top: normal.y < -0.7,
+                    mesh: Some((mat, mesh.uv_per_metre(face) / s)),
+                }
             }
             _ => self.analytic_surface(p, face8),
         }
@@ -456,7 +460,10 @@ mod tests {
         assert!((fp[0] + 2.0).abs() < 1e-12 && (fp[3] - 1.0).abs() < 1e-12);
         let (t, face) = Shape::Box(b).intersect(&ray([5.0, 0.0, 0.0], [-1.0, 0.0, 0.0]), 0.0, 9.0, &[]).unwrap();
         assert!((t - 3.0).abs() < 1e-12);
-        assert!((Shape::Box(b).surface(DVec3::new(2.0, 0.0, 0.0), face, &[], DVec3::NEG_X).normal - DVec3::X).length() < 1e-12);
+        assert!(
+            (Shape::Box(b).surface(DVec3::new(2.0, 0.0, 0.0), face, &[], DVec3::NEG_X).normal - DVec3::X).length()
+                < 1e-12
+        );
     }
 
     #[test]

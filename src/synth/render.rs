@@ -226,7 +226,8 @@ mod tests {
     /// A closed box room `[x0, x1] × [0, height] × [z0, z1]` of 0.2 m slabs (floor = the plane).
     fn box_room(x0: f64, x1: f64, z0: f64, z1: f64, height: f64) -> Vec<Primitive> {
         let t = 0.2;
-        let slab = |a: DVec3, b: DVec3| Primitive { shape: Shape::Box(YawBox::from_corners(a, b)), material: 0, object: 1 };
+        let slab =
+            |a: DVec3, b: DVec3| Primitive { shape: Shape::Box(YawBox::from_corners(a, b)), material: 0, object: 1 };
         vec![
             slab(DVec3::new(x0 - t, -height - t, z0 - t), DVec3::new(x0, 0.0, z1 + t)),
             slab(DVec3::new(x1, -height - t, z0 - t), DVec3::new(x1 + t, 0.0, z1 + t)),
@@ -322,7 +323,8 @@ mod tests {
         let (n, r, height) = (2048, 3.0, 3.0);
         let mut tris = Vec::new();
         for k in 0..n {
-            let (a0, a1) = (k as f64 / n as f64 * std::f64::consts::TAU, (k + 1) as f64 / n as f64 * std::f64::consts::TAU);
+            let (a0, a1) =
+                (k as f64 / n as f64 * std::f64::consts::TAU, (k + 1) as f64 / n as f64 * std::f64::consts::TAU);
             let p = |a: f64, y: f64| DVec3::new(r * a.sin(), y, r * a.cos());
             let uv = [DVec2::ZERO; 3];
             tris.push(Triangle { p: [p(a0, 0.0), p(a1, 0.0), p(a1, -height)], uv, material: 0 });
@@ -377,7 +379,8 @@ mod tests {
         let o = DVec3::new(-0.5, -1.5, -0.8);
         // A quarter turn moves every column by exactly W/4: the same rays, the same points.
         let a = render(&scene.at(0.0), &cam, &Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, o), &opts());
-        let b = render(&scene.at(3.0), &cam, &Pose::from_yaw_pitch_roll(std::f64::consts::FRAC_PI_2, 0.0, 0.0, o), &opts());
+        let b =
+            render(&scene.at(3.0), &cam, &Pose::from_yaw_pitch_roll(std::f64::consts::FRAC_PI_2, 0.0, 0.0, o), &opts());
         for y in 0..32 {
             for x in 0..64 {
                 let xb = (x + 64 - 16) % 64;

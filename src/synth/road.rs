@@ -67,9 +67,8 @@ pub fn ground_albedo(grid: &StreetGrid, style: &RoadStyle, extent: &Footprint, x
     let stop_from = zebra_to + STOP_LINE;
     let lines_from = stop_from + 0.4;
     // Zebra stripes 0.5 m wide every metre across the driving lanes.
-    let zebra = window(along, zebra_from, zebra_to, fw)
-        * window(a, 0.0, LANE_WIDTH, fw)
-        * pulse(across + 0.25, 1.0, 0.5, fw);
+    let zebra =
+        window(along, zebra_from, zebra_to, fw) * window(a, 0.0, LANE_WIDTH, fw) * pulse(across + 0.25, 1.0, 0.5, fw);
     // A 0.4 m stop line across the lane that approaches the crossing.
     let stop = window(along, stop_from, lines_from, fw) * window(across * approach, 0.0, LANE_WIDTH, fw);
     // Past the stop line: dashed centre line (3 m dash, 3 m gap), solid line at each parking lane.

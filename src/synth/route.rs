@@ -138,7 +138,8 @@ impl Route {
             let (v, _, b, _, _, l) = fillets[0];
             cursor = Some(v + b * l);
         }
-        let order: Vec<usize> = if closed { (1..=corner_count).map(|c| c % corner_count).collect() } else { (0..corner_count).collect() };
+        let order: Vec<usize> =
+            if closed { (1..=corner_count).map(|c| c % corner_count).collect() } else { (0..corner_count).collect() };
         for &c in &order {
             let (v, a, b, turn, r, l) = fillets[c];
             let from = cursor.expect("route cursor");
@@ -153,7 +154,12 @@ impl Route {
                 let rel = t1 - centre;
                 let start = rel.x.atan2(rel.y);
                 let arc = Piece::Arc { centre, radius: r, start, sweep: turn };
-                junctions.push(Junction { s: s + arc.length() * 0.5, arc_start: s, arc_end: s + arc.length(), radius: r });
+                junctions.push(Junction {
+                    s: s + arc.length() * 0.5,
+                    arc_start: s,
+                    arc_end: s + arc.length(),
+                    radius: r,
+                });
                 s += arc.length();
                 pieces.push(arc);
                 cursor = Some(v + b * l);

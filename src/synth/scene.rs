@@ -65,10 +65,8 @@ impl Scene {
     /// Builds the grid over the world.
     pub fn new(world: World) -> Self {
         let layout = GridLayout::covering(world.extent, world.cell);
-        let statics = CellLists::build(
-            &layout,
-            world.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
-        );
+        let statics =
+            CellLists::build(&layout, world.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())));
         let static_y = world.statics.iter().map(|p| p.shape.y_range()).collect();
         Self { world, layout, statics, static_y }
     }
@@ -87,10 +85,8 @@ impl Scene {
                 a.place(t, &mut movers);
             }
         }
-        let mover_lists = CellLists::build(
-            &self.layout,
-            movers.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())),
-        );
+        let mover_lists =
+            CellLists::build(&self.layout, movers.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())));
         let mover_y = movers.iter().map(|p| p.shape.y_range()).collect();
         Snapshot { scene: self, movers, mover_lists, mover_y }
     }

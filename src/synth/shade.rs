@@ -15,8 +15,8 @@
 //! every frame (brightness constancy), and only moving actors' shadows move.
 
 use super::light::Lighting;
-use super::pattern::smoothstep;
 use super::material::Rgb;
+use super::pattern::smoothstep;
 use super::primitive::Ray;
 use super::scene::Snapshot;
 use glam::DVec3;

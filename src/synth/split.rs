@@ -23,9 +23,7 @@ use super::drive::DriveSample;
 /// ```
 pub fn moving_targets(drive: &[DriveSample], min_step: f64) -> Vec<usize> {
     let step = |a: usize, b: usize| drive[a].pose.translation.distance(drive[b].pose.translation);
-    (1..drive.len().saturating_sub(1))
-        .filter(|&t| step(t - 1, t) >= min_step && step(t, t + 1) >= min_step)
-        .collect()
+    (1..drive.len().saturating_sub(1)).filter(|&t| step(t - 1, t) >= min_step && step(t, t + 1) >= min_step).collect()
 }
 
 /// Which training drives (indices into a list of `n` drives) go to validation: `round(n·fraction)`

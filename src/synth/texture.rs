@@ -45,7 +45,13 @@ impl Texture {
     pub fn from_srgb8(name: &str, width: u32, height: u32, rgb: &[u8]) -> Self {
         let base: Vec<[f32; 3]> = rgb
             .chunks_exact(3)
-            .map(|c| [srgb_to_linear(f32::from(c[0]) / 255.0), srgb_to_linear(f32::from(c[1]) / 255.0), srgb_to_linear(f32::from(c[2]) / 255.0)])
+            .map(|c| {
+                [
+                    srgb_to_linear(f32::from(c[0]) / 255.0),
+                    srgb_to_linear(f32::from(c[1]) / 255.0),
+                    srgb_to_linear(f32::from(c[2]) / 255.0),
+                ]
+            })
             .collect();
         Self::from_linear(name, width, height, base)
     }

@@ -28,12 +28,12 @@ use super::light::Lighting;
 use super::material::{Facade, Material, Rgb};
 use super::pattern::scale;
 use super::primitive::{Ellipsoid, Footprint, Primitive, Shape, VCylinder, YawBox};
-use crate::rng::Rng;
 use super::road::{LANE_WIDTH, RoadStyle};
 use super::route::{Route, StreetGrid};
 use super::scene::CELL;
 use super::trimesh::TriMesh;
 use super::world::{Ground, World, WorldKind};
+use crate::rng::Rng;
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
 
@@ -345,14 +345,22 @@ impl Builder<'_> {
         let tile = jitter(&mut self.rng, self.palette.tile, 0.05);
         let inner = self.palette.inner;
         let m = self.material(Material::Block { bounds: bx, sidewalk: cfg.sidewalk, tile, inner, salt });
-        self.add(Shape::Box(YawBox::from_corners(DVec3::new(bx[0], -base, bx[1]), DVec3::new(bx[2], 0.0, bx[3]))), m, id);
+        self.add(
+            Shape::Box(YawBox::from_corners(DVec3::new(bx[0], -base, bx[1]), DVec3::new(bx[2], 0.0, bx[3]))),
+            m,
+            id,
+        );
         let s = cfg.sidewalk;
         let inner_rect = [bx[0] + s, bx[1] + s, bx[2] - s, bx[3] - s];
         let (w, d) = (inner_rect[2] - inner_rect[0], inner_rect[3] - inner_rect[1]);
         let (first_prim, first_lot) = (self.statics.len(), self.lots.len());
         if w < 4.0 || d < 4.0 {
             // Too small for buildings (below about a room's size).
-            self.blocks.push(extras::BlockRec { bounds: bx, prims: first_prim..first_prim, lots: first_lot..first_lot });
+            self.blocks.push(extras::BlockRec {
+                bounds: bx,
+                prims: first_prim..first_prim,
+                lots: first_lot..first_lot,
+            });
             return;
         }
         // South and north sides span the full width; west and east fit between them.
@@ -361,8 +369,18 @@ impl Builder<'_> {
         let sides = [
             (DVec2::new(inner_rect[0], inner_rect[1]), DVec2::new(inner_rect[2], inner_rect[1]), DVec2::Y, dep_s),
             (DVec2::new(inner_rect[0], inner_rect[3]), DVec2::new(inner_rect[2], inner_rect[3]), DVec2::NEG_Y, dep_n),
-            (DVec2::new(inner_rect[0], inner_rect[1] + dep_s), DVec2::new(inner_rect[0], inner_rect[3] - dep_n), DVec2::X, w * 0.5),
-            (DVec2::new(inner_rect[2], inner_rect[1] + dep_s), DVec2::new(inner_rect[2], inner_rect[3] - dep_n), DVec2::NEG_X, w * 0.5),
+            (
+                DVec2::new(inner_rect[0], inner_rect[1] + dep_s),
+                DVec2::new(inner_rect[0], inner_rect[3] - dep_n),
+                DVec2::X,
+                w * 0.5,
+            ),
+            (
+                DVec2::new(inner_rect[2], inner_rect[1] + dep_s),
+                DVec2::new(inner_rect[2], inner_rect[3] - dep_n),
+                DVec2::NEG_X,
+                w * 0.5,
+            ),
         ];
         for (a, b, inward, room) in sides {
             let len = a.distance(b);
@@ -564,7 +582,8 @@ impl Builder<'_> {
                 let i1 = i0 + 1 + self.rng.below(nx - 1 - i0);
                 let j0 = self.rng.below(nz - 1);
                 let j1 = j0 + 1 + self.rng.below(nz - 1 - j0);
-                let mut nodes = vec![streets.node(i0, j0), streets.node(i0, j1), streets.node(i1, j1), streets.node(i1, j0)];
+                let mut nodes =
+                    vec![streets.node(i0, j0), streets.node(i0, j1), streets.node(i1, j1), streets.node(i1, j0)];
                 if self.rng.chance(0.5) {
                     nodes.reverse();
                 }
@@ -625,8 +644,11 @@ mod tests {
                 cars += 1;
                 let fp = Shape::Box(*bx).footprint();
                 let north_south = fp[3] - fp[1] > fp[2] - fp[0];
-                let (c, streets) =
-                    if north_south { (bx.centre.x, &t.streets().unwrap().xs) } else { (bx.centre.z, &t.streets().unwrap().zs) };
+                let (c, streets) = if north_south {
+                    (bx.centre.x, &t.streets().unwrap().xs)
+                } else {
+                    (bx.centre.z, &t.streets().unwrap().zs)
+                };
                 let off = streets.iter().map(|s| (c - s).abs()).fold(f64::INFINITY, f64::min);
                 assert!(off - 0.9 >= LANE_WIDTH - 1e-9, "car at {off} m from the centre line");
             }

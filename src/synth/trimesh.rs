@@ -65,8 +65,10 @@ pub struct MeshHit {
 impl TriMesh {
     /// Builds the BVH over `triangles` (degenerate ones are dropped).
     pub fn new(triangles: Vec<Triangle>, materials: Vec<MeshMaterial>) -> Self {
-        let mut triangles: Vec<Triangle> =
-            triangles.into_iter().filter(|t| (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).length_squared() > 1e-20).collect();
+        let mut triangles: Vec<Triangle> = triangles
+            .into_iter()
+            .filter(|t| (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).length_squared() > 1e-20)
+            .collect();
         let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF + 1);
         if !triangles.is_empty() {
             let n = triangles.len();
@@ -173,7 +175,11 @@ impl TriMesh {
         let b1 = q.cross(e2).dot(n) * inv;
         let b2 = e1.cross(q).dot(n) * inv;
         let uv = t.uv[0] * (1.0 - b1 - b2) + t.uv[1] * b1 + t.uv[2] * b2;
-        let material = self.materials.get(usize::from(t.material)).copied().unwrap_or(MeshMaterial { color: [0.5; 3], texture: None });
+        let material = self
+            .materials
+            .get(usize::from(t.material))
+            .copied()
+            .unwrap_or(MeshMaterial { color: [0.5; 3], texture: None });
         (n.normalize(), uv, material)
     }
 
@@ -206,7 +212,13 @@ fn build(tris: &mut [Triangle], start: usize, end: usize, nodes: &mut Vec<Node>)
     if end - start <= LEAF || ext.max_element() <= 0.0 {
         return me;
     }
-    let axis = if ext.x >= ext.y && ext.x >= ext.z { 0 } else if ext.y >= ext.z { 1 } else { 2 };
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
     let mid = start + (end - start) / 2;
     tris[start..end].select_nth_unstable_by(mid - start, |a, b| {
         let ca = a.p[0][axis] + a.p[1][axis] + a.p[2][axis];
@@ -302,7 +314,10 @@ mod tests {
             let a = k as f64 * 0.37;
             let ray = Ray::new(DVec3::new(0.1, 0.2, -9.0), DVec3::new(a.sin() * 0.5, a.cos() * 0.4, 1.0));
             let fast = m.intersect(&ray, 0.0, f64::INFINITY).map(|h| h.t);
-            let slow = tris.iter().filter_map(|t| hit_triangle(t, &ray, 0.0, f64::INFINITY)).fold(None, |b: Option<f64>, t| Some(b.map_or(t, |b| b.min(t))));
+            let slow = tris
+                .iter()
+                .filter_map(|t| hit_triangle(t, &ray, 0.0, f64::INFINITY))
+                .fold(None, |b: Option<f64>, t| Some(b.map_or(t, |b| b.min(t))));
             assert_eq!(fast, slow, "ray {k}");
             // The shadow-ray test agrees, over the whole ray and up to just before the hit.
             assert_eq!(m.occludes(&ray, 0.0, f64::INFINITY), slow.is_some(), "ray {k}");

@@ -55,9 +55,10 @@ impl FromStr for WorldKind {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        WorldKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            format!("unknown world kind {s:?} (expected one of: town, indoor, nature)")
-        })
+        WorldKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("unknown world kind {s:?} (expected one of: town, indoor, nature)"))
     }
 }
 

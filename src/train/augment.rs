@@ -63,10 +63,7 @@ pub struct AugmentOptions {
 impl AugmentOptions {
     /// The options of a run on a `fov`° crop with `supervision`.
     pub fn for_run(fov: u32, supervision: Supervision) -> Self {
-        Self {
-            roll: fov == 360,
-            tilt: supervision == Supervision::Gt,
-        }
+        Self { roll: fov == 360, tilt: supervision == Supervision::Gt }
     }
 }
 
@@ -89,14 +86,8 @@ pub struct Augmentation {
 
 impl Augmentation {
     /// No change.
-    pub const IDENTITY: Self = Self {
-        tilt: None,
-        mirror: false,
-        roll: 0,
-        brightness: 1.0,
-        gains: [1.0; 3],
-        gamma: 1.0,
-    };
+    pub const IDENTITY: Self =
+        Self { tilt: None, mirror: false, roll: 0, brightness: 1.0, gains: [1.0; 3], gamma: 1.0 };
 
     /// The draws for sample `index` of batch `step` of a run seeded `seed` at network width
     /// `width`.
@@ -159,8 +150,7 @@ pub struct Augmenter {
 impl Augmenter {
     /// Augments sample `index` of batch `step`.
     pub fn apply(&self, step: u64, index: usize, sample: &mut Sample) {
-        Augmentation::draw(self.seed, step, index, self.view.size.0, self.options)
-            .apply(sample, &self.view);
+        Augmentation::draw(self.seed, step, index, self.view.size.0, self.options).apply(sample, &self.view);
     }
 }
 
@@ -213,12 +203,7 @@ fn tilt_sources(view: &CylView, q: DQuat) -> Vec<TiltSource> {
             let (x, y) = view.net_to_frame(u as f64, v as f64);
             let dir = q * frame.ray(x, y);
             let Some((xs, ys, dr)) = frame.project(dir) else {
-                out.push(TiltSource {
-                    u: 0.0,
-                    v: 0.0,
-                    inside: false,
-                    depth_factor: f32::NAN,
-                });
+                out.push(TiltSource { u: 0.0, v: 0.0, inside: false, depth_factor: f32::NAN });
                 continue;
             };
             // As `CylView::project`: the column relative to the crop's left edge, in [0, W).
@@ -236,11 +221,7 @@ fn tilt_sources(view: &CylView, q: DQuat) -> Vec<TiltSource> {
 
 /// Column index `i` of a `w`-column map: wrapped or clamped.
 fn column(i: i64, w: usize, wrap: bool) -> usize {
-    if wrap {
-        i.rem_euclid(w as i64) as usize
-    } else {
-        i.clamp(0, w as i64 - 1) as usize
-    }
+    if wrap { i.rem_euclid(w as i64) as usize } else { i.clamp(0, w as i64 - 1) as usize }
 }
 
 fn tilt(sample: &mut Sample, view: &CylView, q: DQuat) {
@@ -252,11 +233,7 @@ fn tilt(sample: &mut Sample, view: &CylView, q: DQuat) {
         for (c, plane) in frame.chunks_exact_mut(w * h).enumerate() {
             let img = &src[c * w * h..(c + 1) * w * h];
             for (out, s) in plane.iter_mut().zip(&sources) {
-                let u = if wrap {
-                    s.u
-                } else {
-                    s.u.clamp(0.0, w as f64 - 1.0)
-                };
+                let u = if wrap { s.u } else { s.u.clamp(0.0, w as f64 - 1.0) };
                 let v = s.v.clamp(0.0, h as f64 - 1.0);
                 let (u0, v0) = (u.floor(), v.floor());
                 let (fu, fv) = ((u - u0) as f32, (v - v0) as f32);

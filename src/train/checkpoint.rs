@@ -42,11 +42,7 @@ impl TrainState {
 
     /// The pose network's configuration.
     pub fn pose_config(&self) -> PoseNetConfig {
-        PoseNetConfig {
-            sources: 2,
-            explainability: self.config.explainability,
-            wrap: self.config.wrap(),
-        }
+        PoseNetConfig { sources: 2, explainability: self.config.explainability, wrap: self.config.wrap() }
     }
 }
 
@@ -95,8 +91,7 @@ pub fn save_checkpoint(
         let adam = optim.into_bytes().map_err(|e| e.to_string())?;
         w.write_all(MAGIC).map_err(|e| e.to_string())?;
         for block in [&header[..], &weights[..], &adam[..]] {
-            w.write_all(&(block.len() as u64).to_le_bytes())
-                .map_err(|e| e.to_string())?;
+            w.write_all(&(block.len() as u64).to_le_bytes()).map_err(|e| e.to_string())?;
             w.write_all(block).map_err(|e| e.to_string())?;
         }
         Ok(())
@@ -106,22 +101,13 @@ pub fn save_checkpoint(
 
 /// Splits a checkpoint file into its three blocks.
 fn blocks(path: &Path, bytes: &[u8]) -> Result<[Vec<u8>; 3], CheckpointError> {
-    let corrupt = |m: &str| CheckpointError::Corrupt {
-        path: path.to_owned(),
-        message: m.to_string(),
-    };
-    let mut rest = bytes
-        .strip_prefix(MAGIC)
-        .ok_or_else(|| corrupt("bad magic"))?;
+    let corrupt = |m: &str| CheckpointError::Corrupt { path: path.to_owned(), message: m.to_string() };
+    let mut rest = bytes.strip_prefix(MAGIC).ok_or_else(|| corrupt("bad magic"))?;
     let mut out: [Vec<u8>; 3] = Default::default();
     for block in &mut out {
-        let (len, tail) = rest
-            .split_at_checked(8)
-            .ok_or_else(|| corrupt("truncated"))?;
+        let (len, tail) = rest.split_at_checked(8).ok_or_else(|| corrupt("truncated"))?;
         let len = u64::from_le_bytes(len.try_into().expect("8 bytes")) as usize;
-        let (data, tail) = tail
-            .split_at_checked(len)
-            .ok_or_else(|| corrupt("truncated"))?;
+        let (data, tail) = tail.split_at_checked(len).ok_or_else(|| corrupt("truncated"))?;
         *block = data.to_vec();
         rest = tail;
     }
@@ -139,22 +125,13 @@ pub fn load_checkpoint(
     optim: ModuleOptimizer,
 ) -> Result<(TrainState, TrainModels, ModuleOptimizer), CheckpointError> {
     let path = run.join(CHECKPOINT_FILE);
-    let bytes = std::fs::read(&path).map_err(|source| CheckpointError::Io {
-        path: path.clone(),
-        source,
-    })?;
+    let bytes = std::fs::read(&path).map_err(|source| CheckpointError::Io { path: path.clone(), source })?;
     let [header, weights, adam] = blocks(&path, &bytes)?;
-    let corrupt = |m: String| CheckpointError::Corrupt {
-        path: path.clone(),
-        message: m,
-    };
-    let state: TrainState =
-        serde_json::from_slice(&header).map_err(|e| corrupt(format!("state: {e}")))?;
+    let corrupt = |m: String| CheckpointError::Corrupt { path: path.clone(), message: m };
+    let state: TrainState = serde_json::from_slice(&header).map_err(|e| corrupt(format!("state: {e}")))?;
     let mut models = TrainModels::init(state.depth_config(), state.pose_config(), device);
     let mut store = SafetensorsStore::from_bytes(Some(weights)).validate(false);
-    let result = models
-        .load_from(&mut store)
-        .map_err(|e| corrupt(format!("weights: {e}")))?;
+    let result = models.load_from(&mut store).map_err(|e| corrupt(format!("weights: {e}")))?;
     if !result.errors.is_empty() || !result.missing.is_empty() {
         return Err(corrupt(format!(
             "weights: {} errors, {} missing tensors",
@@ -162,8 +139,6 @@ pub fn load_checkpoint(
             result.missing.len()
         )));
     }
-    let optim = optim
-        .from_bytes(Bytes::from_bytes_vec(adam))
-        .map_err(|e| corrupt(format!("optimiser: {e}")))?;
+    let optim = optim.from_bytes(Bytes::from_bytes_vec(adam)).map_err(|e| corrupt(format!("optimiser: {e}")))?;
     Ok((state, models.renumbered(), optim))
 }

@@ -95,18 +95,12 @@ mod tests {
         // loads, without decay, self-supervised, not augmented.
         let mut config: TrainConfig = serde_json::from_str(json).unwrap();
         assert_eq!(config.lr_decay, None);
-        assert_eq!(
-            config.loss.supervision,
-            super::super::loss::Supervision::None
-        );
+        assert_eq!(config.loss.supervision, super::super::loss::Supervision::None);
         assert_eq!(config.loss.gt_weight, 1.0);
         assert!(!config.augment);
         assert_eq!(config.init_depth, None);
         assert_eq!(config.lr_at(1_000_000), 0.001);
-        config.lr_decay = Some(LrDecay {
-            step: 6,
-            factor: 0.1,
-        });
+        config.lr_decay = Some(LrDecay { step: 6, factor: 0.1 });
         assert_eq!(config.lr_at(5), 0.001);
         assert!((config.lr_at(6) - 1e-4).abs() < 1e-12);
     }

@@ -38,9 +38,7 @@ pub fn project(cyl: &Cylinder, points: Tensor<3>) -> Projected {
     let px = points.clone().narrow(1, 0, 1).reshape([b, n]);
     let py = points.clone().narrow(1, 1, 1).reshape([b, n]);
     let pz = points.narrow(1, 2, 1).reshape([b, n]);
-    let dist = (px.clone().square() + pz.clone().square())
-        .clamp_min(AXIS_DIST2_FLOOR)
-        .sqrt();
+    let dist = (px.clone().square() + pz.clone().square()).clamp_min(AXIS_DIST2_FLOOR).sqrt();
     let theta = px.atan2(pz);
     let h = py / dist.clone();
     let w = f64::from(cyl.width);
@@ -82,11 +80,7 @@ mod tests {
             // Same column modulo the width (the tensor form leaves x unwrapped).
             let dx = (f64::from(xs[i]) - x).rem_euclid(64.0);
             assert!(dx.min(64.0 - dx) < 1e-3, "x {i}: {} vs {x}", xs[i]);
-            assert!(
-                (f64::from(ys[i]) - y).abs() < 1e-3,
-                "y {i}: {} vs {y}",
-                ys[i]
-            );
+            assert!((f64::from(ys[i]) - y).abs() < 1e-3, "y {i}: {} vs {y}", ys[i]);
             assert!((f64::from(ds[i]) - d).abs() < 1e-4, "d {i}");
         }
     }

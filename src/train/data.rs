@@ -143,10 +143,7 @@ pub struct Dataset {
 }
 
 fn read_text(path: &Path) -> Result<String, DataError> {
-    std::fs::read_to_string(path).map_err(|source| DataError::Io {
-        path: path.to_owned(),
-        source,
-    })
+    std::fs::read_to_string(path).map_err(|source| DataError::Io { path: path.to_owned(), source })
 }
 
 impl Dataset {
@@ -155,11 +152,8 @@ impl Dataset {
     /// only for `"train"`.
     pub fn open(dir: &Path, split: &str, fov: u32) -> Result<Self, DataError> {
         let mpath = dir.join(MANIFEST);
-        let m: ManifestView =
-            serde_json::from_str(&read_text(&mpath)?).map_err(|e| DataError::Manifest {
-                path: mpath.clone(),
-                message: e.to_string(),
-            })?;
+        let m: ManifestView = serde_json::from_str(&read_text(&mpath)?)
+            .map_err(|e| DataError::Manifest { path: mpath.clone(), message: e.to_string() })?;
         if m.camera.model != "cylinder" {
             return Err(DataError::Manifest {
                 path: mpath,
@@ -169,32 +163,20 @@ impl Dataset {
                 ),
             });
         }
-        let crop = m
-            .crops
-            .iter()
-            .find(|c| c.fov_deg == fov)
-            .ok_or_else(|| DataError::NoCrop {
-                path: mpath.clone(),
-                fov,
-                available: m.crops.iter().map(|c| c.fov_deg).collect(),
-            })?;
+        let crop = m.crops.iter().find(|c| c.fov_deg == fov).ok_or_else(|| DataError::NoCrop {
+            path: mpath.clone(),
+            fov,
+            available: m.crops.iter().map(|c| c.fov_deg).collect(),
+        })?;
         let list = dir.join(format!("{split}.txt"));
-        let text = if list.exists() {
-            read_text(&list)?
-        } else {
-            String::new()
-        };
+        let text = if list.exists() { read_text(&list)? } else { String::new() };
         let mut samples = Vec::new();
         let mut drives: Vec<String> = Vec::new();
         for (i, line) in text.lines().enumerate() {
             if line.trim().is_empty() {
                 continue;
             }
-            let bad = || DataError::SampleLine {
-                path: list.clone(),
-                line: i + 1,
-                text: line.to_string(),
-            };
+            let bad = || DataError::SampleLine { path: list.clone(), line: i + 1, text: line.to_string() };
             let mut it = line.split_whitespace();
             let (Some(drive), Some(t), None) = (it.next(), it.next(), it.next()) else {
                 return Err(bad());
@@ -252,10 +234,8 @@ pub fn load_rgb(path: &Path, size: (u32, u32)) -> Result<Vec<f32>, DataError> {
 
 /// Reads an image as float RGB at its own size.
 pub fn open_rgb(path: &Path) -> Result<Rgb32FImage, DataError> {
-    let img = crate::pano::open_image_strict(path).map_err(|message| DataError::Image {
-        path: path.to_owned(),
-        message,
-    })?;
+    let img =
+        crate::pano::open_image_strict(path).map_err(|message| DataError::Image { path: path.to_owned(), message })?;
     Ok(img.to_rgb32f())
 }
 
@@ -284,19 +264,13 @@ pub fn load_sample(files: &SampleFiles, size: (u32, u32)) -> Result<Sample, Data
     let [a, b, c] = &files.frames;
     let frames = [load_rgb(a, size)?, load_rgb(b, size)?, load_rgb(c, size)?];
     let depth = match &files.depth {
-        Some(p) => {
-            Some(
-                read_depth_exr(p, MemoryBudget::default()).map_err(|e| DataError::Image {
-                    path: p.clone(),
-                    message: e.to_string(),
-                })?,
-            )
-        }
+        Some(p) => Some(
+            read_depth_exr(p, MemoryBudget::default())
+                .map_err(|e| DataError::Image { path: p.clone(), message: e.to_string() })?,
+        ),
         None => None,
     };
-    let gt = depth
-        .as_ref()
-        .map(|d| sample_to_grid(d, size.0, size.1).data);
+    let gt = depth.as_ref().map(|d| sample_to_grid(d, size.0, size.1).data);
     Ok(Sample { frames, depth, gt })
 }
 
@@ -316,20 +290,10 @@ pub fn to_batch(samples: Vec<Sample>, size: (u32, u32), device: &Device) -> Batc
     let b = samples.len();
     let (w, h) = (size.0 as usize, size.1 as usize);
     let stack = |k: usize| {
-        let data: Vec<f32> = samples
-            .iter()
-            .flat_map(|s| s.frames[k].iter().copied())
-            .collect();
+        let data: Vec<f32> = samples.iter().flat_map(|s| s.frames[k].iter().copied()).collect();
         Tensor::<4>::from_data(TensorData::new(data, [b, 3, h, w]), device)
     };
     let (prev, target, next) = (stack(0), stack(1), stack(2));
-    let depth = samples
-        .into_iter()
-        .map(|s| s.depth)
-        .collect::<Option<Vec<_>>>();
-    Batch {
-        target,
-        sources: vec![prev, next],
-        depth,
-    }
+    let depth = samples.into_iter().map(|s| s.depth).collect::<Option<Vec<_>>>();
+    Batch { target, sources: vec![prev, next], depth }
 }

@@ -94,10 +94,7 @@ impl GtScale {
             }
         }
         let t = |v: Vec<f32>| Tensor::<4>::from_data(TensorData::new(v, [b, 1, h, w]), device);
-        Self {
-            log_depth: t(log),
-            valid: t(valid),
-        }
+        Self { log_depth: t(log), valid: t(valid) }
     }
 }
 
@@ -197,15 +194,7 @@ mod tests {
         let m = vec![3.0f32; 128 * 36];
         let p = GtPyramid::new(&[&m, &m], (128, 36), &dev);
         let dims: Vec<[usize; 4]> = p.scales.iter().map(|s| s.valid.dims()).collect();
-        assert_eq!(
-            dims,
-            [
-                [2, 1, 36, 128],
-                [2, 1, 18, 64],
-                [2, 1, 9, 32],
-                [2, 1, 5, 16]
-            ]
-        );
+        assert_eq!(dims, [[2, 1, 36, 128], [2, 1, 18, 64], [2, 1, 9, 32], [2, 1, 5, 16]]);
     }
 
     /// The per-image mean: an image scaled by 2 and one by 3 both lose nothing with λ = 1 (a
@@ -215,19 +204,12 @@ mod tests {
         let dev = Device::flex();
         let gt = [1.0f32, 2.0, 4.0, 8.0];
         let g = GtScale::from_maps(&[&gt, &gt], (2, 2), &dev);
-        let pred: Vec<f32> = gt
-            .iter()
-            .map(|d| 2.0 * d)
-            .chain(gt.iter().map(|d| 3.0 * d))
-            .collect();
+        let pred: Vec<f32> = gt.iter().map(|d| 2.0 * d).chain(gt.iter().map(|d| 3.0 * d)).collect();
         let pred = Tensor::<4>::from_data(TensorData::new(pred, [2, 1, 2, 2]), &dev);
         assert!(scalar(si_log_loss(pred, &g, 1.0)).abs() < 1e-6);
         // No valid pixel at all: zero, not NaN.
         let none = GtScale::from_maps(&[&[f32::NAN; 4]], (2, 2), &dev);
-        assert_eq!(
-            scalar(si_log_loss(map(&[1.0; 4], 2, 2, &dev), &none, 0.85)),
-            0.0
-        );
+        assert_eq!(scalar(si_log_loss(map(&[1.0; 4], 2, 2, &dev), &none, 0.85)), 0.0);
     }
 
     #[test]
@@ -237,12 +219,7 @@ mod tests {
         let g = GtScale::from_maps(&[&gt], (2, 2), &dev);
         let pred = map(&[1.0, 1.0, 1.0, 1.0], 2, 2, &dev).require_grad();
         let grads = si_log_loss(pred.clone(), &g, SI_LAMBDA).backward();
-        let gp = pred
-            .grad(&grads)
-            .unwrap()
-            .into_data()
-            .try_to_vec::<f32>()
-            .unwrap();
+        let gp = pred.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
         assert!(gp.iter().all(|v| v.is_finite()));
         assert_eq!((gp[1], gp[2]), (0.0, 0.0));
         // Both valid pixels too near: the (1 − λ) mean term pushes the overall depth up.

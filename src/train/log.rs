@@ -51,10 +51,7 @@ impl RunLog {
     /// each step once. Without it the log starts empty.
     pub fn open(run: &Path, resume_at: Option<u64>) -> Result<Self, LogError> {
         let path = run.join(LOG_FILE);
-        let io = |source| LogError::Io {
-            path: path.clone(),
-            source,
-        };
+        let io = |source| LogError::Io { path: path.clone(), source };
         let kept = match resume_at {
             Some(step) if path.exists() => {
                 let text = std::fs::read_to_string(&path).map_err(io)?;
@@ -65,13 +62,8 @@ impl RunLog {
             }
             _ => String::new(),
         };
-        write_atomic(&path, true, |w| {
-            w.write_all(kept.as_bytes()).map_err(|e| e.to_string())
-        })?;
-        let file = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&path)
-            .map_err(io)?;
+        write_atomic(&path, true, |w| w.write_all(kept.as_bytes()).map_err(|e| e.to_string()))?;
+        let file = std::fs::OpenOptions::new().append(true).open(&path).map_err(io)?;
         Ok(Self { path, file })
     }
 
@@ -81,27 +73,14 @@ impl RunLog {
             Ok(Value::Object(m)) => m,
             _ => serde_json::Map::new(),
         };
-        let line = serde_json::to_string(&LogEntry {
-            step,
-            kind: kind.to_string(),
-            values,
-        })
-        .expect("log entries serialise");
-        writeln!(self.file, "{line}").map_err(|source| LogError::Io {
-            path: self.path.clone(),
-            source,
-        })
+        let line =
+            serde_json::to_string(&LogEntry { step, kind: kind.to_string(), values }).expect("log entries serialise");
+        writeln!(self.file, "{line}").map_err(|source| LogError::Io { path: self.path.clone(), source })
     }
 }
 
 /// Reads every entry of a log file (lines that do not parse are skipped).
 pub fn read_log(path: &Path) -> Result<Vec<LogEntry>, LogError> {
-    let text = std::fs::read_to_string(path).map_err(|source| LogError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    Ok(text
-        .lines()
-        .filter_map(|l| serde_json::from_str(l).ok())
-        .collect())
+    let text = std::fs::read_to_string(path).map_err(|source| LogError::Io { path: path.to_owned(), source })?;
+    Ok(text.lines().filter_map(|l| serde_json::from_str(l).ok()).collect())
 }

@@ -139,13 +139,7 @@ impl LossParts {
     /// All parts zero (the self-supervised parts of a [`Supervision::Gt`] objective).
     pub fn zero(device: &Device) -> Self {
         let zero = || Tensor::<1>::zeros([1], device);
-        Self {
-            total: zero(),
-            photometric: zero(),
-            smooth: zero(),
-            explain: zero(),
-            gt: None,
-        }
+        Self { total: zero(), photometric: zero(), smooth: zero(), explain: zero(), gt: None }
     }
 }
 
@@ -159,12 +153,7 @@ pub struct Objective {
 /// Halves width and height (rounding up) by 2×2 averaging; partial windows average what they
 /// cover.
 pub fn downsample2(x: Tensor<4>) -> Tensor<4> {
-    avg_pool2d(
-        x,
-        AvgPoolOptions::new([2, 2])
-            .with_ceil_mode(true)
-            .with_count_include_pad(false),
-    )
+    avg_pool2d(x, AvgPoolOptions::new([2, 2]).with_ceil_mode(true).with_count_include_pad(false))
 }
 
 fn masked_mean(e: Tensor<4>, valid: Tensor<4>) -> Tensor<1> {
@@ -174,9 +163,7 @@ fn masked_mean(e: Tensor<4>, valid: Tensor<4>) -> Tensor<1> {
 impl Objective {
     /// The objective on `view` at full network resolution (`w` divisible by `2^(S−1)`).
     pub fn new(config: LossConfig, view: CylView, device: &Device) -> Self {
-        let warps = (0..NUM_SCALES)
-            .map(|s| CylWarp::new(view.scaled(s), device))
-            .collect();
+        let warps = (0..NUM_SCALES).map(|s| CylWarp::new(view.scaled(s), device)).collect();
         Self { config, warps }
     }
 
@@ -186,12 +173,7 @@ impl Objective {
     }
 
     /// The objective of `pred` for `target` and `sources` (`[B, 3, H, W]` in `[0, 1]`).
-    pub fn compute(
-        &self,
-        target: Tensor<4>,
-        sources: &[Tensor<4>],
-        pred: &Predictions,
-    ) -> LossParts {
+    pub fn compute(&self, target: Tensor<4>, sources: &[Tensor<4>], pred: &Predictions) -> LossParts {
         let cfg = &self.config;
         let device = target.device();
         let zero = || Tensor::<1>::zeros([1], &device);
@@ -221,34 +203,20 @@ impl Objective {
                 valids.push(w.valid);
             }
             photo = photo + self.photometric(errors, valids, identity);
-            smooth =
-                smooth + smoothness(cfg.smooth, disp, tgt.clone(), cfg.wrap) / f64::from(1u32 << s);
+            smooth = smooth + smoothness(cfg.smooth, disp, tgt.clone(), cfg.wrap) / f64::from(1u32 << s);
             if let Some(masks) = &pred.masks {
                 explain = explain + explain_reg(masks[s].clone());
             }
         }
         let n = NUM_SCALES as f64;
         let (photo, smooth, explain) = (photo / n, smooth / n, explain / n);
-        let total = photo.clone()
-            + smooth.clone() * cfg.smooth_weight
-            + explain.clone() * cfg.explain_weight;
-        LossParts {
-            total,
-            photometric: photo,
-            smooth,
-            explain,
-            gt: None,
-        }
+        let total = photo.clone() + smooth.clone() * cfg.smooth_weight + explain.clone() * cfg.explain_weight;
+        LossParts { total, photometric: photo, smooth, explain, gt: None }
     }
 
     /// `parts` with the ground-truth term of `disps` against `gt` added (`λ_gt`-weighted to the
     /// total, [`super::gt::gt_loss`]).
-    pub fn add_ground_truth(
-        &self,
-        mut parts: LossParts,
-        disps: &[Tensor<4>],
-        gt: &GtPyramid,
-    ) -> LossParts {
+    pub fn add_ground_truth(&self, mut parts: LossParts, disps: &[Tensor<4>], gt: &GtPyramid) -> LossParts {
         let term = gt_loss(disps, gt);
         parts.total = parts.total + term.clone() * self.config.gt_weight;
         parts.gt = Some(term);
@@ -257,12 +225,7 @@ impl Objective {
 
     /// The photometric term of one scale from per-source errors, valid masks and (with
     /// auto-masking) identity errors.
-    fn photometric(
-        &self,
-        errors: Vec<Tensor<4>>,
-        valids: Vec<Tensor<4>>,
-        identity: Vec<Tensor<4>>,
-    ) -> Tensor<1> {
+    fn photometric(&self, errors: Vec<Tensor<4>>, valids: Vec<Tensor<4>>, identity: Vec<Tensor<4>>) -> Tensor<1> {
         let cfg = &self.config;
         if cfg.min_reprojection {
             let penalised: Vec<Tensor<4>> = errors
@@ -319,10 +282,7 @@ mod tests {
         valid: &Tensor<4>,
     ) -> Tensor<1> {
         let w = warp.warp(src.clone(), depth, pose);
-        masked_mean(
-            photo_error(w.image, tgt.clone(), false, true),
-            valid.clone(),
-        )
+        masked_mean(photo_error(w.image, tgt.clone(), false, true), valid.clone())
     }
 
     /// Autodiff gradients w.r.t. depth (along a random direction) and every pose component match
@@ -345,42 +305,18 @@ mod tests {
         for (p, d) in pose0.iter_mut().zip([0.05, -0.03, 0.04, 0.02, -0.03, 0.01]) {
             *p += d;
         }
-        let dir: Vec<f32> = (0..w * h)
-            .map(|i| ((i * 7919) % 13) as f32 / 13.0 - 0.5)
-            .collect();
+        let dir: Vec<f32> = (0..w * h).map(|i| ((i * 7919) % 13) as f32 / 13.0 - 0.5).collect();
         let warp = CylWarp::new(CylView::full(cyl), &dev);
-        let dtensor =
-            |v: &[f32]| Tensor::<4>::from_data(TensorData::new(v.to_vec(), [1, 1, h, w]), &dev);
+        let dtensor = |v: &[f32]| Tensor::<4>::from_data(TensorData::new(v.to_vec(), [1, 1, h, w]), &dev);
 
         let depth = dtensor(&depth0).require_grad();
         let pose = pose_vecs(&[pose0], &dev).require_grad();
-        let valid = warp
-            .warp(src.clone(), depth.clone(), pose.clone())
-            .valid
-            .detach();
+        let valid = warp.warp(src.clone(), depth.clone(), pose.clone()).valid.detach();
         let grads = warp_loss(&warp, &src, &tgt, depth.clone(), pose.clone(), &valid).backward();
-        let gd = depth
-            .grad(&grads)
-            .unwrap()
-            .into_data()
-            .try_to_vec::<f32>()
-            .unwrap();
-        let gp = pose
-            .grad(&grads)
-            .unwrap()
-            .into_data()
-            .try_to_vec::<f32>()
-            .unwrap();
+        let gd = depth.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
+        let gp = pose.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
         let loss_at = |dv: &[f32], pv: [f32; 6]| {
-            warp_loss(
-                &warp,
-                &src,
-                &tgt,
-                dtensor(dv),
-                pose_vecs(&[pv], &dev),
-                &valid,
-            )
-            .into_scalar::<f32>() as f64
+            warp_loss(&warp, &src, &tgt, dtensor(dv), pose_vecs(&[pv], &dev), &valid).into_scalar::<f32>() as f64
         };
         let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs());
 
@@ -399,11 +335,7 @@ mod tests {
             p[k] += eps;
             m[k] -= eps;
             let fd = (loss_at(&depth0, p) - loss_at(&depth0, m)) / (2.0 * f64::from(eps));
-            assert!(
-                rel(fd, f64::from(gp[k])) < 1e-2,
-                "pose[{k}]: fd {fd} vs autodiff {}",
-                gp[k]
-            );
+            assert!(rel(fd, f64::from(gp[k])) < 1e-2, "pose[{k}]: fd {fd} vs autodiff {}", gp[k]);
         }
     }
 }

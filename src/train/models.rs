@@ -28,11 +28,7 @@ impl ModuleMapper for Renumber {
 impl TrainModels {
     /// Randomly initialised networks on `device` (seed the device first for reproducibility).
     pub fn init(depth: DispNetConfig, pose: PoseNetConfig, device: &Device) -> Self {
-        Self {
-            depth: depth.init(device),
-            pose: pose.init(device),
-        }
-        .renumbered()
+        Self { depth: depth.init(device), pose: pose.init(device) }.renumbered()
     }
 
     /// The same networks with deterministic parameter ids. The optimiser keys its state by

@@ -15,8 +15,6 @@ pub fn photo_error(warped: Tensor<4>, target: Tensor<4>, use_ssim: bool, wrap: b
     if !use_ssim {
         return l1;
     }
-    let dssim = ((ssim(warped, target, wrap).neg() + 1.0) * 0.5)
-        .clamp(0.0, 1.0)
-        .mean_dim(1);
+    let dssim = ((ssim(warped, target, wrap).neg() + 1.0) * 0.5).clamp(0.0, 1.0).mean_dim(1);
     dssim * SSIM_WEIGHT + l1 * (1.0 - SSIM_WEIGHT)
 }

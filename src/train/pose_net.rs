@@ -38,11 +38,7 @@ pub struct PoseNetConfig {
 impl Default for PoseNetConfig {
     /// Two sources (3-frame samples), no masks, wrapping.
     fn default() -> Self {
-        Self {
-            sources: 2,
-            explainability: false,
-            wrap: true,
-        }
+        Self { sources: 2, explainability: false, wrap: true }
     }
 }
 
@@ -86,9 +82,7 @@ impl PoseNetConfig {
             .iter()
             .zip(KERNELS)
             .map(|(&c, k)| {
-                let layer = WrapConv2dConfig::new([c_in, c], k, wrap)
-                    .with_stride(2)
-                    .init(device);
+                let layer = WrapConv2dConfig::new([c_in, c], k, wrap).with_stride(2).init(device);
                 c_in = c;
                 layer
             })
@@ -99,11 +93,7 @@ impl PoseNetConfig {
             let up = UP_CHANNELS
                 .iter()
                 .map(|&c| {
-                    let layer = WrapUpConv2dConfig {
-                        channels: [c_in, c],
-                        wrap,
-                    }
-                    .init(device);
+                    let layer = WrapUpConv2dConfig { channels: [c_in, c], wrap }.init(device);
                     c_in = c;
                     layer
                 })
@@ -114,12 +104,7 @@ impl PoseNetConfig {
                 .collect();
             ExpDecoder { up, heads }
         });
-        PoseExpNet {
-            convs,
-            pose,
-            exp,
-            sources: self.sources,
-        }
+        PoseExpNet { convs, pose, exp, sources: self.sources }
     }
 }
 
@@ -138,15 +123,8 @@ impl PoseExpNet {
                 fifth = Some(x.clone());
             }
         }
-        let p = self
-            .pose
-            .forward(x)
-            .mean_dims(&[2, 3])
-            .reshape([b, self.sources, 6])
-            * POSE_SCALE;
-        let poses = (0..self.sources)
-            .map(|i| p.clone().narrow(1, i, 1).reshape([b, 6]))
-            .collect();
+        let p = self.pose.forward(x).mean_dims(&[2, 3]).reshape([b, self.sources, 6]) * POSE_SCALE;
+        let poses = (0..self.sources).map(|i| p.clone().narrow(1, i, 1).reshape([b, 6])).collect();
         let masks = self.exp.as_ref().map(|exp| {
             let mut y = fifth.expect("seven stages");
             let mut masks = Vec::with_capacity(exp.heads.len());
@@ -173,11 +151,7 @@ mod tests {
     #[test]
     fn outputs_small_poses_and_masks_at_four_scales() {
         let dev = Device::flex();
-        let net = PoseNetConfig {
-            explainability: true,
-            ..Default::default()
-        }
-        .init(&dev);
+        let net = PoseNetConfig { explainability: true, ..Default::default() }.init(&dev);
         let img = || Tensor::<4>::random([2, 3, 16, 128], Distribution::Uniform(0.0, 1.0), &dev);
         let out = net.forward(img(), &[img(), img()]);
         assert_eq!(out.poses.len(), 2);
@@ -195,9 +169,8 @@ mod tests {
     fn pose_is_invariant_to_rolls_by_the_total_stride() {
         let dev = Device::flex();
         let net = PoseNetConfig::default().init(&dev);
-        let imgs: Vec<Tensor<4>> = (0..3)
-            .map(|_| Tensor::<4>::random([1, 3, 8, 256], Distribution::Uniform(0.0, 1.0), &dev))
-            .collect();
+        let imgs: Vec<Tensor<4>> =
+            (0..3).map(|_| Tensor::<4>::random([1, 3, 8, 256], Distribution::Uniform(0.0, 1.0), &dev)).collect();
         let a = net.forward(imgs[0].clone(), &imgs[1..]).poses[0].clone();
         let rolled: Vec<Tensor<4>> = imgs.iter().map(|t| t.clone().roll_dim(128, 3)).collect();
         let b = net.forward(rolled[0].clone(), &rolled[1..]).poses[0].clone();

@@ -6,8 +6,8 @@
 //! `T_s⁻¹ ∘ T_t` ([`crate::camera::Pose::relative_to`]).
 
 use crate::camera::Pose;
-use glam::{DMat3, DQuat, DVec3};
 use burn::tensor::{Device, Tensor, TensorData};
+use glam::{DMat3, DQuat, DVec3};
 
 /// Rotation `[B, 3, 3]` and translation `[B, 3, 1]` of pose vectors `[B, 6]`.
 pub fn pose_vec_to_rt(pose: Tensor<2>) -> (Tensor<3>, Tensor<3>) {
@@ -45,9 +45,7 @@ pub fn pose_to_vec(pose: &Pose) -> [f32; 6] {
     let rz = (-r(0, 1)).atan2(r(0, 0));
     let rx = (-r(1, 2)).atan2(r(2, 2));
     let t = pose.translation;
-    [
-        t.x as f32, t.y as f32, t.z as f32, rx as f32, ry as f32, rz as f32,
-    ]
+    [t.x as f32, t.y as f32, t.z as f32, rx as f32, ry as f32, rz as f32]
 }
 
 /// The rigid transform of one pose vector (the host-side twin of [`pose_vec_to_rt`]): a
@@ -75,9 +73,7 @@ mod tests {
         let (r, t) = pose_vec_to_rt(pose_vecs(&[v], &dev));
         let r = r.into_data().try_to_vec::<f32>().unwrap();
         let t = t.into_data().try_to_vec::<f32>().unwrap();
-        let m = DMat3::from_rotation_x(0.25)
-            * DMat3::from_rotation_y(-0.4)
-            * DMat3::from_rotation_z(0.7);
+        let m = DMat3::from_rotation_x(0.25) * DMat3::from_rotation_y(-0.4) * DMat3::from_rotation_z(0.7);
         for row in 0..3 {
             for c in 0..3 {
                 assert!((f64::from(r[row * 3 + c]) - m.col(c)[row]).abs() < 1e-5);

@@ -143,20 +143,14 @@ impl TrainedRun {
     /// Loads `run`'s checkpoint onto `device`.
     pub fn load(run: &Path, device: &Device) -> Result<Self, PredictError> {
         let (state, models, _) = load_checkpoint(run, device, AdamConfig::new().init())?;
-        Ok(Self {
-            state,
-            models: models.valid(),
-        })
+        Ok(Self { state, models: models.valid() })
     }
 }
 
 /// Stacks planar RGB frames (each `3·H·W`) into `[B, 3, H, W]`.
 fn stack(frames: &[&[f32]], (w, h): (u32, u32), device: &Device) -> Tensor<4> {
     let data: Vec<f32> = frames.iter().flat_map(|f| f.iter().copied()).collect();
-    Tensor::from_data(
-        TensorData::new(data, [frames.len(), 3, h as usize, w as usize]),
-        device,
-    )
+    Tensor::from_data(TensorData::new(data, [frames.len(), 3, h as usize, w as usize]), device)
 }
 
 /// Depth `1/D` of a `w×h` disparity, resized bilinearly to `out` (pixel centres aligned;
@@ -192,10 +186,7 @@ fn guided_depth(disp: &[f32], planes: &[f32], size: (u32, u32), guide: &Rgb32FIm
 
 /// Creates `dir` and its parents.
 fn create_dir(dir: &Path) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
-        path: dir.to_owned(),
-        source,
-    })
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_owned(), source })
 }
 
 /// Writes depth maps of every frame in `frames` below `dir/depth/`.
@@ -231,11 +222,7 @@ fn predict_depth(
                 .try_into_vec::<f32>()
                 .expect("f32 disparity")
         };
-        let disp = if opts.mirror {
-            mirror_average(&frames, size.0 as usize, forward)
-        } else {
-            forward(&frames)
-        };
+        let disp = if opts.mirror { mirror_average(&frames, size.0 as usize, forward) } else { forward(&frames) };
         for (k, f) in chunk.iter().enumerate() {
             let disp = &disp[k * n..(k + 1) * n];
             let depth = match opts.upsample {
@@ -270,19 +257,12 @@ fn consecutive_motions(
             .iter()
             .map(|f| load_rgb(f, size))
             .collect::<Result<Vec<_>, _>>()?;
-        let pick = |d: usize| -> Vec<&[f32]> {
-            chunk
-                .iter()
-                .map(|&t| images[t + d - 1 - first].as_slice())
-                .collect()
-        };
+        let pick = |d: usize| -> Vec<&[f32]> { chunk.iter().map(|&t| images[t + d - 1 - first].as_slice()).collect() };
         // `pick(d)` is frame `t + d − 1` of each centre `t`.
         let target = stack(&pick(1), size, device);
         let sources = [stack(&pick(0), size, device), stack(&pick(2), size, device)];
         let out = run.models.pose.forward(target, &sources);
-        let rows = |p: &Tensor<2>| -> Vec<f32> {
-            p.clone().into_data().try_into_vec::<f32>().expect("f32 poses")
-        };
+        let rows = |p: &Tensor<2>| -> Vec<f32> { p.clone().into_data().try_into_vec::<f32>().expect("f32 poses") };
         let (prev, next) = (rows(&out.poses[0]), rows(&out.poses[1]));
         for k in 0..chunk.len() {
             let v = |r: &[f32]| -> [f32; 6] { r[6 * k..6 * k + 6].try_into().expect("6 values") };
@@ -312,11 +292,7 @@ fn timestamps(drive: &Path, n: usize, fps: Option<f64>) -> Result<Vec<f64>, Pred
     if gt.is_file() {
         let poses = read_tum(&gt)?;
         if poses.len() != n {
-            return Err(PredictError::PoseCount {
-                path: gt,
-                poses: poses.len(),
-                frames: n,
-            });
+            return Err(PredictError::PoseCount { path: gt, poses: poses.len(), frames: n });
         }
         return Ok(poses.iter().map(|p| p.time).collect());
     }
@@ -342,9 +318,7 @@ pub fn predict(
     check_input_size(net_size.0 as usize, net_size.1 as usize).map_err(PredictError::NetSize)?;
     let set = Dataset::open(data, &opts.split, config.fov)?;
     if set.drives.is_empty() {
-        return Err(PredictError::EmptySplit {
-            path: data.join(format!("{}.txt", opts.split)),
-        });
+        return Err(PredictError::EmptySplit { path: data.join(format!("{}.txt", opts.split)) });
     }
     let drives: Vec<(String, Vec<PathBuf>)> = set
         .drives
@@ -361,22 +335,15 @@ pub fn predict(
         done += 1;
         progress(done, total);
     };
-    let mut summary = PredictSummary {
-        drives: drives.len(),
-        ..PredictSummary::default()
-    };
+    let mut summary = PredictSummary { drives: drives.len(), ..PredictSummary::default() };
     for (drive, frames) in &drives {
         let rgb_dir = set.root.join(drive).join(&set.crop_dir).join("rgb");
         if frames.len() < 3 {
-            return Err(PredictError::TooFewFrames {
-                dir: rgb_dir,
-                frames: frames.len(),
-            });
+            return Err(PredictError::TooFewFrames { dir: rgb_dir, frames: frames.len() });
         }
         if opts.depth {
             let dir = out.join(drive).join(&set.crop_dir);
-            summary.depth_maps +=
-                predict_depth(run, frames, &dir, &set, opts, device, &mut tick)?;
+            summary.depth_maps += predict_depth(run, frames, &dir, &set, opts, device, &mut tick)?;
         }
         if opts.poses {
             let motions = consecutive_motions(run, frames, opts, device, &mut tick)?;
@@ -384,11 +351,8 @@ pub fn predict(
             tick();
             tick();
             let times = timestamps(&set.root.join(drive), frames.len(), set.fps)?;
-            let stamped: Vec<StampedPose> = chain_motions(&motions)
-                .into_iter()
-                .zip(times)
-                .map(|(pose, time)| StampedPose { time, pose })
-                .collect();
+            let stamped: Vec<StampedPose> =
+                chain_motions(&motions).into_iter().zip(times).map(|(pose, time)| StampedPose { time, pose }).collect();
             let dir = out.join(drive);
             create_dir(&dir)?;
             write_tum(&dir.join(POSES_FILE), &stamped, opts.force)?;

@@ -78,12 +78,7 @@ impl Prefetcher {
                 std::thread::spawn(move || work(&ds, &cfg, id, &tx))
             })
             .collect();
-        Self {
-            rx: Some(rx),
-            pending: BTreeMap::new(),
-            next: cfg.first,
-            workers: handles,
-        }
+        Self { rx: Some(rx), pending: BTreeMap::new(), next: cfg.first, workers: handles }
     }
 
     /// The next batch in schedule order, or `None` past the end.

@@ -143,10 +143,10 @@ fn check_ground_truth(cfg: &TrainConfig, train: &Dataset) -> Result<(), TrainErr
     };
     let frame = &first.frames[1];
     let stem = frame.file_stem().unwrap_or_default();
-    let first = frame.parent().and_then(Path::parent).map_or_else(
-        || frame.clone(),
-        |crop| crop.join("depth").join(stem).with_extension("exr"),
-    );
+    let first = frame
+        .parent()
+        .and_then(Path::parent)
+        .map_or_else(|| frame.clone(), |crop| crop.join("depth").join(stem).with_extension("exr"));
     Err(TrainError::NoGroundTruth {
         supervision,
         data: train.root.clone(),
@@ -158,20 +158,12 @@ fn check_ground_truth(cfg: &TrainConfig, train: &Dataset) -> Result<(), TrainErr
 
 /// The batch's ground truth on the network grid, when the objective uses it (every sample has
 /// it: [`check_ground_truth`]).
-fn ground_truth(
-    cfg: &TrainConfig,
-    samples: &[Sample],
-    device: &burn::tensor::Device,
-) -> Option<GtPyramid> {
+fn ground_truth(cfg: &TrainConfig, samples: &[Sample], device: &burn::tensor::Device) -> Option<GtPyramid> {
     if !cfg.loss.supervision.ground_truth() {
         return None;
     }
     let maps: Option<Vec<&[f32]>> = samples.iter().map(|s| s.gt.as_deref()).collect();
-    Some(GtPyramid::new(
-        &maps.expect("checked at startup"),
-        cfg.size,
-        device,
-    ))
+    Some(GtPyramid::new(&maps.expect("checked at startup"), cfg.size, device))
 }
 
 fn padding(wrap: bool) -> &'static str {
@@ -207,18 +199,11 @@ pub fn train(
     report: &mut dyn FnMut(&StepReport),
 ) -> Result<TrainState, TrainError> {
     let device = opts.device.device()?.autodiff();
-    std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir {
-        path: run.to_owned(),
-        source,
-    })?;
+    std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir { path: run.to_owned(), source })?;
     let (mut state, mut models, mut optim) = match start {
         Start::Fresh => {
             let train = Dataset::open(&config.data, "train", config.fov)?;
-            let state = TrainState {
-                config,
-                step: 0,
-                h_max: train.h_max,
-            };
+            let state = TrainState { config, step: 0, h_max: train.h_max };
             let models = init_models(&state, &device)?;
             (state, models, adam())
         }
@@ -237,9 +222,7 @@ pub fn train(
     let (w, h) = cfg.size;
     check_input_size(w as usize, h as usize).map_err(TrainError::Options)?;
     if cfg.batch == 0 || cfg.checkpoint_every == 0 {
-        return Err(TrainError::Options(
-            "--batch and --checkpoint-every must be positive".into(),
-        ));
+        return Err(TrainError::Options("--batch and --checkpoint-every must be positive".into()));
     }
     if cfg.loss.gt_weight.is_nan() || cfg.loss.gt_weight < 0.0 {
         return Err(TrainError::Options("--gt-weight must be ≥ 0".into()));
@@ -284,19 +267,11 @@ pub fn train(
     let started = Instant::now();
     let first_step = state.step;
     while state.step < end {
-        let samples = loader
-            .next_batch()
-            .ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
+        let samples = loader.next_batch().ok_or_else(|| TrainError::Options("data loader stopped early".into()))??;
         let gt = ground_truth(&cfg, &samples, &device);
         let batch = to_batch(samples, cfg.size, &device);
-        let (next, losses) = train_step_with_gt(
-            models,
-            &mut optim,
-            &objective,
-            &batch,
-            gt.as_ref(),
-            cfg.lr_at(state.step),
-        );
+        let (next, losses) =
+            train_step_with_gt(models, &mut optim, &objective, &batch, gt.as_ref(), cfg.lr_at(state.step));
         models = next;
         state.step += 1;
         log.write(state.step, "train", losses)?;
@@ -304,25 +279,14 @@ pub fn train(
         if state.step % cfg.checkpoint_every == 0 || done {
             save_checkpoint(run, &state, &models, &optim)?;
         }
-        let val_due =
-            cfg.val_every > 0 && (state.step % cfg.val_every == 0 || state.step == cfg.steps);
-        let val = if val_due {
-            validate(&models.depth, &val_set, cfg.size, cfg.val_samples, &device)
-        } else {
-            None
-        };
+        let val_due = cfg.val_every > 0 && (state.step % cfg.val_every == 0 || state.step == cfg.steps);
+        let val = if val_due { validate(&models.depth, &val_set, cfg.size, cfg.val_samples, &device) } else { None };
         if let Some(v) = &val {
             log.write(state.step, "val", v)?;
         }
         let secs = started.elapsed().as_secs_f64().max(1e-9);
         let steps_per_s = (state.step - first_step) as f64 / secs;
-        report(&StepReport {
-            step: state.step,
-            total: cfg.steps,
-            losses,
-            steps_per_s,
-            val,
-        });
+        report(&StepReport { step: state.step, total: cfg.steps, losses, steps_per_s, val });
     }
     Ok(state)
 }

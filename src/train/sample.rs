@@ -22,24 +22,12 @@ pub struct Sampled {
 /// Samples `src` (`[B, C, Hs, Ws]`, `Hs ≥ 2`) at the points `(x, y)` (`[B, N]` each, in source
 /// pixel coordinates), returning a `[B, C, out_h, out_w]` image (`out_h·out_w = N`). With
 /// `wrap` off (a crop), columns are treated like rows: clamped, and valid in `[−½, W − ½)`.
-pub fn sample_wrap(
-    src: Tensor<4>,
-    x: Tensor<2>,
-    y: Tensor<2>,
-    out_hw: [usize; 2],
-    wrap: bool,
-) -> Sampled {
+pub fn sample_wrap(src: Tensor<4>, x: Tensor<2>, y: Tensor<2>, out_hw: [usize; 2], wrap: bool) -> Sampled {
     let [b, c, hs, ws] = src.dims();
-    assert!(
-        hs >= 2 && ws >= 2,
-        "sampling needs at least two rows and columns"
-    );
+    assert!(hs >= 2 && ws >= 2, "sampling needs at least two rows and columns");
     let [_, n] = x.dims();
-    let inside = |t: &Tensor<2>, len: usize| {
-        t.clone()
-            .greater_equal_elem(-0.5)
-            .bool_and(t.clone().lower_elem(len as f64 - 0.5))
-    };
+    let inside =
+        |t: &Tensor<2>, len: usize| t.clone().greater_equal_elem(-0.5).bool_and(t.clone().lower_elem(len as f64 - 0.5));
     let mut valid = inside(&y, hs);
     let w = ws as i64;
     let (ix0, ix1, fx) = if wrap {
@@ -64,19 +52,12 @@ pub fn sample_wrap(
     let iy0 = y0.int() * w;
     let iy1 = iy0.clone() + w;
     let flat = src.reshape([b, c, hs * ws]);
-    let gather = |idx: Tensor<2, Int>| {
-        flat.clone()
-            .gather(2, idx.reshape([b, 1, n]).expand([b, c, n]))
-    };
-    let top = gather(iy0.clone() + ix0.clone()) * (fx.clone().neg() + 1.0)
-        + gather(iy0 + ix1.clone()) * fx.clone();
+    let gather = |idx: Tensor<2, Int>| flat.clone().gather(2, idx.reshape([b, 1, n]).expand([b, c, n]));
+    let top = gather(iy0.clone() + ix0.clone()) * (fx.clone().neg() + 1.0) + gather(iy0 + ix1.clone()) * fx.clone();
     let bottom = gather(iy1.clone() + ix0) * (fx.clone().neg() + 1.0) + gather(iy1 + ix1) * fx;
     let image = top * (fy.clone().neg() + 1.0) + bottom * fy;
     let [oh, ow] = out_hw;
-    Sampled {
-        image: image.reshape([b, c, oh, ow]),
-        valid: valid.reshape([b, 1, oh, ow]),
-    }
+    Sampled { image: image.reshape([b, c, oh, ow]), valid: valid.reshape([b, 1, oh, ow]) }
 }
 
 #[cfg(test)]
@@ -98,38 +79,21 @@ mod tests {
     #[test]
     fn wraps_across_the_seam_and_masks_rows_outside() {
         let src = two_by_four();
-        let s = sample_wrap(
-            src,
-            t2(vec![3.5, -0.5, 7.5, 1.0, 1.0]),
-            t2(vec![0.0, 0.0, 0.0, -0.6, 1.4]),
-            [1, 5],
-            true,
-        );
+        let s = sample_wrap(src, t2(vec![3.5, -0.5, 7.5, 1.0, 1.0]), t2(vec![0.0, 0.0, 0.0, -0.6, 1.4]), [1, 5], true);
         let v = s.image.into_data().try_to_vec::<f32>().unwrap();
         let m = s.valid.into_data().try_to_vec::<f32>().unwrap();
         // Halfway between column 3 (3.0) and column 0 (0.0), from either side of the seam.
-        assert!(
-            (v[0] - 1.5).abs() < 1e-6 && (v[1] - 1.5).abs() < 1e-6 && (v[2] - 1.5).abs() < 1e-6
-        );
+        assert!((v[0] - 1.5).abs() < 1e-6 && (v[1] - 1.5).abs() < 1e-6 && (v[2] - 1.5).abs() < 1e-6);
         assert_eq!(m, vec![1.0, 1.0, 1.0, 0.0, 1.0]);
     }
 
     #[test]
     fn crops_clamp_and_mask_columns_beyond_their_edges() {
         let src = two_by_four();
-        let s = sample_wrap(
-            src,
-            t2(vec![3.4, -0.4, 3.6, 1.5]),
-            t2(vec![0.0, 0.0, 0.0, 0.5]),
-            [1, 4],
-            false,
-        );
+        let s = sample_wrap(src, t2(vec![3.4, -0.4, 3.6, 1.5]), t2(vec![0.0, 0.0, 0.0, 0.5]), [1, 4], false);
         let v = s.image.into_data().try_to_vec::<f32>().unwrap();
         let m = s.valid.into_data().try_to_vec::<f32>().unwrap();
         assert_eq!(m, vec![1.0, 1.0, 0.0, 1.0]);
-        assert!(
-            (v[0] - 3.0).abs() < 1e-6 && v[1].abs() < 1e-6 && (v[3] - 6.5).abs() < 1e-5,
-            "{v:?}"
-        );
+        assert!((v[0] - 3.0).abs() < 1e-6 && v[1].abs() < 1e-6 && (v[3] - 6.5).abs() < 1e-5, "{v:?}");
     }
 }

@@ -12,10 +12,7 @@ pub fn shift_cols(x: Tensor<4>, k: i64, wrap: bool) -> Tensor<4> {
         return x.roll_dim(-k, 3);
     }
     match k {
-        1 => Tensor::cat(
-            vec![x.clone().narrow(3, 1, w - 1), x.narrow(3, w - 1, 1)],
-            3,
-        ),
+        1 => Tensor::cat(vec![x.clone().narrow(3, 1, w - 1), x.narrow(3, w - 1, 1)], 3),
         -1 => Tensor::cat(vec![x.clone().narrow(3, 0, 1), x.narrow(3, 0, w - 1)], 3),
         _ => panic!("shift_cols: k must be ±1"),
     }
@@ -28,10 +25,7 @@ pub fn shift_rows(x: Tensor<4>, k: i64) -> Tensor<4> {
         return x;
     }
     match k {
-        1 => Tensor::cat(
-            vec![x.clone().narrow(2, 1, h - 1), x.narrow(2, h - 1, 1)],
-            2,
-        ),
+        1 => Tensor::cat(vec![x.clone().narrow(2, 1, h - 1), x.narrow(2, h - 1, 1)], 2),
         -1 => Tensor::cat(vec![x.clone().narrow(2, 0, 1), x.narrow(2, 0, h - 1)], 2),
         _ => panic!("shift_rows: k must be ±1"),
     }
@@ -56,21 +50,9 @@ mod tests {
     #[test]
     fn columns_wrap_or_clamp() {
         let get = |t: Tensor<4>| t.into_data().try_to_vec::<f32>().unwrap();
-        assert_eq!(
-            get(shift_cols(row(vec![0.0, 1.0, 2.0]), 1, true)),
-            vec![1.0, 2.0, 0.0]
-        );
-        assert_eq!(
-            get(shift_cols(row(vec![0.0, 1.0, 2.0]), -1, true)),
-            vec![2.0, 0.0, 1.0]
-        );
-        assert_eq!(
-            get(shift_cols(row(vec![0.0, 1.0, 2.0]), 1, false)),
-            vec![1.0, 2.0, 2.0]
-        );
-        assert_eq!(
-            get(shift_cols(row(vec![0.0, 1.0, 2.0]), -1, false)),
-            vec![0.0, 0.0, 1.0]
-        );
+        assert_eq!(get(shift_cols(row(vec![0.0, 1.0, 2.0]), 1, true)), vec![1.0, 2.0, 0.0]);
+        assert_eq!(get(shift_cols(row(vec![0.0, 1.0, 2.0]), -1, true)), vec![2.0, 0.0, 1.0]);
+        assert_eq!(get(shift_cols(row(vec![0.0, 1.0, 2.0]), 1, false)), vec![1.0, 2.0, 2.0]);
+        assert_eq!(get(shift_cols(row(vec![0.0, 1.0, 2.0]), -1, false)), vec![0.0, 0.0, 1.0]);
     }
 }

@@ -66,8 +66,7 @@ mod tests {
         let ramp: Vec<f32> = (0..2 * w).map(|i| (i % w) as f32).collect();
         let d = Tensor::<4>::from_data(TensorData::new(ramp, [1, 1, 2, w]), &dev);
         let img = Tensor::<4>::zeros([1, 3, 2, w], &dev);
-        let wrapped =
-            smoothness(SmoothKind::SecondOrder, d.clone(), img.clone(), true).into_scalar::<f32>();
+        let wrapped = smoothness(SmoothKind::SecondOrder, d.clone(), img.clone(), true).into_scalar::<f32>();
         let clamped = smoothness(SmoothKind::SecondOrder, d, img, false).into_scalar::<f32>();
         assert!(wrapped > 1.0, "{wrapped}");
         // Without wrap only the clamped last column bends the ramp: |0 − 1| at one column of 8.
@@ -79,15 +78,10 @@ mod tests {
         let dev = Device::flex();
         let flat = Tensor::<4>::ones([1, 1, 4, 8], &dev);
         let img = Tensor::<4>::zeros([1, 3, 4, 8], &dev);
-        assert_eq!(
-            smoothness(SmoothKind::EdgeAware, flat, img.clone(), true).into_scalar::<f32>(),
-            0.0
-        );
+        assert_eq!(smoothness(SmoothKind::EdgeAware, flat, img.clone(), true).into_scalar::<f32>(), 0.0);
         let step: Vec<f32> = (0..32).map(|i| if i % 8 < 4 { 1.0 } else { 2.0 }).collect();
         let d = Tensor::<4>::from_data(TensorData::new(step.clone(), [1, 1, 4, 8]), &dev);
-        let edge = Tensor::<4>::from_data(TensorData::new(step, [1, 1, 4, 8]), &dev)
-            .repeat_dim(1, 3)
-            * 5.0;
+        let edge = Tensor::<4>::from_data(TensorData::new(step, [1, 1, 4, 8]), &dev).repeat_dim(1, 3) * 5.0;
         let plain = smoothness(SmoothKind::EdgeAware, d.clone(), img, true).into_scalar::<f32>();
         let guided = smoothness(SmoothKind::EdgeAware, d, edge, true).into_scalar::<f32>();
         assert!(guided < 0.1 * plain, "{guided} vs {plain}");

@@ -45,11 +45,7 @@ pub fn forward_loss_with_gt(
     let disps = models.depth.forward(batch.target.clone()).0.to_vec();
     let parts = if supervision.photometric() {
         let pose = models.pose.forward(batch.target.clone(), &batch.sources);
-        let pred = Predictions {
-            disps: disps.clone(),
-            poses: pose.poses,
-            masks: pose.masks,
-        };
+        let pred = Predictions { disps: disps.clone(), poses: pose.poses, masks: pose.masks };
         objective.compute(batch.target.clone(), &batch.sources, &pred)
     } else {
         LossParts::zero(&batch.target.device())

@@ -29,11 +29,7 @@ pub struct ToyRoom {
 impl Default for ToyRoom {
     /// A 4 m room with the camera 1.2 m above the floor and 1.5 m below the ceiling.
     fn default() -> Self {
-        Self {
-            radius: 4.0,
-            floor: 1.2,
-            ceiling: 1.5,
-        }
+        Self { radius: 4.0, floor: 1.2, ceiling: 1.5 }
     }
 }
 
@@ -53,18 +49,10 @@ impl ToyRoom {
         let v = |a: f64| (0.5 + 0.35 * a.sin()) as f32;
         if on_wall {
             let phi = p.x.atan2(p.z);
-            [
-                v(3.0 * phi + 1.5 * p.y),
-                v(5.0 * phi - 2.0 * p.y + 1.0),
-                v(2.0 * phi + 2.5 * p.y + 2.0),
-            ]
+            [v(3.0 * phi + 1.5 * p.y), v(5.0 * phi - 2.0 * p.y + 1.0), v(2.0 * phi + 2.5 * p.y + 2.0)]
         } else {
             let s = p.y.signum();
-            [
-                v(1.3 * p.x + 0.8 * p.z * s),
-                v(0.9 * p.z - 1.1 * p.x + 0.5),
-                v(1.7 * (p.x + p.z) + 2.5 * s),
-            ]
+            [v(1.3 * p.x + 0.8 * p.z * s), v(0.9 * p.z - 1.1 * p.x + 0.5), v(1.7 * (p.x + p.z) + 2.5 * s)]
         }
     }
 
@@ -74,11 +62,7 @@ impl ToyRoom {
         let a = dir.x * dir.x + dir.z * dir.z;
         let b = 2.0 * (o.x * dir.x + o.z * dir.z);
         let c = o.x * o.x + o.z * o.z - self.radius * self.radius;
-        let wall = if a > 0.0 {
-            (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
-        } else {
-            f64::INFINITY
-        };
+        let wall = if a > 0.0 { (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a) } else { f64::INFINITY };
         let plane = if dir.y > 0.0 {
             (self.floor - o.y) / dir.y
         } else if dir.y < 0.0 {
@@ -86,11 +70,7 @@ impl ToyRoom {
         } else {
             f64::INFINITY
         };
-        if wall <= plane {
-            (wall, true)
-        } else {
-            (plane, false)
-        }
+        if wall <= plane { (wall, true) } else { (plane, false) }
     }
 
     /// The view through `cyl` from camera-to-world `pose` (which must lie inside the room).
@@ -146,11 +126,7 @@ pub struct ToyDataset {
 pub fn write_toy_dataset(dir: &Path, cfg: &ToyDataset) -> Result<(), OutputError> {
     let room = ToyRoom::default();
     let (w, h) = cfg.size;
-    let cyl = Cylinder {
-        width: w,
-        height: h,
-        h_max: cfg.h_max,
-    };
+    let cyl = Cylinder { width: w, height: h, h_max: cfg.h_max };
     let (mut train, mut val) = (String::new(), String::new());
     for k in 0..cfg.drives {
         let drive = format!("drive{k:02}");
@@ -159,36 +135,16 @@ pub fn write_toy_dataset(dir: &Path, cfg: &ToyDataset) -> Result<(), OutputError
         let heading = DVec3::new(yaw.sin(), 0.0, yaw.cos());
         for sub in ["rgb", "depth"] {
             let d = base.join(sub);
-            std::fs::create_dir_all(&d).map_err(|source| OutputError::Io {
-                path: d.clone(),
-                source,
-            })?;
+            std::fs::create_dir_all(&d).map_err(|source| OutputError::Io { path: d.clone(), source })?;
         }
         for f in 0..cfg.frames {
-            let pos =
-                DVec3::new(-0.4 + 0.2 * k as f64, 0.0, -1.0) + heading * (cfg.step * f as f64);
+            let pos = DVec3::new(-0.4 + 0.2 * k as f64, 0.0, -1.0) + heading * (cfg.step * f as f64);
             let view = room.render(&cyl, &Pose::from_yaw_pitch_roll(yaw, 0.0, 0.0, pos));
-            write_srgb_png(
-                &base.join("rgb").join(format!("{f:06}.png")),
-                true,
-                &view.image(w, h),
-            )?;
-            let depth = DepthMap {
-                width: w,
-                height: h,
-                data: view.depth,
-            };
-            write_depth_exr(
-                &base.join("depth").join(format!("{f:06}.exr")),
-                &depth,
-                true,
-            )?;
+            write_srgb_png(&base.join("rgb").join(format!("{f:06}.png")), true, &view.image(w, h))?;
+            let depth = DepthMap { width: w, height: h, data: view.depth };
+            write_depth_exr(&base.join("depth").join(format!("{f:06}.exr")), &depth, true)?;
         }
-        let list = if k + 1 == cfg.drives && cfg.drives > 1 {
-            &mut val
-        } else {
-            &mut train
-        };
+        let list = if k + 1 == cfg.drives && cfg.drives > 1 { &mut val } else { &mut train };
         for t in 1..cfg.frames - 1 {
             list.push_str(&format!("{drive} {t:06}\n"));
         }
@@ -200,16 +156,11 @@ pub fn write_toy_dataset(dir: &Path, cfg: &ToyDataset) -> Result<(), OutputError
         "crops": [{ "fov_deg": 360, "dir": "fov360", "x0": 0, "width": w, "height": h }],
     });
     let put = |name: &str, body: String| {
-        write_atomic(&dir.join(name), true, |wr| {
-            wr.write_all(body.as_bytes()).map_err(|e| e.to_string())
-        })
+        write_atomic(&dir.join(name), true, |wr| wr.write_all(body.as_bytes()).map_err(|e| e.to_string()))
     };
     put("train.txt", train)?;
     put("val.txt", val)?;
-    put(
-        "dataset.json",
-        serde_json::to_string_pretty(&manifest).expect("manifest serialises"),
-    )
+    put("dataset.json", serde_json::to_string_pretty(&manifest).expect("manifest serialises"))
 }
 
 #[cfg(test)]

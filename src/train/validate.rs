@@ -21,11 +21,7 @@ pub fn sample_to_grid(gt: &DepthMap, w: u32, h: u32) -> DepthMap {
             data.push(gt.data[gy * gt.width as usize + gx]);
         }
     }
-    DepthMap {
-        width: w,
-        height: h,
-        data,
-    }
+    DepthMap { width: w, height: h, data }
 }
 
 /// Mean depth errors over up to `max_samples` samples of `val` with ground truth, or `None` when
@@ -40,12 +36,7 @@ pub fn validate(
     let net = depth.valid();
     let opts = DepthEvalOptions::default();
     let mut results = Vec::new();
-    for files in val
-        .samples
-        .iter()
-        .filter(|s| s.depth.is_some())
-        .take(max_samples)
-    {
+    for files in val.samples.iter().filter(|s| s.depth.is_some()).take(max_samples) {
         let Ok(sample) = load_sample(files, size) else {
             continue;
         };
@@ -53,11 +44,7 @@ pub fn validate(
         let batch = to_batch(vec![sample], size, device);
         let disp = net.forward(batch.target).0[0].clone();
         let pred: Vec<f32> = disp.recip().into_data().try_to_vec::<f32>().ok()?;
-        let pred = DepthMap {
-            width: size.0,
-            height: size.1,
-            data: pred,
-        };
+        let pred = DepthMap { width: size.0, height: size.1, data: pred };
         if let Ok(r) = evaluate_depth(&sample_to_grid(&gt, size.0, size.1), &pred, &opts) {
             results.push(r.errors);
         }

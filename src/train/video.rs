@@ -103,10 +103,7 @@ pub struct VideoSummary {
 
 /// Image files of `dir`, sorted by name.
 pub fn list_frames(dir: &Path) -> Result<Vec<PathBuf>, VideoError> {
-    let io = |source| VideoError::Io {
-        path: dir.to_owned(),
-        source,
-    };
+    let io = |source| VideoError::Io { path: dir.to_owned(), source };
     let mut frames: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(io)?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -129,32 +126,20 @@ pub fn decode_video(video: &Path, fps: f64, dir: &Path) -> Result<Vec<PathBuf>, 
         .arg(dir.join("%06d.png"))
         .output()
         .map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => VideoError::NoFfmpeg {
-                input: video.to_owned(),
-            },
-            _ => VideoError::Io {
-                path: video.to_owned(),
-                source: e,
-            },
+            std::io::ErrorKind::NotFound => VideoError::NoFfmpeg { input: video.to_owned() },
+            _ => VideoError::Io { path: video.to_owned(), source: e },
         })?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
         let tail: String = err.lines().rev().take(3).collect::<Vec<_>>().join(" | ");
-        return Err(VideoError::Ffmpeg {
-            input: video.to_owned(),
-            message: tail,
-        });
+        return Err(VideoError::Ffmpeg { input: video.to_owned(), message: tail });
     }
     list_frames(dir)
 }
 
 /// Mean absolute difference of two same-size images.
 fn mean_abs_diff(a: &Rgb32FImage, b: &Rgb32FImage) -> f64 {
-    let s: f64 = a
-        .iter()
-        .zip(b.iter())
-        .map(|(x, y)| f64::from((x - y).abs()))
-        .sum();
+    let s: f64 = a.iter().zip(b.iter()).map(|(x, y)| f64::from((x - y).abs())).sum();
     s / a.len().max(1) as f64
 }
 
@@ -170,45 +155,29 @@ pub fn prepare_video(
     let frames = if input.is_dir() {
         list_frames(input)?
     } else {
-        scratch = tempfile::tempdir().map_err(|source| VideoError::Io {
-            path: input.to_owned(),
-            source,
-        })?;
+        scratch = tempfile::tempdir().map_err(|source| VideoError::Io { path: input.to_owned(), source })?;
         decode_video(input, cfg.fps, scratch.path())?
     };
     let cyl = PanoCamera::Cylinder(Cylinder::new(cfg.size.0, cfg.size.1, cfg.h_max)?);
     let rgb_dir = out.join(DRIVE_DIR).join(CROP_DIR).join("rgb");
-    std::fs::create_dir_all(&rgb_dir).map_err(|source| VideoError::Io {
-        path: rgb_dir.clone(),
-        source,
-    })?;
+    std::fs::create_dir_all(&rgb_dir).map_err(|source| VideoError::Io { path: rgb_dir.clone(), source })?;
     let mut last: Option<Rgb32FImage> = None;
     let mut kept = 0usize;
     for (i, f) in frames.iter().enumerate() {
-        let pano = read_panorama(f, &ReadOptions { allow_truncated: cfg.allow_truncated, ..ReadOptions::default() })?.reprojected(cyl);
-        let moving = last
-            .as_ref()
-            .is_none_or(|l| mean_abs_diff(l, &pano.image) >= cfg.min_diff);
+        let pano = read_panorama(f, &ReadOptions { allow_truncated: cfg.allow_truncated, ..ReadOptions::default() })?
+            .reprojected(cyl);
+        let moving = last.as_ref().is_none_or(|l| mean_abs_diff(l, &pano.image) >= cfg.min_diff);
         if moving {
-            write_srgb_png(
-                &rgb_dir.join(format!("{kept:06}.png")),
-                cfg.force,
-                &pano.image,
-            )?;
+            write_srgb_png(&rgb_dir.join(format!("{kept:06}.png")), cfg.force, &pano.image)?;
             last = Some(pano.image);
             kept += 1;
         }
         progress(i + 1, frames.len());
     }
     if kept < 3 {
-        return Err(VideoError::TooFewFrames {
-            input: input.to_owned(),
-            kept,
-        });
+        return Err(VideoError::TooFewFrames { input: input.to_owned(), kept });
     }
-    let list: String = (1..kept - 1)
-        .map(|t| format!("{DRIVE_DIR} {t:06}\n"))
-        .collect();
+    let list: String = (1..kept - 1).map(|t| format!("{DRIVE_DIR} {t:06}\n")).collect();
     let manifest = json!({
         "format": "cylstereo-video",
         "version": 1,
@@ -221,15 +190,9 @@ pub fn prepare_video(
     });
     let text = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
     let write = |name: &str, body: &str| {
-        write_atomic(&out.join(name), cfg.force, |w| {
-            w.write_all(body.as_bytes()).map_err(|e| e.to_string())
-        })
+        write_atomic(&out.join(name), cfg.force, |w| w.write_all(body.as_bytes()).map_err(|e| e.to_string()))
     };
     write("train.txt", &list)?;
     write(super::data::MANIFEST, &text)?;
-    Ok(VideoSummary {
-        frames: frames.len(),
-        kept,
-        samples: kept - 2,
-    })
+    Ok(VideoSummary { frames: frames.len(), kept, samples: kept - 2 })
 }

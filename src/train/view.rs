@@ -28,12 +28,7 @@ pub struct CylView {
 impl CylView {
     /// The whole of `cyl` at its own size.
     pub fn full(cyl: Cylinder) -> Self {
-        Self {
-            frame: cyl,
-            x0: 0,
-            crop_width: cyl.width,
-            size: (cyl.width, cyl.height),
-        }
+        Self { frame: cyl, x0: 0, crop_width: cyl.width, size: (cyl.width, cyl.height) }
     }
 
     /// True when the view covers all longitudes (columns wrap).
@@ -44,10 +39,7 @@ impl CylView {
     /// The view at scale `1/2^s`: network size `(w >> s, ⌈h / 2^s⌉)`.
     pub fn scaled(&self, s: usize) -> Self {
         let (w, h) = self.size;
-        Self {
-            size: (w >> s, h.div_ceil(1 << s)),
-            ..*self
-        }
+        Self { size: (w >> s, h.div_ceil(1 << s)), ..*self }
     }
 
     fn col_scale(&self) -> f64 {
@@ -60,10 +52,7 @@ impl CylView {
 
     /// Frame coordinate of network pixel coordinate `(u, v)`.
     pub fn net_to_frame(&self, u: f64, v: f64) -> (f64, f64) {
-        (
-            f64::from(self.x0) + (u + 0.5) * self.col_scale() - 0.5,
-            (v + 0.5) * self.row_scale() - 0.5,
-        )
+        (f64::from(self.x0) + (u + 0.5) * self.col_scale() - 0.5, (v + 0.5) * self.row_scale() - 0.5)
     }
 
     /// Unit-axis-distance rays `(sin θ, h, cos θ)` of every network pixel centre, `[3, h·w]` in
@@ -108,16 +97,8 @@ mod tests {
         let dev = Device::flex();
         let frame = Cylinder::new(64, 16, 0.9).unwrap();
         let views = [
-            CylView {
-                size: (32, 8),
-                ..CylView::full(frame)
-            },
-            CylView {
-                frame,
-                x0: 40,
-                crop_width: 32,
-                size: (16, 8),
-            },
+            CylView { size: (32, 8), ..CylView::full(frame) },
+            CylView { frame, x0: 40, crop_width: 32, size: (16, 8) },
         ];
         for view in views {
             let (w, h) = (view.size.0 as usize, view.size.1 as usize);
@@ -126,16 +107,8 @@ mod tests {
             let xs = p.x.into_data().try_to_vec::<f32>().unwrap();
             let ys = p.y.into_data().try_to_vec::<f32>().unwrap();
             for i in 0..w * h {
-                assert!(
-                    (xs[i] - (i % w) as f32).abs() < 1e-3,
-                    "{view:?} x {i}: {}",
-                    xs[i]
-                );
-                assert!(
-                    (ys[i] - (i / w) as f32).abs() < 1e-3,
-                    "{view:?} y {i}: {}",
-                    ys[i]
-                );
+                assert!((xs[i] - (i % w) as f32).abs() < 1e-3, "{view:?} x {i}: {}", xs[i]);
+                assert!((ys[i] - (i / w) as f32).abs() < 1e-3, "{view:?} y {i}: {}", ys[i]);
             }
         }
     }

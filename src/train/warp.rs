@@ -34,10 +34,7 @@ impl CylWarp {
     /// The warp for `view` (whose network size is that of the depth maps and images it sees).
     pub fn new(view: CylView, device: &Device) -> Self {
         let n = view.size.0 as usize * view.size.1 as usize;
-        Self {
-            view,
-            rays: view.rays(device).reshape([1, 3, n]),
-        }
+        Self { view, rays: view.rays(device).reshape([1, 3, n]) }
     }
 
     /// The view this warp works on.
@@ -49,26 +46,15 @@ impl CylWarp {
     /// `depth` (`[B, 1, H, W]`) and target→source poses `[B, 6]`.
     pub fn warp(&self, source: Tensor<4>, depth: Tensor<4>, pose: Tensor<2>) -> Warped {
         let [b, _, h, w] = depth.dims();
-        assert_eq!(
-            (w, h),
-            (self.view.size.0 as usize, self.view.size.1 as usize),
-            "depth size ≠ warp size"
-        );
+        assert_eq!((w, h), (self.view.size.0 as usize, self.view.size.1 as usize), "depth size ≠ warp size");
         let n = h * w;
         let points = depth.reshape([b, 1, n]) * self.rays.clone();
         let (r, t) = pose_vec_to_rt(pose);
         let moved = r.matmul(points) + t;
         let p = self.view.project(moved);
-        let off_axis = p
-            .dist
-            .greater_elem(MIN_AXIS_DISTANCE)
-            .float()
-            .reshape([b, 1, h, w]);
+        let off_axis = p.dist.greater_elem(MIN_AXIS_DISTANCE).float().reshape([b, 1, h, w]);
         let s = sample_wrap(source, p.x, p.y, [h, w], self.view.wraps());
-        Warped {
-            image: s.image,
-            valid: s.valid * off_axis,
-        }
+        Warped { image: s.image, valid: s.valid * off_axis }
     }
 }
 
@@ -86,39 +72,21 @@ mod tests {
     fn yaw_is_a_wrapped_column_shift() {
         let dev = Device::flex();
         let (w, h) = (16usize, 4usize);
-        let warp = CylWarp::new(
-            CylView::full(Cylinder::new(w as u32, h as u32, 1.0).unwrap()),
-            &dev,
-        );
+        let warp = CylWarp::new(CylView::full(Cylinder::new(w as u32, h as u32, 1.0).unwrap()), &dev);
         let src = Tensor::<4>::random([1, 1, h, w], Distribution::Uniform(0.0, 1.0), &dev);
         let depth = Tensor::<4>::random([1, 1, h, w], Distribution::Uniform(1.0, 3.0), &dev);
         let shift = 3.5f32;
         let yaw = shift * 2.0 * PI / w as f32;
-        let out = warp.warp(
-            src.clone(),
-            depth,
-            pose_vecs(&[[0.0, 0.0, 0.0, 0.0, yaw, 0.0]], &dev),
-        );
+        let out = warp.warp(src.clone(), depth, pose_vecs(&[[0.0, 0.0, 0.0, 0.0, yaw, 0.0]], &dev));
         let s = src.into_data().try_to_vec::<f32>().unwrap();
         let o = out.image.into_data().try_to_vec::<f32>().unwrap();
-        assert!(
-            out.valid
-                .into_data()
-                .try_to_vec::<f32>()
-                .unwrap()
-                .iter()
-                .all(|&v| v == 1.0)
-        );
+        assert!(out.valid.into_data().try_to_vec::<f32>().unwrap().iter().all(|&v| v == 1.0));
         for y in 0..h {
             for x in 0..w {
                 let a = s[y * w + (x + 3) % w];
                 let b = s[y * w + (x + 4) % w];
                 let want = 0.5 * (a + b);
-                assert!(
-                    (o[y * w + x] - want).abs() < 1e-4,
-                    "({x},{y}) {} vs {want}",
-                    o[y * w + x]
-                );
+                assert!((o[y * w + x] - want).abs() < 1e-4, "({x},{y}) {} vs {want}", o[y * w + x]);
             }
         }
     }
@@ -130,16 +98,9 @@ mod tests {
         let src = Tensor::<4>::ones([1, 3, 4, 8], &dev);
         let depth = Tensor::<4>::ones([1, 1, 4, 8], &dev);
         // Moving the points 0.6 down pushes the bottom row (h = 0.75) out of the band only.
-        let out = warp.warp(
-            src,
-            depth,
-            pose_vecs(&[[0.0, 0.6, 0.0, 0.0, 0.0, 0.0]], &dev),
-        );
+        let out = warp.warp(src, depth, pose_vecs(&[[0.0, 0.6, 0.0, 0.0, 0.0, 0.0]], &dev));
         let v = out.valid.into_data().try_to_vec::<f32>().unwrap();
-        assert!(
-            v[..24].iter().all(|&m| m == 1.0) && v[24..].iter().all(|&m| m == 0.0),
-            "{v:?}"
-        );
+        assert!(v[..24].iter().all(|&m| m == 1.0) && v[24..].iter().all(|&m| m == 0.0), "{v:?}");
     }
 }
 
@@ -157,9 +118,7 @@ mod scene_tests {
     }
 
     fn crop(v: &[f32], channels: usize, w: usize, h: usize, x0: usize, cw: usize) -> Vec<f32> {
-        (0..channels * h)
-            .flat_map(|r| v[r * w + x0..r * w + x0 + cw].to_vec())
-            .collect()
+        (0..channels * h).flat_map(|r| v[r * w + x0..r * w + x0 + cw].to_vec()).collect()
     }
 
     /// The ground-truth depth of the target and the ground-truth relative pose reproduce the
@@ -173,17 +132,10 @@ mod scene_tests {
         let s_pose = Pose::from_yaw_pitch_roll(0.45, 0.02, 0.0, DVec3::new(0.5, 0.05, 0.35));
         let (tgt, src) = (room.render(&cyl, &t_pose), room.render(&cyl, &s_pose));
         let rel = pose_to_vec(&t_pose.relative_to(&s_pose));
-        let view = CylView {
-            frame: cyl,
-            x0: x0 as u32,
-            crop_width: crop_width as u32,
-            size: (crop_width as u32, h as u32),
-        };
+        let view =
+            CylView { frame: cyl, x0: x0 as u32, crop_width: crop_width as u32, size: (crop_width as u32, h as u32) };
         let cw = crop_width;
-        let (t_rgb, t_depth) = (
-            crop(&tgt.rgb, 3, w, h, x0, cw),
-            crop(&tgt.depth, 1, w, h, x0, cw),
-        );
+        let (t_rgb, t_depth) = (crop(&tgt.rgb, 3, w, h, x0, cw), crop(&tgt.depth, 1, w, h, x0, cw));
         let out = CylWarp::new(view, &Device::flex()).warp(
             tensor(crop(&src.rgb, 3, w, h, x0, cw), [1, 3, h, cw]),
             tensor(t_depth, [1, 1, h, cw]),
@@ -201,11 +153,7 @@ mod scene_tests {
             }
         }
         // Forward motion pushes the floor ahead out of the band, so a front crop keeps fewer.
-        assert!(
-            n > cw * h * 3 * 6 / 10,
-            "most pixels stay in view: {n} of {}",
-            cw * h * 3
-        );
+        assert!(n > cw * h * 3 * 6 / 10, "most pixels stay in view: {n} of {}", cw * h * 3);
         let psnr = 10.0 * (1.0 / (se / n as f64)).log10();
         assert!(psnr >= 30.0, "PSNR {psnr:.1} dB");
         n as f64 / (3 * cw * h) as f64

@@ -71,7 +71,8 @@ pub fn threejs_project(glb: &Path) -> (Vec<[f64; 3]>, Vec<u32>) {
         root().join("scripts/node_modules/three").is_dir(),
         "three.js is not installed: run `npm ci --prefix scripts` (done by .ci/run)"
     );
-    let out = Command::new("node").arg(root().join("scripts/threejs-project.mjs")).arg(glb).output().expect("node runs");
+    let out =
+        Command::new("node").arg(root().join("scripts/threejs-project.mjs")).arg(glb).output().expect("node runs");
     assert!(out.status.success(), "three.js failed: {}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let ndc = v["ndc"].as_array().unwrap().iter().map(|p| [0, 1, 2].map(|k| p[k].as_f64().unwrap())).collect();

@@ -53,9 +53,7 @@ impl Epilogue {
         match self {
             Self::Identity => {}
             Self::Relu => values.iter_mut().for_each(|v| *v = v.max(0.0)),
-            Self::Disparity { alpha, beta } => values
-                .iter_mut()
-                .for_each(|v| *v = alpha / (1.0 + (-*v).exp()) + beta),
+            Self::Disparity { alpha, beta } => values.iter_mut().for_each(|v| *v = alpha / (1.0 + (-*v).exp()) + beta),
         }
     }
 }
@@ -92,21 +90,8 @@ impl TapConv {
     ) -> Self {
         let out_channels = bias.len();
         assert!(stride > 0, "stride must be positive");
-        assert_eq!(
-            weight.len(),
-            out_channels * in_channels * dy.len() * dx.len(),
-            "weight size"
-        );
-        Self {
-            in_channels,
-            out_channels,
-            dy,
-            dx,
-            stride,
-            wrap,
-            weight,
-            bias,
-        }
+        assert_eq!(weight.len(), out_channels * in_channels * dy.len() * dx.len(), "weight size");
+        Self { in_channels, out_channels, dy, dx, stride, wrap, weight, bias }
     }
 
     /// A `k × k` convolution with padding `(k−1)/2` (zero rows, wrapped or zero columns) from
@@ -147,10 +132,7 @@ impl TapConv {
     /// On mismatched input shapes (the network builds consistent layers).
     pub fn forward(&self, inputs: &[&FeatureMap], epilogue: Epilogue) -> FeatureMap {
         let (h, w) = (inputs[0].height, inputs[0].width);
-        assert!(
-            inputs.iter().all(|m| m.height == h && m.width == w),
-            "inputs differ in size"
-        );
+        assert!(inputs.iter().all(|m| m.height == h && m.width == w), "inputs differ in size");
         let channels: usize = inputs.iter().map(|m| m.channels).sum();
         assert_eq!(channels, self.in_channels, "input channels");
         let (ho, wo) = (h.div_ceil(self.stride), w.div_ceil(self.stride));
@@ -174,12 +156,10 @@ impl TapConv {
         let rows_per_tile = (TILE_VALUES / (k * wo).max(1)).clamp(1, ho.div_ceil(tiles_wanted));
         let tiles = ho.div_ceil(rows_per_tile);
         if tiles >= tiles_wanted && threads > 1 {
-            (0..tiles)
-                .into_par_iter()
-                .for_each_init(Vec::new, |columns, t| {
-                    let r0 = t * rows_per_tile;
-                    run(r0..(r0 + rows_per_tile).min(ho), columns, 1);
-                });
+            (0..tiles).into_par_iter().for_each_init(Vec::new, |columns, t| {
+                let r0 = t * rows_per_tile;
+                run(r0..(r0 + rows_per_tile).min(ho), columns, 1);
+            });
         } else {
             run(0..ho, &mut Vec::new(), threads);
         }
@@ -188,37 +168,22 @@ impl TapConv {
 
     /// im2col of output rows `rows` into `columns` (`[k, rows.len()·Wo]`, row-major), over
     /// `threads` threads (split by input channel).
-    fn gather(
-        &self,
-        inputs: &[&FeatureMap],
-        rows: std::ops::Range<usize>,
-        columns: &mut Vec<f32>,
-        threads: usize,
-    ) {
+    fn gather(&self, inputs: &[&FeatureMap], rows: std::ops::Range<usize>, columns: &mut Vec<f32>, threads: usize) {
         let w = inputs[0].width;
         let wo = w.div_ceil(self.stride);
         let pixels = rows.len() * wo;
         let taps = self.dy.len() * self.dx.len();
         columns.clear();
         columns.resize(self.in_channels * taps * pixels, 0.0);
-        let planes: Vec<&[f32]> = inputs
-            .iter()
-            .flat_map(|m| (0..m.channels).map(|c| m.channel(c)))
-            .collect();
+        let planes: Vec<&[f32]> = inputs.iter().flat_map(|m| (0..m.channels).map(|c| m.channel(c))).collect();
         let gather = |(block, plane): (&mut [f32], &&[f32])| {
             self.gather_channel(plane, w, rows.clone(), block);
         };
         if threads > 1 {
-            columns
-                .par_chunks_exact_mut(taps * pixels)
-                .zip(&planes)
-                .for_each(gather);
+            columns.par_chunks_exact_mut(taps * pixels).zip(&planes).for_each(gather);
         } else {
             // The caller is itself one of many parallel tiles.
-            columns
-                .chunks_exact_mut(taps * pixels)
-                .zip(&planes)
-                .for_each(gather);
+            columns.chunks_exact_mut(taps * pixels).zip(&planes).for_each(gather);
         }
     }
 
@@ -227,13 +192,7 @@ impl TapConv {
     /// Stride 2 on an even width reads columns `2j + dx`, which are the columns `j + ⌊dx/2⌋`
     /// of the even (`dx` even) or odd (`dx` odd) half of the row, taken `mod W/2` when wrapping:
     /// each row is split into its halves once and every tap becomes a contiguous copy.
-    fn gather_channel(
-        &self,
-        plane: &[f32],
-        w: usize,
-        rows: std::ops::Range<usize>,
-        block: &mut [f32],
-    ) {
+    fn gather_channel(&self, plane: &[f32], w: usize, rows: std::ops::Range<usize>, block: &mut [f32]) {
         let h = plane.len() / w.max(1);
         let (s, wo) = (self.stride, w.div_ceil(self.stride));
         let pixels = rows.len() * wo;
@@ -248,9 +207,7 @@ impl TapConv {
                 let src = &plane[r as usize * w..(r as usize + 1) * w];
                 if split {
                     let (even, odd) = halves.split_at_mut(w / 2);
-                    for ((e, o), pair) in
-                        even.iter_mut().zip(odd.iter_mut()).zip(src.chunks_exact(2))
-                    {
+                    for ((e, o), pair) in even.iter_mut().zip(odd.iter_mut()).zip(src.chunks_exact(2)) {
                         (*e, *o) = (pair[0], pair[1]);
                     }
                 }
@@ -288,15 +245,10 @@ impl TapConv {
         let base = dst.0;
         for (o, &b) in self.bias.iter().enumerate() {
             // SAFETY: in bounds of the caller's buffer and disjoint from other tiles.
-            let out =
-                unsafe { std::slice::from_raw_parts_mut(base.add(o * plane + start), pixels) };
+            let out = unsafe { std::slice::from_raw_parts_mut(base.add(o * plane + start), pixels) };
             out.fill(b);
         }
-        let parallelism = if threads > 1 {
-            gemm::Parallelism::Rayon(threads)
-        } else {
-            gemm::Parallelism::None
-        };
+        let parallelism = if threads > 1 { gemm::Parallelism::Rayon(threads) } else { gemm::Parallelism::None };
         // SAFETY: `lhs` is `[out, k]` row-major, `rhs` `[k, pixels]` row-major, `dst` `[out,
         // pixels]` with row stride `plane`, all in bounds; dst := 1·dst + 1·lhs·rhs.
         unsafe {
@@ -324,8 +276,7 @@ impl TapConv {
         }
         for o in 0..self.out_channels {
             // SAFETY: as above.
-            let out =
-                unsafe { std::slice::from_raw_parts_mut(base.add(o * plane + start), pixels) };
+            let out = unsafe { std::slice::from_raw_parts_mut(base.add(o * plane + start), pixels) };
             epilogue.apply(out);
         }
     }
@@ -371,10 +322,7 @@ mod tests {
     /// Direct evaluation of the module-doc formula.
     fn reference(conv: &TapConv, x: &FeatureMap) -> FeatureMap {
         let (h, w) = (x.height as isize, x.width as isize);
-        let (ho, wo) = (
-            x.height.div_ceil(conv.stride),
-            x.width.div_ceil(conv.stride),
-        );
+        let (ho, wo) = (x.height.div_ceil(conv.stride), x.width.div_ceil(conv.stride));
         let mut out = FeatureMap::zeros(conv.out_channels, ho, wo);
         let taps = conv.dy.len() * conv.dx.len();
         for o in 0..conv.out_channels {
@@ -392,11 +340,9 @@ mod tests {
                                 if r < 0 || r >= h || col < 0 || col >= w {
                                     continue;
                                 }
-                                let wv = conv.weight[o * conv.in_channels * taps
-                                    + (c * conv.dy.len() + a) * conv.dx.len()
-                                    + b];
-                                acc += wv
-                                    * x.data[(c * x.height + r as usize) * x.width + col as usize];
+                                let wv = conv.weight
+                                    [o * conv.in_channels * taps + (c * conv.dy.len() + a) * conv.dx.len() + b];
+                                acc += wv * x.data[(c * x.height + r as usize) * x.width + col as usize];
                             }
                         }
                     }
@@ -409,24 +355,12 @@ mod tests {
 
     #[test]
     fn matches_the_formula_for_every_padding_and_stride() {
-        for (k, s, wrap) in [
-            (3, 1, true),
-            (3, 2, true),
-            (7, 2, true),
-            (5, 1, false),
-            (3, 2, false),
-        ] {
+        for (k, s, wrap) in [(3, 1, true), (3, 2, true), (7, 2, true), (5, 1, false), (3, 2, false)] {
             let (c, o, h, w) = (3, 4, 7, 10);
             let x = FeatureMap::from_vec(c, h, w, values(c * h * w, 1));
             let conv = TapConv::square(c, k, s, wrap, values(o * c * k * k, 2), values(o, 3));
-            let (got, want) = (
-                conv.forward(&[&x], Epilogue::Identity),
-                reference(&conv, &x),
-            );
-            assert_eq!(
-                (got.channels, got.height, got.width),
-                (o, h.div_ceil(s), w.div_ceil(s))
-            );
+            let (got, want) = (conv.forward(&[&x], Epilogue::Identity), reference(&conv, &x));
+            assert_eq!((got.channels, got.height, got.width), (o, h.div_ceil(s), w.div_ceil(s)));
             let err = got.max_abs_diff(&want);
             assert!(err < 1e-4, "k={k} s={s} wrap={wrap}: {err}");
         }

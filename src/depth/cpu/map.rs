@@ -16,12 +16,7 @@ pub struct FeatureMap {
 impl FeatureMap {
     /// A map of zeros.
     pub fn zeros(channels: usize, height: usize, width: usize) -> Self {
-        Self {
-            channels,
-            height,
-            width,
-            data: vec![0.0; channels * height * width],
-        }
+        Self { channels, height, width, data: vec![0.0; channels * height * width] }
     }
 
     /// Wraps `data` (`channels · height · width` values).
@@ -29,17 +24,8 @@ impl FeatureMap {
     /// # Panics
     /// If the length does not match the shape.
     pub fn from_vec(channels: usize, height: usize, width: usize, data: Vec<f32>) -> Self {
-        assert_eq!(
-            data.len(),
-            channels * height * width,
-            "feature map data does not fit its shape"
-        );
-        Self {
-            channels,
-            height,
-            width,
-            data,
-        }
+        assert_eq!(data.len(), channels * height * width, "feature map data does not fit its shape");
+        Self { channels, height, width, data }
     }
 
     /// Values per channel plane (`H · W`).
@@ -57,10 +43,6 @@ impl FeatureMap {
         if (self.channels, self.height, self.width) != (other.channels, other.height, other.width) {
             return f32::INFINITY;
         }
-        self.data
-            .iter()
-            .zip(&other.data)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max)
+        self.data.iter().zip(&other.data).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max)
     }
 }

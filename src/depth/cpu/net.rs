@@ -31,53 +31,26 @@ fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
 fn pack_conv(layer: &WrapConv2d) -> TapConv {
     let weight = layer.conv.weight.val();
     let [out, input, k, _] = weight.dims();
-    let bias = layer
-        .conv
-        .bias
-        .as_ref()
-        .map_or_else(|| vec![0.0; out], |b| values(b.val()));
-    TapConv::square(
-        input,
-        k,
-        layer.conv.stride[0],
-        layer.wrap,
-        values(weight),
-        bias,
-    )
+    let bias = layer.conv.bias.as_ref().map_or_else(|| vec![0.0; out], |b| values(b.val()));
+    TapConv::square(input, k, layer.conv.stride[0], layer.wrap, values(weight), bias)
 }
 
 impl CpuDispNet {
     /// Copies `net`'s weights (on any burn device) into the CPU layouts.
     pub fn new(net: &DispNet) -> Self {
-        let encoder = net
-            .encoder
-            .iter()
-            .map(|s| [pack_conv(&s.down), pack_conv(&s.conv)])
-            .collect();
+        let encoder = net.encoder.iter().map(|s| [pack_conv(&s.down), pack_conv(&s.conv)]).collect();
         let decoder = net
             .decoder
             .iter()
             .map(|s| {
                 let weight = s.up.conv.weight.val();
                 let [input, out, _, _] = weight.dims();
-                let bias =
-                    s.up.conv
-                        .bias
-                        .as_ref()
-                        .map_or_else(|| vec![0.0; out], |b| values(b.val()));
-                (
-                    ParityUpConv::new(input, &values(weight), bias, s.up.wrap),
-                    pack_conv(&s.iconv),
-                )
+                let bias = s.up.conv.bias.as_ref().map_or_else(|| vec![0.0; out], |b| values(b.val()));
+                (ParityUpConv::new(input, &values(weight), bias, s.up.wrap), pack_conv(&s.iconv))
             })
             .collect();
         let heads = net.heads.iter().map(pack_conv).collect();
-        Self {
-            encoder,
-            decoder,
-            heads,
-            wrap: net.wrap,
-        }
+        Self { encoder, decoder, heads, wrap: net.wrap }
     }
 
     /// Disparities of one sRGB image `[3, H, W]` in `[0, 1]` at scales 1, 1/2, 1/4, 1/8
@@ -109,21 +82,12 @@ impl CpuDispNet {
             x = profile.time(Op::Conv, || conv.forward(&[&y], Epilogue::Relu));
             skips.push(x.clone());
         }
-        let disparity = Epilogue::Disparity {
-            alpha: ALPHA,
-            beta: BETA,
-        };
+        let disparity = Epilogue::Disparity { alpha: ALPHA, beta: BETA };
         let mut disps: Vec<FeatureMap> = Vec::with_capacity(4);
         for (d, (up, iconv)) in self.decoder.iter().enumerate() {
-            let rows = if d < 6 {
-                skips[5 - d].height
-            } else {
-                image.height
-            };
+            let rows = if d < 6 { skips[5 - d].height } else { image.height };
             let upped = profile.time(Op::UpConv, || up.forward(&x, rows));
-            let coarser = disps
-                .last()
-                .map(|c| profile.time(Op::Upsample, || upsample2x(c, rows, self.wrap)));
+            let coarser = disps.last().map(|c| profile.time(Op::Upsample, || upsample2x(c, rows, self.wrap)));
             let mut parts = vec![&upped];
             if d < 6 {
                 parts.push(&skips[5 - d]);
@@ -153,10 +117,7 @@ mod tests {
     }
 
     fn to_tensor(m: &FeatureMap, dev: &Device) -> Tensor<4> {
-        Tensor::from_data(
-            TensorData::new(m.data.clone(), [1, m.channels, m.height, m.width]),
-            dev,
-        )
+        Tensor::from_data(TensorData::new(m.data.clone(), [1, m.channels, m.height, m.width]), dev)
     }
 
     fn random_image(h: usize, w: usize, dev: &Device) -> Tensor<4> {

@@ -40,15 +40,10 @@ impl ParityUpConv {
     /// If the weight length is not `in · out · 9`.
     pub fn new(in_channels: usize, weight: &[f32], bias: Vec<f32>, wrap: bool) -> Self {
         let out_channels = bias.len();
-        assert_eq!(
-            weight.len(),
-            in_channels * out_channels * KERNEL * KERNEL,
-            "weight size"
-        );
+        assert_eq!(weight.len(), in_channels * out_channels * KERNEL * KERNEL, "weight size");
         let phases = [(0, 0), (0, 1), (1, 0), (1, 1)].map(|(a, e): (usize, usize)| {
             let (rows, cols) = (PARITY_TAPS[a], PARITY_TAPS[e]);
-            let mut packed =
-                Vec::with_capacity(out_channels * in_channels * rows.len() * cols.len());
+            let mut packed = Vec::with_capacity(out_channels * in_channels * rows.len() * cols.len());
             for o in 0..out_channels {
                 for c in 0..in_channels {
                     for &(_, u) in rows {
@@ -62,10 +57,7 @@ impl ParityUpConv {
             let dx = cols.iter().map(|t| t.0).collect();
             TapConv::new(in_channels, dy, dx, 1, wrap, packed, bias.clone())
         });
-        Self {
-            out_channels,
-            phases,
-        }
+        Self { out_channels, phases }
     }
 
     /// `relu(upconv(x))`, `[C, H, W] → [C', rows, 2W]` keeping the first `rows ≤ 2H` rows
@@ -73,10 +65,7 @@ impl ParityUpConv {
     pub fn forward(&self, x: &FeatureMap, rows: usize) -> FeatureMap {
         let (h, w) = (x.height, x.width);
         let rows = rows.min(2 * h);
-        let phases = self
-            .phases
-            .each_ref()
-            .map(|p| p.forward(&[x], Epilogue::Relu));
+        let phases = self.phases.each_ref().map(|p| p.forward(&[x], Epilogue::Relu));
         let mut out = FeatureMap::zeros(self.out_channels, rows, 2 * w);
         for (o, plane) in out.data.chunks_exact_mut(rows * 2 * w).enumerate() {
             for (oy, line) in plane.chunks_exact_mut(2 * w).enumerate() {
@@ -118,9 +107,8 @@ mod tests {
                                 if oy < 0 || ox < 0 || ox >= 2 * w as isize {
                                     continue;
                                 }
-                                out.data[(o * 2 * h + oy as usize) * 2 * w + ox as usize] += x.data
-                                    [(c * h + iy) * w + ix]
-                                    * weight[((c * o_n + o) * 3 + u) * 3 + v];
+                                out.data[(o * 2 * h + oy as usize) * 2 * w + ox as usize] +=
+                                    x.data[(c * h + iy) * w + ix] * weight[((c * o_n + o) * 3 + u) * 3 + v];
                             }
                         }
                     }

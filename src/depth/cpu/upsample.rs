@@ -15,11 +15,7 @@ pub fn upsample2x(x: &FeatureMap, rows: usize, wrap: bool) -> FeatureMap {
     let rows = rows.min(2 * h);
     let neighbour = |m: usize, step: isize, n: usize, periodic: bool| -> usize {
         let k = m as isize + step;
-        if periodic {
-            k.rem_euclid(n as isize) as usize
-        } else {
-            k.clamp(0, n as isize - 1) as usize
-        }
+        if periodic { k.rem_euclid(n as isize) as usize } else { k.clamp(0, n as isize - 1) as usize }
     };
     let mut out = FeatureMap::zeros(x.channels, rows, 2 * w);
     for (c, plane) in out.data.chunks_exact_mut(rows * 2 * w).enumerate() {

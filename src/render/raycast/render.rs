@@ -14,12 +14,7 @@ use rayon::prelude::*;
 impl AnalyticScene {
     /// Antialiased sRGB image of `width×height` pixels whose ray through continuous pixel
     /// coordinate `(x, y)` is `ray(x, y) = (origin, direction)`.
-    fn render_rays(
-        &self,
-        width: u32,
-        height: u32,
-        ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync,
-    ) -> Rgb32FImage {
+    fn render_rays(&self, width: u32, height: u32, ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync) -> Rgb32FImage {
         let k = self.subsamples.max(1);
         let offsets: Vec<f64> = (0..k).map(|i| (f64::from(i) + 0.5) / f64::from(k) - 0.5).collect();
         let weight = 1.0 / (k * k) as f32;
@@ -69,8 +64,7 @@ impl AnalyticScene {
         let (w, h) = camera.size();
         let ray = |x, y| (DVec3::ZERO, camera.direction(x, y));
         let image = self.render_rays(w, h, ray);
-        let data =
-            self.map_centres(w, h, ray, |_, hit| hit.point.x.hypot(hit.point.z) as f32, f32::NAN);
+        let data = self.map_centres(w, h, ray, |_, hit| hit.point.x.hypot(hit.point.z) as f32, f32::NAN);
         (image, DepthMap { width: w, height: h, data })
     }
 
@@ -97,19 +91,8 @@ impl AnalyticScene {
         self.visibility_mask(camera.width, camera.height, |x, y| pinhole_ray(camera, pose, x, y))
     }
 
-    fn visibility_mask(
-        &self,
-        width: u32,
-        height: u32,
-        ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync,
-    ) -> Vec<bool> {
-        self.map_centres(
-            width,
-            height,
-            ray,
-            |_, hit| self.visible_from(DVec3::ZERO, hit.point),
-            false,
-        )
+    fn visibility_mask(&self, width: u32, height: u32, ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync) -> Vec<bool> {
+        self.map_centres(width, height, ray, |_, hit| self.visible_from(DVec3::ZERO, hit.point), false)
     }
 }
 
@@ -187,13 +170,7 @@ mod tests {
         // From the origin everything hit is visible; from a step sideways, floor behind the
         // first sphere is revealed.
         let mask = scene.pinhole_visibility_mask(&pin, &Pose::IDENTITY);
-        let hits = scene.map_centres(
-            33,
-            33,
-            |x, y| pinhole_ray(&pin, &Pose::IDENTITY, x, y),
-            |_, _| true,
-            false,
-        );
+        let hits = scene.map_centres(33, 33, |x, y| pinhole_ray(&pin, &Pose::IDENTITY, x, y), |_, _| true, false);
         assert_eq!(mask, hits);
         let moved = Pose::new(glam::DQuat::IDENTITY, DVec3::new(0.4, 0.0, 0.0));
         let mask = scene.pinhole_visibility_mask(&pin, &moved);

@@ -183,8 +183,7 @@ impl AnalyticScene {
         if dist == 0.0 {
             return true;
         }
-        self.intersect(viewpoint, point - viewpoint)
-            .is_none_or(|h| h.t >= dist * (1.0 - VISIBLE_REL_TOL))
+        self.intersect(viewpoint, point - viewpoint).is_none_or(|h| h.t >= dist * (1.0 - VISIBLE_REL_TOL))
     }
 }
 

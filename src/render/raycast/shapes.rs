@@ -194,8 +194,7 @@ mod tests {
         assert!((floor.intersect(DVec3::ZERO, d).unwrap().0 - 1.6 * 2f64.sqrt()).abs() < 1e-12);
         assert!(floor.intersect(DVec3::ZERO, -d).is_none());
         assert!(floor.intersect(DVec3::ZERO, DVec3::X).is_none());
-        let r =
-            Shape::Rect { centre: DVec3::new(0.0, 0.0, 2.0), half_u: DVec3::X, half_v: DVec3::Y };
+        let r = Shape::Rect { centre: DVec3::new(0.0, 0.0, 2.0), half_u: DVec3::X, half_v: DVec3::Y };
         assert!(r.intersect(DVec3::ZERO, DVec3::Z).is_some());
         assert!(r.intersect(DVec3::ZERO, DVec3::new(0.6, 0.0, 1.0).normalize()).is_none());
         let t = Shape::Tube { centre: DVec2::ZERO, radius: 2.0 };

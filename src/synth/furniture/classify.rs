@@ -181,7 +181,17 @@ pub fn classify(category: &str, name: &str, tags: &[String]) -> FurnitureClass {
         return C::Tree;
     }
     let plants = [
-        "plant", "cactus", "bonsai", "orchid", "tulip", "lily", "flower", "yucca", "spathiphyllum", "ficus", "bamboo",
+        "plant",
+        "cactus",
+        "bonsai",
+        "orchid",
+        "tulip",
+        "lily",
+        "flower",
+        "yucca",
+        "spathiphyllum",
+        "ficus",
+        "bamboo",
         "christmas tree",
     ];
     if has(&plants) || tag(&["flowers"]) {
@@ -226,8 +236,20 @@ pub fn classify(category: &str, name: &str, tags: &[String]) -> FurnitureClass {
         return C::Wardrobe;
     }
     let kitchen = [
-        "cabinet", "fridge", "refrigerator", "oven", "stove", "cooker", "cooktop", "sink", "hood", "freezer", "island",
-        "washing machine", "dryer", "dishwasher",
+        "cabinet",
+        "fridge",
+        "refrigerator",
+        "oven",
+        "stove",
+        "cooker",
+        "cooktop",
+        "sink",
+        "hood",
+        "freezer",
+        "island",
+        "washing machine",
+        "dryer",
+        "dishwasher",
     ];
     if cat("kitchen") && has(&kitchen) {
         return C::Kitchen;

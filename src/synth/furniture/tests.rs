@@ -355,9 +355,8 @@ fn real_library_report() {
     }
     // Front faces +Z: the tall part of a sofa, bed or chair (backrest, headboard) is at its back.
     let (mut back, mut seats) = (0, 0);
-    let seat = |i: &&FurnitureItem| {
-        matches!(i.class, FurnitureClass::Sofa | FurnitureClass::Bed | FurnitureClass::Chair)
-    };
+    let seat =
+        |i: &&FurnitureItem| matches!(i.class, FurnitureClass::Sofa | FurnitureClass::Bed | FurnitureClass::Chair);
     for i in lib.items.iter().filter(seat) {
         let (lo, _) = i.mesh.bounds();
         let top: Vec<f64> =

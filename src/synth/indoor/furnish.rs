@@ -75,14 +75,9 @@ impl Face {
 
 /// Whether `p` is inside the room labelled `label` with `margin` to its walls.
 pub(super) fn inside(plan: &Plan, label: u16, p: DVec2, margin: f64) -> bool {
-    [
-        DVec2::new(-1.0, -1.0),
-        DVec2::new(1.0, -1.0),
-        DVec2::new(1.0, 1.0),
-        DVec2::new(-1.0, 1.0),
-    ]
-    .iter()
-    .all(|d| plan.label_at(p + *d * margin) == label)
+    [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)]
+        .iter()
+        .all(|d| plan.label_at(p + *d * margin) == label)
 }
 
 /// Highest point of parts above the floor (m).
@@ -159,11 +154,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             style: RoomPick::default(),
         };
         for l in leaves {
-            f.placed.push(Placed {
-                body: l.obb,
-                lo: 0.0,
-                hi: 2.4,
-            });
+            f.placed.push(Placed { body: l.obb, lo: 0.0, hi: 2.4 });
         }
         f.opening_zones();
         f
@@ -189,11 +180,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                     Axis::X => DVec2::new(0.5 * o.width() + grow, 0.5 * depth),
                     Axis::Z => DVec2::new(0.5 * depth, 0.5 * o.width() + grow),
                 };
-                self.zones.push(Zone {
-                    obb: Obb::new(c, half, 0.0),
-                    lo,
-                    hi,
-                });
+                self.zones.push(Zone { obb: Obb::new(c, half, 0.0), lo, hi });
             }
         }
     }
@@ -235,11 +222,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 }
             }
         }
-        let top = if kit.main > 0 {
-            top_of(&kit.parts[..kit.main])
-        } else {
-            hi
-        };
+        let top = if kit.main > 0 { top_of(&kit.parts[..kit.main]) } else { hi };
         let obj = self.b.object();
         for (s, m) in kit.parts {
             self.b.add(s, m, obj);
@@ -249,18 +232,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         self.placed.push(Placed { body, lo, hi });
         self.pieces.push((obj, room_of(label).unwrap_or(0)));
         if let Some(c) = clear {
-            self.zones.push(Zone {
-                obb: c,
-                lo: 0.006,
-                hi: 2.0,
-            });
+            self.zones.push(Zone { obb: c, lo: 0.006, hi: 2.0 });
         }
-        self.report.push(Reported {
-            kind,
-            top,
-            model,
-            object: obj,
-        });
+        self.report.push(Reported { kind, top, model, object: obj });
         true
     }
 
@@ -277,12 +251,8 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         tries: usize,
         mut build: impl FnMut(&mut Self, &Frame) -> (Kit, bool),
     ) -> Option<Frame> {
-        let faces: Vec<Face> = self
-            .runs
-            .iter()
-            .filter(|r| r.label == label && r.b - r.a >= w + 0.02)
-            .map(|&run| Face { run })
-            .collect();
+        let faces: Vec<Face> =
+            self.runs.iter().filter(|r| r.label == label && r.b - r.a >= w + 0.02).map(|&run| Face { run }).collect();
         if faces.is_empty() {
             return None;
         }
@@ -297,10 +267,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                     break;
                 }
             }
-            let (a, b) = (
-                face.run.a + T_ROOM + 0.01 + 0.5 * w,
-                face.run.b - T_ROOM - 0.01 - 0.5 * w,
-            );
+            let (a, b) = (face.run.a + T_ROOM + 0.01 + 0.5 * w, face.run.b - T_ROOM - 0.01 - 0.5 * w);
             if a > b {
                 continue;
             }
@@ -331,11 +298,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
     ) -> bool {
         let body = Obb::new(frame.at(0.0, 0.5 * d), DVec2::new(0.5 * w, 0.5 * d), frame.yaw);
         let clear = (clear > 0.0).then(|| {
-            Obb::new(
-                frame.at(0.0, d + 0.5 * clear),
-                DVec2::new(0.5 * w - 0.05, 0.5 * clear - 0.01),
-                frame.yaw,
-            )
+            Obb::new(frame.at(0.0, d + 0.5 * clear), DVec2::new(0.5 * w - 0.05, 0.5 * clear - 0.01), frame.yaw)
         });
         // A cheap rejection before building the parts.
         if !body.samples().iter().all(|&p| inside(self.plan, label, p, T_ROOM)) {
@@ -376,20 +339,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let (size, mesh) = (model.size, model.mesh.clone());
         let id = self.b.mesh(i);
         let at = f.at(0.0, 0.5 * size.z);
-        let inst = MeshInstance::new(
-            id,
-            &mesh,
-            DVec3::ONE,
-            f.yaw,
-            DVec3::ZERO,
-            DVec3::new(at.x, super::y(h), at.y),
-        );
+        let inst = MeshInstance::new(id, &mesh, DVec3::ONE, f.yaw, DVec3::ZERO, DVec3::new(at.x, super::y(h), at.y));
         let m = self.b.material(Material::Model { tint: [1.0; 3] });
-        Kit {
-            parts: vec![(Shape::Mesh(inst), m)],
-            lamps: Vec::new(),
-            main: 0,
-        }
+        Kit { parts: vec![(Shape::Mesh(inst), m)], lamps: Vec::new(), main: 0 }
     }
 
     /// A piece that is a model of `class` (if one fits `min`–`max` and the draw says so)
@@ -408,14 +360,11 @@ impl<'a, 'b> Furnisher<'a, 'b> {
     ) -> Option<(Frame, f64, f64)> {
         if let Some(i) = self.model(class, min, max) {
             let size = self.b.assets.models[i].size;
-            if let Some(f) = self.on_wall(label, kind, size.x, size.z, clear, tries, |s, f| {
-                (s.model_kit(i, f), true)
-            }) {
+            if let Some(f) = self.on_wall(label, kind, size.x, size.z, clear, tries, |s, f| (s.model_kit(i, f), true)) {
                 return Some((f, size.x, size.z));
             }
         }
-        self.on_wall(label, kind, w, d, clear, tries, |s, f| (build(s, f), false))
-            .map(|f| (f, w, d))
+        self.on_wall(label, kind, w, d, clear, tries, |s, f| (build(s, f), false)).map(|f| (f, w, d))
     }
 
     fn pick_style(&mut self) {
@@ -552,9 +501,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let mut sofa = None;
         let build_sofa = |s: &mut Self, f: &Frame| {
             let mut kit = Kit::default();
-            props::sofa(
-                &mut kit, f, sofa_w, sofa_d, sofa_h, st.fabric, st.cushion, s.m.black, &mut s.rng,
-            );
+            props::sofa(&mut kit, f, sofa_w, sofa_d, sofa_h, st.fabric, st.cushion, s.m.black, &mut s.rng);
             (kit, false)
         };
         if let Some((tf, _, _)) = tv {
@@ -593,53 +540,26 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             let rug_d = self.rng.range(1.4, 2.0);
             let (field, border) = (*self.rng.pick(&m.rugs), *self.rng.pick(&m.rugs));
             let rf = sf.child(0.0, sofa_d + gap + 0.5 * ct_d - 0.5 * rug_d, 0.0);
-            self.try_at(
-                label,
-                PieceKind::Rug,
-                &rf,
-                rug_w,
-                rug_d,
-                0.0,
-                &mut |s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::rug(&mut kit, f, rug_w, rug_d, field, border, &mut s.rng);
-                    (kit, false)
-                },
-            );
-            self.try_at(
-                label,
-                PieceKind::CoffeeTable,
-                &ctf,
-                ct_w,
-                ct_d,
-                0.0,
-                &mut |s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::coffee_table(&mut kit, f, ct_w, ct_d, ct_h, st.wood, st.wood, &s.m.books, &mut s.rng);
-                    (kit, false)
-                },
-            );
+            self.try_at(label, PieceKind::Rug, &rf, rug_w, rug_d, 0.0, &mut |s: &mut Self, f: &Frame| {
+                let mut kit = Kit::default();
+                props::rug(&mut kit, f, rug_w, rug_d, field, border, &mut s.rng);
+                (kit, false)
+            });
+            self.try_at(label, PieceKind::CoffeeTable, &ctf, ct_w, ct_d, 0.0, &mut |s: &mut Self, f: &Frame| {
+                let mut kit = Kit::default();
+                props::coffee_table(&mut kit, f, ct_w, ct_d, ct_h, st.wood, st.wood, &s.m.books, &mut s.rng);
+                (kit, false)
+            });
             let side = if self.rng.chance(0.5) { 1.0 } else { -1.0 };
             for s in [side, -side] {
-                let af = sf.child(
-                    s * (0.5 * sofa_w + 0.35 + 0.85),
-                    sofa_d + gap + 0.5 * ct_d,
-                    -s * FRAC_PI_2,
-                );
-                let placed = self.try_at(
-                    label,
-                    PieceKind::Armchair,
-                    &af,
-                    0.92,
-                    0.9,
-                    0.0,
-                    &mut |s: &mut Self, f: &Frame| {
+                let af = sf.child(s * (0.5 * sofa_w + 0.35 + 0.85), sofa_d + gap + 0.5 * ct_d, -s * FRAC_PI_2);
+                let placed =
+                    self.try_at(label, PieceKind::Armchair, &af, 0.92, 0.9, 0.0, &mut |s: &mut Self, f: &Frame| {
                         let mut kit = Kit::default();
                         let fab = if s.rng.chance(0.5) { st.fabric } else { st.cushion };
                         props::armchair(&mut kit, f, fab, st.fabric, s.m.black, &mut s.rng);
                         (kit, false)
-                    },
-                );
+                    });
                 if placed && self.rng.chance(0.6) {
                     break;
                 }
@@ -648,22 +568,14 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             let lf = sf.child(side * (0.5 * sofa_w + 0.25), 0.0, 0.0);
             self.floor_lamp(label, &lf);
             let tf = sf.child(-side * (0.5 * sofa_w + 0.3), 0.05, 0.0);
-            self.try_at(
-                label,
-                PieceKind::Misc,
-                &tf,
-                0.45,
-                0.45,
-                0.0,
-                &mut |s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::table(&mut kit, f, 0.45, 0.45, 0.55, false, st.wood, st.wood);
-                    if s.rng.chance(0.6) {
-                        props::table_lamp(&mut kit, f, 0.0, 0.22, 0.55, s.m.metal, s.m.shade, s.m.diffuser, 0.12);
-                    }
-                    (kit, false)
-                },
-            );
+            self.try_at(label, PieceKind::Misc, &tf, 0.45, 0.45, 0.0, &mut |s: &mut Self, f: &Frame| {
+                let mut kit = Kit::default();
+                props::table(&mut kit, f, 0.45, 0.45, 0.55, false, st.wood, st.wood);
+                if s.rng.chance(0.6) {
+                    props::table_lamp(&mut kit, f, 0.0, 0.22, 0.55, s.m.metal, s.m.shade, s.m.diffuser, 0.12);
+                }
+                (kit, false)
+            });
         }
         for _ in 0..1 + self.rng.below(2) {
             self.shelf(label);
@@ -717,19 +629,11 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         for t in [0.0, 1.0, 0.5, 0.25, 0.75, 0.1, 0.9] {
             let s = site.a + 0.5 * len + slack * t;
             let frame = Face { run }.frame(s, 0.008);
-            if self.try_at(
-                label,
-                PieceKind::Stair,
-                &frame,
-                len,
-                width,
-                0.8,
-                &mut |_s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::stair(&mut kit, f, width, steps, rise, run_d, flip, tread, rail);
-                    (kit, false)
-                },
-            ) {
+            if self.try_at(label, PieceKind::Stair, &frame, len, width, 0.8, &mut |_s: &mut Self, f: &Frame| {
+                let mut kit = Kit::default();
+                props::stair(&mut kit, f, width, steps, rise, run_d, flip, tread, rail);
+                (kit, false)
+            }) {
                 placed = Some(frame);
                 break;
             }
@@ -776,12 +680,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let top = cb.centre.y - cb.half.y;
         for p in &cut {
             let r = p.shape.footprint();
-            let h = [
-                hole[0].max(r[0]),
-                hole[1].max(r[1]),
-                hole[2].min(r[2]),
-                hole[3].min(r[3]),
-            ];
+            let h = [hole[0].max(r[0]), hole[1].max(r[1]), hole[2].min(r[2]), hole[3].min(r[3])];
             let pieces = if h[0] >= h[2] || h[1] >= h[3] {
                 vec![r]
             } else {
@@ -793,12 +692,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 ]
             };
             for q in pieces.into_iter().filter(|q| q[2] - q[0] > 1e-6 && q[3] - q[1] > 1e-6) {
-                self.b.add_box(
-                    DVec3::new(q[0], top, q[1]),
-                    DVec3::new(q[2], yc, q[3]),
-                    p.material,
-                    p.object,
-                );
+                self.b.add_box(DVec3::new(q[0], top, q[1]), DVec3::new(q[2], yc, q[3]), p.material, p.object);
             }
         }
         let wall = self.wall_paint[k];
@@ -812,39 +706,16 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             ([h[0], h[1] - t], [h[2], h[1]]),
             ([h[0], h[3]], [h[2], h[3] + t]),
         ] {
-            self.b
-                .add_box(DVec3::new(lo[0], ys, lo[1]), DVec3::new(hi[0], yc, hi[1]), wall, obj);
+            self.b.add_box(DVec3::new(lo[0], ys, lo[1]), DVec3::new(hi[0], yc, hi[1]), wall, obj);
         }
-        self.b.add_box(
-            DVec3::new(h[0] - t, yt, h[1] - t),
-            DVec3::new(h[2] + t, ys, h[3] + t),
-            ceil.material,
-            obj,
-        );
+        self.b.add_box(DVec3::new(h[0] - t, yt, h[1] - t), DVec3::new(h[2] + t, ys, h[3] + t), ceil.material, obj);
         // The landing: the upper floor over the last `landing` metres of the hole.
         let along_x = h[2] - h[0] >= h[3] - h[1];
-        let (lo, hi, end) = if along_x {
-            (h[0], h[2], top_end.x)
-        } else {
-            (h[1], h[3], top_end.y)
-        };
-        let (l0, l1) = if (end - lo).abs() < (end - hi).abs() {
-            (lo, lo + landing)
-        } else {
-            (hi - landing, hi)
-        };
-        let (lx0, lx1, lz0, lz1) = if along_x {
-            (l0, l1, h[1], h[3])
-        } else {
-            (h[0], h[2], l0, l1)
-        };
+        let (lo, hi, end) = if along_x { (h[0], h[2], top_end.x) } else { (h[1], h[3], top_end.y) };
+        let (l0, l1) = if (end - lo).abs() < (end - hi).abs() { (lo, lo + landing) } else { (hi - landing, hi) };
+        let (lx0, lx1, lz0, lz1) = if along_x { (l0, l1, h[1], h[3]) } else { (h[0], h[2], l0, l1) };
         if landing > 0.0 {
-            self.b.add_box(
-                DVec3::new(lx0, super::y(upper), lz0),
-                DVec3::new(lx1, yc, lz1),
-                ceil.material,
-                obj,
-            );
+            self.b.add_box(DVec3::new(lx0, super::y(upper), lz0), DVec3::new(lx1, yc, lz1), ceil.material, obj);
         }
     }
 
@@ -869,14 +740,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             Some(i) => {
                 let mut kit = s.model_kit(i, f);
                 let size = s.b.assets.models[i].size;
-                kit.lamp(
-                    f,
-                    0.0,
-                    0.5 * size.z,
-                    size.y - 0.35,
-                    [power, power * 0.86, power * 0.66],
-                    0.05,
-                );
+                kit.lamp(f, 0.0, 0.5 * size.z, size.y - 0.35, [power, power * 0.86, power * 0.66], 0.05);
                 (kit, true)
             }
             None => {
@@ -892,15 +756,8 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     fn shelf(&mut self, label: u16) {
         let bays = 1 + self.rng.below(3);
-        let h = self
-            .rng
-            .range(1.8, 2.2)
-            .min(self.plan.rooms[room_of(label).unwrap_or(0)].ceiling - 0.1);
-        let wood = if self.rng.chance(0.5) {
-            self.style.wood
-        } else {
-            self.style.lacquer
-        };
+        let h = self.rng.range(1.8, 2.2).min(self.plan.rooms[room_of(label).unwrap_or(0)].ceiling - 0.1);
+        let wood = if self.rng.chance(0.5) { self.style.wood } else { self.style.lacquer };
         self.wall_piece(
             label,
             PieceKind::Shelf,
@@ -919,17 +776,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
 
     fn sideboard(&mut self, label: u16, drawers: bool) {
         let st = self.style;
-        let w = if drawers {
-            self.rng.range(0.8, 1.2)
-        } else {
-            self.rng.range(1.2, 2.0)
-        };
+        let w = if drawers { self.rng.range(0.8, 1.2) } else { self.rng.range(1.2, 2.0) };
         let d = if drawers { 0.5 } else { 0.45 };
-        let h = if drawers {
-            self.rng.range(0.8, 1.0)
-        } else {
-            self.rng.range(0.75, 0.9)
-        };
+        let h = if drawers { self.rng.range(0.8, 1.0) } else { self.rng.range(0.75, 0.9) };
         let body = if self.rng.chance(0.5) { st.wood } else { st.lacquer };
         let placed = self.wall_piece(
             label,
@@ -944,18 +793,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 props::sideboard(&mut kit, f, w, d, h, body, body, st.handle, drawers);
                 if s.rng.chance(0.6) {
                     let x = s.rng.range(-0.3, 0.3) * w;
-                    props::plant(
-                        &mut kit,
-                        f,
-                        x,
-                        0.5 * d,
-                        h,
-                        0.07,
-                        0.1,
-                        h + s.rng.range(0.25, 0.45),
-                        s.m,
-                        &mut s.rng,
-                    );
+                    props::plant(&mut kit, f, x, 0.5 * d, h, 0.07, 0.1, h + s.rng.range(0.25, 0.45), s.m, &mut s.rng);
                 }
                 kit
             },
@@ -977,19 +815,11 @@ impl<'a, 'b> Furnisher<'a, 'b> {
     fn picture(&mut self, label: u16, f: &Frame, w: f64, h: f64, c: f64) -> bool {
         let (frame_m, art, mount, photo) = self.picture_mats(w, h);
         let blocks = if photo { Vec::new() } else { self.m.art.clone() };
-        self.try_at(
-            label,
-            PieceKind::Picture,
-            f,
-            w + 0.05,
-            0.035,
-            0.0,
-            &mut |s: &mut Self, f: &Frame| {
-                let mut kit = Kit::default();
-                props::picture(&mut kit, f, w, h, c, frame_m, art, mount, &blocks, &mut s.rng);
-                (kit, false)
-            },
-        )
+        self.try_at(label, PieceKind::Picture, f, w + 0.05, 0.035, 0.0, &mut |s: &mut Self, f: &Frame| {
+            let mut kit = Kit::default();
+            props::picture(&mut kit, f, w, h, c, frame_m, art, mount, &blocks, &mut s.rng);
+            (kit, false)
+        })
     }
 
     /// Size and centre height of a picture with its lower edge at least `min_bottom` (m):
@@ -1011,13 +841,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let frame = *self.rng.pick(&m.frames);
         if !m.photos.is_empty() && self.rng.chance(0.7) {
             let texture = m.photos[self.rng.below(m.photos.len())];
-            let art = self.b.material(Material::Photo {
-                texture,
-                repeat: (w, h),
-                tint: [1.0; 3],
-                noise: 0.0,
-                salt: 0,
-            });
+            let art = self.b.material(Material::Photo { texture, repeat: (w, h), tint: [1.0; 3], noise: 0.0, salt: 0 });
             return (frame, art, None, true);
         }
         let art = *self.rng.pick(&m.art);
@@ -1070,11 +894,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
     fn dining_table(&mut self, k: usize, small: bool) {
         let label = label_of(k);
         let st = self.style;
-        let seats = if small {
-            2 + self.rng.below(3)
-        } else {
-            4 + 2 * self.rng.below(2)
-        };
+        let seats = if small { 2 + self.rng.below(3) } else { 4 + 2 * self.rng.below(2) };
         let round = small && self.rng.chance(0.4) || seats == 4 && self.rng.chance(0.2);
         let (w, d) = if round {
             let r = if seats <= 2 { 0.8 } else { self.rng.range(0.9, 1.2) };
@@ -1082,23 +902,13 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         } else if small {
             (self.rng.range(0.8, 1.2), self.rng.range(0.7, 0.8))
         } else {
-            (
-                0.6 * (seats / 2) as f64 + self.rng.range(0.2, 0.6),
-                self.rng.range(0.8, 1.0),
-            )
+            (0.6 * (seats / 2) as f64 + self.rng.range(0.2, 0.6), self.rng.range(0.8, 1.0))
         };
         let h = self.rng.range(0.72, 0.76);
         let back = self.rng.range(0.85, 0.95);
-        let chair_model = self.model(
-            ModelClass::Chair,
-            DVec3::new(0.35, 0.7, 0.35),
-            DVec3::new(0.6, 1.1, 0.65),
-        );
-        let table_model = self.model(
-            ModelClass::Table,
-            DVec3::new(w - 0.2, 0.68, d - 0.2),
-            DVec3::new(w + 0.2, 0.8, d + 0.2),
-        );
+        let chair_model = self.model(ModelClass::Chair, DVec3::new(0.35, 0.7, 0.35), DVec3::new(0.6, 1.1, 0.65));
+        let table_model =
+            self.model(ModelClass::Table, DVec3::new(w - 0.2, 0.68, d - 0.2), DVec3::new(w + 0.2, 0.8, d + 0.2));
         let chair_d = chair_model.map_or(0.44, |i| self.b.assets.models[i].size.z);
         let mut chair_top = 0.0;
         let rects = self.plan.rooms[k].rects.clone();
@@ -1115,15 +925,9 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             let r = rects[t % rects.len()];
             let mm = r.metres();
             let along_x = (mm[2] - mm[0]) >= (mm[3] - mm[1]);
-            let (ex, ez) = if along_x {
-                (0.5 * fw, 0.5 * fd)
-            } else {
-                (0.5 * fd, 0.5 * fw)
-            };
-            let (lo, hi) = (
-                DVec2::new(mm[0] + ex + 0.1, mm[1] + ez + 0.1),
-                DVec2::new(mm[2] - ex - 0.1, mm[3] - ez - 0.1),
-            );
+            let (ex, ez) = if along_x { (0.5 * fw, 0.5 * fd) } else { (0.5 * fd, 0.5 * fw) };
+            let (lo, hi) =
+                (DVec2::new(mm[0] + ex + 0.1, mm[1] + ez + 0.1), DVec2::new(mm[2] - ex - 0.1, mm[3] - ez - 0.1));
             if lo.x > hi.x || lo.y > hi.y {
                 continue;
             }
@@ -1178,29 +982,16 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             if self.try_at(label, PieceKind::Table, &body_f, fw, fd, 0.0, &mut build) {
                 if chair_model.is_none() {
                     let object = self.pieces.last().map_or(0, |p| p.0);
-                    self.report.push(Reported {
-                        kind: PieceKind::Chair,
-                        top: chair_top,
-                        model: false,
-                        object,
-                    });
+                    self.report.push(Reported { kind: PieceKind::Chair, top: chair_top, model: false, object });
                 }
                 let (field, border) = (*self.rng.pick(&self.m.rugs), *self.rng.pick(&self.m.rugs));
                 if !small && self.rng.chance(0.6) {
                     let rf = f.child(0.0, 0.5 * d - 0.5 * (fd + 0.4), 0.0);
-                    self.try_at(
-                        label,
-                        PieceKind::Rug,
-                        &rf,
-                        fw + 0.4,
-                        fd + 0.4,
-                        0.0,
-                        &mut |s: &mut Self, f: &Frame| {
-                            let mut kit = Kit::default();
-                            props::rug(&mut kit, f, fw + 0.4, fd + 0.4, field, border, &mut s.rng);
-                            (kit, false)
-                        },
-                    );
+                    self.try_at(label, PieceKind::Rug, &rf, fw + 0.4, fd + 0.4, 0.0, &mut |s: &mut Self, f: &Frame| {
+                        let mut kit = Kit::default();
+                        props::rug(&mut kit, f, fw + 0.4, fd + 0.4, field, border, &mut s.rng);
+                        (kit, false)
+                    });
                 }
                 if !small && ceiling >= 2.4 {
                     let pf = f.child(0.0, 0.5 * d, 0.0);
@@ -1231,11 +1022,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let label = label_of(k);
         let area = self.plan.rooms[k].area();
         let single = area < 9.0 || self.rng.chance(0.15);
-        let w = if single {
-            0.9
-        } else {
-            *self.rng.pick(&[1.4, 1.6, 1.6, 1.8])
-        };
+        let w = if single { 0.9 } else { *self.rng.pick(&[1.4, 1.6, 1.6, 1.8]) };
         // A narrower bed where the first does not fit.
         for bw in [w, 1.4, 0.9] {
             if bw <= w + 1e-9 && self.bed(label, bw, true) {
@@ -1283,11 +1070,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let pillow = *self.rng.pick(&m.bedding);
         let throw = *self.rng.pick(&m.cushions);
         let lamp_power = self.rng.range(0.08, 0.15);
-        let model = self.model(
-            ModelClass::Bed,
-            DVec3::new(w - 0.2, 0.4, 1.9),
-            DVec3::new(w + 0.3, 1.4, 2.3),
-        );
+        let model = self.model(ModelClass::Bed, DVec3::new(w - 0.2, 0.4, 1.9), DVec3::new(w + 0.3, 1.4, 2.3));
         let bl = model.map_or(2.06, |i| self.b.assets.models[i].size.z);
         let bw = model.map_or(w + 0.06, |i| self.b.assets.models[i].size.x);
         let mut stand_top = 0.0;
@@ -1325,29 +1108,16 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             if let Some(f) = placed {
                 if with_stands {
                     let object = self.pieces.last().map_or(0, |p| p.0);
-                    self.report.push(Reported {
-                        kind: PieceKind::Nightstand,
-                        top: stand_top,
-                        model: false,
-                        object,
-                    });
+                    self.report.push(Reported { kind: PieceKind::Nightstand, top: stand_top, model: false, object });
                 }
                 let (field, border) = (*self.rng.pick(&m.rugs), *self.rng.pick(&m.rugs));
                 let (rw, rd) = (w + self.rng.range(0.8, 1.2), self.rng.range(1.2, 1.8));
                 let rf = f.child(0.0, bl - 0.6 * rd, 0.0);
-                self.try_at(
-                    label,
-                    PieceKind::Rug,
-                    &rf,
-                    rw,
-                    rd,
-                    0.0,
-                    &mut |s: &mut Self, f: &Frame| {
-                        let mut kit = Kit::default();
-                        props::rug(&mut kit, f, rw, rd, field, border, &mut s.rng);
-                        (kit, false)
-                    },
-                );
+                self.try_at(label, PieceKind::Rug, &rf, rw, rd, 0.0, &mut |s: &mut Self, f: &Frame| {
+                    let mut kit = Kit::default();
+                    props::rug(&mut kit, f, rw, rd, field, border, &mut s.rng);
+                    (kit, false)
+                });
                 let (pw, ph, c) = self.picture_size((w * 0.9).max(0.6), head + 0.15);
                 self.picture(label, &f, pw, ph, c);
                 return true;
@@ -1421,11 +1191,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             return None;
         }
         let r = faces[self.rng.below(faces.len())];
-        let s = if self.rng.chance(0.5) {
-            r.a + T_ROOM + 0.3
-        } else {
-            r.b - T_ROOM - 0.3
-        };
+        let s = if self.rng.chance(0.5) { r.a + T_ROOM + 0.3 } else { r.b - T_ROOM - 0.3 };
         Some(Face { run: r }.frame(s, 0.05))
     }
 
@@ -1435,11 +1201,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         let st = self.style;
         let rects = &self.plan.rooms[k].rects;
         let min_side = rects.iter().map(|r| r.w().min(r.d())).max().unwrap_or(0) as f64 * super::plan::DM;
-        let tile = self.b.material(Material::Plain {
-            color: [0.6, 0.62, 0.62],
-            noise: 0.05,
-            salt: 31,
-        });
+        let tile = self.b.material(Material::Plain { color: [0.6, 0.62, 0.62], noise: 0.05, salt: 31 });
         let bath_w = self.rng.range(1.6, 1.7);
         let done = min_side >= 2.0
             && self.rng.chance(0.6)
@@ -1514,57 +1276,26 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         });
         if let Some(f) = placed {
             let h = self.rng.range(0.6, 0.9);
-            self.try_at(
-                label,
-                PieceKind::Picture,
-                &f,
-                w.min(0.6) + 0.05,
-                0.03,
-                0.0,
-                &mut |s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::picture(
-                        &mut kit,
-                        f,
-                        w.min(0.6),
-                        h,
-                        1.2 + 0.5 * h,
-                        m.metal,
-                        m.mirror,
-                        None,
-                        &[],
-                        &mut s.rng,
-                    );
-                    (kit, false)
-                },
-            );
+            self.try_at(label, PieceKind::Picture, &f, w.min(0.6) + 0.05, 0.03, 0.0, &mut |s: &mut Self, f: &Frame| {
+                let mut kit = Kit::default();
+                props::picture(&mut kit, f, w.min(0.6), h, 1.2 + 0.5 * h, m.metal, m.mirror, None, &[], &mut s.rng);
+                (kit, false)
+            });
         }
         // A runner along the corridor.
         let r = self.plan.rooms[k].rects[0].metres();
         let (lx, lz) = (r[2] - r[0], r[3] - r[1]);
-        let (len, wid, yaw) = if lx >= lz {
-            (lx - 1.0, lz - 0.5, FRAC_PI_2)
-        } else {
-            (lz - 1.0, lx - 0.5, 0.0)
-        };
+        let (len, wid, yaw) = if lx >= lz { (lx - 1.0, lz - 0.5, FRAC_PI_2) } else { (lz - 1.0, lx - 0.5, 0.0) };
         if len > 1.5 && wid > 0.6 && self.rng.chance(0.6) {
             let (rw, rl) = (wid.min(0.9), len.min(self.rng.range(2.0, 4.0)));
             let c = DVec2::new(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]));
             let f = Frame::new(c, yaw).child(0.0, -0.5 * rl, 0.0);
             let (field, border) = (*self.rng.pick(&m.rugs), *self.rng.pick(&m.rugs));
-            self.try_at(
-                label,
-                PieceKind::Rug,
-                &f,
-                rw,
-                rl,
-                0.0,
-                &mut |s: &mut Self, f: &Frame| {
-                    let mut kit = Kit::default();
-                    props::rug(&mut kit, f, rw, rl, field, border, &mut s.rng);
-                    (kit, false)
-                },
-            );
+            self.try_at(label, PieceKind::Rug, &f, rw, rl, 0.0, &mut |s: &mut Self, f: &Frame| {
+                let mut kit = Kit::default();
+                props::rug(&mut kit, f, rw, rl, field, border, &mut s.rng);
+                (kit, false)
+            });
         }
     }
 
@@ -1637,38 +1368,22 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             if radiators && o.kind == OpeningKind::Window && o.bottom > 0.75 {
                 let w = (o.width() - 0.1).min(1.4);
                 let h = (o.bottom - 0.22).min(0.6);
-                let model = self.model(
-                    ModelClass::Radiator,
-                    DVec3::new(0.3, 0.3, 0.03),
-                    DVec3::new(w, o.bottom - 0.15, 0.2),
-                );
-                let (bw, bd) = model.map_or((w, 0.15), |i| {
-                    (self.b.assets.models[i].size.x, self.b.assets.models[i].size.z + 0.04)
+                let model =
+                    self.model(ModelClass::Radiator, DVec3::new(0.3, 0.3, 0.03), DVec3::new(w, o.bottom - 0.15, 0.2));
+                let (bw, bd) = model
+                    .map_or((w, 0.15), |i| (self.b.assets.models[i].size.x, self.b.assets.models[i].size.z + 0.04));
+                self.try_at(label, PieceKind::Radiator, &f, bw, bd, 0.0, &mut |s: &mut Self, f: &Frame| match model {
+                    Some(i) => {
+                        let top = s.b.assets.models[i].elevation + s.b.assets.models[i].size.y;
+                        let h0 = if top < o.bottom - 0.05 { s.b.assets.models[i].elevation } else { 0.1 };
+                        (s.model_kit_at(i, &f.child(0.0, 0.04, 0.0), h0), true)
+                    }
+                    None => {
+                        let mut kit = Kit::default();
+                        props::radiator(&mut kit, f, w, h, m.radiator);
+                        (kit, false)
+                    }
                 });
-                self.try_at(
-                    label,
-                    PieceKind::Radiator,
-                    &f,
-                    bw,
-                    bd,
-                    0.0,
-                    &mut |s: &mut Self, f: &Frame| match model {
-                        Some(i) => {
-                            let top = s.b.assets.models[i].elevation + s.b.assets.models[i].size.y;
-                            let h0 = if top < o.bottom - 0.05 {
-                                s.b.assets.models[i].elevation
-                            } else {
-                                0.1
-                            };
-                            (s.model_kit_at(i, &f.child(0.0, 0.04, 0.0), h0), true)
-                        }
-                        None => {
-                            let mut kit = Kit::default();
-                            props::radiator(&mut kit, f, w, h, m.radiator);
-                            (kit, false)
-                        }
-                    },
-                );
             }
             if hang {
                 let top = (o.top + 0.15).min(ceiling - 0.06);
@@ -1711,9 +1426,8 @@ impl<'a, 'b> Furnisher<'a, 'b> {
             let ph = self.rng.range(0.25, 0.45);
             let h = self.rng.range(0.8, 1.8);
             let model = self.model(ModelClass::Plant, DVec3::new(0.2, 0.4, 0.2), DVec3::new(0.9, 2.0, 0.9));
-            let s = model.map_or(2.0 * pr + 0.3, |i| {
-                self.b.assets.models[i].size.x.max(self.b.assets.models[i].size.z)
-            });
+            let s =
+                model.map_or(2.0 * pr + 0.3, |i| self.b.assets.models[i].size.x.max(self.b.assets.models[i].size.z));
             self.on_wall(label, PieceKind::Plant, s, s, 0.0, 15, |st, f| match model {
                 Some(i) => (st.model_kit(i, f), true),
                 None => {
@@ -1748,11 +1462,7 @@ impl<'a, 'b> Furnisher<'a, 'b> {
         for r in &room.rects {
             let mm = r.metres();
             let (lx, lz) = (mm[2] - mm[0], mm[3] - mm[1]);
-            let n = if room.kind == RoomKind::Hallway {
-                ((lx.max(lz) / 3.0).floor() as usize).max(1)
-            } else {
-                1
-            };
+            let n = if room.kind == RoomKind::Hallway { ((lx.max(lz) / 3.0).floor() as usize).max(1) } else { 1 };
             for i in 0..n {
                 let t = (i as f64 + 0.5) / n as f64;
                 let c = if lx >= lz {
@@ -1767,11 +1477,8 @@ impl<'a, 'b> Furnisher<'a, 'b> {
                 let drop = (room.ceiling >= 2.9 && self.rng.chance(0.5)).then_some(OVERHEAD + 0.05);
                 let f = Frame::new(c, 0.0);
                 let hang = room.ceiling - OVERHEAD - 0.01;
-                let model = self.model(
-                    ModelClass::CeilingLight,
-                    DVec3::new(0.1, 0.03, 0.1),
-                    DVec3::new(0.8, hang, 0.8),
-                );
+                let model =
+                    self.model(ModelClass::CeilingLight, DVec3::new(0.1, 0.03, 0.1), DVec3::new(0.8, hang, 0.8));
                 let (bw, bd) = model.map_or((2.0 * radius, 2.0 * radius), |i| {
                     (self.b.assets.models[i].size.x, self.b.assets.models[i].size.z)
                 });

@@ -215,11 +215,7 @@ impl<'a> Builder<'a> {
 
     pub fn add(&mut self, shape: Shape, material: u16, object: u32) {
         self.max_height = self.max_height.max(-shape.top_y());
-        self.statics.push(Primitive {
-            shape,
-            material,
-            object,
-        });
+        self.statics.push(Primitive { shape, material, object });
     }
 
     /// An axis-aligned box between two corners.
@@ -246,11 +242,7 @@ impl<'a> Builder<'a> {
 /// A colour scaled by `1 ± amount` with a little per-channel variation.
 fn jitter(rng: &mut Rng, c: Rgb, amount: f64) -> Rgb {
     let s = 1.0 + rng.range(-amount, amount);
-    [
-        c[0] * s * rng.range(0.95, 1.05),
-        c[1] * s * rng.range(0.95, 1.05),
-        c[2] * s * rng.range(0.95, 1.05),
-    ]
+    [c[0] * s * rng.range(0.95, 1.05), c[1] * s * rng.range(0.95, 1.05), c[2] * s * rng.range(0.95, 1.05)]
 }
 
 /// Generates the indoor world for `seed`: a [`World`] of kind [`WorldKind::Indoor`] on a
@@ -274,31 +266,16 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
     let ext = b.plain(ext_colour, 0.12, style_rng.next_u64());
     shell::walls(&mut b, &plan, &runs, &styles, ext, roof);
     shell::floors_and_ceilings(&mut b, &plan, &styles, roof, &mut Rng::derive(seed, 2));
-    let frame_colour = *style_rng.pick(&[
-        [0.8, 0.8, 0.78],
-        [0.05, 0.05, 0.05],
-        [0.3, 0.18, 0.08],
-        [0.35, 0.36, 0.37],
-    ]);
+    let frame_colour = *style_rng.pick(&[[0.8, 0.8, 0.78], [0.05, 0.05, 0.05], [0.3, 0.18, 0.08], [0.35, 0.36, 0.37]]);
     let frame = b.plain(frame_colour, 0.03, 3);
     let sill = b.plain([0.75, 0.74, 0.7], 0.05, 4);
     shell::window_frames(&mut b, &plan, frame, sill);
     let segments = paths::door_segments(&plan);
-    let door_colour = *style_rng.pick(&[
-        [0.78, 0.78, 0.76],
-        [0.75, 0.74, 0.7],
-        [0.35, 0.22, 0.12],
-        [0.2, 0.2, 0.21],
-    ]);
+    let door_colour = *style_rng.pick(&[[0.78, 0.78, 0.76], [0.75, 0.74, 0.7], [0.35, 0.22, 0.12], [0.2, 0.2, 0.21]]);
     let door = b.plain(door_colour, 0.04, 5);
     let handle = b.plain([0.5, 0.5, 0.52], 0.05, 6);
     let trim = b.plain(jitter(&mut style_rng, [0.8, 0.8, 0.78], 0.05), 0.03, 7);
-    let ctx = shell::LeafContext {
-        segments: &segments,
-        door,
-        handle,
-        trim,
-    };
+    let ctx = shell::LeafContext { segments: &segments, door, handle, trim };
     let leaves = shell::doors(&mut b, &plan, &ctx, &mut Rng::derive(seed, 4));
     shell::closed_doors(&mut b, &plan, door, trim, handle);
     let mats = mats(&mut b, &mut style_rng);
@@ -314,26 +291,13 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
         }
         front_of.push(idx);
     }
-    let centres: Vec<DVec2> = plan
-        .openings
-        .iter()
-        .filter(|o| o.kind.passage())
-        .map(|o| o.point(o.centre(), 0.0, o.neg))
-        .collect();
+    let centres: Vec<DVec2> =
+        plan.openings.iter().filter(|o| o.kind.passage()).map(|o| o.point(o.centre(), 0.0, o.neg)).collect();
     let first_furniture = b.next_object + 1;
     let (report, walks) = {
         let paint = styles.iter().map(|s| s.wall).collect();
-        let mut f = furnish::Furnisher::new(
-            &mut b,
-            &plan,
-            &runs,
-            &mats,
-            Rng::derive(seed, 5),
-            cfg,
-            &leaves,
-            fronts,
-            paint,
-        );
+        let mut f =
+            furnish::Furnisher::new(&mut b, &plan, &runs, &mats, Rng::derive(seed, 5), cfg, &leaves, fronts, paint);
         f.all();
         (f.report, f.walks)
     };
@@ -373,13 +337,8 @@ fn build(cfg: &IndoorConfig, seed: u64, assets: &Assets) -> (World, Plan, Vec<fu
 }
 
 /// Outside wall renders: white, cream, grey, ochre, brick red.
-const EXTERIOR: [Rgb; 5] = [
-    [0.7, 0.68, 0.62],
-    [0.62, 0.55, 0.42],
-    [0.42, 0.42, 0.41],
-    [0.55, 0.4, 0.18],
-    [0.35, 0.13, 0.08],
-];
+const EXTERIOR: [Rgb; 5] =
+    [[0.7, 0.68, 0.62], [0.62, 0.55, 0.42], [0.42, 0.42, 0.41], [0.55, 0.4, 0.18], [0.35, 0.13, 0.08]];
 
 /// Minimum horizontal distance (m) from the walk path to any static shape that reaches
 /// between 1.0 m and 2.0 m above the floor under the path (the path's `y`): boxes as turned
@@ -388,20 +347,10 @@ const EXTERIOR: [Rgb; 5] = [
 pub fn path_clearance(world: &World, path: &WalkPath) -> f64 {
     let mut best = f64::INFINITY;
     let segs: Vec<(DVec2, DVec2, f64)> = if path.len() == 1 {
-        vec![(
-            DVec2::new(path[0].x, path[0].z),
-            DVec2::new(path[0].x, path[0].z),
-            path[0].y,
-        )]
+        vec![(DVec2::new(path[0].x, path[0].z), DVec2::new(path[0].x, path[0].z), path[0].y)]
     } else {
         path.windows(2)
-            .map(|w| {
-                (
-                    DVec2::new(w[0].x, w[0].z),
-                    DVec2::new(w[1].x, w[1].z),
-                    0.5 * (w[0].y + w[1].y),
-                )
-            })
+            .map(|w| (DVec2::new(w[0].x, w[0].z), DVec2::new(w[1].x, w[1].z), 0.5 * (w[0].y + w[1].y)))
             .collect()
     };
     for p in &world.statics {
@@ -425,11 +374,7 @@ fn enforce_clearance(world: &mut World, furniture: std::ops::RangeInclusive<u32>
     let mut bad: Vec<u32> = Vec::new();
     let mut cut = path.len();
     for (i, w) in path.windows(2).enumerate() {
-        let (a, b, floor) = (
-            DVec2::new(w[0].x, w[0].z),
-            DVec2::new(w[1].x, w[1].z),
-            0.5 * (w[0].y + w[1].y),
-        );
+        let (a, b, floor) = (DVec2::new(w[0].x, w[0].z), DVec2::new(w[1].x, w[1].z), 0.5 * (w[0].y + w[1].y));
         for p in &world.statics {
             let (outline, y_top, y_bottom) = paths::flat(&p.shape);
             let (top, bottom) = (floor - y_top, floor - y_bottom);
@@ -457,11 +402,7 @@ fn walkers(cfg: &IndoorConfig, world: &mut World, plan: &Plan, rng: &mut Rng) {
     let path: Vec<DVec2> = world.walks[0].iter().map(|p| DVec2::new(p.x, p.z)).collect();
     let near_path = |p: DVec2| path.windows(2).any(|w| paths::seg_point(w[0], w[1], p) < 1.5);
     let mut placed = 0;
-    for room in plan
-        .rooms
-        .iter()
-        .filter(|r| r.area() >= 15.0 && r.kind != Kind::Hallway)
-    {
+    for room in plan.rooms.iter().filter(|r| r.area() >= 15.0 && r.kind != Kind::Hallway) {
         if placed >= cfg.walkers {
             break;
         }
@@ -491,18 +432,9 @@ fn walkers(cfg: &IndoorConfig, world: &mut World, plan: &Plan, rng: &mut Rng) {
             let trousers = [rng.range(0.02, 0.2), rng.range(0.02, 0.2), rng.range(0.02, 0.25)];
             world.materials.push(Material::Person { shirt, trousers });
             let body = (world.materials.len() - 1) as u16;
-            world.materials.push(Material::Plain {
-                color: jitter(rng, [0.45, 0.3, 0.22], 0.3),
-                noise: 0.1,
-                salt: 5,
-            });
+            world.materials.push(Material::Plain { color: jitter(rng, [0.45, 0.3, 0.22], 0.3), noise: 0.1, salt: 5 });
             let skin = (world.materials.len() - 1) as u16;
-            let motion = Motion::Walk {
-                a,
-                b,
-                speed: rng.range(0.6, 1.2),
-                phase: rng.unit(),
-            };
+            let motion = Motion::Walk { a, b, speed: rng.range(0.6, 1.2), phase: rng.unit() };
             world.movers.push(Actor::person(body, skin, motion, object));
             placed += 1;
             break;
@@ -515,18 +447,10 @@ fn lighting(rng: &mut Rng, lamps: Vec<Lamp>) -> Lighting {
     let mut l = Lighting::random(rng);
     let azimuth = rng.range(0.0, std::f64::consts::TAU);
     let elevation = rng.range(15f64.to_radians(), 50f64.to_radians());
-    l.sun = DVec3::new(
-        azimuth.sin() * elevation.cos(),
-        -elevation.sin(),
-        azimuth.cos() * elevation.cos(),
-    );
+    l.sun = DVec3::new(azimuth.sin() * elevation.cos(), -elevation.sin(), azimuth.cos() * elevation.cos());
     let warm = rng.range(0.0, 0.2);
     let overcast = rng.chance(0.25);
-    let s = if overcast {
-        rng.range(0.3, 0.7)
-    } else {
-        rng.range(1.6, 2.6)
-    };
+    let s = if overcast { rng.range(0.3, 0.7) } else { rng.range(1.6, 2.6) };
     l.sun_color = [s, s * (1.0 - 0.3 * warm), s * (1.0 - warm)];
     if overcast {
         l.clouds = rng.range(0.7, 1.0);
@@ -569,13 +493,7 @@ const WOODS: [Rgb; 6] = [
     [0.36, 0.32, 0.27],
 ];
 /// Floor tiles: white, grey, anthracite, beige, terracotta.
-const TILES: [Rgb; 5] = [
-    [0.7, 0.7, 0.68],
-    [0.4, 0.4, 0.4],
-    [0.1, 0.1, 0.11],
-    [0.55, 0.48, 0.38],
-    [0.4, 0.17, 0.08],
-];
+const TILES: [Rgb; 5] = [[0.7, 0.7, 0.68], [0.4, 0.4, 0.4], [0.1, 0.1, 0.11], [0.55, 0.48, 0.38], [0.4, 0.17, 0.08]];
 /// Carpets: beige, grey, blue-grey, sand.
 const CARPETS: [Rgb; 4] = [[0.45, 0.4, 0.32], [0.3, 0.3, 0.3], [0.18, 0.22, 0.3], [0.5, 0.45, 0.35]];
 
@@ -595,19 +513,11 @@ fn shades(b: &mut Builder<'_>, rng: &mut Rng, base: Rgb, n: usize, spread: f64, 
 fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng) -> Vec<RoomStyle> {
     let floor_photos = b.assets.photos_of(SurfaceClass::Floor);
     let wall_photos = b.assets.photos_of(SurfaceClass::Wall);
-    let base_paint = if rng.chance(0.6) {
-        PAINTS[rng.below(2)]
-    } else {
-        *rng.pick(&PAINTS)
-    };
+    let base_paint = if rng.chance(0.6) { PAINTS[rng.below(2)] } else { *rng.pick(&PAINTS) };
     let wood = *rng.pick(&WOODS);
     let plank_w = rng.range(0.12, 0.22);
     let ceiling = b.plain([0.82, 0.82, 0.8], 0.02, 11);
-    let skirting_colour = if rng.chance(0.7) {
-        [0.8, 0.8, 0.78]
-    } else {
-        jitter(rng, wood, 0.1)
-    };
+    let skirting_colour = if rng.chance(0.7) { [0.8, 0.8, 0.78] } else { jitter(rng, wood, 0.1) };
     let skirting = b.plain(skirting_colour, 0.03, 12);
     let wood_floor = shades(b, rng, wood, 5, 0.12, 0.12);
     let mut out = Vec::with_capacity(plan.rooms.len());
@@ -629,17 +539,11 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
             match room.kind {
                 Kind::Bathroom => {
                     let c = *rng.pick(&TILES);
-                    FloorStyle::Tiles {
-                        shades: shades(b, rng, c, 3, 0.04, 0.05),
-                        size: *rng.pick(&[0.3, 0.45, 0.6]),
-                    }
+                    FloorStyle::Tiles { shades: shades(b, rng, c, 3, 0.04, 0.05), size: *rng.pick(&[0.3, 0.45, 0.6]) }
                 }
                 Kind::Kitchen if rng.chance(0.6) => {
                     let c = *rng.pick(&TILES);
-                    FloorStyle::Tiles {
-                        shades: shades(b, rng, c, 3, 0.04, 0.05),
-                        size: *rng.pick(&[0.3, 0.45, 0.6]),
-                    }
+                    FloorStyle::Tiles { shades: shades(b, rng, c, 3, 0.04, 0.05), size: *rng.pick(&[0.3, 0.45, 0.6]) }
                 }
                 Kind::Bedroom | Kind::Hotel | Kind::Office if rng.chance(0.35) => {
                     let base = *rng.pick(&CARPETS);
@@ -648,23 +552,15 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
                 }
                 Kind::Hallway if rng.chance(0.3) => {
                     let c = *rng.pick(&TILES);
-                    FloorStyle::Tiles {
-                        shades: shades(b, rng, c, 3, 0.04, 0.05),
-                        size: 0.6,
-                    }
+                    FloorStyle::Tiles { shades: shades(b, rng, c, 3, 0.04, 0.05), size: 0.6 }
                 }
-                _ => FloorStyle::Planks {
-                    shades: wood_floor.clone(),
-                    width: plank_w,
-                    along_x,
-                },
+                _ => FloorStyle::Planks { shades: wood_floor.clone(), width: plank_w, along_x },
             }
         };
         let accent =
             if matches!(room.kind, Kind::Living | Kind::Bedroom | Kind::Dining | Kind::Hotel) && rng.chance(0.3) {
-                let own: Vec<usize> = (0..runs.len())
-                    .filter(|&i| runs[i].label == label && runs[i].b - runs[i].a > 2.0)
-                    .collect();
+                let own: Vec<usize> =
+                    (0..runs.len()).filter(|&i| runs[i].label == label && runs[i].b - runs[i].a > 2.0).collect();
                 if own.is_empty() {
                     None
                 } else {
@@ -683,17 +579,9 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
                 None
             };
         let wainscot = (room.kind == Kind::Bathroom).then(|| {
-            let base = *rng.pick(&[
-                [0.75, 0.75, 0.73],
-                [0.6, 0.62, 0.62],
-                [0.45, 0.5, 0.5],
-                [0.7, 0.66, 0.58],
-            ]);
+            let base = *rng.pick(&[[0.75, 0.75, 0.73], [0.6, 0.62, 0.62], [0.45, 0.5, 0.5], [0.7, 0.66, 0.58]]);
             let c = jitter(rng, base, 0.04);
-            (
-                b.plain(c, 0.03, rng.next_u64()),
-                rng.range(1.2, 2.1).min(room.ceiling - 0.2),
-            )
+            (b.plain(c, 0.03, rng.next_u64()), rng.range(1.2, 2.1).min(room.ceiling - 0.2))
         });
         out.push(RoomStyle {
             wall,
@@ -709,13 +597,8 @@ fn room_styles(b: &mut Builder<'_>, plan: &Plan, runs: &[SlabRun], rng: &mut Rng
 
 /// The furniture materials of a world.
 fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
-    let wood_bases: [Rgb; 5] = [
-        [0.42, 0.26, 0.12],
-        [0.55, 0.38, 0.2],
-        [0.16, 0.08, 0.04],
-        [0.3, 0.17, 0.08],
-        [0.6, 0.5, 0.36],
-    ];
+    let wood_bases: [Rgb; 5] =
+        [[0.42, 0.26, 0.12], [0.55, 0.38, 0.2], [0.16, 0.08, 0.04], [0.3, 0.17, 0.08], [0.6, 0.5, 0.36]];
     let lacquer_bases: [Rgb; 6] = [
         [0.75, 0.75, 0.72],
         [0.75, 0.75, 0.72],
@@ -752,13 +635,7 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
     let bedding = pick_set(
         b,
         rng,
-        &[
-            [0.78, 0.78, 0.76],
-            [0.7, 0.66, 0.58],
-            [0.55, 0.56, 0.57],
-            [0.45, 0.52, 0.6],
-            [0.4, 0.48, 0.4],
-        ],
+        &[[0.78, 0.78, 0.76], [0.7, 0.66, 0.58], [0.55, 0.56, 0.57], [0.45, 0.52, 0.6], [0.4, 0.48, 0.4]],
         3,
         0.06,
     );
@@ -769,18 +646,7 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
             b.plain(c, 0.1, salt)
         })
         .collect();
-    let pots = pick_set(
-        b,
-        rng,
-        &[
-            [0.4, 0.16, 0.07],
-            [0.75, 0.75, 0.72],
-            [0.3, 0.3, 0.3],
-            [0.04, 0.04, 0.04],
-        ],
-        3,
-        0.08,
-    );
+    let pots = pick_set(b, rng, &[[0.4, 0.16, 0.07], [0.75, 0.75, 0.72], [0.3, 0.3, 0.3], [0.04, 0.04, 0.04]], 3, 0.08);
     let foliage: Vec<u16> = (0..3)
         .map(|_| {
             let c = jitter(rng, [0.05, 0.14, 0.03], 0.3);
@@ -805,13 +671,7 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
     let curtains = pick_set(
         b,
         rng,
-        &[
-            [0.75, 0.73, 0.68],
-            [0.6, 0.55, 0.45],
-            [0.3, 0.3, 0.32],
-            [0.2, 0.28, 0.35],
-            [0.4, 0.35, 0.25],
-        ],
+        &[[0.75, 0.73, 0.68], [0.6, 0.55, 0.45], [0.3, 0.3, 0.32], [0.2, 0.28, 0.35], [0.4, 0.35, 0.25]],
         2,
         0.1,
     );
@@ -822,38 +682,13 @@ fn mats(b: &mut Builder<'_>, rng: &mut Rng) -> props::Mats {
             b.plain(c, 0.15, salt)
         })
         .collect();
-    let photos: Vec<u32> = b
-        .assets
-        .photos_of(SurfaceClass::Photo)
-        .iter()
-        .map(|p| p.texture)
-        .collect();
-    let frames = pick_set(
-        b,
-        rng,
-        &[
-            [0.03, 0.03, 0.03],
-            [0.78, 0.78, 0.76],
-            [0.3, 0.18, 0.08],
-            [0.5, 0.36, 0.12],
-        ],
-        3,
-        0.05,
-    );
-    let worktop_c = *rng.pick(&[
-        [0.05, 0.05, 0.05],
-        [0.7, 0.7, 0.68],
-        [0.4, 0.26, 0.12],
-        [0.35, 0.35, 0.34],
-    ]);
+    let photos: Vec<u32> = b.assets.photos_of(SurfaceClass::Photo).iter().map(|p| p.texture).collect();
+    let frames =
+        pick_set(b, rng, &[[0.03, 0.03, 0.03], [0.78, 0.78, 0.76], [0.3, 0.18, 0.08], [0.5, 0.36, 0.12]], 3, 0.05);
+    let worktop_c = *rng.pick(&[[0.05, 0.05, 0.05], [0.7, 0.7, 0.68], [0.4, 0.26, 0.12], [0.35, 0.35, 0.34]]);
     let fronts_base = *rng.pick(&lacquer_bases);
     let fronts_c = jitter(rng, fronts_base, 0.05);
-    let splash_base = *rng.pick(&[
-        [0.75, 0.75, 0.73],
-        [0.4, 0.45, 0.45],
-        [0.12, 0.12, 0.12],
-        [0.6, 0.55, 0.45],
-    ]);
+    let splash_base = *rng.pick(&[[0.75, 0.75, 0.73], [0.4, 0.45, 0.45], [0.12, 0.12, 0.12], [0.6, 0.55, 0.45]]);
     let splash_c = jitter(rng, splash_base, 0.05);
     props::Mats {
         woods,

@@ -24,20 +24,9 @@ fn photo_or(b: &mut Builder<'_>, rng: &mut Rng, class: SurfaceClass, fallback: M
 /// The ground material (grass, or paving for a town hotel) and the outside scene around the
 /// plan; `radius` bounds how far it reaches (m).
 pub(super) fn build(b: &mut Builder<'_>, plan: &Plan, hotel: bool, radius: f64, rng: &mut Rng) -> u16 {
-    let (w, d) = (
-        f64::from(plan.nx) * super::plan::DM,
-        f64::from(plan.nz) * super::plan::DM,
-    );
-    let grass = Material::Plain {
-        color: jitter(rng, [0.07, 0.15, 0.035], 0.2),
-        noise: 0.35,
-        salt: rng.next_u64(),
-    };
-    let paving = Material::Plain {
-        color: jitter(rng, [0.32, 0.3, 0.27], 0.2),
-        noise: 0.15,
-        salt: rng.next_u64(),
-    };
+    let (w, d) = (f64::from(plan.nx) * super::plan::DM, f64::from(plan.nz) * super::plan::DM);
+    let grass = Material::Plain { color: jitter(rng, [0.07, 0.15, 0.035], 0.2), noise: 0.35, salt: rng.next_u64() };
+    let paving = Material::Plain { color: jitter(rng, [0.32, 0.3, 0.27], 0.2), noise: 0.15, salt: rng.next_u64() };
     let ground = if hotel {
         photo_or(b, rng, SurfaceClass::Paving, paving.clone())
     } else {
@@ -55,22 +44,14 @@ pub(super) fn build(b: &mut Builder<'_>, plan: &Plan, hotel: bool, radius: f64, 
             b.material(Material::Foliage { color: c, salt })
         })
         .collect();
-    let bark = b.material(Material::Bark {
-        color: [0.12, 0.07, 0.04],
-    });
+    let bark = b.material(Material::Bark { color: [0.12, 0.07, 0.04] });
     // Occupied ground: the house with its terrace, and whatever is placed.
     let mut taken: Vec<[f64; 4]> = vec![[-p - 1.0, -p - 1.0, w + p + 1.0, d + p + 1.0]];
     let free = |taken: &[[f64; 4]], r: [f64; 4]| {
-        taken
-            .iter()
-            .all(|t| r[2] <= t[0] || r[0] >= t[2] || r[3] <= t[1] || r[1] >= t[3])
+        taken.iter().all(|t| r[2] <= t[0] || r[0] >= t[2] || r[3] <= t[1] || r[1] >= t[3])
     };
     // Neighbouring buildings in a ring 10–30 m out (8–22 m and taller for a hotel's street).
-    let (near, count, heights) = if hotel {
-        (8.0, 6, (12.0, 30.0))
-    } else {
-        (10.0, 2 + rng.below(4), (5.5, 12.0))
-    };
+    let (near, count, heights) = if hotel { (8.0, 6, (12.0, 30.0)) } else { (10.0, 2 + rng.below(4), (5.5, 12.0)) };
     let mut placed = 0;
     for _ in 0..60 {
         if placed >= count {
@@ -79,22 +60,14 @@ pub(super) fn build(b: &mut Builder<'_>, plan: &Plan, hotel: bool, radius: f64, 
         let (bw, bd) = (rng.range(8.0, 20.0), rng.range(7.0, 12.0));
         let dist = rng.range(near, (radius - 6.0).max(near + 1.0));
         let a = rng.range(0.0, std::f64::consts::TAU);
-        let c = DVec2::new(
-            0.5 * w + a.sin() * (dist + 0.5 * w),
-            0.5 * d + a.cos() * (dist + 0.5 * d),
-        );
+        let c = DVec2::new(0.5 * w + a.sin() * (dist + 0.5 * w), 0.5 * d + a.cos() * (dist + 0.5 * d));
         let r = [c.x - 0.5 * bw, c.y - 0.5 * bd, c.x + 0.5 * bw, c.y + 0.5 * bd];
         if !free(&taken, [r[0] - 2.0, r[1] - 2.0, r[2] + 2.0, r[3] + 2.0]) {
             continue;
         }
         taken.push(r);
         let h = rng.range(heights.0, heights.1);
-        let base = *rng.pick(&[
-            [0.7, 0.68, 0.62],
-            [0.55, 0.45, 0.3],
-            [0.35, 0.12, 0.07],
-            [0.45, 0.45, 0.44],
-        ]);
+        let base = *rng.pick(&[[0.7, 0.68, 0.62], [0.55, 0.45, 0.3], [0.35, 0.12, 0.07], [0.45, 0.45, 0.44]]);
         let facade = Facade {
             wall: jitter(rng, base, 0.15),
             trim: jitter(rng, [0.75, 0.73, 0.68], 0.2),
@@ -106,10 +79,7 @@ pub(super) fn build(b: &mut Builder<'_>, plan: &Plan, hotel: bool, radius: f64, 
             window_width: rng.range(0.35, 0.6),
             salt: rng.next_u64(),
         };
-        let m = b.material(Material::Building {
-            facade,
-            roof: jitter(rng, [0.2, 0.15, 0.12], 0.3),
-        });
+        let m = b.material(Material::Building { facade, roof: jitter(rng, [0.2, 0.15, 0.12], 0.3) });
         let obj = b.object();
         b.add_box(DVec3::new(r[0], -h, r[1]), DVec3::new(r[2], 0.0, r[3]), m, obj);
         placed += 1;
@@ -143,10 +113,7 @@ pub(super) fn build(b: &mut Builder<'_>, plan: &Plan, hotel: bool, radius: f64, 
         }
         let dist = rng.range(5.0, (radius - 5.0).max(6.0));
         let a = rng.range(0.0, std::f64::consts::TAU);
-        let c = DVec2::new(
-            0.5 * w + a.sin() * (dist + 0.5 * w),
-            0.5 * d + a.cos() * (dist + 0.5 * d),
-        );
+        let c = DVec2::new(0.5 * w + a.sin() * (dist + 0.5 * w), 0.5 * d + a.cos() * (dist + 0.5 * d));
         let cr = rng.range(1.5, 3.5);
         let r = [c.x - 0.5, c.y - 0.5, c.x + 0.5, c.y + 0.5];
         if !free(&taken, r) {
@@ -156,13 +123,7 @@ pub(super) fn build(b: &mut Builder<'_>, plan: &Plan, hotel: bool, radius: f64, 
         let trunk = rng.range(2.0, 4.0);
         let obj = b.object();
         b.add(
-            Shape::Cylinder(VCylinder {
-                x: c.x,
-                z: c.y,
-                radius: rng.range(0.12, 0.3),
-                y0: -(trunk + cr),
-                y1: 0.0,
-            }),
+            Shape::Cylinder(VCylinder { x: c.x, z: c.y, radius: rng.range(0.12, 0.3), y0: -(trunk + cr), y1: 0.0 }),
             bark,
             obj,
         );

@@ -36,12 +36,7 @@ impl Obb {
 
     /// Axis-aligned, between two corners.
     pub fn aabb(lo: DVec2, hi: DVec2) -> Self {
-        Self {
-            c: (lo + hi) * 0.5,
-            half: (hi - lo).abs() * 0.5,
-            cos: 1.0,
-            sin: 0.0,
-        }
+        Self { c: (lo + hi) * 0.5, half: (hi - lo).abs() * 0.5, cos: 1.0, sin: 0.0 }
     }
 
     /// World → own frame (as `YawBox`'s).
@@ -97,11 +92,7 @@ impl Obb {
 pub(super) fn seg_point(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     let ab = b - a;
     let l2 = ab.length_squared();
-    let t = if l2 > 0.0 {
-        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
     (a + ab * t).distance(p)
 }
 
@@ -143,12 +134,7 @@ pub(super) fn seg_obb(a: DVec2, b: DVec2, o: &Obb) -> f64 {
         return 0.0;
     }
     let h = o.half;
-    let corners = [
-        DVec2::new(-h.x, -h.y),
-        DVec2::new(h.x, -h.y),
-        DVec2::new(h.x, h.y),
-        DVec2::new(-h.x, h.y),
-    ];
+    let corners = [DVec2::new(-h.x, -h.y), DVec2::new(h.x, -h.y), DVec2::new(h.x, h.y), DVec2::new(-h.x, h.y)];
     let mut d = point_box(la, h).min(point_box(lb, h));
     for c in corners {
         d = d.min(seg_point(la, lb, c));
@@ -193,11 +179,9 @@ pub(super) fn flat(shape: &Shape) -> (Flat, f64, f64) {
             e.centre.y - e.radii.y,
             e.centre.y + e.radii.y,
         ),
-        Shape::Mesh(m) => (
-            Flat::Rect(Obb::aabb(DVec2::new(m.lo.x, m.lo.z), DVec2::new(m.hi.x, m.hi.z))),
-            m.lo.y,
-            m.hi.y,
-        ),
+        Shape::Mesh(m) => {
+            (Flat::Rect(Obb::aabb(DVec2::new(m.lo.x, m.lo.z), DVec2::new(m.hi.x, m.hi.z))), m.lo.y, m.hi.y)
+        }
     }
 }
 
@@ -221,11 +205,7 @@ impl Obstacle {
 pub(super) fn obstacle(p: &Primitive) -> Option<Obstacle> {
     let (outline, y0, y1) = flat(&p.shape);
     let (top, bottom) = (-y0 - FLOOR, -y1 - FLOOR);
-    (top > 0.006 && bottom < OVERHEAD).then_some(Obstacle {
-        outline,
-        band: top > 0.98,
-        object: p.object,
-    })
+    (top > 0.006 && bottom < OVERHEAD).then_some(Obstacle { outline, band: top > 0.98, object: p.object })
 }
 
 /// Whether segment `ab` keeps the walk margins from every obstacle.
@@ -242,10 +222,9 @@ pub(super) fn doorways(plan: &Plan) -> Vec<[(usize, DVec2); 2]> {
             continue;
         };
         let c = o.centre();
-        let (Some((_, fa)), Some((_, fb))) = (
-            plan.front(nr, o.axis, o.line, c, true),
-            plan.front(pr, o.axis, o.line, c, false),
-        ) else {
+        let (Some((_, fa)), Some((_, fb))) =
+            (plan.front(nr, o.axis, o.line, c, true), plan.front(pr, o.axis, o.line, c, false))
+        else {
             continue;
         };
         out.push([(nr, fa), (pr, fb)]);
@@ -378,14 +357,7 @@ pub(super) fn plan_room(
         for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
             let (a, b) = (i + di, j + dj);
             if a >= 0 && b >= 0 && a < nx as i64 && b < nz as i64 {
-                v[n] = (
-                    b as usize * nx + a as usize,
-                    if di != 0 && dj != 0 {
-                        std::f64::consts::SQRT_2
-                    } else {
-                        1.0
-                    },
-                );
+                v[n] = (b as usize * nx + a as usize, if di != 0 && dj != 0 { std::f64::consts::SQRT_2 } else { 1.0 });
                 n += 1;
             }
         }
@@ -411,9 +383,7 @@ pub(super) fn plan_room(
     let scale = (x1 - x0).max(z1 - z0);
     let jitter: Vec<f64> = (0..open.len()).map(|_| rng.range(0.0, 0.15)).collect();
     let score = |k: usize| open[k].min(1.2) - 0.4 * centre(k % nx, k / nx).distance(mid) / scale + jitter[k];
-    let hub = (0..open.len())
-        .filter(|&k| comp[k])
-        .max_by(|&a, &b| score(a).total_cmp(&score(b)))?;
+    let hub = (0..open.len()).filter(|&k| comp[k]).max_by(|&a, &b| score(a).total_cmp(&score(b)))?;
     // Dijkstra from the hub.
     let mut dist = vec![f64::INFINITY; open.len()];
     let mut prev = vec![usize::MAX; open.len()];
@@ -455,9 +425,8 @@ pub(super) fn plan_room(
         to_front.push(route(k, Some(f))?);
     }
     let spur = if spur {
-        let cands: Vec<usize> = (0..open.len())
-            .filter(|&k| comp[k] && centre(k % nx, k / nx).distance(hub_p) >= 1.5)
-            .collect();
+        let cands: Vec<usize> =
+            (0..open.len()).filter(|&k| comp[k] && centre(k % nx, k / nx).distance(hub_p) >= 1.5).collect();
         let best = cands
             .into_iter()
             .max_by(|&a, &b| (open[a].min(1.0) + jitter[a] * 3.0).total_cmp(&(open[b].min(1.0) + jitter[b] * 3.0)));
@@ -465,11 +434,7 @@ pub(super) fn plan_room(
     } else {
         None
     };
-    Some(RoomWalk {
-        hub: hub_p,
-        to_front,
-        spur,
-    })
+    Some(RoomWalk { hub: hub_p, to_front, spur })
 }
 
 /// The polyline `pts` with corners cut wherever the straight segment is [`clear`]; `None` if
@@ -528,13 +493,7 @@ pub(super) fn tour(
     }) else {
         return path;
     };
-    let ctx = Tour {
-        walks,
-        doorways,
-        centres,
-        front_of,
-        adj: &adj,
-    };
+    let ctx = Tour { walks, doorways, centres, front_of, adj: &adj };
     ctx.visit(root, &mut visited, &mut path, &mut last_new);
     path.truncate(last_new + 1);
     path.dedup_by(|a, b| a.distance(*b) < 1e-9);

@@ -69,23 +69,13 @@ impl Rect {
 
     /// Metres, plan frame: `(x0, z0, x1, z1)`.
     pub fn metres(&self) -> [f64; 4] {
-        [
-            f64::from(self.x0) * DM,
-            f64::from(self.z0) * DM,
-            f64::from(self.x1) * DM,
-            f64::from(self.z1) * DM,
-        ]
+        [f64::from(self.x0) * DM, f64::from(self.z0) * DM, f64::from(self.x1) * DM, f64::from(self.z1) * DM]
     }
 
     /// The free box (plan metres) walk points of this rectangle stay in, if any.
     pub fn free_box(&self) -> Option<[f64; 4]> {
         let m = self.metres();
-        let b = [
-            m[0] + FREE_INSET,
-            m[1] + FREE_INSET,
-            m[2] - FREE_INSET,
-            m[3] - FREE_INSET,
-        ];
+        let b = [m[0] + FREE_INSET, m[1] + FREE_INSET, m[2] - FREE_INSET, m[3] - FREE_INSET];
         (b[0] <= b[2] + 1e-9 && b[1] <= b[3] + 1e-9).then_some(b)
     }
 }
@@ -332,11 +322,7 @@ impl Plan {
 
     /// Label of grid cell `(i, j)` (outside beyond the grid).
     pub fn label(&self, i: i32, j: i32) -> u16 {
-        if i < 0 || j < 0 || i >= self.nx || j >= self.nz {
-            OUTSIDE
-        } else {
-            self.labels[(j * self.nx + i) as usize]
-        }
+        if i < 0 || j < 0 || i >= self.nx || j >= self.nz { OUTSIDE } else { self.labels[(j * self.nx + i) as usize] }
     }
 
     /// Label at a plan point (m).
@@ -376,14 +362,7 @@ impl Plan {
                     while k < len && self.sides(axis, line, k) == (neg, pos) {
                         k += 1;
                     }
-                    out.push(Run {
-                        axis,
-                        line,
-                        a,
-                        b: k,
-                        neg,
-                        pos,
-                    });
+                    out.push(Run { axis, line, a, b: k, neg, pos });
                 }
             }
         }
@@ -392,11 +371,8 @@ impl Plan {
 
     /// Runs between labels `a` and `b` (either order), longest first.
     fn runs_between(&self, runs: &[Run], a: u16, b: u16) -> Vec<Run> {
-        let mut v: Vec<Run> = runs
-            .iter()
-            .copied()
-            .filter(|r| (r.neg == a && r.pos == b) || (r.neg == b && r.pos == a))
-            .collect();
+        let mut v: Vec<Run> =
+            runs.iter().copied().filter(|r| (r.neg == a && r.pos == b) || (r.neg == b && r.pos == a)).collect();
         v.sort_by_key(|r| std::cmp::Reverse(r.b - r.a));
         v
     }
@@ -437,14 +413,9 @@ impl Plan {
 
     /// Whether `[a, b]` on the line keeps `gap` from every opening already on it.
     fn free_on_line(&self, axis: Axis, line: i32, a: f64, b: f64, gap: f64) -> bool {
-        let stair_free = self
-            .stair
-            .is_none_or(|s| s.axis != axis || s.line != line || b + gap <= s.a || a - gap >= s.b);
-        stair_free
-            && self
-                .openings
-                .iter()
-                .all(|o| o.axis != axis || o.line != line || b + gap <= o.a || a - gap >= o.b)
+        let stair_free =
+            self.stair.is_none_or(|s| s.axis != axis || s.line != line || b + gap <= s.a || a - gap >= s.b);
+        stair_free && self.openings.iter().all(|o| o.axis != axis || o.line != line || b + gap <= o.a || a - gap >= o.b)
     }
 
     /// Keeps a stretch of wall free of openings for a staircase: 4.6 m (or what there is) of
@@ -468,25 +439,14 @@ impl Plan {
         let (r, label, neg) = sites[rng.below(sites.len())];
         let len = (r.len_m() - 0.6).min(4.6);
         let a = f64::from(r.a) * DM + 0.3 + rng.range(0.0, r.len_m() - 0.6 - len);
-        self.stair = Some(StairSite {
-            axis: r.axis,
-            line: r.line,
-            a,
-            b: a + len,
-            label,
-            neg,
-        });
+        self.stair = Some(StairSite { axis: r.axis, line: r.line, a, b: a + len, label, neg });
     }
 
     /// Tries to open a walkable passage between rooms `u` and `v`.
     fn passage(&mut self, runs: &[Run], u: usize, v: usize, rng: &mut Rng) -> bool {
         let (lu, lv) = (label_of(u), label_of(v));
-        let living = |k: RoomKind| {
-            matches!(
-                k,
-                RoomKind::Living | RoomKind::Dining | RoomKind::Kitchen | RoomKind::Hallway
-            )
-        };
+        let living =
+            |k: RoomKind| matches!(k, RoomKind::Living | RoomKind::Dining | RoomKind::Kitchen | RoomKind::Hallway);
         let (ku, kv) = (self.rooms[u].kind, self.rooms[v].kind);
         let wide = living(ku) && living(kv) && ku != kv && rng.chance(0.5);
         let ceiling = self.rooms[u].ceiling.min(self.rooms[v].ceiling);
@@ -499,16 +459,8 @@ impl Plan {
             if max_w < PASSAGE_MIN {
                 continue;
             }
-            let w = if wide {
-                rng.range(1.4, 2.4)
-            } else {
-                rng.range(PASSAGE_MIN, 1.2)
-            }
-            .min(max_w);
-            let (ra, rb) = (
-                f64::from(run.a) * DM + JAMB + 0.5 * w,
-                f64::from(run.b) * DM - JAMB - 0.5 * w,
-            );
+            let w = if wide { rng.range(1.4, 2.4) } else { rng.range(PASSAGE_MIN, 1.2) }.min(max_w);
+            let (ra, rb) = (f64::from(run.a) * DM + JAMB + 0.5 * w, f64::from(run.b) * DM - JAMB - 0.5 * w);
             for _ in 0..12 {
                 let c = (rng.range(ra, rb.max(ra)) / DM).round() * DM;
                 let (a, b) = (c - 0.5 * w, c + 0.5 * w);
@@ -524,11 +476,7 @@ impl Plan {
                 {
                     continue;
                 }
-                let kind = if wide || rng.chance(0.1) {
-                    OpeningKind::Arch
-                } else {
-                    OpeningKind::Door
-                };
+                let kind = if wide || rng.chance(0.1) { OpeningKind::Arch } else { OpeningKind::Door };
                 self.openings.push(Opening {
                     axis: run.axis,
                     line: run.line,
@@ -607,11 +555,7 @@ impl Plan {
     fn add_windows(&mut self, cfg: &IndoorConfig, rng: &mut Rng) {
         let runs = self.runs();
         for run in runs {
-            let (label, other) = if run.neg == OUTSIDE {
-                (run.pos, run.neg)
-            } else {
-                (run.neg, run.pos)
-            };
+            let (label, other) = if run.neg == OUTSIDE { (run.pos, run.neg) } else { (run.neg, run.pos) };
             let Some(room) = room_of(label) else { continue };
             if other != OUTSIDE {
                 continue;
@@ -627,10 +571,8 @@ impl Plan {
             if len < 1.6 || !rng.chance(want) {
                 continue;
             }
-            let glass = matches!(
-                kind,
-                RoomKind::Living | RoomKind::Dining | RoomKind::Bedroom | RoomKind::Hotel
-            ) && rng.chance(cfg.glass_door_probability);
+            let glass = matches!(kind, RoomKind::Living | RoomKind::Dining | RoomKind::Bedroom | RoomKind::Hotel)
+                && rng.chance(cfg.glass_door_probability);
             let count = ((len / rng.range(2.6, 4.2)).floor() as usize).clamp(1, 4);
             let slot = len / count as f64;
             for k in 0..count {
@@ -656,11 +598,7 @@ impl Plan {
                     (0.0, (ceiling - 0.15).min(rng.range(2.1, 2.4)), OpeningKind::GlassDoor)
                 } else {
                     // Sill 0.8–1.0 m, window 1.2–1.6 m high, at least 0.15 m under the ceiling.
-                    let sill = if kind == RoomKind::Bathroom {
-                        rng.range(0.95, 1.2)
-                    } else {
-                        rng.range(0.8, 1.0)
-                    };
+                    let sill = if kind == RoomKind::Bathroom { rng.range(0.95, 1.2) } else { rng.range(0.8, 1.0) };
                     let h = rng.range(1.2, 1.6).min(ceiling - 0.15 - sill);
                     (sill, sill + h, OpeningKind::Window)
                 };
@@ -738,11 +676,7 @@ impl Plan {
 fn ceiling_heights(cfg: &IndoorConfig, rng: &mut Rng, rooms: &mut [Room]) {
     let (lo, hi) = cfg.ceiling;
     // Most homes have 2.4–2.8 m; old town houses and lofts 3–4 m.
-    let base = if rng.chance(0.2) {
-        rng.range(3.0, hi)
-    } else {
-        rng.range(lo.max(2.4), 2.8f64.min(hi))
-    };
+    let base = if rng.chance(0.2) { rng.range(3.0, hi) } else { rng.range(lo.max(2.4), 2.8f64.min(hi)) };
     for room in rooms.iter_mut() {
         let h = match room.kind {
             RoomKind::Hallway | RoomKind::Bathroom if rng.chance(0.4) => base - rng.range(0.05, 0.25),
@@ -774,15 +708,9 @@ fn split(r: Rect, min: i32, rng: &mut Rng) -> Option<(Rect, Rect)> {
     let t = (f64::from(len) * rng.range(0.3, 0.7)).round() as i32;
     let t = t.clamp(min, len - min);
     Some(if along_x {
-        (
-            Rect::new(r.x0, r.z0, r.x0 + t, r.z1),
-            Rect::new(r.x0 + t, r.z0, r.x1, r.z1),
-        )
+        (Rect::new(r.x0, r.z0, r.x0 + t, r.z1), Rect::new(r.x0 + t, r.z0, r.x1, r.z1))
     } else {
-        (
-            Rect::new(r.x0, r.z0, r.x1, r.z0 + t),
-            Rect::new(r.x0, r.z0 + t, r.x1, r.z1),
-        )
+        (Rect::new(r.x0, r.z0, r.x1, r.z0 + t), Rect::new(r.x0, r.z0 + t, r.x1, r.z1))
     })
 }
 
@@ -801,10 +729,7 @@ fn shared_edge(a: &Rect, b: &Rect) -> i32 {
 /// along its long side first, and two rooms merged into an L.
 fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     let min = dm(cfg.room_side.0.max(2.5)) + 1;
-    let (lo, hi) = (
-        cfg.rooms.0.clamp(2, 6),
-        cfg.rooms.1.clamp(2, 6).max(cfg.rooms.0.clamp(2, 6)),
-    );
+    let (lo, hi) = (cfg.rooms.0.clamp(2, 6), cfg.rooms.1.clamp(2, 6).max(cfg.rooms.0.clamp(2, 6)));
     let n = lo + rng.below(hi - lo + 1);
     let merge = n >= 3 && rng.chance(cfg.l_room_probability);
     let corridor = n >= 4 && rng.chance(cfg.corridor_probability);
@@ -830,11 +755,7 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     if corridor {
         let zc = min + rng.below((d - 2 * min - cw + 1).max(1) as usize) as i32;
         let end = rng.chance(0.5) && w - 2 * min >= 28;
-        let xe = if end {
-            w - range_dm(rng, 2.8, 5.0).min(w - 2 * min)
-        } else {
-            w
-        };
+        let xe = if end { w - range_dm(rng, 2.8, 5.0).min(w - 2 * min) } else { w };
         leaves.push(Rect::new(0, 0, xe, zc));
         leaves.push(Rect::new(0, zc + cw, xe, d));
         let c = Rect::new(0, zc, xe, zc + cw);
@@ -847,9 +768,8 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
         leaves.push(Rect::new(0, 0, w, d));
     }
     while leaves.len() + fixed.len() < leaves_wanted {
-        let splittable: Vec<usize> = (0..leaves.len())
-            .filter(|&k| leaves[k].w() >= 2 * min || leaves[k].d() >= 2 * min)
-            .collect();
+        let splittable: Vec<usize> =
+            (0..leaves.len()).filter(|&k| leaves[k].w() >= 2 * min || leaves[k].d() >= 2 * min).collect();
         if splittable.is_empty() {
             return None;
         }
@@ -887,11 +807,7 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     let mut rooms: Vec<Room> = all
         .iter()
         .map(|&r| Room {
-            kind: if Some(r) == corridor_rect {
-                RoomKind::Hallway
-            } else {
-                RoomKind::Bedroom
-            },
+            kind: if Some(r) == corridor_rect { RoomKind::Hallway } else { RoomKind::Bedroom },
             rects: vec![r],
             ceiling: 2.5,
             kitchen_corner: false,
@@ -918,11 +834,7 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
             return None;
         }
         let (i, j) = *rng.pick(&pairs);
-        let (big, small) = if rooms[i].area() >= rooms[j].area() {
-            (i, j)
-        } else {
-            (j, i)
-        };
+        let (big, small) = if rooms[i].area() >= rooms[j].area() { (i, j) } else { (j, i) };
         let r = rooms[small].rects[0];
         rooms[big].rects.push(r);
         rooms.remove(small);
@@ -953,9 +865,7 @@ fn home(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
 /// Room uses by size: the largest is the living room, the smallest a bathroom (with three
 /// rooms or more), then a kitchen, bedrooms, an office or a dining room.
 fn assign_kinds(rng: &mut Rng, rooms: &mut [Room]) {
-    let mut order: Vec<usize> = (0..rooms.len())
-        .filter(|&k| rooms[k].kind != RoomKind::Hallway)
-        .collect();
+    let mut order: Vec<usize> = (0..rooms.len()).filter(|&k| rooms[k].kind != RoomKind::Hallway).collect();
     order.sort_by(|&a, &b| rooms[b].area().total_cmp(&rooms[a].area()).then(a.cmp(&b)));
     // The living room is the largest room at least 3.2 m wide (a sofa facing a TV).
     let wide = |k: usize| rooms[k].rects[0].w().min(rooms[k].rects[0].d()) >= 32;
@@ -1030,18 +940,8 @@ fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
         let entry = Rect::new(x0, z0, x0 + entry_w, z0 + entry_d);
         let bath = Rect::new(x0 + entry_w, z0, x0 + w, z0 + entry_d);
         let main = Rect::new(x0, z0 + entry_d, x0 + w, nz);
-        rooms.push(Room {
-            kind: RoomKind::Hotel,
-            rects: vec![main, entry],
-            ceiling: 2.5,
-            kitchen_corner: false,
-        });
-        rooms.push(Room {
-            kind: RoomKind::Bathroom,
-            rects: vec![bath],
-            ceiling: 2.5,
-            kitchen_corner: false,
-        });
+        rooms.push(Room { kind: RoomKind::Hotel, rects: vec![main, entry], ceiling: 2.5, kitchen_corner: false });
+        rooms.push(Room { kind: RoomKind::Bathroom, rects: vec![bath], ceiling: 2.5, kitchen_corner: false });
     }
     ceiling_heights(cfg, rng, &mut rooms);
     let mirror = rng.chance(0.5);
@@ -1073,19 +973,10 @@ fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
     plan.add_windows(cfg, rng);
     // The corridor wall facing the void gets the doors of the other rooms every 3.5–4.5 m.
     let hall = label_of(0);
-    for run in runs
-        .iter()
-        .filter(|r| (r.neg == hall && r.pos == VOID) || (r.pos == hall && r.neg == VOID))
-    {
+    for run in runs.iter().filter(|r| (r.neg == hall && r.pos == VOID) || (r.pos == hall && r.neg == VOID)) {
         let mut s = f64::from(run.a) * DM + rng.range(1.0, 2.5);
         while s < f64::from(run.b) * DM - 1.0 {
-            plan.closed_doors.push(ClosedDoor {
-                axis: run.axis,
-                line: run.line,
-                centre: s,
-                width: 0.9,
-                label: hall,
-            });
+            plan.closed_doors.push(ClosedDoor { axis: run.axis, line: run.line, centre: s, width: 0.9, label: hall });
             s += rng.range(3.5, 4.5);
         }
     }
@@ -1095,18 +986,8 @@ fn hotel(cfg: &IndoorConfig, rng: &mut Rng) -> Option<Plan> {
 /// Two rooms side by side, for the (never expected) case that random plans keep failing.
 fn fallback(cfg: &IndoorConfig) -> Plan {
     let rooms = vec![
-        Room {
-            kind: RoomKind::Living,
-            rects: vec![Rect::new(0, 0, 50, 45)],
-            ceiling: 2.6,
-            kitchen_corner: true,
-        },
-        Room {
-            kind: RoomKind::Bedroom,
-            rects: vec![Rect::new(50, 0, 90, 45)],
-            ceiling: 2.6,
-            kitchen_corner: false,
-        },
+        Room { kind: RoomKind::Living, rects: vec![Rect::new(0, 0, 50, 45)], ceiling: 2.6, kitchen_corner: true },
+        Room { kind: RoomKind::Bedroom, rects: vec![Rect::new(50, 0, 90, 45)], ceiling: 2.6, kitchen_corner: false },
     ];
     let mut plan = Plan::new(90, 45, rooms, Vec::new());
     plan.openings.push(Opening {

@@ -118,11 +118,8 @@ impl Kit {
             return;
         }
         let c = f.at(x, z);
-        let shape = YawBox::new(
-            DVec3::new(c.x, y(0.5 * (h0 + h1)), c.y),
-            DVec3::new(0.5 * w, 0.5 * (h1 - h0), 0.5 * d),
-            f.yaw,
-        );
+        let shape =
+            YawBox::new(DVec3::new(c.x, y(0.5 * (h0 + h1)), c.y), DVec3::new(0.5 * w, 0.5 * (h1 - h0), 0.5 * d), f.yaw);
         self.parts.push((Shape::Box(shape), m));
     }
 
@@ -130,16 +127,7 @@ impl Kit {
     #[allow(clippy::too_many_arguments)]
     pub fn cyl(&mut self, f: &Frame, x: f64, z: f64, r: f64, h0: f64, h1: f64, m: u16) {
         let c = f.at(x, z);
-        self.parts.push((
-            Shape::Cylinder(VCylinder {
-                x: c.x,
-                z: c.y,
-                radius: r,
-                y0: y(h1),
-                y1: y(h0),
-            }),
-            m,
-        ));
+        self.parts.push((Shape::Cylinder(VCylinder { x: c.x, z: c.y, radius: r, y0: y(h1), y1: y(h0) }), m));
     }
 
     /// An ellipsoid centred at local `(x, z)` and height `h`, semi-axes `(rx, ry, rz)` in the
@@ -157,10 +145,7 @@ impl Kit {
             (rx, rz)
         };
         self.parts.push((
-            Shape::Ellipsoid(Ellipsoid {
-                centre: DVec3::new(c.x, y(h), c.y),
-                radii: DVec3::new(wx, ry, wz),
-            }),
+            Shape::Ellipsoid(Ellipsoid { centre: DVec3::new(c.x, y(h), c.y), radii: DVec3::new(wx, ry, wz) }),
             m,
         ));
     }
@@ -168,11 +153,7 @@ impl Kit {
     /// A point light at local `(x, z)`, height `h`.
     pub fn lamp(&mut self, f: &Frame, x: f64, z: f64, h: f64, power: [f64; 3], radius: f64) {
         let c = f.at(x, z);
-        self.lamps.push(Lamp {
-            pos: DVec3::new(c.x, -(FLOOR + h), c.y),
-            power,
-            radius,
-        });
+        self.lamps.push(Lamp { pos: DVec3::new(c.x, -(FLOOR + h), c.y), power, radius });
     }
 }
 
@@ -237,16 +218,7 @@ pub(super) fn table(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, round: bool,
 pub(super) fn chair(k: &mut Kit, f: &Frame, wood: u16, seat: u16, back_h: f64) {
     let (w, d, sh) = (0.44, 0.44, 0.45);
     for (sx, sz) in [(-1.0, 0.0), (1.0, 0.0), (1.0, 1.0), (-1.0, 1.0)] {
-        k.bx(
-            f,
-            sx * (0.5 * w - 0.03),
-            0.03 + sz * (d - 0.06),
-            0.035,
-            0.035,
-            0.0,
-            sh - 0.04,
-            wood,
-        );
+        k.bx(f, sx * (0.5 * w - 0.03), 0.03 + sz * (d - 0.06), 0.035, 0.035, 0.0, sh - 0.04, wood);
     }
     k.bx(f, 0.0, 0.5 * d, w, d, sh - 0.04, sh, seat);
     k.bx(f, 0.0, 0.02, w, 0.03, sh, back_h, wood);
@@ -307,17 +279,7 @@ pub(super) fn sofa(
 /// An armchair (a one-seat sofa, 0.8–0.9 m wide and deep).
 pub(super) fn armchair(k: &mut Kit, f: &Frame, fabric: u16, cushion: u16, feet: u16, rng: &mut Rng) {
     let w = rng.range(0.8, 0.92);
-    sofa(
-        k,
-        f,
-        w,
-        rng.range(0.8, 0.9),
-        rng.range(0.78, 0.95),
-        fabric,
-        cushion,
-        feet,
-        rng,
-    );
+    sofa(k, f, w, rng.range(0.8, 0.9), rng.range(0.78, 0.95), fabric, cushion, feet, rng);
 }
 
 /// A coffee table `w × d`, 0.4–0.45 m high, with a lower shelf.
@@ -366,30 +328,12 @@ pub(super) fn bed(
     k.bx(f, 0.0, 0.06 + 0.5 * l, w, l - 0.02, top - 0.2, top, bedding);
     // The duvet hangs 0.2 m over the sides and the foot and covers three quarters.
     let (d0, d1) = (0.5, l + 0.08);
-    k.bx(
-        f,
-        0.0,
-        0.06 + 0.5 * (d0 + d1),
-        w + 0.04,
-        d1 - d0,
-        top - 0.22,
-        top + 0.05,
-        bedding,
-    );
+    k.bx(f, 0.0, 0.06 + 0.5 * (d0 + d1), w + 0.04, d1 - d0, top - 0.22, top + 0.05, bedding);
     k.bx(f, 0.0, 0.06 + l - 0.3, w + 0.06, 0.45, top + 0.05, top + 0.06, throw);
     let n = if w > 1.2 { 2 } else { 1 };
     for i in 0..n {
         let x = if n == 1 { 0.0 } else { (f64::from(i) - 0.5) * 0.5 * w };
-        k.ell(
-            f,
-            x,
-            0.28,
-            top + 0.07,
-            (0.5 * w / f64::from(n)).min(0.36) - 0.04,
-            0.07,
-            0.17,
-            pillow,
-        );
+        k.ell(f, x, 0.28, top + 0.07, (0.5 * w / f64::from(n)).min(0.36) - 0.04, 0.07, 0.17, pillow);
     }
 }
 
@@ -447,11 +391,7 @@ pub(super) fn wardrobe(k: &mut Kit, f: &Frame, w: f64, h: f64, body: u16, doors:
     for i in 0..n {
         let x = -0.5 * w + dw * (i as f64 + 0.5);
         k.bx(f, x, d - 0.01, dw - 0.005, 0.02, 0.085, h - 0.005, doors);
-        let hx = if i % 2 == 0 {
-            x + 0.5 * dw - 0.06
-        } else {
-            x - 0.5 * dw + 0.06
-        };
+        let hx = if i % 2 == 0 { x + 0.5 * dw - 0.06 } else { x - 0.5 * dw + 0.06 };
         k.bx(f, hx, d + 0.01, 0.015, 0.02, 0.9, 1.2, handle);
     }
 }
@@ -526,15 +466,7 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
                     if x + 2.0 * r > x1 {
                         break;
                     }
-                    k.cyl(
-                        f,
-                        x + r,
-                        0.16,
-                        r,
-                        base,
-                        base + rng.range(0.1, room.min(0.25)),
-                        pick(rng, &m.pots),
-                    );
+                    k.cyl(f, x + r, 0.16, r, base, base + rng.range(0.1, room.min(0.25)), pick(rng, &m.pots));
                     x += 2.0 * r + 0.03;
                 } else if roll < 0.16 {
                     // A stack of books lying flat.
@@ -548,16 +480,7 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
                         if hh + th > base + room {
                             break;
                         }
-                        k.bx(
-                            f,
-                            x + 0.5 * bwid,
-                            0.02 + 0.5 * bdep,
-                            bwid,
-                            bdep,
-                            hh,
-                            hh + th,
-                            pick(rng, &m.books),
-                        );
+                        k.bx(f, x + 0.5 * bwid, 0.02 + 0.5 * bdep, bwid, bdep, hh, hh + th, pick(rng, &m.books));
                         hh += th;
                     }
                     x += bwid + 0.02;
@@ -570,16 +493,7 @@ pub(super) fn bookcase(k: &mut Kit, f: &Frame, bays: usize, h: f64, wood: u16, m
                     }
                     let bh = rng.range(0.16, 0.3).min(room);
                     let bd = rng.range(0.14, 0.22);
-                    k.bx(
-                        f,
-                        x + 0.5 * th,
-                        0.02 + 0.5 * bd,
-                        th - 0.002,
-                        bd,
-                        base,
-                        base + bh,
-                        pick(rng, &m.books),
-                    );
+                    k.bx(f, x + 0.5 * th, 0.02 + 0.5 * bd, th - 0.002, bd, base, base + bh, pick(rng, &m.books));
                     x += th;
                 }
             }
@@ -605,16 +519,7 @@ pub(super) fn tv(
     if wall {
         let c = rng.range(1.1, 1.3);
         k.bx(f, 0.0, 0.04, tv_w, 0.035, c - 0.5 * th, c + 0.5 * th, m.black);
-        k.bx(
-            f,
-            0.0,
-            0.058,
-            tv_w - 0.02,
-            0.002,
-            c - 0.5 * th + 0.01,
-            c + 0.5 * th - 0.01,
-            m.screen,
-        );
+        k.bx(f, 0.0, 0.058, tv_w - 0.02, 0.002, c - 0.5 * th + 0.01, c + 0.5 * th - 0.01, m.screen);
         if stand_w > 0.0 {
             sideboard(k, f, stand_w, 0.4, stand_h, body, body, m.metal, false);
         }
@@ -625,27 +530,10 @@ pub(super) fn tv(
     k.bx(f, 0.0, 0.2, 0.35, 0.22, base, base + 0.02, m.black);
     k.bx(f, 0.0, 0.2, 0.06, 0.04, base + 0.02, base + 0.1, m.black);
     k.bx(f, 0.0, 0.2, tv_w, 0.04, base + 0.08, base + 0.08 + th, m.black);
-    k.bx(
-        f,
-        0.0,
-        0.2205,
-        tv_w - 0.02,
-        0.002,
-        base + 0.09,
-        base + 0.07 + th,
-        m.screen,
-    );
+    k.bx(f, 0.0, 0.2205, tv_w - 0.02, 0.002, base + 0.09, base + 0.07 + th, m.screen);
     if rng.chance(0.5) {
         let x = 0.5 * stand_w - 0.15;
-        k.cyl(
-            f,
-            x,
-            0.2,
-            rng.range(0.05, 0.08),
-            base,
-            base + rng.range(0.15, 0.3),
-            pick(rng, &m.pots),
-        );
+        k.cyl(f, x, 0.2, rng.range(0.05, 0.08), base, base + rng.range(0.15, 0.3), pick(rng, &m.pots));
     }
 }
 
@@ -662,16 +550,7 @@ pub(super) fn desk(k: &mut Kit, f: &Frame, w: f64, d: f64, h: f64, top: u16, leg
         k.bx(f, 0.0, 0.15, 0.2, 0.16, h, h + 0.015, m.black);
         k.bx(f, 0.0, 0.13, 0.05, 0.03, h + 0.015, h + 0.12, m.black);
         k.bx(f, 0.0, 0.15, sw, 0.03, h + 0.1, h + 0.1 + sw * 0.56, m.black);
-        k.bx(
-            f,
-            0.0,
-            0.166,
-            sw - 0.02,
-            0.002,
-            h + 0.11,
-            h + 0.09 + sw * 0.56,
-            m.screen,
-        );
+        k.bx(f, 0.0, 0.166, sw - 0.02, 0.002, h + 0.11, h + 0.09 + sw * 0.56, m.screen);
         k.bx(f, 0.0, 0.45, 0.44, 0.14, h, h + 0.02, m.black);
     } else {
         k.bx(f, rng.range(-0.2, 0.2), 0.35, 0.34, 0.24, h, h + 0.02, m.metal);
@@ -696,36 +575,9 @@ pub(super) fn kitchen_run(
     let col = if fridge { 0.62 } else { 0.0 };
     let base_w = w - col;
     let x0 = -0.5 * w;
-    k.bx(
-        f,
-        x0 + 0.5 * base_w,
-        0.5 * (d - 0.06),
-        base_w,
-        d - 0.06,
-        0.0,
-        0.1,
-        m.black,
-    );
-    k.bx(
-        f,
-        x0 + 0.5 * base_w,
-        0.5 * (d - 0.02),
-        base_w,
-        d - 0.02,
-        0.1,
-        h - 0.04,
-        m.fronts,
-    );
-    k.bx(
-        f,
-        x0 + 0.5 * base_w,
-        0.5 * (d + 0.02),
-        base_w,
-        d + 0.02,
-        h - 0.04,
-        h,
-        m.worktop,
-    );
+    k.bx(f, x0 + 0.5 * base_w, 0.5 * (d - 0.06), base_w, d - 0.06, 0.0, 0.1, m.black);
+    k.bx(f, x0 + 0.5 * base_w, 0.5 * (d - 0.02), base_w, d - 0.02, 0.1, h - 0.04, m.fronts);
+    k.bx(f, x0 + 0.5 * base_w, 0.5 * (d + 0.02), base_w, d + 0.02, h - 0.04, h, m.worktop);
     let units = ((base_w / 0.6).floor() as usize).max(1);
     let uw = base_w / units as f64;
     for i in 0..units {
@@ -792,16 +644,7 @@ pub(super) fn plant(
         let r = (pot_r * rng.range(1.3, 2.2)).min(0.5) * (1.1 - 0.5 * t);
         let hc = base + pot_h + span * t;
         let (ox, oz) = (rng.range(-0.3, 0.3) * pot_r, rng.range(-0.3, 0.3) * pot_r);
-        k.ell(
-            f,
-            x + ox,
-            z + oz,
-            hc,
-            r,
-            (0.5 * span / blobs as f64 + 0.05).max(r * 0.7),
-            r,
-            leaf,
-        );
+        k.ell(f, x + ox, z + oz, hc, r, (0.5 * span / blobs as f64 + 0.05).max(r * 0.7), r, leaf);
     }
 }
 
@@ -827,27 +670,9 @@ pub(super) fn picture(
     blocks: &[u16],
     rng: &mut Rng,
 ) {
-    k.bx(
-        f,
-        0.0,
-        0.0125,
-        w + 0.05,
-        0.025,
-        c - 0.5 * h - 0.025,
-        c + 0.5 * h + 0.025,
-        frame,
-    );
+    k.bx(f, 0.0, 0.0125, w + 0.05, 0.025, c - 0.5 * h - 0.025, c + 0.5 * h + 0.025, frame);
     let (aw, ah) = if let Some(mm) = mount {
-        k.bx(
-            f,
-            0.0,
-            0.026,
-            w - 0.01,
-            0.002,
-            c - 0.5 * h + 0.005,
-            c + 0.5 * h - 0.005,
-            mm,
-        );
+        k.bx(f, 0.0, 0.026, w - 0.01, 0.002, c - 0.5 * h + 0.005, c + 0.5 * h - 0.005, mm);
         (0.7 * w, 0.7 * h)
     } else {
         (w - 0.01, h - 0.01)
@@ -861,16 +686,7 @@ pub(super) fn picture(
         let (fw, fh) = (aw * rng.range(0.2, 0.7), ah * rng.range(0.15, 0.6));
         let (x, hc) = (rng.range(-0.5, 0.5) * (aw - fw), c + rng.range(-0.5, 0.5) * (ah - fh));
         let z = 0.029 + 0.001 * i as f64;
-        k.bx(
-            f,
-            x,
-            z,
-            fw,
-            0.001,
-            hc - 0.5 * fh,
-            hc + 0.5 * fh,
-            blocks[rng.below(blocks.len())],
-        );
+        k.bx(f, x, z, fw, 0.001, hc - 0.5 * fh, hc + 0.5 * fh, blocks[rng.below(blocks.len())]);
     }
 }
 

@@ -22,11 +22,7 @@ pub(super) const T_OUT: f64 = 0.2;
 #[derive(Debug, Clone, PartialEq)]
 pub(super) enum FloorStyle {
     /// Wooden planks `width` wide, 1.0–2.4 m long, along X or Z, each one of `shades`.
-    Planks {
-        shades: Vec<u16>,
-        width: f64,
-        along_x: bool,
-    },
+    Planks { shades: Vec<u16>, width: f64, along_x: bool },
     /// Square tiles of side `size`, each one of `shades`.
     Tiles { shades: Vec<u16>, size: f64 },
     /// One material over the whole floor (carpet, a photo texture).
@@ -136,11 +132,7 @@ pub(super) fn slab_runs(plan: &Plan) -> Vec<SlabRun> {
                     if axis == Axis::X {
                         // Reflex corner: the cell beyond the end on this side is the same space.
                         let beyond = |i: i32| {
-                            if neg {
-                                plan.label(i, line - 1)
-                            } else {
-                                plan.label(i, line)
-                            }
+                            if neg { plan.label(i, line - 1) } else { plan.label(i, line) }
                         };
                         if beyond(k) == l {
                             bm += t;
@@ -149,14 +141,7 @@ pub(super) fn slab_runs(plan: &Plan) -> Vec<SlabRun> {
                             am -= t;
                         }
                     }
-                    out.push(SlabRun {
-                        axis,
-                        line,
-                        a: am,
-                        b: bm,
-                        neg,
-                        label: l,
-                    });
+                    out.push(SlabRun { axis, line, a: am, b: bm, neg, label: l });
                 }
             }
         }
@@ -258,11 +243,7 @@ fn floor(b: &mut Builder<'_>, lo: DVec2, hi: DVec2, style: &FloorStyle, obj: u32
         FloorStyle::Whole(m) => put(b, lo, hi, *m),
         FloorStyle::Planks { shades, width, along_x } => {
             // Rows across the short way, planks along the long way with staggered joints.
-            let (u0, u1, v0, v1) = if *along_x {
-                (lo.x, hi.x, lo.y, hi.y)
-            } else {
-                (lo.y, hi.y, lo.x, hi.x)
-            };
+            let (u0, u1, v0, v1) = if *along_x { (lo.x, hi.x, lo.y, hi.y) } else { (lo.y, hi.y, lo.x, hi.x) };
             // Rows follow a grid from the plan origin so neighbouring rooms' rows line up.
             let rows = ((v0 / width).floor() as i64)..((v1 / width).ceil() as i64);
             for row in rows {
@@ -273,11 +254,7 @@ fn floor(b: &mut Builder<'_>, lo: DVec2, hi: DVec2, style: &FloorStyle, obj: u32
                 let mut u = u0;
                 let mut first = true;
                 while u < u1 - 1e-6 {
-                    let len = if first {
-                        rng.range(0.2, 2.0)
-                    } else {
-                        rng.range(1.0, 2.4)
-                    };
+                    let len = if first { rng.range(0.2, 2.0) } else { rng.range(1.0, 2.4) };
                     first = false;
                     let un = (u + len).min(u1);
                     let m = shades[rng.below(shades.len())];
@@ -380,11 +357,7 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
         let mut options = Vec::new();
         let first_side = rng.chance(0.5);
         let first_hinge = rng.chance(0.5);
-        for angle in [
-            rng.range(150.0f64, 175.0),
-            rng.range(85.0, 95.0),
-            rng.range(100.0, 130.0),
-        ] {
+        for angle in [rng.range(150.0f64, 175.0), rng.range(85.0, 95.0), rng.range(100.0, 130.0)] {
             for side in [first_side, !first_side] {
                 for hinge in [first_hinge, !first_hinge] {
                     options.push((angle.to_radians(), side, hinge));
@@ -404,18 +377,10 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
             let yaw = d.x.atan2(d.y);
             let obb = Obb::new(c, DVec2::new(0.02, 0.5 * len), yaw);
             let with_handles = Obb::new(c, DVec2::new(0.075, 0.5 * len), yaw);
-            if ctx
-                .segments
-                .iter()
-                .any(|&(p, q)| seg_obb(p, q, &with_handles) < WALK_MARGIN)
-            {
+            if ctx.segments.iter().any(|&(p, q)| seg_obb(p, q, &with_handles) < WALK_MARGIN) {
                 continue;
             }
-            if !obb
-                .samples()
-                .iter()
-                .all(|&p| super::furnish::inside(plan, label, p, T_ROOM))
-            {
+            if !obb.samples().iter().all(|&p| super::furnish::inside(plan, label, p, T_ROOM)) {
                 continue;
             }
             let leaf_obj = b.object();
@@ -440,11 +405,7 @@ pub(super) fn doors(b: &mut Builder<'_>, plan: &Plan, ctx: &LeafContext<'_>, rng
                     leaf_obj,
                 );
             }
-            leaves.push(Leaf {
-                obb: with_handles,
-                object: leaf_obj,
-                room: room_of(label).unwrap_or(0),
-            });
+            leaves.push(Leaf { obb: with_handles, object: leaf_obj, room: room_of(label).unwrap_or(0) });
             break;
         }
     }
@@ -488,14 +449,7 @@ pub(super) fn closed_doors(b: &mut Builder<'_>, plan: &Plan, door: u16, trim: u1
             pos,
         };
         architrave(b, &o, cd.label, trim, obj);
-        let run = SlabRun {
-            axis: o.axis,
-            line: o.line,
-            a,
-            b: bb,
-            neg: o.neg == cd.label,
-            label: cd.label,
-        };
+        let run = SlabRun { axis: o.axis, line: o.line, a, b: bb, neg: o.neg == cd.label, label: cd.label };
         let (lo, hi) = piece(&run, a, bb, T_ROOM, T_ROOM + 0.02);
         slab(b, lo, hi, 0.0, 2.05, door, obj);
         let (lo, hi) = piece(&run, bb - 0.12, bb - 0.06, T_ROOM + 0.02, T_ROOM + 0.05);

@@ -59,19 +59,11 @@ fn plans_have_the_documented_sizes() {
     let mut l_rooms = 0;
     for seed in 0..60 {
         let plan = plan::generate(&cfg, &mut Rng::derive(seed, 0));
-        assert!(
-            (2..=7).contains(&plan.rooms.len()),
-            "seed {seed}: {} rooms",
-            plan.rooms.len()
-        );
+        assert!((2..=7).contains(&plan.rooms.len()), "seed {seed}: {} rooms", plan.rooms.len());
         for room in &plan.rooms {
             kinds.insert(room.kind);
             l_rooms += usize::from(room.rects.len() == 2);
-            assert!(
-                (2.3..=4.0).contains(&room.ceiling),
-                "seed {seed}: ceiling {}",
-                room.ceiling
-            );
+            assert!((2.3..=4.0).contains(&room.ceiling), "seed {seed}: ceiling {}", room.ceiling);
             for r in &room.rects {
                 let (w, d) = (f64::from(r.w()) * DM, f64::from(r.d()) * DM);
                 assert!(w.min(d) >= 1.3 - 1e-9, "seed {seed}: {w} × {d}");
@@ -82,15 +74,9 @@ fn plans_have_the_documented_sizes() {
         }
         for o in &plan.openings {
             if o.kind.passage() {
-                assert!(
-                    o.width() >= plan::PASSAGE_MIN - 1e-9 && o.top >= 2.25 - 1e-9,
-                    "seed {seed}: {o:?}"
-                );
+                assert!(o.width() >= plan::PASSAGE_MIN - 1e-9 && o.top >= 2.25 - 1e-9, "seed {seed}: {o:?}");
             } else if o.kind == OpeningKind::Window {
-                assert!(
-                    (0.8..=1.2).contains(&o.bottom) && o.top - o.bottom <= 1.6 + 1e-9,
-                    "seed {seed}: {o:?}"
-                );
+                assert!((0.8..=1.2).contains(&o.bottom) && o.top - o.bottom <= 1.6 + 1e-9, "seed {seed}: {o:?}");
             }
         }
     }
@@ -134,10 +120,7 @@ fn rooms_are_closed_except_for_windows() {
                 let ray = Ray::new(o, dir);
                 if snap.trace(&ray).is_none() {
                     assert!(dir.y > -0.9, "seed {seed}: a steep ray up from {o} escapes");
-                    assert!(
-                        through_window(&plan, &ray),
-                        "seed {seed}: ray {dir} from {o} escapes through a wall"
-                    );
+                    assert!(through_window(&plan, &ray), "seed {seed}: ray {dir} from {o} escapes through a wall");
                 }
             }
         }
@@ -201,23 +184,13 @@ fn furniture_has_real_proportions() {
                 PieceKind::FloorLamp => (1.5, 1.7),
                 _ => continue,
             };
-            assert!(
-                r.top >= lo - 1e-6 && r.top <= hi + 1e-6,
-                "seed {seed}: {:?} top {}",
-                r.kind,
-                r.top
-            );
+            assert!(r.top >= lo - 1e-6 && r.top <= hi + 1e-6, "seed {seed}: {:?} top {}", r.kind, r.top);
         }
     }
     eprintln!("pieces over 20 worlds: {seen:?}");
-    for kind in [
-        PieceKind::Table,
-        PieceKind::Chair,
-        PieceKind::Sofa,
-        PieceKind::Bed,
-        PieceKind::Wardrobe,
-        PieceKind::Kitchen,
-    ] {
+    for kind in
+        [PieceKind::Table, PieceKind::Chair, PieceKind::Sofa, PieceKind::Bed, PieceKind::Wardrobe, PieceKind::Kitchen]
+    {
         assert!(seen.get(&kind).copied().unwrap_or(0) >= 5, "{kind:?}: {seen:?}");
     }
     assert!(seen.contains_key(&PieceKind::Stair), "{seen:?}");
@@ -227,11 +200,7 @@ fn furniture_has_real_proportions() {
 /// kind `kind`), 1.5 m up.
 fn view_in(w: &World, plan: &Plan, kind: Option<Kind>) -> DVec3 {
     let area = |k: usize| {
-        if plan.rooms[k].kind == Kind::Hallway {
-            0.0
-        } else {
-            plan.rooms[k].area()
-        }
+        if plan.rooms[k].kind == Kind::Hallway { 0.0 } else { plan.rooms[k].area() }
     };
     let big = match kind {
         Some(kind) => plan.rooms.iter().position(|r| r.kind == kind),
@@ -262,31 +231,19 @@ fn a_frame_from_a_walk_point_has_depth_except_in_windows() {
         let snap = scene.at(0.0);
         let camera = PanoCamera::new(ProjectionKind::Equirect, 256, 128).unwrap();
         let pose = Pose::from_yaw_pitch_roll(0.3, 0.0, 0.0, p);
-        let opts = RenderOptions {
-            noise: 0.0,
-            seed: 0,
-            frame: 0,
-            shade: ShadeOptions::default(),
-        };
+        let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
         let f = render(&snap, &camera, &pose, &opts);
         let finite = f.depth.data.iter().filter(|v| v.is_finite()).count();
         let nan = 1.0 - finite as f64 / f.depth.data.len() as f64;
         assert!(nan < 0.1, "seed {seed}: sky share {nan}");
         // The median over the rows within 45° of the horizon (what the dataset's cylinder with
         // h_max = 1 sees): nearer the poles the axis distance of floor and ceiling tends to 0.
-        let mut d: Vec<f32> = f.depth.data[32 * 256..96 * 256]
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
+        let mut d: Vec<f32> = f.depth.data[32 * 256..96 * 256].iter().copied().filter(|v| v.is_finite()).collect();
         d.sort_by(f32::total_cmp);
         medians.push(f64::from(d[d.len() / 2]));
     }
     eprintln!("median depths {medians:?}");
-    assert!(
-        medians.iter().all(|m| (1.5..=8.0).contains(m)),
-        "median depths {medians:?}"
-    );
+    assert!(medians.iter().all(|m| (1.5..=8.0).contains(m)), "median depths {medians:?}");
 }
 
 /// A unit box mesh (bottom centre at the origin, Y down) of `size`.
@@ -299,31 +256,14 @@ fn box_mesh(size: DVec3) -> TriMesh {
             if i & 4 == 0 { -hz } else { hz },
         )
     };
-    let faces = [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ];
+    let faces = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
     let mut tris = Vec::new();
     for f in faces {
         for t in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-            tris.push(Triangle {
-                p: [c(t[0]), c(t[1]), c(t[2])],
-                uv: [glam::DVec2::ZERO; 3],
-                material: 0,
-            });
+            tris.push(Triangle { p: [c(t[0]), c(t[1]), c(t[2])], uv: [glam::DVec2::ZERO; 3], material: 0 });
         }
     }
-    TriMesh::new(
-        tris,
-        vec![MeshMaterial {
-            color: [0.5, 0.4, 0.3],
-            texture: None,
-        }],
-    )
+    TriMesh::new(tris, vec![MeshMaterial { color: [0.5, 0.4, 0.3], texture: None }])
 }
 
 #[test]
@@ -374,10 +314,7 @@ fn preview_renders() {
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
         .unwrap_or_else(|| vec![1, 2, 3]);
-    let stop: usize = std::env::var("INDOOR_STOP")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0);
+    let stop: usize = std::env::var("INDOOR_STOP").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
     for seed in seeds {
         let (w, plan, _) = build(&IndoorConfig::default(), seed, &Assets::default());
         let kind = match std::env::var("INDOOR_ROOM").as_deref() {
@@ -402,12 +339,7 @@ fn preview_renders() {
         let snap = scene.at(0.0);
         let camera = PanoCamera::new(ProjectionKind::Equirect, 1024, 512).unwrap();
         let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, p);
-        let opts = RenderOptions {
-            noise: 0.0,
-            seed: 0,
-            frame: 0,
-            shade: ShadeOptions::default(),
-        };
+        let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
         let t = std::time::Instant::now();
         let f = render(&snap, &camera, &pose, &opts);
         eprintln!(
@@ -425,12 +357,7 @@ fn preview_renders() {
 #[ignore]
 fn cylinder_frame_timing() {
     let camera = PanoCamera::new(ProjectionKind::Cylinder { h_max: 1.0 }, 512, 128).unwrap();
-    let opts = RenderOptions {
-        noise: 0.0,
-        seed: 0,
-        frame: 0,
-        shade: ShadeOptions::default(),
-    };
+    let opts = RenderOptions { noise: 0.0, seed: 0, frame: 0, shade: ShadeOptions::default() };
     let mut total = 0.0;
     let n = 8;
     for seed in 0..n {
@@ -445,10 +372,7 @@ fn cylinder_frame_timing() {
     }
     eprintln!("{:.1} ms per 512×128 cylinder frame", 1000.0 * total / n as f64);
     // A town frame on the same machine, for comparison.
-    let town = Scene::new(crate::synth::town::generate(
-        &crate::synth::town::TownConfig::default(),
-        3,
-    ));
+    let town = Scene::new(crate::synth::town::generate(&crate::synth::town::TownConfig::default(), 3));
     let street = town.world.streets().unwrap();
     let p = DVec3::new(street.xs[1] + 1.75, -1.6, street.zs[1] + 10.0);
     let pose = Pose::from_yaw_pitch_roll(0.0, 0.0, 0.0, p);

@@ -25,15 +25,21 @@ pub(super) fn jitter(rng: &mut Rng, c: Rgb, amount: f64) -> Rgb {
 impl Palette {
     pub(super) fn random(rng: &mut Rng, style: NatureStyle, autumn: bool) -> Self {
         let many = |rng: &mut Rng, bases: &[Rgb], n: usize, amount: f64| -> Vec<Rgb> {
-            (0..n).map(|_| {
-                let c = *rng.pick(bases);
-                jitter(rng, c, amount)
-            }).collect()
+            (0..n)
+                .map(|_| {
+                    let c = *rng.pick(bases);
+                    jitter(rng, c, amount)
+                })
+                .collect()
         };
         let ground = match style {
             // Leaf litter and moss.
             NatureStyle::Forest => {
-                if rng.chance(0.5) { [0.11, 0.085, 0.05] } else { [0.08, 0.09, 0.04] }
+                if rng.chance(0.5) {
+                    [0.11, 0.085, 0.05]
+                } else {
+                    [0.08, 0.09, 0.04]
+                }
             }
             _ if autumn => [0.12, 0.14, 0.05],
             // Mown lawn to dry summer meadow.

@@ -91,7 +91,6 @@ use super::actor::Actor;
 use super::assets::Assets;
 use super::light::Lighting;
 use super::material::{Material, Rgb};
-use materials::{Mats, Palette};
 use super::primitive::{Primitive, Shape};
 use super::terrain::Terrain;
 use super::trimesh::TriMesh;
@@ -99,6 +98,7 @@ use super::world::{Ground, WALK_CLEARANCE, WalkPath, World, WorldKind};
 use crate::rng::Rng;
 use geom::{Discs, Plan, Seg, SegmentIndex, y_range};
 use glam::{DVec2, DVec3};
+use materials::{Mats, Palette};
 use std::sync::Arc;
 
 /// Grid cell of nature worlds (m): trees stand 4–15 m apart and crowns are 2–8 m wide, so a

@@ -247,9 +247,7 @@ fn park(b: &mut Builder) {
         }
         spurs.push(meander(&mut rng, start, goal, 0.5, 200.0, |p| inside(p, 1.0)));
     }
-    let near_paths = |p: DVec2, gap: f64| {
-        ring.iter().chain(spurs.iter().flatten()).any(|q| q.distance(p) < gap)
-    };
+    let near_paths = |p: DVec2, gap: f64| ring.iter().chain(spurs.iter().flatten()).any(|q| q.distance(p) < gap);
     // A pond inside the loop or beside it, clear of the paths by its radius and 8 m. The water
     // stands 35 % of the hollow's depth below the ground around it, which puts the shore at
     // 1.45 σ from the centre; σ keeps the bank's slope under 0.07.
