@@ -1,15 +1,28 @@
-//! End-to-end benchmark of the main job: a 2048×1024 equirectangular photo →
-//! `cylstereo stereo PHOTO -o DIR` (depth network → mesh → ODS pair → every output), run in
-//! this process so its peak memory (VmHWM) can be read. Prints the wall time per stage, the
-//! peak resident memory, and their ratios to the targets (10 s, 2 GB on the 2-core machine
-//! with lavapipe) and to a reference measured in the same run: decoding the photo and encoding
-//! the over-under PNG (the work no pipeline can avoid).
+//! End-to-end benchmark of the main job, `cylstereo stereo PHOTO -o DIR` (depth network → mesh →
+//! ODS pair → every output), on a 2048×1024 photo (`assets/samples/objects.png`) and on that
+//! photo upscaled to 4096×2048 and 7680×3840 (bilinear, written to a temporary folder). Each
+//! case runs in a fresh process (this bench re-run with `E2E_CASE` set), so its peak resident
+//! memory (`VmHWM`) is its own. Prints the wall time per stage and the peak memory beside the
+//! issue's targets (≤ 1.5 s; ≤ 4 s and 2 GB; ≤ 12 s and 4 GB).
+//!
+//! With `CYLSTEREO_BASELINE_BIN` set to a binary built from the code before a change, the same
+//! cases run through it in the same run (its peak memory read by `/usr/bin/time`), printed
+//! beside the current figures.
 //!
 //! Uses the bundled model, or untrained weights of the default architecture (width 0.25,
 //! 512×128) when none is bundled: the time does not depend on the weights' values.
 //! Run: `cargo bench --bench e2e`.
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
+
+/// Stages of `report.json`'s `timings_s`, in pipeline order.
+const STAGES: [&str; 6] = ["read", "depth", "mesh", "render", "composite", "write"];
+
+/// Photo sizes and the targets: seconds and bytes (`None`: no memory target).
+const CASES: [((u32, u32), f64, Option<f64>); 3] =
+    [((2048, 1024), 1.5, None), ((4096, 2048), 4.0, Some(2e9)), ((7680, 3840), 12.0, Some(4e9))];
 
 /// Peak resident set of this process in bytes (Linux `VmHWM`).
 fn peak_rss() -> Option<u64> {
@@ -19,41 +32,129 @@ fn peak_rss() -> Option<u64> {
     Some(kb * 1024)
 }
 
+fn s(p: &Path) -> String {
+    p.to_str().expect("UTF-8 path").to_owned()
+}
+
+/// One measured run: wall seconds, peak bytes, the report (or the error).
+struct Run {
+    wall: f64,
+    peak: f64,
+    report: Result<serde_json::Value, String>,
+}
+
+/// Runs `args` (after the program name) in this process: the child side of a case.
+fn child(args: Vec<String>) -> anyhow::Result<()> {
+    let t = Instant::now();
+    let result = cylstereo::cli::run_args(std::iter::once("cylstereo".to_owned()).chain(args));
+    let wall = t.elapsed().as_secs_f64();
+    println!(
+        "E2E_RESULT {} {} {}",
+        wall,
+        peak_rss().unwrap_or(0),
+        result.err().map_or(String::new(), |e| format!("{e:#}"))
+    );
+    Ok(())
+}
+
+/// The current code on `args`, in a fresh process of this bench.
+fn run_current(args: &[String], out: &Path) -> anyhow::Result<Run> {
+    let o = Command::new(std::env::current_exe()?).env("E2E_CASE", args.join("\u{1f}")).output()?;
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text.lines().find_map(|l| l.strip_prefix("E2E_RESULT ")).ok_or_else(|| {
+        anyhow::anyhow!("case crashed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""))
+    })?;
+    let mut parts = line.splitn(3, ' ');
+    let wall: f64 = parts.next().unwrap_or("0").parse()?;
+    let peak: f64 = parts.next().unwrap_or("0").parse()?;
+    let error = parts.next().unwrap_or("").to_owned();
+    Ok(Run { wall, peak, report: if error.is_empty() { read_report(out) } else { Err(error) } })
+}
+
+/// `bin` on `args` under `/usr/bin/time` (maximum resident set in KiB on stderr's last line).
+fn run_baseline(bin: &Path, args: &[String], out: &Path) -> anyhow::Result<Run> {
+    let t = Instant::now();
+    let o = Command::new("/usr/bin/time").arg("-f").arg("E2E_MAXRSS %M").arg(bin).args(args).output()?;
+    let wall = t.elapsed().as_secs_f64();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let kb: f64 = stderr.lines().find_map(|l| l.strip_prefix("E2E_MAXRSS ")).unwrap_or("0").trim().parse()?;
+    let report = if o.status.success() {
+        read_report(out)
+    } else {
+        Err(stderr.lines().find(|l| l.starts_with("error")).unwrap_or("failed").to_owned())
+    };
+    Ok(Run { wall, peak: kb * 1024.0, report })
+}
+
+fn read_report(out: &Path) -> Result<serde_json::Value, String> {
+    std::fs::read(out.join("report.json"))
+        .map_err(|e| e.to_string())
+        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()))
+}
+
+fn stage_line(run: &Run) -> String {
+    match &run.report {
+        Ok(r) => STAGES
+            .iter()
+            .map(|k| format!("{k} {:.2}", r["timings_s"][k].as_f64().unwrap_or(0.0)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        Err(e) => format!("FAILED: {e}"),
+    }
+}
+
+/// The photo of `size`: the 2048×1024 sample itself, or it upscaled into `dir`.
+fn photo(root: &Path, dir: &Path, (w, h): (u32, u32)) -> anyhow::Result<PathBuf> {
+    let sample = root.join("assets/samples/objects.png");
+    if (w, h) == (2048, 1024) {
+        return Ok(sample);
+    }
+    let img = image::open(&sample)?.to_rgb8();
+    let path = dir.join(format!("objects_{w}x{h}.png"));
+    image::imageops::resize(&img, w, h, image::imageops::FilterType::Triangle).save(&path)?;
+    Ok(path)
+}
+
 fn main() -> anyhow::Result<()> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let photo = root.join("assets/samples/objects.png");
-    let dir = tempfile::tempdir()?;
-    let out = dir.path().join("out");
-    let s = |p: &std::path::Path| p.to_str().expect("UTF-8 path").to_owned();
-    let mut args = vec!["cylstereo".to_owned(), "stereo".into(), s(&photo), "-o".into(), s(&out)];
+    if let Ok(case) = std::env::var("E2E_CASE") {
+        return child(case.split('\u{1f}').map(str::to_owned).collect());
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir_in(std::env::temp_dir())?;
+    let mut common: Vec<String> = Vec::new();
     if cylstereo::depth::BUNDLED.is_none() {
         let w = dir.path().join("untrained.safetensors");
         cylstereo::cli::run_args(["cylstereo", "init-weights", "-o", &s(&w), "--width", "0.25", "--size", "512x128"])?;
-        args.extend(["--weights".into(), s(&w)]);
+        common.extend(["--weights".into(), s(&w)]);
         println!("no bundled model: untrained weights of the same architecture");
     }
-
-    // Reference: decode the photo, encode a 2048×2048 PNG.
-    let t = Instant::now();
-    let img = image::open(&photo)?.to_rgb8();
-    let stacked = image::RgbImage::from_fn(img.width(), 2 * img.height(), |x, y| *img.get_pixel(x, y % img.height()));
-    stacked.save(dir.path().join("reference.png"))?;
-    let reference = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    cylstereo::cli::run_args(&args)?;
-    let total = t.elapsed().as_secs_f64();
-    let peak = peak_rss().unwrap_or(0) as f64;
-    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json"))?)?;
-    println!("adapter: {}", report["adapter"]);
-    for stage in ["read", "depth", "mesh", "render", "composite", "write"] {
-        println!("  {stage:<10} {:.3} s", report["timings_s"][stage].as_f64().unwrap_or(0.0));
+    let baseline = std::env::var_os("CYLSTEREO_BASELINE_BIN").map(PathBuf::from);
+    for (size, target_s, target_bytes) in CASES {
+        let photo = photo(root, dir.path(), size)?;
+        let case = |name: &str| {
+            let out = dir.path().join(format!("{name}_{}", size.0));
+            let mut args = vec!["stereo".to_owned(), s(&photo), "-o".into(), s(&out), "--force".into()];
+            args.extend(common.iter().cloned());
+            (args, out)
+        };
+        println!("{}x{} photo:", size.0, size.1);
+        if let Some(bin) = &baseline {
+            let (args, out) = case("baseline");
+            let run = run_baseline(bin, &args, &out)?;
+            println!("  before: {:6.2} s wall, {:5.0} MB peak ({})", run.wall, run.peak / 1e6, stage_line(&run));
+        }
+        let (args, out) = case("current");
+        let run = run_current(&args, &out)?;
+        let memory = target_bytes.map_or(String::new(), |b| format!(" / {:.0} MB", b / 1e6));
+        println!(
+            "  now:    {:6.2} s wall, {:5.0} MB peak ({}); target {target_s} s{memory}",
+            run.wall,
+            run.peak / 1e6,
+            stage_line(&run)
+        );
+        if let Ok(r) = &run.report {
+            println!("          adapter {}, {} triangles, eyes {}", r["adapter"], r["triangles"], r["eye_size"]);
+        }
     }
-    println!(
-        "main job: {total:.2} s wall ({:.2}× the 10 s target; {:.1}× the decode+encode reference of {reference:.2} s)",
-        total / 10.0,
-        total / reference
-    );
-    println!("peak memory: {:.0} MB ({:.2}× the 2 GB target)", peak / 1e6, peak / 2e9);
     Ok(())
 }

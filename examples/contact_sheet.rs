@@ -19,7 +19,7 @@ fn main() -> anyhow::Result<()> {
     let per_kind: usize = args.get(2).map_or(Ok(2), |s| s.parse())?;
     let data = PathBuf::from(data);
     let m = Manifest::read(&data)?;
-    let crop = m.crops.iter().find(|c| c.fov_deg == 360).unwrap_or(&m.crops[0]);
+    let crop = m.header.crops.iter().find(|c| c.fov_deg == 360).unwrap_or(&m.header.crops[0]);
     let mut rows: Vec<RgbImage> = Vec::new();
     for kind in &m.worlds {
         // Frames spread over the held-out world's drives (then the training worlds').

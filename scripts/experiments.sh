@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reproduces the README's experiment tables: the paper's three comparisons on the synthetic
+# Reproduces the experiment tables of docs/experiments.md: the paper's three comparisons on the synthetic
 # towns, every arm with the same budget (STEPS steps of batch 4, seed SEED) and the default
 # model's recipe (SSIM + L1, min-reprojection, auto-mask, edge-aware smoothness 1e-3) with one
 # factor changed:
@@ -13,7 +13,7 @@
 # Usage: scripts/experiments.sh [DATA [RUNS]]   (env: STEPS, default 2000; SEED, default 0;
 # ARMS, default all, e.g. ARMS="base nowrap"; CYLSTEREO, the binary)
 # DATA is made with `cylstereo synth --towns 4 --drives 5 --frames 400 --clearance 0 -o DATA`
-# when missing (the dataset of the README's tables, made before traffic was kept out of the
+# when missing (the dataset of docs/experiments.md's tables, made before traffic was kept out of the
 # camera's way).
 # Arms that finished (RUNS/<arm>/done) are skipped, so an interrupted run picks up again.
 set -euo pipefail

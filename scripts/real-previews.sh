@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Depth previews of real CC0 panoramas (Poly Haven, from the npm package @pmndrs/assets 1.7.0)
-# from one or more models side by side: the README's comparison of the default model with the
-# one before it.
+# from one or more models side by side: the comparison of the default model with the one before it
+# in docs/depth-model.md ("Real photos").
 #
 #   scripts/real-previews.sh OUT.jpg [WEIGHTS ...]
 #

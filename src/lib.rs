@@ -10,15 +10,25 @@
 //! Conventions (camera frame X right, Y down, Z forward; cylindrical `θ, h, d`) are documented in
 //! [`camera`].
 
+#![warn(missing_docs)]
+
+pub mod batch;
 pub mod camera;
 pub mod cli;
+pub mod dataset;
 pub mod depth;
+pub mod error;
 pub mod eval;
 pub mod export;
 pub mod io;
 pub mod mesh;
 pub mod pano;
+pub mod pipeline;
 pub mod render;
 pub mod rng;
 pub mod synth;
 pub mod train;
+pub mod view;
+
+pub use error::Error;
+pub use pipeline::{Converter, PanoDepth, PanoScene, Progress, StereoOptions, StereoOutput};

@@ -339,7 +339,7 @@ fn bad_options_are_refused() {
 /// towns taught it (a street seen from 1.6 m), it must recover the geometry: of random pairs of
 /// floor pixels whose exact depths differ by more than 25 %, over 90 % are ordered right
 /// (chance, or a constant depth, gets half; this model 99.8 %). The floating shapes in front of the sky it does not separate
-/// (README: the default model), so they are not scored.
+/// (`docs/depth-model.md`, the v1 card), so they are not scored.
 #[test]
 fn bundled_model_orders_the_analytic_floor_by_depth() {
     use cylstereo::camera::Equirect;

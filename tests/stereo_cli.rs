@@ -45,17 +45,29 @@ fn stereo_writes_every_output_with_the_left_eye_on_top() {
     let dir = tempfile::tempdir().unwrap();
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let out = dir.path().join("out");
-    let stdout =
-        ok(&["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out), "--side-by-side"]);
+    // --format png: the layouts are lossless, so they hold the eyes exactly.
+    let stdout = ok(&[
+        "stereo",
+        "--image",
+        s(&pano),
+        "--depth",
+        s(&depth),
+        "--allow-missing",
+        "-o",
+        s(&out),
+        "--side-by-side",
+        "--format",
+        "png",
+    ]);
     // The scene's floor is 1.6 m below the camera, and the default camera height is 1.6 m.
     assert!(stdout.contains("ground plane"), "{stdout}");
     let (l, r) = (load(&out.join("left.png")), load(&out.join("right.png")));
     assert_eq!(l.dimensions(), (256, 128));
-    let ou = load(&out.join("stereo_over_under.png"));
+    let ou = load(&out.join("pano_360_TB.png"));
     assert_eq!(ou.dimensions(), (256, 256));
     assert_eq!(image::imageops::crop_imm(&ou, 0, 0, 256, 128).to_image(), l);
     assert_eq!(image::imageops::crop_imm(&ou, 0, 128, 256, 128).to_image(), r);
-    let sbs = load(&out.join("stereo_side_by_side.png"));
+    let sbs = load(&out.join("pano_360_LR.png"));
     assert_eq!(image::imageops::crop_imm(&sbs, 0, 0, 256, 128).to_image(), l);
     assert_eq!(load(&out.join("anaglyph.png")).dimensions(), (256, 128));
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
@@ -96,9 +108,21 @@ fn any_mesh_file_is_a_scene_and_the_eyes_are_not_swapped() {
     write_glb(&glb, &common::marker_mesh(), false).unwrap();
     for method in ["fast", "columns"] {
         let out = dir.path().join(format!("out-{method}"));
-        let stdout = ok(&["stereo", "--mesh", s(&glb), "-o", s(&out), "--size", "512x256", "--method", method]);
+        let stdout = ok(&[
+            "stereo",
+            "--mesh",
+            s(&glb),
+            "-o",
+            s(&out),
+            "--size",
+            "512x256",
+            "--method",
+            method,
+            "--format",
+            "png",
+        ]);
         assert!(stdout.contains("given"), "mesh units are metres: {stdout}");
-        let ou = load(&out.join("stereo_over_under.png"));
+        let ou = load(&out.join("marker_360_TB.png"));
         let top = image::imageops::crop_imm(&ou, 0, 0, 512, 256).to_image();
         let bottom = image::imageops::crop_imm(&ou, 0, 256, 512, 256).to_image();
         // The left eye (top) sits left of centre, so the near marker appears further right.
@@ -311,7 +335,8 @@ fn a_photo_alone_runs_depth_mesh_and_stereo() {
     for name in [
         "left.png",
         "right.png",
-        "stereo_over_under.png",
+        "venice_360_TB.jpg",
+        "venice.vr.jpg",
         "anaglyph.png",
         "depth.exr",
         "depth_preview.png",
@@ -375,10 +400,13 @@ fn the_main_job_takes_equirectangular_and_cylindrical_jpeg_png_exr_hdr() {
         args.extend(extra.iter().map(String::as_str));
         let stdout = ok(&args);
         assert!(stdout.contains("scale: "), "{}: {stdout}", photo.display());
+        let stem = photo.file_stem().unwrap().to_str().unwrap();
+        let (tb, vr) = (format!("{stem}_360_TB.jpg"), format!("{stem}.vr.jpg"));
         for name in [
             "left.png",
             "right.png",
-            "stereo_over_under.png",
+            tb.as_str(),
+            vr.as_str(),
             "anaglyph.png",
             "depth_preview.png",
             "mesh.glb",

@@ -107,9 +107,12 @@ fn layout_split_and_static_frames_follow_the_manifest() {
         synth(&dir, &["--towns", "3", "--drives", "2", "--frames", "12", "--size", "96x24", "--min-step", "0.5"]);
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
-    assert_eq!((m.camera.width, m.camera.height, m.camera.h_max, m.fps), (96, 24, 1.0, 5.0));
     assert_eq!(
-        m.crops.iter().map(|c| (c.fov_deg, c.width)).collect::<Vec<_>>(),
+        (m.header.camera.width, m.header.camera.height, m.header.camera.h_max, m.header.fps),
+        (96, 24, 1.0, Some(5.0))
+    );
+    assert_eq!(
+        m.header.crops.iter().map(|c| (c.fov_deg, c.width)).collect::<Vec<_>>(),
         [(360, 96), (270, 72), (180, 48), (100, 26)]
     );
     assert_eq!(m.split.test_towns, ["town02"]);
@@ -145,7 +148,7 @@ fn layout_split_and_static_frames_follow_the_manifest() {
             let expect: Vec<usize> = (1..11).filter(|&t| step(t - 1, t) >= 0.5 && step(t, t + 1) >= 0.5).collect();
             assert_eq!(listed, expect, "{}", drive.dir);
             assert_eq!(drive.samples, expect.len());
-            for c in &m.crops {
+            for c in &m.header.crops {
                 for i in 0..12 {
                     let base = dir.join(&drive.dir).join(&c.dir);
                     let (w, h, _) = rgb(&base.join(format!("rgb/{i:06}.png")));
@@ -161,7 +164,7 @@ fn layout_split_and_static_frames_follow_the_manifest() {
     let drive = dir.join(&m.towns[0].drives[0].dir);
     let full = depth(&drive.join("fov360/depth/000003.exr"));
     let crop = depth(&drive.join("fov100/depth/000003.exr"));
-    let c = &m.crops[3];
+    let c = &m.header.crops[3];
     for y in 0..crop.height {
         for x in 0..crop.width {
             let (a, b) = (crop.get(x, y), full.get(x + c.x0, y));
@@ -241,7 +244,7 @@ fn gt_depth_and_pose_warp_each_frame_onto_the_next() {
     );
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
-    let cyl = Cylinder::new(m.camera.width, m.camera.height, m.camera.h_max).unwrap();
+    let cyl = Cylinder::new(m.header.camera.width, m.header.camera.height, m.header.camera.h_max).unwrap();
     for town in &m.towns {
         for drive in &town.drives {
             let path = dir.join(&drive.dir);
@@ -324,7 +327,7 @@ fn mixed_worlds_are_deterministic_recorded_per_kind_and_readable_by_training() {
         assert!(*v == b[k], "{} differs between 1 and 2 threads", k.display());
     }
     let m = Manifest::read(&a_dir).unwrap();
-    assert_eq!(m.version, 2);
+    assert_eq!(m.header.version, 2);
     let kinds: Vec<String> = m.worlds.iter().map(|k| k.to_string()).collect();
     assert_eq!(kinds, ["town", "indoor", "nature"]);
     assert_eq!(m.split.test_towns, ["town01", "indoor01", "nature01"]);
@@ -373,7 +376,7 @@ fn equirect_datasets_cover_the_whole_sphere() {
     let (ok, err) = synth(&dir, &flags);
     assert!(ok, "{err}");
     let m = Manifest::read(&dir).unwrap();
-    assert_eq!((m.camera.model.as_str(), m.camera.width, m.camera.height), ("equirect", 128, 64));
+    assert_eq!((m.header.camera.model.as_str(), m.header.camera.width, m.header.camera.height), ("equirect", 128, 64));
     let d = depth(&dir.join("train/indoor00_drive00/fov360/depth/000000.exr"));
     // Rows next to the poles (floor under the camera, ceiling above) have depth.
     for y in [0usize, 1, 62, 63] {

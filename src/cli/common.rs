@@ -156,14 +156,17 @@ impl Stages {
     }
 }
 
-/// Parses `WxH` (e.g. `2048x1024`) into a non-empty size.
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) =
-        s.split_once(['x', 'X']).ok_or_else(|| format!("size '{s}' must look like WIDTHxHEIGHT, e.g. 2048x1024"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("size '{s}': {e}"));
-    let (w, h) = (parse(w)?, parse(h)?);
-    if w == 0 || h == 0 {
-        return Err(format!("size '{s}' must be at least 1x1"));
+impl crate::Progress for Stages {
+    fn start(&mut self, stage: &'static str) {
+        Stages::start(self, stage);
     }
-    Ok((w, h))
+
+    fn done(&mut self, stage: &'static str) {
+        Stages::done(self, stage);
+    }
+}
+
+/// [`crate::pano::parse_size`] as a clap value parser.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    crate::pano::parse_size(s).map_err(|e| e.to_string())
 }

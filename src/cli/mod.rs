@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand, each with an `Args` struct and a `run` function.
 //! `main.rs` only calls [`run`].
 
+mod batch;
 mod common;
 mod convert;
 mod depth;
@@ -16,6 +17,7 @@ mod scene;
 mod stereo;
 mod synth;
 mod train;
+mod view;
 
 pub use common::{InputArgs, NetShapeArgs, OutputArgs, Stages, parse_size, progress_bar, with_progress};
 
@@ -35,6 +37,8 @@ pub struct Cli {
 pub enum Command {
     /// Render an omnidirectional stereo pair (left/right, over-under, anaglyph) of a scene.
     Stereo(stereo::StereoArgs),
+    /// Run `stereo` over many photos (files, folders, lists), one output folder each, with a log.
+    Batch(batch::BatchArgs),
     /// Render a novel view (pinhole or panorama) of a scene from any pose.
     Render(render::RenderArgs),
     /// Estimate relative depth of a panorama with the cylindrical DispNet.
@@ -59,6 +63,8 @@ pub enum Command {
     PrepareVideo(prepare_video::PrepareVideoArgs),
     /// Write a randomly initialised (untrained) depth network's weights.
     InitWeights(init_weights::InitWeightsArgs),
+    /// Serve a local WebXR viewer of a `stereo` output folder (or of a photo, converted first).
+    View(view::ViewArgs),
 }
 
 /// Parses the command line and runs the chosen command.
@@ -82,6 +88,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
         Command::Stereo(a) => stereo::run(a),
+        Command::Batch(a) => batch::run(a),
         Command::Render(a) => render::run(a),
         Command::Depth(a) => depth::run(a),
         Command::InitWeights(a) => init_weights::run(a),
@@ -91,5 +98,6 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Predict(a) => predict::run(a),
         Command::ExportWeights(a) => export_weights::run(a),
         Command::PrepareVideo(a) => prepare_video::run(a),
+        Command::View(a) => view::run(a),
     }
 }

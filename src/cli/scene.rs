@@ -3,14 +3,10 @@
 
 use super::depth::DeviceArg;
 use super::{InputArgs, Stages, parse_size};
-use crate::depth::{
-    DepthEstimate, InferOptions, InferenceNet, OutputCamera, SpherePlanes, WeightsSource, estimate_depth, fill_with,
-};
-use crate::mesh::{
-    ColorMode, CutOptions, Mesh, MeshOptions, Scale, ScaleOptions, ScaleSource, build_mesh, estimate_scale, load_mesh,
-    scale_from_ground,
-};
+use crate::depth::{SpherePlanes, WeightsSource};
+use crate::mesh::{CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, Scale, ScaleOptions, ScaleSource, grid_size, load_mesh};
 use crate::pano::{DepthMap, Panorama, read_depth, read_panorama};
+use crate::{Converter, StereoOptions};
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -21,10 +17,17 @@ const MESH_BYTES_PER_PIXEL: u64 = 96;
 
 /// Reads a panorama and checks that a per-pixel mesh of it fits the memory budget.
 pub fn read_pano_for_mesh(image: &Path, input: &InputArgs) -> Result<Panorama> {
+    read_pano_for_grid(image, input, u64::MAX).map(|(pano, _)| pano)
+}
+
+/// Reads a panorama and checks that its mesh on the grid of at most `max_triangles` triangles
+/// ([`grid_size`]) fits the memory budget; returns the panorama and that grid size.
+fn read_pano_for_grid(image: &Path, input: &InputArgs, max_triangles: u64) -> Result<(Panorama, (u32, u32))> {
     let pano = read_panorama(image, &input.read_options())?;
     let (w, h) = pano.size();
-    input.budget().check(image, "the mesh", u64::from(w) * u64::from(h), MESH_BYTES_PER_PIXEL)?;
-    Ok(pano)
+    let (gw, gh) = grid_size(w, h, max_triangles);
+    input.budget().check(image, "the mesh", u64::from(gw) * u64::from(gh), MESH_BYTES_PER_PIXEL)?;
+    Ok((pano, (gw, gh)))
 }
 
 /// Reads a panorama and its depth map, checks that they match and that the mesh of them fits
@@ -130,22 +133,9 @@ pub struct DepthNetArgs {
 }
 
 impl DepthNetArgs {
-    /// Relative depth of `pano` in its own camera as the network gives it (NaN outside its
-    /// band; the fill beyond it is the caller's, [`crate::depth::sphere`]), and the name of the
-    /// weights that estimated it.
-    pub fn estimate(&self, pano: &Panorama) -> Result<(DepthEstimate, String)> {
-        let source = WeightsSource::resolve(self.weights.clone())?;
-        let choice = self.device.choice();
-        let device = choice.device()?;
-        let (model, info) = source.load(&device)?;
-        let model = InferenceNet::new(model, choice, &device);
-        let options = InferOptions {
-            net_size: self.net_size,
-            output: OutputCamera::Input,
-            mirror: !self.no_mirror,
-            ..Default::default()
-        };
-        Ok((estimate_depth(&model, &info, pano, &options)?, source.name()))
+    /// The network these flags choose, loaded once for the scene.
+    pub fn converter(&self) -> Result<Converter> {
+        Ok(Converter::with_weights(&WeightsSource::resolve(self.weights.clone())?, self.device.choice())?)
     }
 }
 
@@ -179,10 +169,17 @@ pub struct SceneArgs {
     /// Input interpretation.
     #[command(flatten)]
     pub input: InputArgs,
+    /// Most triangles of a photo's mesh: a photo whose per-pixel mesh would have more is meshed
+    /// on a coarser grid of its projection (2048x1024 for any larger 2:1 photo by default) and
+    /// coloured by the full-size photo as a texture; its depth is estimated at that grid.
+    #[arg(long, default_value_t = DEFAULT_MAX_TRIANGLES)]
+    pub max_triangles: u64,
 }
 
-/// A scene ready to render: the mesh in metres, the panorama it came from (the backdrop), its
-/// depth in metres, and the scale that was applied.
+/// A scene ready to render ([`crate::PanoScene`] for a photo, or a mesh file): the mesh in
+/// metres, the panorama it came from (the backdrop, at full size), its depth in metres (at the
+/// mesh's grid size: the photo's, unless the photo was larger than `--max-triangles` allows),
+/// and the scale that was applied.
 #[derive(Debug)]
 pub struct LoadedScene {
     /// The mesh, camera frame, metres.
@@ -220,45 +217,47 @@ impl SceneArgs {
             return Ok(LoadedScene { mesh, pano: None, weights: None, scale, planes: None });
         }
         let Some(image) = self.image_path() else { bail!("give a PHOTO (or --image), or --mesh") };
+        if self.max_triangles == 0 {
+            bail!("--max-triangles must be at least 1");
+        }
         stages.start("read");
-        // The network's depth is filled beyond its band (unless --band-only), with the scale
-        // taken from the band alone, as --band-only takes it: the fill's ground is the scale's.
-        let (pano, mut depth, weights, fitted) = match &self.depth {
+        let (pano, _) = read_pano_for_grid(image, &self.input, self.max_triangles)?;
+        let given = match &self.depth {
             Some(depth_path) => {
-                let (pano, depth) = read_pano_and_depth(image, depth_path, &self.input, self.cut.allow_missing)?;
-                (pano, depth, None, None)
+                let (w, h) = pano.size();
+                let depth = read_depth(depth_path, self.input.budget())?;
+                depth.check_size(depth_path, w, h)?;
+                depth.validate_with(depth_path, self.cut.allow_missing)?;
+                Some(depth)
             }
-            None => {
-                let pano = read_pano_for_mesh(image, &self.input)?;
-                stages.done("read");
-                stages.start("depth");
-                let (est, weights) = self.net.estimate(&pano)?;
-                let mut depth = est.depth;
-                let fitted = if self.net.band_only {
-                    None
-                } else {
-                    let planes = SpherePlanes::fit(&pano.camera, &depth);
-                    let scale = scale_from_ground(planes.ground.as_ref(), &depth, &scale_opts);
-                    fill_with(&pano.camera, &mut depth, est.net.h_max, &planes)?;
-                    Some((planes, scale))
-                };
-                (pano, depth, Some(weights), fitted)
+            None => None,
+        };
+        stages.done("read");
+        let converter = match given {
+            Some(_) => Converter::without_network(),
+            None => self.net.converter()?,
+        };
+        let opts = StereoOptions {
+            scale: scale_opts,
+            cut,
+            max_triangles: self.max_triangles,
+            net_size: self.net.net_size,
+            mirror: !self.net.no_mirror,
+            band_only: self.net.band_only,
+            ..StereoOptions::default()
+        };
+        let scene = match converter.scene(pano, given, &opts, stages) {
+            Err(crate::Error::NoDepth) => {
+                bail!("{}: no valid depth values", self.depth.as_deref().unwrap_or(image).display())
             }
+            other => other?,
         };
-        stages.done(if self.depth.is_some() { "read" } else { "depth" });
-        stages.start("mesh");
-        let (planes, scale) = match fitted {
-            Some((planes, scale)) => (Some(planes), scale),
-            None => (None, estimate_scale(&pano.camera, &depth, &scale_opts)),
-        };
-        let Some(scale) = scale else {
-            bail!("{}: no valid depth values", self.depth.as_deref().unwrap_or(image).display());
-        };
-        let opts = MeshOptions { cut, allow_missing: true, color: ColorMode::Vertex, ..Default::default() };
-        let mut mesh = build_mesh(&pano, &depth, &opts)?;
-        mesh.scale(scale.metres_per_unit as f32);
-        depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
-        stages.done("mesh");
-        Ok(LoadedScene { mesh, pano: Some((pano, depth)), weights, scale, planes })
+        Ok(LoadedScene {
+            mesh: scene.mesh,
+            pano: Some((scene.pano, scene.depth)),
+            weights: converter.weights_name().map(str::to_owned),
+            scale: scene.scale,
+            planes: scene.planes,
+        })
     }
 }

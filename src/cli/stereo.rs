@@ -6,14 +6,20 @@
 
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
+use crate::StereoOptions;
 use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
+use crate::export::headset::{
+    DEFAULT_JPEG_QUALITY, LayoutFormat, StereoLayout, stereo_file_name, vr_file_name, write_cardboard_vr,
+    write_stereo_layout,
+};
 use crate::export::write_glb;
 use crate::io::{check_output, write_atomic};
 use crate::pano::{write_depth_exr, write_depth_preview, write_png};
-use crate::render::background::{Backdrop, Fill};
+use crate::pipeline::{eye_size, stereo_pair};
+use crate::render::background::Fill;
 use crate::render::ods_columns::ColumnOptions;
-use crate::render::stereo::{OdsMethod, render_eyes};
-use crate::render::{AnaglyphMode, Frame, Renderer, Scene, anaglyph, over_under, side_by_side};
+use crate::render::stereo::OdsMethod;
+use crate::render::{AnaglyphMode, Renderer, over_under, side_by_side};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use image::{DynamicImage, RgbImage};
@@ -46,6 +52,15 @@ pub enum FillArg {
     Black,
 }
 
+/// `--format` values: the file format of the over-under / side-by-side images.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// JPEG, 4:4:4, with Photo Sphere XMP (what headset players and phones take).
+    Jpg,
+    /// Lossless PNG.
+    Png,
+}
+
 /// Arguments of `stereo`.
 #[derive(Debug, Args)]
 pub struct StereoArgs {
@@ -61,7 +76,8 @@ pub struct StereoArgs {
     /// How the eyes are rendered.
     #[arg(long, value_enum, default_value_t = MethodArg::Fast)]
     pub method: MethodArg,
-    /// Size of each eye's equirectangular panorama, WxH (default: the input's width, 2:1).
+    /// Size of each eye's equirectangular panorama, WxH (default: the input's width, at most
+    /// 8192, 2:1).
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Elevation (degrees) where the IPD starts fading to zero towards the poles.
@@ -76,9 +92,18 @@ pub struct StereoArgs {
     /// What fills pixels no triangle covers (rows outside a cylinder's band, cut edges).
     #[arg(long, value_enum, default_value_t = FillArg::Backdrop)]
     pub fill: FillArg,
-    /// Also write the side-by-side layout (left eye on the left).
+    /// Also write the side-by-side layout NAME_360_LR (left eye on the left).
     #[arg(long)]
     pub side_by_side: bool,
+    /// File format of NAME_360_TB (and NAME_360_LR); NAME.vr.jpg is always JPEG.
+    #[arg(long, value_enum, default_value_t = FormatArg::Jpg)]
+    pub format: FormatArg,
+    /// JPEG quality (1-100) of the headset files.
+    #[arg(long, default_value_t = DEFAULT_JPEG_QUALITY, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub jpeg_quality: u8,
+    /// NAME of the headset files NAME_360_TB.jpg, NAME.vr.jpg (default: the input's file stem).
+    #[arg(long)]
+    pub name: Option<String>,
     /// Output policy.
     #[command(flatten)]
     pub out: OutputArgs,
@@ -88,10 +113,6 @@ pub struct StereoArgs {
 pub const LEFT: &str = "left.png";
 /// Right eye.
 pub const RIGHT: &str = "right.png";
-/// Over-under, left eye on top.
-pub const OVER_UNDER: &str = "stereo_over_under.png";
-/// Side-by-side, left eye on the left.
-pub const SIDE_BY_SIDE: &str = "stereo_side_by_side.png";
 /// Red–cyan anaglyph.
 pub const ANAGLYPH: &str = "anaglyph.png";
 /// Sizes, scale and timings.
@@ -108,12 +129,22 @@ pub const MESH: &str = "mesh.glb";
 pub fn run(args: StereoArgs) -> Result<()> {
     let dir = &args.output;
     let from_photo = args.scene.mesh.is_none();
-    let mut names = vec![LEFT, RIGHT, OVER_UNDER, ANAGLYPH, REPORT];
+    let format = match args.format {
+        FormatArg::Jpg => LayoutFormat::Jpeg(args.jpeg_quality),
+        FormatArg::Png => LayoutFormat::Png,
+    };
+    let name = headset_name(&args)?;
+    let (over_under_name, side_by_side_name, vr_name) = (
+        stereo_file_name(&name, StereoLayout::OverUnder, format),
+        stereo_file_name(&name, StereoLayout::SideBySide, format),
+        vr_file_name(&name),
+    );
+    let mut names = vec![LEFT, RIGHT, over_under_name.as_str(), vr_name.as_str(), ANAGLYPH, REPORT];
     if from_photo {
         names.extend([DEPTH, DEPTH_PREVIEW, MESH]);
     }
     if args.side_by_side {
-        names.push(SIDE_BY_SIDE);
+        names.push(side_by_side_name.as_str());
     }
     let paths: Vec<PathBuf> = names.iter().map(|n| dir.join(n)).collect();
     if dir.exists() && !dir.is_dir() {
@@ -132,52 +163,42 @@ pub fn run(args: StereoArgs) -> Result<()> {
     if let Some(planes) = &loaded.planes {
         stages.println(format!("beyond the band: {planes}"));
     }
-    let (w, h) = args.size.unwrap_or_else(|| {
-        let w = loaded.pano.as_ref().map_or(2048, |(p, _)| p.size().0);
-        (w, (w / 2).max(1))
-    });
-    let ods = OdsCamera::new(w, h, args.ipd, args.merge_from, args.merge_to)
-        .context("--ipd/--merge-from/--merge-to/--size")?;
-
-    stages.start("render");
+    let backdrop = loaded.pano.as_ref().map(|(p, _)| p);
+    let (w, h) = eye_size(args.size, backdrop);
+    OdsCamera::new(w, h, args.ipd, args.merge_from, args.merge_to).context("--ipd/--merge-from/--merge-to/--size")?;
+    let opts = StereoOptions {
+        ipd: args.ipd,
+        merge_deg: (args.merge_from, args.merge_to),
+        size: Some((w, h)),
+        method: match args.method {
+            MethodArg::Fast => OdsMethod::Fast,
+            MethodArg::Columns => OdsMethod::Columns(ColumnOptions::default()),
+        },
+        fill: match args.fill {
+            FillArg::Backdrop => Fill::Backdrop,
+            FillArg::Black => Fill::Black,
+        },
+        anaglyph: match args.anaglyph {
+            AnaglyphArg::Dubois => AnaglyphMode::Dubois,
+            AnaglyphArg::Color => AnaglyphMode::Color,
+        },
+        ..StereoOptions::default()
+    };
     let renderer = Renderer::shared()?;
-    let scene = Scene::new(&loaded.mesh)?;
-    let method = match args.method {
-        MethodArg::Fast => OdsMethod::Fast,
-        MethodArg::Columns => OdsMethod::Columns(ColumnOptions::default()),
-    };
-    let [left, right] = render_eyes(&scene, &ods, method)?;
-    stages.done("render");
-
-    stages.start("composite");
-    let fill = match args.fill {
-        FillArg::Backdrop => Fill::Backdrop,
-        FillArg::Black => Fill::Black,
-    };
-    let eq = ods.equirect();
-    let finish = |f: &Frame| match &loaded.pano {
-        Some((p, _)) => Backdrop::new(p, fill).composite(f, |x, y| eq.direction(f64::from(x), f64::from(y))),
-        None => f.to_rgb(),
-    };
-    let (left, right) = (finish(&left), finish(&right));
-    let mode = match args.anaglyph {
-        AnaglyphArg::Dubois => AnaglyphMode::Dubois,
-        AnaglyphArg::Color => AnaglyphMode::Color,
-    };
-    let ana = anaglyph(&left, &right, mode)?;
+    let [left, right, ana] = stereo_pair(&loaded.mesh, backdrop, &opts, &mut stages)?;
     let ou = over_under(&left, &right)?;
     let sbs = args.side_by_side.then(|| side_by_side(&left, &right)).transpose()?;
-    stages.done("composite");
 
     stages.start("write");
     let force = args.out.force;
-    let write = |name: &str, img: RgbImage| write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img));
-    write(LEFT, left)?;
-    write(RIGHT, right)?;
-    write(OVER_UNDER, ou)?;
-    write(ANAGLYPH, ana)?;
-    if let Some(s) = sbs {
-        write(SIDE_BY_SIDE, s)?;
+    let write = |name: &str, img: &RgbImage| write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img.clone()));
+    write(LEFT, &left)?;
+    write(RIGHT, &right)?;
+    write_stereo_layout(&dir.join(&over_under_name), &ou, format, force)?;
+    write_cardboard_vr(&dir.join(&vr_name), &left, &right, args.jpeg_quality, force)?;
+    write(ANAGLYPH, &ana)?;
+    if let Some(s) = &sbs {
+        write_stereo_layout(&dir.join(&side_by_side_name), s, format, force)?;
     }
     if let Some((_, depth)) = &loaded.pano {
         write_depth_exr(&dir.join(DEPTH), depth, force)?;
@@ -205,6 +226,12 @@ pub fn run(args: StereoArgs) -> Result<()> {
         "adapter": renderer.ctx.describe(),
         "eye_size": [w, h],
         "over_under_size": [w, 2 * h],
+        "headset_files": {
+            "over_under": over_under_name,
+            "side_by_side": args.side_by_side.then_some(&side_by_side_name),
+            "cardboard_vr": vr_name,
+            "jpeg_quality": args.jpeg_quality,
+        },
         "ipd_m": args.ipd,
         "method": format!("{:?}", args.method).to_lowercase(),
         "scale_m_per_unit": loaded.scale.metres_per_unit,
@@ -222,6 +249,18 @@ pub fn run(args: StereoArgs) -> Result<()> {
         println!("{}", p.display());
     }
     Ok(())
+}
+
+/// NAME of the headset files: `--name`, else the input's file stem.
+fn headset_name(args: &StereoArgs) -> Result<String> {
+    if let Some(n) = &args.name {
+        if n.is_empty() || n.contains(['/', '\\']) {
+            bail!("--name {n:?}: must be a non-empty file name without folders");
+        }
+        return Ok(n.clone());
+    }
+    let input = args.scene.image_path().or(args.scene.mesh.as_deref());
+    Ok(input.and_then(|p| p.file_stem()).map_or_else(|| "stereo".to_owned(), |s| s.to_string_lossy().into_owned()))
 }
 
 /// Writes `report` as pretty JSON, atomically.

@@ -15,8 +15,8 @@
 //!
 //! Rotations of the 360° cylinder (`θ ↦ θ + 2πs/W`) are symmetries too, but averaging over
 //! them does not help: the trained network's outputs for 2, 4 or 8 evenly spaced rotations
-//! agreed with the unrotated one to within 1e-4 on every validation metric (README,
-//! "Default model").
+//! agreed with the unrotated one to within 1e-4 on every validation metric
+//! (`docs/depth-network.md`, "Inference").
 //!
 //! ```
 //! use cylstereo::depth::mirror_average;

@@ -1,6 +1,7 @@
 //! Where the weights come from: a file given on the command line, or the default model
 //! compiled into the binary ([`BUNDLED`]: `assets/model/default.safetensors`, trained by
-//! `cylstereo train` on the synthetic towns; its metadata records how, see README).
+//! `cylstereo train` on the synthetic worlds; its metadata records how, see
+//! `docs/depth-model.md`).
 //!
 //! To ship another default, replace that file (keep it under 20 MB): everything else (`depth`
 //! and `stereo` without `--weights`, the metadata checks) works unchanged.

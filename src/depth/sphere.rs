@@ -3,7 +3,7 @@
 //! The network sees only its cylinder's band `|h| ≤ h_max` (±45° for the bundled model), so the
 //! rows of an equirectangular panorama towards the poles come back NaN. [`fill_beyond_band`]
 //! gives them the depth of two planes fitted to the band's own depth with the RANSAC of the
-//! metric scale ([`crate::mesh::fit_plane`]):
+//! metric scale ([`super::fit_plane`]):
 //! - below the horizon the **ground** or floor ([`PlaneSearch::GROUND`]: points ≥ 20° down);
 //! - above it a **ceiling** ([`PlaneSearch::CEILING`]: points ≥ 20° up, the top of the band),
 //!   when one fits (indoors: a plane within 15° of horizontal holding ≥ 30% of the points).
@@ -35,8 +35,8 @@
 //!
 //! The fill is one pass of per-pixel arithmetic, in parallel over rows.
 
+use super::plane::{PlaneFit, PlaneSearch, fit_plane};
 use crate::camera::PanoCamera;
-use crate::mesh::{PlaneFit, PlaneSearch, fit_plane};
 use crate::pano::DepthMap;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -193,7 +193,7 @@ impl WeightsInfo {
         }
         let wrap: bool = get("wrap")?.parse().map_err(|e| bad("wrap", format!("{e}")))?;
         let size = get("input_size")?;
-        let input_size = crate::cli::parse_size(size).map_err(|e| bad("input_size", e))?;
+        let input_size = crate::pano::parse_size(size).map_err(|e| bad("input_size", e.to_string()))?;
         check_input_size(input_size.0 as usize, input_size.1 as usize).map_err(|e| bad("input_size", e))?;
         let h_max: f64 = get("h_max")?.parse().map_err(|e| bad("h_max", format!("{e}")))?;
         if !(h_max.is_finite() && h_max > 0.0) {

@@ -5,9 +5,14 @@
 //! the panorama keeps its handedness and a default glTF camera at the origin (looking down −Z)
 //! faces the panorama's centre column. OBJ has no defined frame; we write it in the same Y-up frame
 //! (what Blender's OBJ importer assumes by default).
+//!
+//! Stereo images for headsets and photo apps: [`headset`] (player-ready names and JPEGs) with
+//! [`xmp`] (Photo Sphere and Cardboard Camera metadata).
 
 mod glb;
+pub mod headset;
 mod obj;
+pub mod xmp;
 
 pub use glb::{encode_glb, write_glb};
 pub use obj::write_obj;

@@ -71,6 +71,31 @@ struct GridVertex {
 /// assert_eq!(mesh.triangle_count(), 2 * 16 * 3); // 2·W·(H−1): the seam is closed
 /// ```
 pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Result<Mesh, MeshError> {
+    let mut mesh = build_geometry(pano, depth, opts)?;
+    if opts.color == ColorMode::Texture {
+        mesh.texture = Some(image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8());
+    }
+    Ok(mesh)
+}
+
+/// Builds the mesh of `pano` and `depth` (both at the mesh's grid size, see
+/// [`super::grid_size`]) textured with `texture`: the same panorama at any resolution, usually
+/// the full-size photo. UVs are resolution-free (`u = (x + 0.5)/W`, `v = (y + 0.5)/H` of the
+/// grid), so grid pixel `(x, y)` samples the texture in the same direction; `opts.color` is
+/// taken as [`ColorMode::Texture`].
+pub fn build_mesh_textured(
+    pano: &Panorama,
+    depth: &DepthMap,
+    opts: &MeshOptions,
+    texture: image::RgbImage,
+) -> Result<Mesh, MeshError> {
+    let mut mesh = build_geometry(pano, depth, &MeshOptions { color: ColorMode::Texture, ..*opts })?;
+    mesh.texture = Some(texture);
+    Ok(mesh)
+}
+
+/// [`build_mesh`] without the texture image.
+fn build_geometry(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Result<Mesh, MeshError> {
     let (w, h) = pano.size();
     depth.check_size(&pano.source, w, h)?;
     depth.validate_with(&pano.source, opts.allow_missing)?;
@@ -165,8 +190,7 @@ pub fn build_mesh(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
         add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
     }
 
-    let texture = textured.then(|| image::DynamicImage::ImageRgb32F(pano.image.clone()).to_rgb8());
-    Ok(Mesh { positions, colors, uvs, texture, indices })
+    Ok(Mesh { positions, colors, uvs, texture: None, indices })
 }
 
 /// Fans grid row `row` to a new vertex on the axis at the row's mean height. `bottom` flips the

@@ -6,16 +6,15 @@
 
 mod build;
 mod cut;
+mod grid;
 mod load;
 mod scale;
 
-pub use build::{ColorMode, MeshError, MeshOptions, build_mesh};
+pub use build::{ColorMode, MeshError, MeshOptions, build_mesh, build_mesh_textured};
 pub use cut::CutOptions;
+pub use grid::{DEFAULT_MAX_TRIANGLES, grid_size};
 pub use load::{LoadError, load_mesh};
-pub use scale::{
-    MAX_GROUND_TILT_DEG, PlaneFit, PlaneSearch, PlaneSide, Scale, ScaleOptions, ScaleSource, estimate_scale, fit_plane,
-    scale_from_ground,
-};
+pub use scale::{Scale, ScaleOptions, ScaleSource, estimate_scale, scale_from_ground};
 
 /// A triangle mesh in the camera frame.
 ///

@@ -85,7 +85,7 @@ pub fn write_depth_exr(path: &Path, depth: &DepthMap, force: bool) -> Result<(),
         let layer = Layer::new(
             (depth.width as usize, depth.height as usize),
             LayerAttributes::named("depth"),
-            // ZIP: float depth barely compresses with RLE (measured 8.4 MB → see README).
+            // ZIP: float depth barely compresses with run-length encoding.
             Encoding::SMALL_LOSSLESS,
             AnyChannels::sort(SmallVec::from_vec(vec![channel])),
         );

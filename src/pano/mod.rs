@@ -10,6 +10,7 @@ mod depth_io;
 mod read;
 mod resample;
 mod sample;
+mod size;
 mod tonemap;
 mod write;
 
@@ -22,6 +23,7 @@ pub use depth_io::{
 pub use read::{PanoError, ReadOptions, detect_projection, read_panorama};
 pub use resample::{Interp, resample_depth, resample_rgb};
 pub use sample::{sample_bilinear, sample_nearest};
+pub use size::{SizeError, parse_size};
 pub use tonemap::{linear_to_srgb, reinhard_tonemap, srgb_to_linear};
 pub use write::{srgb8, write_image, write_png, write_srgb_png};
 

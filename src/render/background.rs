@@ -67,6 +67,9 @@ impl<'a> Backdrop<'a> {
     /// uncovered pixels are black and nothing is blended.
     pub fn composite(&self, frame: &Frame, direction: impl Fn(u32, u32) -> DVec3 + Sync) -> RgbImage {
         let w = frame.width;
+        // An equirectangular source has no band edge: covered pixels keep the mesh whole
+        // (weight 1), so their direction is not even computed.
+        let banded = matches!(self.pano.camera, PanoCamera::Cylinder(_));
         let mut out = frame.to_rgb();
         out.par_chunks_mut(3).enumerate().for_each(|(i, px)| {
             let (x, y) = (i as u32 % w, i as u32 / w);
@@ -75,6 +78,9 @@ impl<'a> Backdrop<'a> {
                 if !covered {
                     px.fill(0);
                 }
+                return;
+            }
+            if covered && !banded {
                 return;
             }
             let dir = direction(x, y);

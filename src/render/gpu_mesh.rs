@@ -1,81 +1,90 @@
-//! A [`Mesh`] uploaded to the GPU once per render job.
+//! A [`Mesh`] uploaded to the GPU once per render job, as the parts [`super::split`] fitted
+//! to the device's limits.
 
 use super::pipeline::GpuVertex;
+use super::split::Fitted;
 use super::{RenderError, Renderer};
 use crate::mesh::Mesh;
 use wgpu::util::DeviceExt;
 
-/// Vertex buffer (also readable as storage for vertex pulling), index buffer and base-colour
-/// texture of one mesh.
+/// One part's vertex buffer (also readable as storage for vertex pulling), index buffer and
+/// which of the mesh's textures colours it.
 #[derive(Debug)]
-pub struct GpuMesh {
-    /// Interleaved vertex array (position, colour; `GpuVertex`).
+pub(crate) struct GpuPart {
+    /// Interleaved vertex array (`GpuVertex`).
     pub vertices: wgpu::Buffer,
-    /// The mesh's triangle indices.
+    /// The part's triangle indices.
     pub indices: wgpu::Buffer,
     /// Number of indices (3 per triangle).
     pub index_count: u32,
-    /// The sRGB base-colour texture, or 1×1 white for vertex-coloured meshes.
-    pub texture: wgpu::TextureView,
+    /// Index into [`GpuMesh::textures`].
+    pub texture: usize,
+}
+
+/// The uploaded parts of one mesh and their base-colour textures (the texture tiles, or 1×1
+/// white for vertex-coloured meshes).
+#[derive(Debug)]
+pub struct GpuMesh {
+    pub(crate) parts: Vec<GpuPart>,
+    pub(crate) textures: Vec<wgpu::TextureView>,
     /// A one-triangle placeholder bound where a pass pulls no triangles.
-    pub no_pulled: wgpu::Buffer,
+    pub(crate) no_pulled: wgpu::Buffer,
 }
 
 impl GpuMesh {
-    /// Checks `mesh` and uploads it. Vertex colours default to white and UVs to `(0, 0)` when
-    /// absent, so one shader handles vertex-coloured and textured meshes (colour × texture).
-    pub fn upload(renderer: &Renderer, mesh: &Mesh) -> Result<Self, RenderError> {
-        check_mesh(mesh)?;
+    /// Uploads the parts and tiles of `fitted`.
+    pub(crate) fn upload(renderer: &Renderer, fitted: &Fitted) -> Result<Self, RenderError> {
         let ctx = renderer.ctx;
-        check_limits(ctx, mesh)?;
         let scopes = ctx.scopes();
-        let vertices: Vec<GpuVertex> = mesh
-            .positions
+        let parts = fitted
+            .parts
             .iter()
-            .enumerate()
-            .map(|(i, &position)| GpuVertex {
-                position,
-                color: mesh.colors.as_ref().map_or([1.0; 3], |c| c[i]),
-                uv: mesh.uvs.as_ref().map_or([0.0; 2], |t| t[i]),
+            .map(|p| GpuPart {
+                vertices: ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh vertices"),
+                    contents: bytemuck::cast_slice::<GpuVertex, u8>(&p.vertices),
+                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
+                }),
+                indices: index_buffer(renderer, &p.mesh.indices, "mesh indices"),
+                index_count: p.mesh.indices.len() as u32,
+                texture: p.tile,
             })
             .collect();
-        let vertices = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mesh vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
-        });
-        let indices = index_buffer(renderer, &mesh.indices, "mesh indices");
-        let (w, h, rgba) = match (&mesh.texture, &mesh.uvs) {
-            (Some(t), Some(_)) => {
-                let rgba = image::DynamicImage::ImageRgb8(t.clone()).to_rgba8();
-                (t.width(), t.height(), rgba.into_raw())
-            }
-            _ => (1, 1, vec![255; 4]),
-        };
-        let texture = ctx.device.create_texture_with_data(
-            &ctx.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("base colour"),
-                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba8UnormSrgb,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            &rgba,
-        );
-        let mesh = GpuMesh {
-            vertices,
-            indices,
-            index_count: mesh.indices.len() as u32,
-            texture: texture.create_view(&Default::default()),
-            no_pulled: index_buffer(renderer, &[], "no pulled triangles"),
-        };
+        let textures = fitted
+            .tiles
+            .iter()
+            .map(|t| {
+                let texture = ctx.device.create_texture_with_data(
+                    &ctx.queue,
+                    &wgpu::TextureDescriptor {
+                        label: Some("base colour"),
+                        size: wgpu::Extent3d { width: t.width, height: t.height, depth_or_array_layers: 1 },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                        usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                        view_formats: &[],
+                    },
+                    wgpu::util::TextureDataOrder::LayerMajor,
+                    &t.rgba,
+                );
+                texture.create_view(&Default::default())
+            })
+            .collect();
+        let mesh = GpuMesh { parts, textures, no_pulled: index_buffer(renderer, &[], "no pulled triangles") };
         scopes.finish("uploading the mesh")?;
         Ok(mesh)
+    }
+
+    /// Number of parts the mesh was split into to fit the device (1 when it fits whole).
+    pub fn part_count(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Number of base-colour textures (tiles) uploaded.
+    pub fn texture_count(&self) -> usize {
+        self.textures.len()
     }
 }
 
@@ -92,32 +101,9 @@ pub(crate) fn index_buffer(renderer: &Renderer, indices: &[u32], label: &str) ->
     })
 }
 
-/// Checks, before anything is created, that `mesh` fits the device: its vertex and index arrays
-/// are bound whole as storage buffers (vertex pulling), so each must fit one binding and one
-/// buffer; the per-view triangle lists are subsets of the indices, so they fit too.
-fn check_limits(ctx: &super::gpu::GpuContext, mesh: &Mesh) -> Result<(), RenderError> {
-    let limits = ctx.device.limits();
-    let vertex_bytes = (mesh.positions.len() * std::mem::size_of::<GpuVertex>()) as u64;
-    let index_bytes = (mesh.indices.len() * std::mem::size_of::<u32>()) as u64;
-    for (what, bytes) in [
-        (format!("the vertex buffer of the {}-vertex mesh (bytes)", mesh.positions.len()), vertex_bytes),
-        (format!("the index buffer of the {}-triangle mesh (bytes)", mesh.indices.len() / 3), index_bytes),
-    ] {
-        let binding = limits.max_storage_buffer_binding_size;
-        ctx.check_limit(&what, bytes, "max_storage_buffer_binding_size", binding)?;
-        ctx.check_limit(&what, bytes, "max_buffer_size", limits.max_buffer_size)?;
-    }
-    if let (Some(t), Some(_)) = (&mesh.texture, &mesh.uvs) {
-        let side = u64::from(t.width().max(t.height()));
-        let what = format!("the mesh's {}x{} texture (pixels per side)", t.width(), t.height());
-        ctx.check_limit(&what, side, "max_texture_dimension_2d", u64::from(limits.max_texture_dimension_2d))?;
-    }
-    Ok(())
-}
-
 /// Rejects meshes the GPU cannot draw: no triangles, indices out of range, attribute arrays of
 /// the wrong length, non-finite positions, or a texture without UVs.
-fn check_mesh(mesh: &Mesh) -> Result<(), RenderError> {
+pub(crate) fn check_mesh(mesh: &Mesh) -> Result<(), RenderError> {
     let n = mesh.positions.len();
     let bad = |why: String| Err(RenderError::BadMesh(why));
     if mesh.indices.is_empty() || !mesh.indices.len().is_multiple_of(3) {

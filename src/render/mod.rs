@@ -12,18 +12,21 @@
 //!   triangles sorted into angular sectors so each column draws only what can reach it.
 //!
 //! [`over_under`], [`side_by_side`], [`anaglyph`], [`psnr`]: eye layouts, red–cyan anaglyphs
-//! and image comparison. [`raycast`]: exact CPU ray casting of analytic scenes, the ground
-//! truth for tests.
+//! and image comparison. `raycast` (feature `testkit`): exact CPU ray casting of analytic scenes,
+//! the ground truth for tests.
 
 pub mod background;
 mod compose;
 mod gpu;
 mod gpu_mesh;
+pub mod limits;
 pub mod ods_columns;
 pub mod ods_fast;
 mod pipeline;
+#[cfg(any(test, feature = "testkit"))]
 pub mod raycast;
 mod seam;
+mod split;
 pub mod stereo;
 mod target;
 pub mod view;
@@ -31,10 +34,12 @@ pub mod view;
 pub use compose::{AnaglyphMode, ComposeError, anaglyph, over_under, psnr, side_by_side};
 pub use gpu::GpuContext;
 pub use gpu_mesh::GpuMesh;
+pub use limits::{DeviceLimits, RenderLimits};
 pub use pipeline::Renderer;
 pub use target::Frame;
 
 use crate::mesh::Mesh;
+use std::borrow::Cow;
 
 /// What the renderer can fail with.
 #[derive(Debug, thiserror::Error)]
@@ -80,7 +85,8 @@ pub enum RenderError {
     },
 }
 
-/// A mesh ready to render: the CPU copy (views sort its triangles) and its GPU buffers.
+/// A mesh ready to render: the CPU copy (views sort its triangles), split into parts that fit
+/// the device (`render/split.rs`: one part, the mesh itself, when it fits whole), and their GPU buffers.
 #[derive(Debug)]
 pub struct Scene<'a> {
     /// The mesh in the camera frame.
@@ -89,13 +95,29 @@ pub struct Scene<'a> {
     pub gpu: GpuMesh,
     /// The shared renderer.
     pub renderer: &'static Renderer,
+    /// The limits the scene was fitted to (the device's, capped by the [`RenderLimits`]).
+    pub limits: DeviceLimits,
+    /// Positions and part-local indices of each part, in the order of `gpu`'s parts.
+    pub(crate) parts: Vec<Cow<'a, Mesh>>,
 }
 
 impl<'a> Scene<'a> {
-    /// Uploads `mesh` with the shared renderer (created on first use).
+    /// Uploads `mesh` with the shared renderer (created on first use), fitted to the device's
+    /// own limits.
     pub fn new(mesh: &'a Mesh) -> Result<Self, RenderError> {
+        Self::with_limits(mesh, &RenderLimits::default())
+    }
+
+    /// Uploads `mesh` fitted to the device's limits capped by `caps`: buffers and textures
+    /// over them are split (`render/split.rs`); a [`RenderError::Limit`] where that cannot help.
+    pub fn with_limits(mesh: &'a Mesh, caps: &RenderLimits) -> Result<Self, RenderError> {
         let renderer = Renderer::shared()?;
-        Ok(Self { mesh, gpu: GpuMesh::upload(renderer, mesh)?, renderer })
+        gpu_mesh::check_mesh(mesh)?;
+        let limits = caps.apply(&renderer.ctx.device.limits());
+        let fitted = split::fit_mesh(mesh, &limits, &renderer.ctx.describe())?;
+        let gpu = GpuMesh::upload(renderer, &fitted)?;
+        let parts = fitted.parts.into_iter().map(|p| p.mesh).collect();
+        Ok(Self { mesh, gpu, renderer, limits, parts })
     }
 }
 

@@ -16,6 +16,7 @@ use super::seam::{triangle_interval, vertex_angles};
 use super::target::render_frame;
 use super::{Frame, RenderError, Scene};
 use crate::camera::{Eye, OdsCamera, Pose, theta_to_x};
+use crate::mesh::Mesh;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
 
@@ -48,10 +49,9 @@ pub(crate) struct Sectors {
     pub offsets: Vec<u32>,
 }
 
-/// Sorts `scene`'s triangles into sectors of `sector_width` columns for `eye` of `ods` centred
+/// Sorts `mesh`'s triangles into sectors of `sector_width` columns for `eye` of `ods` centred
 /// at `pose`. Triangles around the axis, or inside the viewing circle, go to every sector.
-pub(crate) fn sort_into_sectors(scene: &Scene, ods: &OdsCamera, pose: &Pose, eye: Eye, sector_width: u32) -> Sectors {
-    let mesh = scene.mesh;
+pub(crate) fn sort_into_sectors(mesh: &Mesh, ods: &OdsCamera, pose: &Pose, eye: Eye, sector_width: u32) -> Sectors {
     let width = ods.width;
     let sectors = width.div_ceil(sector_width) as i64;
     let angles = vertex_angles(mesh, pose, 0.5 * ods.ipd);
@@ -107,19 +107,29 @@ pub fn render_ods_columns_eye(
     options: &ColumnOptions,
 ) -> Result<Frame, RenderError> {
     let sw = options.sector_width.max(1);
-    let sectors = sort_into_sectors(scene, ods, pose, eye, sw);
-    let buffer = index_buffer(scene.renderer, &sectors.indices, "sector triangles");
+    let ctx = scene.renderer.ctx;
+    // Per part: its sectors and their index buffer (bound as an index buffer only, so it must
+    // fit one buffer, not one binding).
+    let mut parts = Vec::with_capacity(scene.parts.len());
+    for mesh in &scene.parts {
+        let sectors = sort_into_sectors(mesh, ods, pose, eye, sw);
+        let bytes = sectors.indices.len() as u64 * 4;
+        let what = format!("the sector index buffer of {} triangles (bytes)", sectors.indices.len() / 3);
+        ctx.check_limit(&what, bytes, "max_buffer_size", scene.limits.buffer_bytes)?;
+        let buffer = index_buffer(scene.renderer, &sectors.indices, "sector triangles");
+        parts.push((sectors, buffer));
+    }
     let params = Params::new(pose, ods.width, ods.height).with_eye(ods, eye);
-    let gpu = &scene.gpu;
-    render_frame(scene.renderer, gpu, (ods.width, ods.height), &params, None, |pass| {
+    render_frame(scene, (ods.width, ods.height), &params, &[], |pass, k| {
+        let (sectors, buffer) = &parts[k];
         pass.set_pipeline(scene.renderer.pipeline(PipelineKind::Columns));
-        pass.set_vertex_buffer(0, gpu.vertices.slice(..));
+        pass.set_vertex_buffer(0, scene.gpu.parts[k].vertices.slice(..));
         pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
-        for (k, range) in sectors.offsets.windows(2).enumerate() {
+        for (s, range) in sectors.offsets.windows(2).enumerate() {
             if range[0] == range[1] {
                 continue;
             }
-            let first = k as u32 * sw;
+            let first = s as u32 * sw;
             let last = (first + sw).min(ods.width);
             pass.set_scissor_rect(first, 0, last - first, ods.height);
             pass.draw_indexed(range[0]..range[1], 0, first..last);

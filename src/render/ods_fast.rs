@@ -13,29 +13,43 @@ use super::target::render_frame;
 use super::{Frame, RenderError, Scene};
 use crate::camera::{Eye, OdsCamera, Pose};
 
-/// The mesh's triangles split for one view centre, uploaded.
+/// One part's triangles split for one view centre, uploaded.
 #[derive(Debug)]
-pub(crate) struct SplitBuffers {
+struct PartSplit {
     direct: wgpu::Buffer,
     direct_count: u32,
     seam: wgpu::Buffer,
     seam_triangles: u32,
 }
 
+/// The triangles of every part of the mesh split for one view centre, uploaded.
+#[derive(Debug)]
+pub(crate) struct SplitBuffers {
+    parts: Vec<PartSplit>,
+}
+
 impl SplitBuffers {
-    /// Splits and uploads `scene`'s triangles for centre `pose` and eye radius `radius`.
+    /// Splits and uploads `scene`'s triangles, part by part, for centre `pose` and eye radius
+    /// `radius`.
     pub(crate) fn new(scene: &Scene, pose: &Pose, radius: f64) -> Self {
-        let split = split_at_seam(scene.mesh, pose, radius);
-        Self {
-            direct: index_buffer(scene.renderer, &split.direct, "direct triangles"),
-            direct_count: split.direct.len() as u32,
-            seam: index_buffer(scene.renderer, &split.seam, "seam triangles"),
-            seam_triangles: (split.seam.len() / 3) as u32,
-        }
+        let parts = scene
+            .parts
+            .iter()
+            .map(|mesh| {
+                let split = split_at_seam(mesh, pose, radius);
+                PartSplit {
+                    direct: index_buffer(scene.renderer, &split.direct, "direct triangles"),
+                    direct_count: split.direct.len() as u32,
+                    seam: index_buffer(scene.renderer, &split.seam, "seam triangles"),
+                    seam_triangles: (split.seam.len() / 3) as u32,
+                }
+            })
+            .collect();
+        Self { parts }
     }
 }
 
-/// Draws the direct triangles with `vs_ods` and the seam triangles with `vs_ods_seam`.
+/// Draws each part's direct triangles with `vs_ods` and its seam triangles with `vs_ods_seam`.
 pub(crate) fn render_exact(
     scene: &Scene,
     split: &SplitBuffers,
@@ -44,17 +58,19 @@ pub(crate) fn render_exact(
 ) -> Result<Frame, RenderError> {
     let renderer = scene.renderer;
     let gpu = &scene.gpu;
-    render_frame(renderer, gpu, size, params, Some(&split.seam), |pass| {
-        if split.direct_count > 0 {
+    let pulled: Vec<&wgpu::Buffer> = split.parts.iter().map(|p| &p.seam).collect();
+    render_frame(scene, size, params, &pulled, |pass, k| {
+        let part = &split.parts[k];
+        if part.direct_count > 0 {
             pass.set_pipeline(renderer.pipeline(PipelineKind::Ods));
-            pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-            pass.set_index_buffer(split.direct.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..split.direct_count, 0, 0..1);
+            pass.set_vertex_buffer(0, gpu.parts[k].vertices.slice(..));
+            pass.set_index_buffer(part.direct.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..part.direct_count, 0, 0..1);
         }
-        if split.seam_triangles > 0 {
+        if part.seam_triangles > 0 {
             pass.set_pipeline(renderer.pipeline(PipelineKind::OdsSeam));
             // Instances 0, 1, 2 shift by −2π, 0, +2π.
-            pass.draw(0..3 * split.seam_triangles, 0..3);
+            pass.draw(0..3 * part.seam_triangles, 0..3);
         }
     })
 }

@@ -1,9 +1,8 @@
 //! Off-screen targets: one render pass into an sRGB colour texture with a reversed depth
 //! buffer, then a copy to a mappable buffer (rows padded to 256 bytes) and read back.
 
-use super::gpu_mesh::GpuMesh;
 use super::pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Params};
-use super::{RenderError, Renderer};
+use super::{RenderError, Scene};
 use image::RgbImage;
 use wgpu::util::DeviceExt;
 
@@ -32,20 +31,22 @@ impl Frame {
     }
 }
 
-/// Renders one pass of `width×height` with `params` and the scene bound; `pulled` is the
-/// triangle list for vertex-pulling draws (`mesh.no_pulled` if none). `encode` records the
-/// draws (the pipeline, vertex and index buffers are its to set).
+/// Renders one pass of `width×height` with `params`, once per part of `scene`'s mesh with that
+/// part's buffers and texture bound; `pulled[k]` is part `k`'s triangle list for vertex-pulling
+/// draws (the placeholder where missing). `encode(pass, k)` records part `k`'s draws (the
+/// pipeline, vertex and index buffers are its to set).
 pub(crate) fn render_frame(
-    renderer: &Renderer,
-    mesh: &GpuMesh,
+    scene: &Scene,
     (width, height): (u32, u32),
     params: &Params,
-    pulled: Option<&wgpu::Buffer>,
-    encode: impl FnOnce(&mut wgpu::RenderPass<'_>),
+    pulled: &[&wgpu::Buffer],
+    mut encode: impl FnMut(&mut wgpu::RenderPass<'_>, usize),
 ) -> Result<Frame, RenderError> {
+    let renderer = scene.renderer;
+    let mesh = &scene.gpu;
     let ctx = renderer.ctx;
     let device = &ctx.device;
-    let max = device.limits().max_texture_dimension_2d;
+    let max = scene.limits.texture_side;
     if width == 0 || height == 0 || width > max || height > max {
         return Err(RenderError::Size { width, height, max });
     }
@@ -56,7 +57,7 @@ pub(crate) fn render_frame(
         &format!("the {width}x{height} readback buffer (bytes)"),
         readback_bytes,
         "max_buffer_size",
-        device.limits().max_buffer_size,
+        scene.limits.buffer_bytes,
     )?;
     let scopes = ctx.scopes();
     let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
@@ -80,17 +81,30 @@ pub(crate) fn render_frame(
         contents: bytemuck::bytes_of(params),
         usage: wgpu::BufferUsages::UNIFORM,
     });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("scene"),
-        layout: &renderer.layout,
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: mesh.vertices.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: pulled.unwrap_or(&mesh.no_pulled).as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&mesh.texture) },
-            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&renderer.sampler) },
-        ],
-    });
+    let bind_groups: Vec<wgpu::BindGroup> = mesh
+        .parts
+        .iter()
+        .enumerate()
+        .map(|(k, part)| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("scene"),
+                layout: &renderer.layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: part.vertices.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: pulled.get(k).copied().unwrap_or(&mesh.no_pulled).as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&mesh.textures[part.texture]),
+                    },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&renderer.sampler) },
+                ],
+            })
+        })
+        .collect();
     let color_view = color.create_view(&Default::default());
     let depth_view = depth.create_view(&Default::default());
     let mut encoder = device.create_command_encoder(&Default::default());
@@ -116,8 +130,10 @@ pub(crate) fn render_frame(
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &bind_group, &[]);
-        encode(&mut pass);
+        for (k, group) in bind_groups.iter().enumerate() {
+            pass.set_bind_group(0, group, &[]);
+            encode(&mut pass, k);
+        }
     }
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),

@@ -11,12 +11,12 @@ use crate::camera::{PanoCamera, Pinhole, Pose};
 pub fn render_pinhole(scene: &Scene, camera: &Pinhole, pose: &Pose) -> Result<Frame, RenderError> {
     let mut params = Params::new(pose, camera.width, camera.height);
     params.intrinsics = [camera.fx, camera.fy, camera.cx, camera.cy].map(|v| v as f32);
-    let gpu = &scene.gpu;
-    render_frame(scene.renderer, gpu, (camera.width, camera.height), &params, None, |pass| {
+    render_frame(scene, (camera.width, camera.height), &params, &[], |pass, k| {
+        let part = &scene.gpu.parts[k];
         pass.set_pipeline(scene.renderer.pipeline(PipelineKind::Pinhole));
-        pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-        pass.set_index_buffer(gpu.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..gpu.index_count, 0, 0..1);
+        pass.set_vertex_buffer(0, part.vertices.slice(..));
+        pass.set_index_buffer(part.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..part.index_count, 0, 0..1);
     })
 }
 

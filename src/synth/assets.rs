@@ -4,7 +4,8 @@
 //! An empty [`Assets`] (no textures, no models) is valid: generators then fall back to their
 //! procedural materials and shapes, so `cargo test` and a machine without the fetched assets
 //! still produce every kind of world. `scripts/fetch-synth-assets.sh` fetches the real ones
-//! (Sweet Home 3D's furniture and textures, CC0 panoramas); see README for their licences.
+//! (Sweet Home 3D's furniture and textures, CC0 panoramas); see `docs/synthetic-data.md`
+//! ("Sources and licences") for their licences.
 
 use super::furniture::{FurnitureError, FurnitureLibrary};
 use super::photos::{PhotoError, PhotoTextures, crops_from_panorama};

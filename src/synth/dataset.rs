@@ -38,10 +38,7 @@ use super::crop::Crop;
 use super::drive::{DriveConfig, DriveSample, Rig, simulate};
 use super::effects::{self, CameraLook};
 use super::indoor::{self, IndoorConfig};
-use super::manifest::{
-    CameraInfo, CropInfo, DriveInfo, FORMAT, KindList, MANIFEST_FILE, Manifest, ShadingInfo, SplitCounts, SplitInfo,
-    TownInfo, VERSION,
-};
+use super::manifest::{DriveInfo, KindList, Manifest, ShadingInfo, SplitCounts, SplitInfo, TownInfo};
 use super::nature::{self, NatureConfig};
 use super::render::{Frame, RenderOptions, render};
 use super::scene::Scene;
@@ -51,7 +48,8 @@ use super::town::{self, TownConfig};
 use super::walk::simulate_walk;
 use super::world::{World, WorldKind};
 use crate::camera::{CameraError, Cylinder, Equirect, PanoCamera, StampedPose, write_tum};
-use crate::io::{OutputError, write_atomic};
+use crate::dataset::{CameraInfo, CropInfo, Format, Header, SampleRef, Split, write_manifest, write_split};
+use crate::io::OutputError;
 use crate::pano::{DepthMap, write_depth_exr, write_png};
 use crate::rng::Rng;
 use crate::rng::hash;
@@ -400,8 +398,8 @@ pub fn write_dataset_with(
     let test_world = cfg.towns - 1;
     let n_train_drives = cfg.worlds.len() * test_world * cfg.drives;
     let val = validation_drives(n_train_drives, cfg.val_fraction);
-    let mut lists: [Vec<String>; 3] = Default::default();
-    let mut kind_tests: Vec<(WorldKind, Vec<String>)> = Vec::new();
+    let mut lists: [Vec<SampleRef>; 3] = Default::default();
+    let mut kind_tests: Vec<(WorldKind, Vec<SampleRef>)> = Vec::new();
     let mut towns = Vec::with_capacity(cfg.worlds.len() * cfg.towns);
     let mut frames = 0;
     let mut train_drive = 0;
@@ -442,7 +440,7 @@ pub fn write_dataset_with(
                 writer.write(&samples, seed, &out.join(&dir), force, progress)?;
                 frames += samples.len();
                 let targets = moving_targets(&samples, cfg.min_step);
-                let lines = targets.iter().map(|&t| format!("{dir} {}", frame_name(t)));
+                let lines = targets.iter().map(|&target| SampleRef { drive: dir.clone(), target });
                 if split == 2 {
                     kind_test.extend(lines.clone());
                 }
@@ -465,62 +463,47 @@ pub fn write_dataset_with(
         }
         kind_tests.push((kind, kind_test));
     }
-    let files = ["train.txt", "val.txt", "test.txt"];
-    let write_list = |file: &str, lines: &[String]| {
-        let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
-        write_atomic(&out.join(file), force, |w| w.write_all(text.as_bytes()).map_err(|e| e.to_string()))
-    };
-    for (file, lines) in files.iter().zip(&lists) {
-        write_list(file, lines)?;
+    let splits = [Split::Train, Split::Val, Split::Test];
+    for (split, list) in splits.iter().zip(&lists) {
+        write_split(out, split, list, force)?;
     }
     let mut test_by_kind = Vec::new();
-    for (kind, lines) in &kind_tests {
-        let file = format!("test_{kind}.txt");
-        write_list(&file, lines)?;
-        test_by_kind.push(KindList { kind: *kind, file, samples: lines.len() });
+    for (kind, list) in &kind_tests {
+        let split = Split::Named(format!("test_{kind}"));
+        write_split(out, &split, list, force)?;
+        test_by_kind.push(KindList { kind: *kind, file: split.file_name(), samples: list.len() });
     }
-    let (model, theta, h) = if cfg.equirect {
-        (
-            "equirect",
-            "column x of the full frame looks along theta = 2*pi*(x + 0.5)/width - pi (0 = forward, +Z)",
-            "row y has elevation phi = pi*(y + 0.5)/height - pi/2 (row 0 is up, phi > 0 below the horizon); direction = (cos phi sin theta, sin phi, cos phi cos theta), camera X right, Y down, Z forward",
-        )
+    let mut camera_info = if cfg.equirect {
+        CameraInfo::equirect(cfg.width, cfg.height)
     } else {
-        (
-            "cylinder",
-            "column x of the full frame looks along theta = 2*pi*(x + 0.5)/width - pi (0 = forward, +Z)",
-            "row y has h = h_max*(2*(y + 0.5)/height - 1) (row 0 is up); point = d*(sin theta, h, cos theta), camera X right, Y down, Z forward",
-        )
+        CameraInfo::cylinder(cfg.width, cfg.height, cfg.h_max)
     };
+    camera_info.depth =
+        "d = distance from the camera's vertical axis, metres, float32 EXR channel Z; NaN = sky (nothing hit)".into();
+    camera_info.pose = "TUM 'time tx ty tz qx qy qz qw', camera-to-world, world X east, Y down, Z north, metres".into();
     let manifest = Manifest {
-        format: FORMAT.into(),
-        version: VERSION,
-        camera: CameraInfo {
-            model: model.into(),
-            width: cfg.width,
-            height: cfg.height,
-            h_max: if cfg.equirect { 0.0 } else { cfg.h_max },
-            theta: theta.into(),
-            h: h.into(),
-            depth:
-                "d = distance from the camera's vertical axis, metres, float32 EXR channel Z; NaN = sky (nothing hit)"
-                    .into(),
-            pose: "TUM 'time tx ty tz qx qy qz qw', camera-to-world, world X east, Y down, Z north, metres".into(),
+        header: Header {
+            format: Format::Synth,
+            version: Format::Synth.version(),
+            camera: camera_info,
+            crops: crops
+                .iter()
+                .map(|c| CropInfo::new(c.fov_deg, &c.dir_name(), c.x0, c.width, cfg.height, cfg.width))
+                .collect(),
+            fps: Some(cfg.fps),
         },
-        fps: cfg.fps,
         frames_per_drive: cfg.frames,
         sequence_length: 3,
         min_step_m: cfg.min_step,
         clearance_m: cfg.clearance,
         noise: cfg.noise,
         seed: cfg.seed,
-        crops: crops.iter().map(|c| CropInfo::new(c, cfg.width, cfg.height)).collect(),
         worlds: cfg.worlds.clone(),
         shading: ShadingInfo { shadows: cfg.shade.shadows, ao_rays: cfg.shade.ao_rays },
         split: SplitInfo {
-            train: files[0].into(),
-            val: files[1].into(),
-            test: files[2].into(),
+            train: Split::Train.file_name(),
+            val: Split::Val.file_name(),
+            test: Split::Test.file_name(),
             counts: SplitCounts { train: lists[0].len(), val: lists[1].len(), test: lists[2].len() },
             train_towns: towns.iter().filter(|t| t.role == "train").map(|t| t.name.clone()).collect(),
             test_towns: towns.iter().filter(|t| t.role == "test").map(|t| t.name.clone()).collect(),
@@ -528,10 +511,7 @@ pub fn write_dataset_with(
         },
         towns,
     };
-    let json = serde_json::to_string_pretty(&manifest).expect("the manifest serialises");
-    write_atomic(&out.join(MANIFEST_FILE), force, |w| {
-        w.write_all(json.as_bytes()).and_then(|()| w.write_all(b"\n")).map_err(|e| e.to_string())
-    })?;
+    write_manifest(out, &manifest, force)?;
     Ok(DatasetSummary { manifest, frames })
 }
 

@@ -1,34 +1,23 @@
-//! `dataset.json`: everything a reader needs to use a synthetic dataset (see
-//! [`crate::synth::dataset`] for the layout it describes).
+//! `dataset.json` of a synthetic dataset: the [`Header`] every dataset has (camera, crops,
+//! frame rate; [`crate::dataset`]) and, beside it in the same object, everything else a reader
+//! needs (see [`crate::synth::dataset`] for the layout it describes).
 
-use super::crop::Crop;
 use super::drive::Rig;
 use super::world::WorldKind;
+use crate::dataset::manifest::read_manifest;
+use crate::dataset::{Format, Header, ManifestError};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
-
-/// Name of the manifest file at the dataset root.
-pub const MANIFEST_FILE: &str = "dataset.json";
-/// Value of [`Manifest::format`].
-pub const FORMAT: &str = "cylstereo-synth";
-/// Value of [`Manifest::version`]; bumped on any change of the layout. Version 2 added world
-/// kinds, equirectangular frames, shading and camera looks; version 1 manifests still read
-/// (their new fields take the values version 1 implied: towns, a cylinder, flat shading).
-pub const VERSION: u32 = 2;
-/// Oldest layout version [`Manifest::read`] accepts.
-pub const OLDEST_VERSION: u32 = 1;
+use std::path::Path;
 
 /// The whole manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
-    /// Always [`FORMAT`].
-    pub format: String,
-    /// Layout version, [`VERSION`].
-    pub version: u32,
-    /// The full-360° cylinder every frame is rendered through.
-    pub camera: CameraInfo,
-    /// Frame rate (Hz); frame `i` of a drive is at `i / fps` seconds.
-    pub fps: f64,
+    /// Format ([`Format::Synth`]), layout version, camera, crops and frame rate (always known:
+    /// frame `i` of a drive is at `i / fps` seconds). Version 2 added world kinds,
+    /// equirectangular frames, shading and camera looks; version 1 manifests still read (their
+    /// new fields take the values version 1 implied: towns, a cylinder, flat shading).
+    #[serde(flatten)]
+    pub header: Header,
     /// Frames per drive.
     pub frames_per_drive: usize,
     /// Frames per training sample (3: `t − 1, t, t + 1`).
@@ -43,8 +32,6 @@ pub struct Manifest {
     pub noise: f64,
     /// Master seed.
     pub seed: u64,
-    /// The field-of-view crops written for every frame.
-    pub crops: Vec<CropInfo>,
     /// World kinds the dataset mixes, in order (version 1: towns only).
     #[serde(default = "towns_only")]
     pub worlds: Vec<WorldKind>,
@@ -58,6 +45,18 @@ pub struct Manifest {
     pub split: SplitInfo,
 }
 
+impl AsRef<Header> for Manifest {
+    fn as_ref(&self) -> &Header {
+        &self.header
+    }
+}
+
+impl AsMut<Header> for Manifest {
+    fn as_mut(&mut self) -> &mut Header {
+        &mut self.header
+    }
+}
+
 fn towns_only() -> Vec<WorldKind> {
     vec![WorldKind::Town]
 }
@@ -69,60 +68,6 @@ pub struct ShadingInfo {
     pub shadows: bool,
     /// Ambient-occlusion rays per pixel (0 = none).
     pub ao_rays: u32,
-}
-
-/// The camera every frame is rendered through: a cylinder ([`crate::camera::Cylinder`]) or
-/// an equirectangular sphere ([`crate::camera::Equirect`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CameraInfo {
-    /// `"cylinder"` or `"equirect"`.
-    pub model: String,
-    /// Width of the full frame (covers 360°).
-    pub width: u32,
-    /// Height.
-    pub height: u32,
-    /// `tan` of the half vertical field of view (cylinders; 0 for equirectangular frames).
-    pub h_max: f64,
-    /// Column → longitude, in words.
-    pub theta: String,
-    /// Row → height on the unit cylinder, in words.
-    pub h: String,
-    /// What the depth maps hold, in words.
-    pub depth: String,
-    /// What the poses are, in words.
-    pub pose: String,
-}
-
-/// One field-of-view crop.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CropInfo {
-    /// Horizontal field of view (degrees).
-    pub fov_deg: u32,
-    /// Folder inside each drive.
-    pub dir: String,
-    /// First column of the full frame.
-    pub x0: u32,
-    /// Columns.
-    pub width: u32,
-    /// Rows (the full height).
-    pub height: u32,
-    /// Longitude of the centre of the crop's column 0 (rad): column `x` looks along
-    /// `theta0 + 2π·x/W` with `W` the full width.
-    pub theta0: f64,
-}
-
-impl CropInfo {
-    /// The description of `crop` of a `width × height` frame.
-    pub fn new(crop: &Crop, width: u32, height: u32) -> Self {
-        Self {
-            fov_deg: crop.fov_deg,
-            dir: crop.dir_name(),
-            x0: crop.x0,
-            width: crop.width,
-            height,
-            theta0: crate::camera::x_to_theta(f64::from(crop.x0), width),
-        }
-    }
 }
 
 /// One world (a town in version 1).
@@ -218,48 +163,10 @@ pub struct SplitCounts {
     pub test: usize,
 }
 
-/// Why a manifest cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ManifestError {
-    /// The file cannot be read.
-    #[error("{}: cannot read dataset manifest: {reason}", path.display())]
-    Io {
-        /// The manifest file.
-        path: PathBuf,
-        /// Why.
-        reason: std::io::Error,
-    },
-    /// The file is not a manifest.
-    #[error("{}: not a dataset manifest: {reason}", path.display())]
-    Parse {
-        /// The manifest file.
-        path: PathBuf,
-        /// What the JSON parser said.
-        reason: serde_json::Error,
-    },
-    /// A manifest of another format or layout version.
-    #[error("{}: format {format} version {version}, expected {FORMAT} version {OLDEST_VERSION} to {VERSION}", path.display())]
-    Version {
-        /// The manifest file.
-        path: PathBuf,
-        /// Its format.
-        format: String,
-        /// Its version.
-        version: u32,
-    },
-}
-
 impl Manifest {
-    /// Reads `dataset.json` from a dataset folder.
+    /// Reads `dataset.json` from a synthetic dataset's folder (layout version 1 or 2).
     pub fn read(dir: &Path) -> Result<Self, ManifestError> {
-        let path = dir.join(MANIFEST_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|reason| ManifestError::Io { path: path.clone(), reason })?;
-        let m: Self =
-            serde_json::from_str(&text).map_err(|reason| ManifestError::Parse { path: path.clone(), reason })?;
-        if m.format != FORMAT || !(OLDEST_VERSION..=VERSION).contains(&m.version) {
-            return Err(ManifestError::Version { path, format: m.format, version: m.version });
-        }
-        Ok(m)
+        read_manifest(dir, Some(Format::Synth))
     }
 }
 
@@ -271,7 +178,7 @@ mod tests {
     fn read_rejects_missing_garbled_and_foreign_manifests() {
         let dir = tempfile::tempdir().unwrap();
         assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Io { .. })));
-        std::fs::write(dir.path().join(MANIFEST_FILE), "{").unwrap();
+        std::fs::write(dir.path().join(crate::dataset::MANIFEST), "{").unwrap();
         assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Parse { .. })));
     }
 
@@ -291,7 +198,7 @@ mod tests {
                       "counts": {"train": 1, "val": 0, "test": 0},
                       "train_towns": ["town00"], "test_towns": []}}"#;
         let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join(MANIFEST_FILE), v1).unwrap();
+        std::fs::write(dir.path().join(crate::dataset::MANIFEST), v1).unwrap();
         let m = Manifest::read(dir.path()).unwrap();
         assert_eq!(m.worlds, [WorldKind::Town]);
         assert_eq!(m.shading, ShadingInfo::default());
@@ -300,7 +207,9 @@ mod tests {
         assert_eq!((d.hidden_movers, d.sun, d.look), (0, None, None));
         assert_eq!(m.clearance_m, 0.0);
         assert!(m.split.test_by_kind.is_empty());
-        std::fs::write(dir.path().join(MANIFEST_FILE), v1.replace("\"version\": 1", "\"version\": 9")).unwrap();
+        std::fs::write(dir.path().join(crate::dataset::MANIFEST), v1.replace("\"version\": 1", "\"version\": 9"))
+            .unwrap();
         assert!(matches!(Manifest::read(dir.path()), Err(ManifestError::Version { version: 9, .. })));
+        assert_eq!(m.header.fps, Some(5.0));
     }
 }

@@ -47,7 +47,7 @@ pub mod world;
 pub use assets::Assets;
 pub use dataset::{DatasetConfig, DatasetSummary, SynthError, write_dataset, write_dataset_with};
 pub use drive::{DriveConfig, DriveSample, Rig, simulate};
-pub use manifest::{Manifest, ManifestError};
+pub use manifest::Manifest;
 pub use render::{Frame, RenderOptions, render};
 pub use scene::{Scene, Snapshot};
 pub use town::TownConfig;

@@ -1,8 +1,7 @@
-//! Training samples from a dataset folder in the training layout of [`crate::synth::dataset`]
-//! (also written by `cylstereo prepare-video`): `dataset.json` (camera and crops),
-//! `train.txt`/`val.txt` with one sample `"<drive dir> <t>"` per line (frames `t − 1, t, t + 1`),
-//! `<drive>/<crop>/rgb/<frame>.png` and, when ground truth exists,
-//! `<drive>/<crop>/depth/<frame>.exr`.
+//! Training samples from a dataset folder ([`crate::dataset`]: written by `cylstereo synth` or
+//! `cylstereo prepare-video`): the manifest's camera and crops, a sample list (frames
+//! `t − 1, t, t + 1` of a drive), `<drive>/<crop>/rgb/<frame>.png` and, when ground truth
+//! exists, `<drive>/<crop>/depth/<frame>.exr`.
 //!
 //! Images are resized to the network size (bilinear) on load; ground-truth depth keeps its own
 //! size and is sampled at the network's pixel centres (nearest pixel) for validation and for the
@@ -10,16 +9,14 @@
 //! network pixel's colour and depth come from the same place of the frame.
 
 use super::validate::sample_to_grid;
+use crate::dataset::{Header, ManifestError, Split, SplitError, read_split};
 use crate::io::MemoryBudget;
 use crate::pano::{DepthMap, read_depth_exr};
 use burn::tensor::{Device, Tensor, TensorData};
 use image::Rgb32FImage;
 use image::imageops::FilterType;
-use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-/// Name of the manifest inside a dataset folder.
-pub const MANIFEST: &str = "dataset.json";
 /// Frames per sample: target and one source on each side.
 pub const SEQUENCE_LENGTH: usize = 3;
 
@@ -34,24 +31,22 @@ pub enum DataError {
         /// Why.
         source: std::io::Error,
     },
-    /// The manifest is not valid.
-    #[error("{path}: not a cylstereo dataset manifest: {message}")]
-    Manifest {
-        /// The file.
+    /// The manifest cannot be read or is not a dataset manifest.
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
+    /// The frames are not on the cylinder the network trains on.
+    #[error(
+        "{path}: its frames are {model}, and the network trains on cylinders: make the dataset with --projection cylinder (and --h-max)"
+    )]
+    NotCylinder {
+        /// The manifest.
         path: PathBuf,
-        /// Why.
-        message: String,
+        /// The frames' camera model.
+        model: String,
     },
-    /// A line of a sample list is malformed.
-    #[error("{path}:{line}: expected \"<drive dir> <frame>\", got {text:?}")]
-    SampleLine {
-        /// The list.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// Its text.
-        text: String,
-    },
+    /// A sample list cannot be read or has a malformed line.
+    #[error(transparent)]
+    List(#[from] SplitError),
     /// The dataset has no crop of the requested field of view.
     #[error("{path}: no {fov}° crop (available: {available:?})")]
     NoCrop {
@@ -79,35 +74,6 @@ pub enum DataError {
 }
 
 /// The parts of the manifest training needs (other fields are ignored).
-#[derive(Debug, Clone, Deserialize)]
-struct ManifestView {
-    camera: CameraView,
-    crops: Vec<CropView>,
-    #[serde(default)]
-    fps: Option<f64>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-struct CameraView {
-    #[serde(default = "cylinder_model")]
-    model: String,
-    width: u32,
-    height: u32,
-    h_max: f64,
-}
-
-fn cylinder_model() -> String {
-    "cylinder".into()
-}
-
-#[derive(Debug, Clone, Deserialize)]
-struct CropView {
-    fov_deg: u32,
-    dir: String,
-    x0: u32,
-    width: u32,
-}
-
 /// One training sample on disk.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampleFiles {
@@ -142,61 +108,38 @@ pub struct Dataset {
     pub fps: Option<f64>,
 }
 
-fn read_text(path: &Path) -> Result<String, DataError> {
-    std::fs::read_to_string(path).map_err(|source| DataError::Io { path: path.to_owned(), source })
-}
-
 impl Dataset {
     /// Opens split `split` (`"train"`, `"val"`, …: the list `<split>.txt`) of `dir`, using the
     /// `fov`° crop. A missing list gives an empty split; a present but empty list is an error
     /// only for `"train"`.
     pub fn open(dir: &Path, split: &str, fov: u32) -> Result<Self, DataError> {
-        let mpath = dir.join(MANIFEST);
-        let m: ManifestView = serde_json::from_str(&read_text(&mpath)?)
-            .map_err(|e| DataError::Manifest { path: mpath.clone(), message: e.to_string() })?;
+        let m = Header::read(dir)?;
+        let mpath = dir.join(crate::dataset::MANIFEST);
         if m.camera.model != "cylinder" {
-            return Err(DataError::Manifest {
-                path: mpath,
-                message: format!(
-                    "its frames are {}, and the network trains on cylinders: make the dataset with --projection cylinder (and --h-max)",
-                    m.camera.model
-                ),
-            });
+            return Err(DataError::NotCylinder { path: mpath, model: m.camera.model });
         }
         let crop = m.crops.iter().find(|c| c.fov_deg == fov).ok_or_else(|| DataError::NoCrop {
             path: mpath.clone(),
             fov,
             available: m.crops.iter().map(|c| c.fov_deg).collect(),
         })?;
-        let list = dir.join(format!("{split}.txt"));
-        let text = if list.exists() { read_text(&list)? } else { String::new() };
+        let split = Split::from(split);
+        let list = dir.join(split.file_name());
         let mut samples = Vec::new();
         let mut drives: Vec<String> = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            if line.trim().is_empty() {
-                continue;
+        for s in read_split(dir, &split)?.unwrap_or_default() {
+            if !drives.contains(&s.drive) {
+                drives.push(s.drive.clone());
             }
-            let bad = || DataError::SampleLine { path: list.clone(), line: i + 1, text: line.to_string() };
-            let mut it = line.split_whitespace();
-            let (Some(drive), Some(t), None) = (it.next(), it.next(), it.next()) else {
-                return Err(bad());
-            };
-            let t: usize = t.parse().map_err(|_| bad())?;
-            if t == 0 {
-                return Err(bad());
-            }
-            if !drives.iter().any(|d| d == drive) {
-                drives.push(drive.to_string());
-            }
-            let base = dir.join(drive).join(&crop.dir);
+            let base = dir.join(&s.drive).join(&crop.dir);
             let frame = |k: usize| base.join("rgb").join(format!("{k:06}.png"));
-            let depth = base.join("depth").join(format!("{t:06}.exr"));
+            let depth = base.join("depth").join(format!("{:06}.exr", s.target));
             samples.push(SampleFiles {
-                frames: [frame(t - 1), frame(t), frame(t + 1)],
+                frames: [frame(s.target - 1), frame(s.target), frame(s.target + 1)],
                 depth: depth.exists().then_some(depth),
             });
         }
-        if samples.is_empty() && split == "train" {
+        if samples.is_empty() && split == Split::Train {
             return Err(DataError::Empty { path: list });
         }
         Ok(Self {

@@ -18,7 +18,7 @@
 //!   [`prefetch`] (loader threads), [`augment`] (optional per-sample augmentation),
 //!   [`checkpoint`], [`log`] (JSONL), [`validate`] (depth metrics), [`run`] (the loop),
 //!   [`predict`] (a run's depth and trajectories on a split, for `cylstereo eval`).
-//! - Data preparation: [`video`] (`prepare-video`), [`toy`] (an analytic scene with exact depth
+//! - Data preparation: [`video`] (`prepare-video`), `toy` (feature `testkit`: an analytic scene with exact depth
 //!   for tests and benchmarks).
 
 pub mod augment;
@@ -43,6 +43,7 @@ pub mod shift;
 pub mod smooth;
 pub mod ssim;
 pub mod step;
+#[cfg(any(test, feature = "testkit"))]
 pub mod toy;
 pub mod validate;
 pub mod video;

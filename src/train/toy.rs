@@ -8,11 +8,11 @@
 //! [`Cylinder::ray`]; the first hit at `t` has camera-frame axis distance exactly `t`.
 
 use crate::camera::{Cylinder, Pose};
-use crate::io::{OutputError, write_atomic};
+use crate::dataset::{CameraInfo, CropInfo, Format, Header, SampleRef, Split, write_manifest, write_split};
+use crate::io::OutputError;
 use crate::pano::{DepthMap, write_depth_exr, write_srgb_png};
 use glam::DVec3;
 use image::Rgb32FImage;
-use serde_json::json;
 use std::path::Path;
 
 /// The room; world frame Y down like the camera's.
@@ -127,7 +127,7 @@ pub fn write_toy_dataset(dir: &Path, cfg: &ToyDataset) -> Result<(), OutputError
     let room = ToyRoom::default();
     let (w, h) = cfg.size;
     let cyl = Cylinder { width: w, height: h, h_max: cfg.h_max };
-    let (mut train, mut val) = (String::new(), String::new());
+    let (mut train, mut val) = (Vec::new(), Vec::new());
     for k in 0..cfg.drives {
         let drive = format!("drive{k:02}");
         let base = dir.join(&drive).join("fov360");
@@ -145,22 +145,18 @@ pub fn write_toy_dataset(dir: &Path, cfg: &ToyDataset) -> Result<(), OutputError
             write_depth_exr(&base.join("depth").join(format!("{f:06}.exr")), &depth, true)?;
         }
         let list = if k + 1 == cfg.drives && cfg.drives > 1 { &mut val } else { &mut train };
-        for t in 1..cfg.frames - 1 {
-            list.push_str(&format!("{drive} {t:06}\n"));
-        }
+        list.extend((1..cfg.frames - 1).map(|target| SampleRef { drive: drive.clone(), target }));
     }
-    let manifest = json!({
-        "format": "cylstereo-toy",
-        "version": 1,
-        "camera": { "model": "cylinder", "width": w, "height": h, "h_max": cfg.h_max },
-        "crops": [{ "fov_deg": 360, "dir": "fov360", "x0": 0, "width": w, "height": h }],
-    });
-    let put = |name: &str, body: String| {
-        write_atomic(&dir.join(name), true, |wr| wr.write_all(body.as_bytes()).map_err(|e| e.to_string()))
+    let header = Header {
+        format: Format::Toy,
+        version: Format::Toy.version(),
+        camera: CameraInfo::cylinder(w, h, cfg.h_max),
+        crops: vec![CropInfo::new(360, "fov360", 0, w, h, w)],
+        fps: None,
     };
-    put("train.txt", train)?;
-    put("val.txt", val)?;
-    put("dataset.json", serde_json::to_string_pretty(&manifest).expect("manifest serialises"))
+    write_split(dir, &Split::Train, &train, true)?;
+    write_split(dir, &Split::Val, &val, true)?;
+    write_manifest(dir, &header, true)
 }
 
 #[cfg(test)]

@@ -8,10 +8,11 @@
 //! frames without camera motion, which carry no depth signal.
 
 use crate::camera::{Cylinder, PanoCamera};
-use crate::io::{OutputError, write_atomic};
+use crate::dataset::{CameraInfo, CropInfo, Format, Header, SampleRef, Split, write_manifest, write_split};
+use crate::io::OutputError;
 use crate::pano::{PanoError, ReadOptions, read_panorama, write_srgb_png};
 use image::Rgb32FImage;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -88,6 +89,23 @@ pub enum VideoError {
     /// The cylinder is invalid.
     #[error(transparent)]
     Camera(#[from] crate::camera::CameraError),
+}
+
+/// `dataset.json` of a prepared video: the [`Header`] and where the frames came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VideoManifest {
+    /// Format ([`Format::Video`]), camera and the one 360° crop; no frame rate (frames are
+    /// kept by motion, not by time).
+    #[serde(flatten)]
+    pub header: Header,
+    /// The video file or frame folder.
+    pub source: String,
+    /// Frames decoded.
+    pub frames: usize,
+    /// Frames kept (moving enough).
+    pub kept: usize,
+    /// The motion threshold frames were kept by (mean absolute sRGB difference).
+    pub min_diff: f64,
 }
 
 /// What was written.
@@ -177,22 +195,22 @@ pub fn prepare_video(
     if kept < 3 {
         return Err(VideoError::TooFewFrames { input: input.to_owned(), kept });
     }
-    let list: String = (1..kept - 1).map(|t| format!("{DRIVE_DIR} {t:06}\n")).collect();
-    let manifest = json!({
-        "format": "cylstereo-video",
-        "version": 1,
-        "source": input.display().to_string(),
-        "camera": { "model": "cylinder", "width": cfg.size.0, "height": cfg.size.1, "h_max": cfg.h_max },
-        "crops": [{ "fov_deg": 360, "dir": CROP_DIR, "x0": 0, "width": cfg.size.0, "height": cfg.size.1 }],
-        "frames": frames.len(),
-        "kept": kept,
-        "min_diff": cfg.min_diff,
-    });
-    let text = serde_json::to_string_pretty(&manifest).expect("manifest serialises");
-    let write = |name: &str, body: &str| {
-        write_atomic(&out.join(name), cfg.force, |w| w.write_all(body.as_bytes()).map_err(|e| e.to_string()))
+    let list: Vec<SampleRef> = (1..kept - 1).map(|target| SampleRef { drive: DRIVE_DIR.into(), target }).collect();
+    let (w, h) = cfg.size;
+    let manifest = VideoManifest {
+        header: Header {
+            format: Format::Video,
+            version: Format::Video.version(),
+            camera: CameraInfo::cylinder(w, h, cfg.h_max),
+            crops: vec![CropInfo::new(360, CROP_DIR, 0, w, h, w)],
+            fps: None,
+        },
+        source: input.display().to_string(),
+        frames: frames.len(),
+        kept,
+        min_diff: cfg.min_diff,
     };
-    write("train.txt", &list)?;
-    write(super::data::MANIFEST, &text)?;
+    write_split(out, &Split::Train, &list, cfg.force)?;
+    write_manifest(out, &manifest, cfg.force)?;
     Ok(VideoSummary { frames: frames.len(), kept, samples: kept - 2 })
 }

@@ -165,3 +165,22 @@ pub fn checkpoint_tensors(run: &Path) -> (u64, std::collections::BTreeMap<String
         load_checkpoint(run, &burn::tensor::Device::flex(), burn::optim::AdamConfig::new().init()).unwrap();
     (state.step, safetensors_tensors(&models_to_bytes(&models).unwrap()))
 }
+
+/// Fails the test unless `tool` is on the PATH, naming the Debian package `.ci/run` installs:
+/// the tests that use it must not pass without it.
+pub fn require_tool(tool: &str, package: &str) -> PathBuf {
+    let found = std::env::var_os("PATH")
+        .into_iter()
+        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
+        .map(|d| d.join(tool))
+        .find(|p| p.is_file());
+    found.unwrap_or_else(|| panic!("{tool} is not installed: apt-get install {package} (done by .ci/run)"))
+}
+
+/// exiftool's tags (`-j -G1`: `GROUP:Tag` keys) of each file, in order.
+pub fn exiftool_json(files: &[&Path]) -> Vec<serde_json::Value> {
+    require_tool("exiftool", "libimage-exiftool-perl");
+    let out = Command::new("exiftool").args(["-j", "-G1"]).args(files).output().expect("exiftool runs");
+    assert!(out.status.success(), "exiftool failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice::<Vec<serde_json::Value>>(&out.stdout).expect("exiftool JSON")
+}
