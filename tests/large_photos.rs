@@ -139,8 +139,8 @@ fn an_8k_photo_runs_end_to_end() {
     end_to_end(7680, 3840, &[], (7680, 3840));
 }
 
+/// 16384×8192: about a minute and 5 GB on two cores.
 #[test]
-#[ignore = "16384×8192: about a minute and 5 GB on two cores; run with --ignored"]
 fn a_16k_photo_runs_end_to_end() {
     // The read budget counts the decoder's float buffers (40 bytes a pixel): 5 GiB for 16K.
     end_to_end(16384, 8192, &["--memory-budget-mib", "8192"], (8192, 4096));
