@@ -28,6 +28,7 @@ pub mod render;
 pub mod rng;
 pub mod synth;
 pub mod train;
+pub mod video;
 pub mod view;
 
 pub use error::Error;

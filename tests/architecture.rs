@@ -29,7 +29,7 @@ fn allowed(m: &str) -> Option<Vec<&'static str>> {
             "error" => ok.extend(PIPELINE),
             "pipeline" => ok.extend(PIPELINE.iter().chain(&["error"])),
             // Beside the command line: running many photos, serving the viewer.
-            "batch" | "view" => ok.extend(PIPELINE.iter().chain(&["error", "pipeline"])),
+            "batch" | "video" | "view" => ok.extend(PIPELINE.iter().chain(&["error", "pipeline"])),
             "eval" => ok.extend(PIPELINE),
             "synth" => ok.extend(PIPELINE.iter().chain(&["dataset"])),
             "train" => ok.extend(PIPELINE.iter().chain(&["dataset", "eval"])),

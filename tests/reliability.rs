@@ -1,7 +1,8 @@
 //! The reliability repros of issue 19 through the binary: a truncated JPEG photo or video frame
-//! is refused (and accepted with `--allow-truncated`), an 8K photo over the GPU's limits is a
-//! clean error naming the limit, and a bug (a panic) is one error line with exit status 70, not
-//! a backtrace.
+//! is refused (and accepted with `--allow-truncated`), and a bug (a panic) is one error line with
+//! exit status 70, not a backtrace. The third repro, the 8K photo that panicked inside wgpu, now
+//! renders: `tests/large_photos.rs` runs it end to end with every output, and tests the typed
+//! error for what still cannot fit a device's limits.
 
 mod common;
 
@@ -60,30 +61,6 @@ fn a_jpeg_cut_after_20_kb_is_refused_unless_allowed() {
     assert!(allowed.status.success(), "{warn}");
     assert!(warn.contains("warning") && warn.contains("half-copied.jpg") && warn.contains("truncated"), "{warn}");
     assert!(String::from_utf8_lossy(&allowed.stdout).contains("panorama 1024x512"));
-}
-
-#[test]
-fn an_8k_photo_over_the_gpu_limits_is_a_clean_error_naming_the_limit() {
-    let dir = tempfile::tempdir().unwrap();
-    let photo = dir.path().join("8k.jpg");
-    image::RgbImage::from_fn(7680, 3840, |x, y| image::Rgb([(x / 30) as u8, (y / 15) as u8, 90])).save(&photo).unwrap();
-    let out_dir = dir.path().join("out");
-    let out = run(&["stereo", s(&photo), "-o", s(&out_dir)]);
-    let err = stderr(&out);
-    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
-    if out.status.success() {
-        // A GPU whose limits fit the 14.7 M-vertex mesh renders it.
-        assert!(out_dir.join("left.png").exists());
-    } else {
-        assert_eq!(out.status.code(), Some(1), "{err}");
-        assert!(
-            err.contains("limit")
-                && (err.contains("max_storage_buffer_binding_size") || err.contains("max_buffer_size")),
-            "{err}"
-        );
-        assert_eq!(err.trim().lines().count(), 1, "{err}");
-        assert!(!files_in(&out_dir).iter().any(|f| f.ends_with(".png")), "{:?}", files_in(&out_dir));
-    }
 }
 
 #[test]

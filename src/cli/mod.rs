@@ -17,6 +17,7 @@ mod scene;
 mod stereo;
 mod synth;
 mod train;
+mod video;
 mod view;
 
 pub use common::{InputArgs, NetShapeArgs, OutputArgs, Stages, parse_size, progress_bar, with_progress};
@@ -63,6 +64,9 @@ pub enum Command {
     PrepareVideo(prepare_video::PrepareVideoArgs),
     /// Write a randomly initialised (untrained) depth network's weights.
     InitWeights(init_weights::InitWeightsArgs),
+    /// Convert a 360° video into a stereo 360° MP4 (over-under, left eye on top, with its audio and
+    /// the Spherical Video V2 metadata headset players and YouTube read).
+    Video(video::VideoArgs),
     /// Serve a local WebXR viewer of a `stereo` output folder (or of a photo, converted first).
     View(view::ViewArgs),
 }
@@ -98,6 +102,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Predict(a) => predict::run(a),
         Command::ExportWeights(a) => export_weights::run(a),
         Command::PrepareVideo(a) => prepare_video::run(a),
+        Command::Video(a) => video::run(a),
         Command::View(a) => view::run(a),
     }
 }

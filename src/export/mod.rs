@@ -12,6 +12,8 @@
 mod glb;
 pub mod headset;
 mod obj;
+pub mod spherical;
+pub mod video;
 pub mod xmp;
 
 pub use glb::{encode_glb, write_glb};

@@ -7,6 +7,7 @@
 mod decode;
 mod depth;
 mod depth_io;
+pub mod ffmpeg;
 mod read;
 mod resample;
 mod sample;

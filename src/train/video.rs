@@ -10,12 +10,12 @@
 use crate::camera::{Cylinder, PanoCamera};
 use crate::dataset::{CameraInfo, CropInfo, Format, Header, SampleRef, Split, write_manifest, write_split};
 use crate::io::OutputError;
-use crate::pano::{PanoError, ReadOptions, read_panorama, write_srgb_png};
+use crate::pano::{PanoError, ReadOptions, ffmpeg, read_panorama, write_srgb_png};
 use image::Rgb32FImage;
 use serde::{Deserialize, Serialize};
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::Stdio;
 
 /// Drive folder of a prepared video.
 pub const DRIVE_DIR: &str = "video";
@@ -48,22 +48,9 @@ pub struct VideoConfig {
 /// `prepare-video` errors.
 #[derive(Debug, thiserror::Error)]
 pub enum VideoError {
-    /// `ffmpeg` is not installed.
-    #[error(
-        "{input}: decoding a video file needs the `ffmpeg` program, which was not found on PATH; install it (e.g. `apt install ffmpeg`) or pass a folder of extracted frames"
-    )]
-    NoFfmpeg {
-        /// The video.
-        input: PathBuf,
-    },
-    /// `ffmpeg` failed.
-    #[error("{input}: ffmpeg failed: {message}")]
-    Ffmpeg {
-        /// The video.
-        input: PathBuf,
-        /// Its stderr tail.
-        message: String,
-    },
+    /// `ffmpeg` is missing or failed.
+    #[error(transparent)]
+    Ffmpeg(#[from] crate::pano::ffmpeg::FfmpegError),
     /// Too few frames survive.
     #[error("{input}: {kept} moving frames after skipping static ones (need at least 3)")]
     TooFewFrames {
@@ -137,21 +124,19 @@ pub fn list_frames(dir: &Path) -> Result<Vec<PathBuf>, VideoError> {
 
 /// Decodes `video` with `ffmpeg` at `fps` into PNGs in `dir`, returning them in order.
 pub fn decode_video(video: &Path, fps: f64, dir: &Path) -> Result<Vec<PathBuf>, VideoError> {
-    let out = Command::new("ffmpeg")
-        .args(["-hide_banner", "-loglevel", "error", "-i"])
-        .arg(video)
-        .args(["-vf", &format!("fps={fps}")])
-        .arg(dir.join("%06d.png"))
-        .output()
-        .map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => VideoError::NoFfmpeg { input: video.to_owned() },
-            _ => VideoError::Io { path: video.to_owned(), source: e },
-        })?;
-    if !out.status.success() {
-        let err = String::from_utf8_lossy(&out.stderr);
-        let tail: String = err.lines().rev().take(3).collect::<Vec<_>>().join(" | ");
-        return Err(VideoError::Ffmpeg { input: video.to_owned(), message: tail });
-    }
+    let args: Vec<std::ffi::OsString> = vec![
+        "-nostdin".into(),
+        "-hide_banner".into(),
+        "-loglevel".into(),
+        "error".into(),
+        "-i".into(),
+        video.as_os_str().to_owned(),
+        "-vf".into(),
+        format!("fps={fps}").into(),
+        dir.join("%06d.png").into_os_string(),
+    ];
+    let child = ffmpeg::spawn("ffmpeg", &args, video, Stdio::null(), Stdio::null())?;
+    ffmpeg::finish(child, "ffmpeg", video)?;
     list_frames(dir)
 }
 

@@ -1,0 +1,155 @@
+//! `cylstereo video`: a 360° video → a stereo 360° MP4 (over-under, left eye on top, Spherical
+//! Video V2 metadata, the source's audio), frame by frame with one network and one renderer
+//! ([`crate::video`]).
+
+use super::scene::{CutArgs, DepthNetArgs, ScaleArgs};
+use super::{OutputArgs, parse_size};
+use crate::StereoOptions;
+use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
+use crate::export::video::Codec;
+use crate::pano::ffmpeg::Span;
+use crate::video::{TemporalOptions, VideoOptions, convert_video};
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// `--codec` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CodecArg {
+    /// H.264: plays everywhere; eyes up to 4096 wide on most headsets.
+    H264,
+    /// H.265 (HEVC): smaller files, eyes up to 8192 wide.
+    H265,
+}
+
+/// Arguments of `video`.
+#[derive(Debug, Args)]
+pub struct VideoArgs {
+    /// The 360° video (equirectangular, any format ffmpeg reads).
+    #[arg(value_name = "VIDEO")]
+    pub input: PathBuf,
+    /// The stereo video to write (MP4).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Size of each eye, WxH (default: the video's width, at most 4096, 2:1). The output frame
+    /// is W×2H.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Start, seconds into the video.
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// How many seconds to convert (default: to the end).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Output codec.
+    #[arg(long, value_enum, default_value_t = CodecArg::H264)]
+    pub codec: CodecArg,
+    /// Constant rate factor, 0-51 (default: 18 for H.264, 22 for H.265; lower is better).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(0..=51))]
+    pub crf: Option<u8>,
+    /// Each frame's own depth and scale: no smoothing over time.
+    #[arg(long)]
+    pub no_temporal: bool,
+    /// Interpupillary distance in metres.
+    #[arg(long, default_value_t = DEFAULT_IPD_M)]
+    pub ipd: f64,
+    /// Elevation (degrees) where the IPD starts fading to zero towards the poles.
+    #[arg(long, default_value_t = DEFAULT_MERGE_FROM_DEG)]
+    pub merge_from: f64,
+    /// Elevation (degrees) where the IPD reaches zero.
+    #[arg(long, default_value_t = DEFAULT_MERGE_TO_DEG)]
+    pub merge_to: f64,
+    /// Mesh cutting.
+    #[command(flatten)]
+    pub cut: CutArgs,
+    /// Metric scale.
+    #[command(flatten)]
+    pub scale: ScaleArgs,
+    /// Depth network.
+    #[command(flatten)]
+    pub net: DepthNetArgs,
+    /// Output policy.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// Runs `video`.
+pub fn run(args: VideoArgs) -> Result<()> {
+    let seconds = |name: &str, v: Option<f64>, zero_ok: bool| -> Result<Option<f64>> {
+        match v {
+            Some(s) if !s.is_finite() || s < 0.0 || (s == 0.0 && !zero_ok) => {
+                bail!("{name} must be a positive number of seconds (got {s})")
+            }
+            other => Ok(other),
+        }
+    };
+    let span =
+        Span { start: seconds("--start", args.start, true)?, duration: seconds("--duration", args.duration, false)? };
+    if !(args.ipd.is_finite() && args.ipd >= 0.0) {
+        bail!("--ipd must be a non-negative number of metres (got {})", args.ipd);
+    }
+    if !args.input.is_file() {
+        bail!("{}: no such video file", args.input.display());
+    }
+    crate::io::check_output(&args.output, args.out.force)?;
+    let opts = VideoOptions {
+        stereo: StereoOptions {
+            ipd: args.ipd,
+            merge_deg: (args.merge_from, args.merge_to),
+            size: args.size,
+            scale: args.scale.options()?,
+            cut: args.cut.options()?,
+            net_size: args.net.net_size,
+            mirror: !args.net.no_mirror,
+            band_only: args.net.band_only,
+            ..StereoOptions::default()
+        },
+        temporal: if args.no_temporal { TemporalOptions::off() } else { TemporalOptions::default() },
+        span,
+        codec: match args.codec {
+            CodecArg::H264 => Codec::H264,
+            CodecArg::H265 => Codec::H265,
+        },
+        crf: args.crf,
+        force: args.out.force,
+    };
+    let converter = args.net.converter()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} frames ({per_sec}, {elapsed}, eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message("video");
+    let summary = convert_video(
+        &converter,
+        &args.input,
+        &args.output,
+        &opts,
+        &mut |done, expected| {
+            if let Some(n) = expected {
+                bar.set_length(n.max(done));
+            }
+            bar.set_position(done);
+        },
+        &stop,
+    );
+    bar.finish_and_clear();
+    let summary = summary?;
+    println!(
+        "wrote {} ({} frames, each eye {}x{}, over-under, left eye on top) in {:.1} s ({:.2} frames/s)",
+        args.output.display(),
+        summary.frames,
+        summary.eye.0,
+        summary.eye.1,
+        summary.seconds,
+        summary.frames as f64 / summary.seconds
+    );
+    Ok(())
+}

@@ -1,0 +1,220 @@
+//! A 360° video → a stereo 360° video (`cylstereo video`): every frame through the photo
+//! pipeline ([`crate::pipeline`]) with one loaded network and one renderer, the depth held
+//! still over time ([`temporal`]), encoded over-under (left eye on top) with the source's audio
+//! and the Spherical Video V2 metadata ([`crate::export::video`]).
+//!
+//! Per frame `t`: the network's relative depth and the frame's ground-plane scale
+//! ([`Converter::depth`]) → [`TemporalFilter`] (smoothed scale, colour-guided blend with the
+//! last frame's depth) → the metric mesh ([`Converter::scene`] with that depth) → both ODS eyes
+//! ([`Converter::stereo`]) → one over-under frame to the encoder. The frames are decoded and
+//! encoded by the system `ffmpeg` through pipes, so only a frame or two is ever in memory.
+
+pub mod temporal;
+
+pub use temporal::{TemporalFilter, TemporalOptions};
+
+use crate::export::spherical::SphericalLayout;
+use crate::export::video::{AudioMode, Codec, EncodeError, EncodeOptions, VideoWriter};
+use crate::mesh::{estimate_scale, grid_size};
+use crate::pano::ffmpeg::{FfmpegError, FrameReader, Span, VideoInfo, probe_video};
+use crate::pano::{Interp, resample_depth};
+use crate::pipeline::{Converter, StereoOptions, eye_size, grid_panorama};
+use crate::render::over_under;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// What `cylstereo video` does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VideoOptions {
+    /// The conversion of each frame. `size` is each eye's; `None`: as wide as the video, at
+    /// most [`MAX_EYE_WIDTH`].
+    pub stereo: StereoOptions,
+    /// How depth and scale are held over time ([`TemporalOptions::off`]: per frame).
+    pub temporal: TemporalOptions,
+    /// The part of the video to convert.
+    pub span: Span,
+    /// The output codec.
+    pub codec: Codec,
+    /// Constant rate factor; `None`: 18 for H.264, 22 for H.265 (each visually lossless).
+    pub crf: Option<u8>,
+    /// Replace an existing output.
+    pub force: bool,
+}
+
+impl Default for VideoOptions {
+    fn default() -> Self {
+        Self {
+            stereo: StereoOptions::default(),
+            temporal: TemporalOptions::default(),
+            span: Span::default(),
+            codec: Codec::H264,
+            crf: None,
+            force: false,
+        }
+    }
+}
+
+/// Widest default eye: over-under frames of 4096×4096 are what H.264 level 5.2 decoders and
+/// today's standalone headsets play.
+pub const MAX_EYE_WIDTH: u32 = 4096;
+
+/// Why a video could not be converted.
+#[derive(Debug, thiserror::Error)]
+pub enum VideoError {
+    /// Reading the input failed.
+    #[error(transparent)]
+    Decode(#[from] FfmpegError),
+    /// Writing the output failed.
+    #[error(transparent)]
+    Encode(#[from] EncodeError),
+    /// A frame could not be converted.
+    #[error("{}: frame {frame}: {source}", input.display())]
+    Frame {
+        /// The video.
+        input: PathBuf,
+        /// The frame's index in the span.
+        frame: u64,
+        /// Why.
+        #[source]
+        source: crate::Error,
+    },
+    /// The span held no frame.
+    #[error("{}: no frames to convert (is --start past the end?)", input.display())]
+    Empty {
+        /// The video.
+        input: PathBuf,
+    },
+    /// Stopped by the user; nothing was written under the output's name.
+    #[error("{}: interrupted after {frames} frames; nothing was written", output.display())]
+    Interrupted {
+        /// The output.
+        output: PathBuf,
+        /// Frames converted before.
+        frames: u64,
+    },
+}
+
+/// What a conversion did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VideoSummary {
+    /// The input as probed.
+    pub input: VideoInfo,
+    /// Frames converted.
+    pub frames: u64,
+    /// Each eye's size.
+    pub eye: (u32, u32),
+    /// Wall time, seconds.
+    pub seconds: f64,
+}
+
+/// Frames the span of `info` should hold, if the container says (for the progress bar).
+pub fn expected_frames(info: &VideoInfo, span: &Span) -> Option<u64> {
+    let total = info.frames.map(|n| n as f64).or(info.duration.map(|d| d * info.fps))?;
+    let start = span.start.unwrap_or(0.0) * info.fps;
+    let left = (total - start).max(0.0);
+    let n = span.duration.map_or(left, |d| left.min(d * info.fps));
+    Some(n.round() as u64)
+}
+
+/// Converts `input` into the stereo video `output` (see the module docs). `progress(done,
+/// expected)` is called after each frame; setting `stop` ends the run at the next frame with
+/// [`VideoError::Interrupted`], leaving no output.
+pub fn convert_video(
+    converter: &Converter,
+    input: &Path,
+    output: &Path,
+    opts: &VideoOptions,
+    progress: &mut dyn FnMut(u64, Option<u64>),
+    stop: &AtomicBool,
+) -> Result<VideoSummary, VideoError> {
+    let interrupted = |frames| VideoError::Interrupted { output: output.to_owned(), frames };
+    let mut frames = 0;
+    match run(converter, input, output, opts, progress, stop, &mut frames) {
+        // Whatever failed once the user asked to stop (a closed pipe, say) is the stop.
+        Err(_) | Ok(None) if stop.load(Ordering::SeqCst) => Err(interrupted(frames)),
+        Ok(None) => Err(interrupted(frames)),
+        Ok(Some(s)) => Ok(s),
+        Err(e) => Err(e),
+    }
+}
+
+/// [`convert_video`]'s work: `Ok(None)` when stopped; `frames` counts the frames done.
+fn run(
+    converter: &Converter,
+    input: &Path,
+    output: &Path,
+    opts: &VideoOptions,
+    progress: &mut dyn FnMut(u64, Option<u64>),
+    stop: &AtomicBool,
+    frames: &mut u64,
+) -> Result<Option<VideoSummary>, VideoError> {
+    let started = Instant::now();
+    let info = probe_video(input)?;
+    let expected = expected_frames(&info, &opts.span);
+    let mut reader = FrameReader::open(input, &info, opts.span)?;
+    let eye = match opts.stereo.size {
+        Some(s) => s,
+        None => {
+            let w = info.size.0.min(MAX_EYE_WIDTH);
+            eye_size(Some((w, (w / 2).max(1))), None)
+        }
+    };
+    let audio = info.audio.as_deref().map(|c| (input.to_owned(), opts.span, AudioMode::for_codec(c)));
+    let crf = opts.crf.unwrap_or(match opts.codec {
+        Codec::H264 => 18,
+        Codec::H265 => 22,
+    });
+    let encode = EncodeOptions {
+        codec: opts.codec,
+        crf,
+        rate: info.rate.clone(),
+        audio,
+        layout: SphericalLayout::TopBottom,
+        force: opts.force,
+    };
+    let mut writer = VideoWriter::create(output, (eye.0, eye.1 * 2), encode)?;
+    let stereo = StereoOptions { size: Some(eye), ..opts.stereo.clone() };
+    // The filter's depth is metric: the mesh takes it as it is.
+    let given =
+        StereoOptions { scale: crate::mesh::ScaleOptions { scale: Some(1.0), ..stereo.scale }, ..stereo.clone() };
+    let mut filter = TemporalFilter::new(opts.temporal);
+    while let Some(pano) = reader.next_frame()? {
+        if stop.load(Ordering::SeqCst) {
+            return Ok(None);
+        }
+        let frame = *frames;
+        let at = |source: crate::Error| VideoError::Frame { input: input.to_owned(), frame, source };
+        let (w, h) = pano.size();
+        let grid = grid_size(w, h, stereo.max_triangles);
+        let coarse = if grid == (w, h) { None } else { Some(grid_panorama(&pano, grid).map_err(at)?) };
+        let geometry = coarse.as_ref().unwrap_or(&pano);
+        let d = converter.depth(geometry, &stereo).map_err(at)?;
+        let scale = match d.scale {
+            Some(s) => s,
+            None => {
+                estimate_scale(&geometry.camera, &d.depth, &stereo.scale).ok_or(crate::Error::NoDepth).map_err(at)?
+            }
+        };
+        let metric = filter.filter(&geometry.image, &d.depth, scale.metres_per_unit);
+        let depth = match &coarse {
+            // Nearest both ways: `scene` samples it back onto the same grid.
+            Some(g) => resample_depth(&metric, &g.camera, &pano.camera, Interp::Nearest),
+            None => metric,
+        };
+        let scene = converter.scene(pano, Some(depth), &given, &mut ()).map_err(at)?;
+        let [left, right, _] = converter.stereo(&scene, &given, &mut ()).map_err(at)?;
+        let ou = over_under(&left, &right).map_err(|e| at(e.into()))?;
+        writer.push(&ou)?;
+        *frames += 1;
+        progress(*frames, expected);
+    }
+    if stop.load(Ordering::SeqCst) {
+        return Ok(None);
+    }
+    if *frames == 0 {
+        return Err(VideoError::Empty { input: input.to_owned() });
+    }
+    writer.finish()?;
+    Ok(Some(VideoSummary { input: info, frames: *frames, eye, seconds: started.elapsed().as_secs_f64() }))
+}
