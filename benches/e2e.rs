@@ -1,13 +1,13 @@
 //! End-to-end benchmark of the main job, `cylstereo stereo PHOTO -o DIR` (depth network → mesh →
 //! ODS pair → every output), on a 2048×1024 photo (`assets/samples/objects.png`) and on that
 //! photo upscaled to 4096×2048 and 7680×3840 (bilinear, written to a temporary folder). Each
-//! case runs in a fresh process (this bench re-run with `E2E_CASE` set), so its peak resident
-//! memory (`VmHWM`) is its own. Prints the wall time per stage and the peak memory beside the
-//! issue's targets (≤ 1.5 s; ≤ 4 s and 2 GB; ≤ 12 s and 4 GB).
+//! case runs the `cylstereo` binary built with this bench in a fresh process under
+//! `/usr/bin/time`, so its peak resident memory (maximum RSS) is its own. Prints the wall time
+//! per stage and the peak memory beside the issue's targets (≤ 1.5 s; ≤ 4 s and 2 GB; ≤ 12 s
+//! and 4 GB).
 //!
 //! With `CYLSTEREO_BASELINE_BIN` set to a binary built from the code before a change, the same
-//! cases run through it in the same run (its peak memory read by `/usr/bin/time`), printed
-//! beside the current figures.
+//! cases run through it in the same run, printed beside the current figures.
 //!
 //! Uses the bundled model, or untrained weights of the default architecture (width 0.25,
 //! 512×128) when none is bundled: the time does not depend on the weights' values.
@@ -24,14 +24,6 @@ const STAGES: [&str; 6] = ["read", "depth", "mesh", "render", "composite", "writ
 const CASES: [((u32, u32), f64, Option<f64>); 3] =
     [((2048, 1024), 1.5, None), ((4096, 2048), 4.0, Some(2e9)), ((7680, 3840), 12.0, Some(4e9))];
 
-/// Peak resident set of this process in bytes (Linux `VmHWM`).
-fn peak_rss() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
 fn s(p: &Path) -> String {
     p.to_str().expect("UTF-8 path").to_owned()
 }
@@ -43,36 +35,8 @@ struct Run {
     report: Result<serde_json::Value, String>,
 }
 
-/// Runs `args` (after the program name) in this process: the child side of a case.
-fn child(args: Vec<String>) -> anyhow::Result<()> {
-    let t = Instant::now();
-    let result = cylstereo::cli::run_args(std::iter::once("cylstereo".to_owned()).chain(args));
-    let wall = t.elapsed().as_secs_f64();
-    println!(
-        "E2E_RESULT {} {} {}",
-        wall,
-        peak_rss().unwrap_or(0),
-        result.err().map_or(String::new(), |e| format!("{e:#}"))
-    );
-    Ok(())
-}
-
-/// The current code on `args`, in a fresh process of this bench.
-fn run_current(args: &[String], out: &Path) -> anyhow::Result<Run> {
-    let o = Command::new(std::env::current_exe()?).env("E2E_CASE", args.join("\u{1f}")).output()?;
-    let text = String::from_utf8_lossy(&o.stdout);
-    let line = text.lines().find_map(|l| l.strip_prefix("E2E_RESULT ")).ok_or_else(|| {
-        anyhow::anyhow!("case crashed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""))
-    })?;
-    let mut parts = line.splitn(3, ' ');
-    let wall: f64 = parts.next().unwrap_or("0").parse()?;
-    let peak: f64 = parts.next().unwrap_or("0").parse()?;
-    let error = parts.next().unwrap_or("").to_owned();
-    Ok(Run { wall, peak, report: if error.is_empty() { read_report(out) } else { Err(error) } })
-}
-
 /// `bin` on `args` under `/usr/bin/time` (maximum resident set in KiB on stderr's last line).
-fn run_baseline(bin: &Path, args: &[String], out: &Path) -> anyhow::Result<Run> {
+fn run(bin: &Path, args: &[String], out: &Path) -> anyhow::Result<Run> {
     let t = Instant::now();
     let o = Command::new("/usr/bin/time").arg("-f").arg("E2E_MAXRSS %M").arg(bin).args(args).output()?;
     let wall = t.elapsed().as_secs_f64();
@@ -116,15 +80,16 @@ fn photo(root: &Path, dir: &Path, (w, h): (u32, u32)) -> anyhow::Result<PathBuf>
 }
 
 fn main() -> anyhow::Result<()> {
-    if let Ok(case) = std::env::var("E2E_CASE") {
-        return child(case.split('\u{1f}').map(str::to_owned).collect());
-    }
+    let current = Path::new(env!("CARGO_BIN_EXE_cylstereo"));
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir_in(std::env::temp_dir())?;
     let mut common: Vec<String> = Vec::new();
     if cylstereo::depth::BUNDLED.is_none() {
         let w = dir.path().join("untrained.safetensors");
-        cylstereo::cli::run_args(["cylstereo", "init-weights", "-o", &s(&w), "--width", "0.25", "--size", "512x128"])?;
+        let init = Command::new(current)
+            .args(["init-weights", "-o", &s(&w), "--width", "0.25", "--size", "512x128"])
+            .status()?;
+        anyhow::ensure!(init.success(), "init-weights failed");
         common.extend(["--weights".into(), s(&w)]);
         println!("no bundled model: untrained weights of the same architecture");
     }
@@ -140,11 +105,11 @@ fn main() -> anyhow::Result<()> {
         println!("{}x{} photo:", size.0, size.1);
         if let Some(bin) = &baseline {
             let (args, out) = case("baseline");
-            let run = run_baseline(bin, &args, &out)?;
+            let run = run(bin, &args, &out)?;
             println!("  before: {:6.2} s wall, {:5.0} MB peak ({})", run.wall, run.peak / 1e6, stage_line(&run));
         }
         let (args, out) = case("current");
-        let run = run_current(&args, &out)?;
+        let run = run(current, &args, &out)?;
         let memory = target_bytes.map_or(String::new(), |b| format!(" / {:.0} MB", b / 1e6));
         println!(
             "  now:    {:6.2} s wall, {:5.0} MB peak ({}); target {target_s} s{memory}",

@@ -2,8 +2,9 @@
 //!
 //! Turns one monocular 360° panorama into stereo VR content. The modules are the pipeline:
 //! [`camera`] (projections) → [`pano`] (I/O, resampling) → [`mesh`] → [`render`] →
-//! [`export`], with [`io`] for atomic outputs and memory budgets, [`rng`] for deterministic randomness and
-//! [`cli`] for the command line. [`depth`] is the learned depth network (a cylindrical DispNet), trained by [`train`].
+//! [`export`], with [`io`] for atomic outputs and memory budgets and [`rng`] for deterministic
+//! randomness; [`Converter`] ([`pipeline`]) runs the whole job. [`depth`] is the learned depth
+//! network (a cylindrical DispNet), trained by [`train`].
 //! [`synth`] renders synthetic panoramic driving video with ground truth, and [`eval`]
 //! scores predicted depth and poses against it with the paper's (SfMLearner's) metrics.
 //!
@@ -14,7 +15,6 @@
 
 pub mod batch;
 pub mod camera;
-pub mod cli;
 pub mod dataset;
 pub mod depth;
 pub mod error;
@@ -31,4 +31,4 @@ pub mod train;
 pub mod view;
 
 pub use error::Error;
-pub use pipeline::{Converter, PanoDepth, PanoScene, Progress, StereoOptions, StereoOutput};
+pub use pipeline::{Converter, PanoDepth, PanoScene, Progress, StereoOptions, StereoOutput, View};

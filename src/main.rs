@@ -1,4 +1,8 @@
-//! The `cylstereo` binary: a thin shell over [`cylstereo::cli`].
+//! The `cylstereo` binary: the command line ([`cli`], one file per command) over the library.
+//! It is built with the `cli` feature (on by default), which brings its own dependencies (clap,
+//! indicatif, anyhow, ctrlc); the library uses none of them (docs/architecture.md).
+
+mod cli;
 
 /// Exit status of a run that hit a bug (a panic): `EX_SOFTWARE` from BSD's sysexits, "internal
 /// software error", distinct from the 1 of an ordinary error so scripts and tests can tell.
@@ -12,7 +16,7 @@ fn main() -> std::process::ExitCode {
         if std::env::var_os("CYLSTEREO_TEST_PANIC").is_some() {
             panic!("CYLSTEREO_TEST_PANIC is set");
         }
-        cylstereo::cli::run()
+        cli::run()
     }) {
         Ok(Ok(())) => std::process::ExitCode::SUCCESS,
         Ok(Err(e)) => {

@@ -5,13 +5,36 @@
 //! 1. **depth** ([`Converter::depth`]): the network's relative depth on its cylinder, upsampled
 //!    to the photo's own camera, and (unless [`StereoOptions::band_only`]) the floor and
 //!    ceiling planes beyond its band ([`crate::depth::sphere`]);
-//! 2. **mesh** ([`Converter::scene`]): the metric scale ([`crate::mesh::estimate_scale`]: from the ground
+//! 2. **mesh** ([`Converter::mesh`]; [`Converter::scene`] is steps 1 and 2): the metric scale ([`crate::mesh::estimate_scale`]: from the ground
 //!    plane at [`crate::mesh::ScaleOptions::camera_height`], else the median), one vertex per
 //!    pixel of the photo or of a coarser grid when the photo's mesh would exceed
 //!    [`StereoOptions::max_triangles`] (then coloured from the full photo as a texture), depth
 //!    edges cut;
 //! 3. **stereo** ([`Converter::stereo`]): both ODS eyes rendered ([`crate::render::stereo`]),
-//!    what no triangle covers filled from the photo at infinity, and the anaglyph.
+//!    what no triangle covers filled from the photo at infinity, and the anaglyph; or any
+//!    other [`View`] of the scene from any pose ([`Converter::render_view`]).
+//!
+//! Each step is a call of its own, so a caller can change what flows between them:
+//!
+//! ```
+//! use cylstereo::camera::{Pinhole, Pose};
+//! use cylstereo::pano::{ReadOptions, read_panorama};
+//! use cylstereo::render::background::Fill;
+//! use cylstereo::{Converter, StereoOptions, View};
+//! # fn main() -> Result<(), cylstereo::Error> {
+//! let photo = read_panorama("assets/samples/venice.exr".as_ref(), &ReadOptions::default())?;
+//! let converter = Converter::new()?;
+//! let opts = StereoOptions::default();
+//! let depth = converter.depth(&photo, &opts)?; // relative depth, the floor and ceiling planes
+//! let scene = converter.mesh(photo, depth, &opts)?; // metres: 1.6 m to the floor plane
+//! // A 90° view looking right (yaw +90°) from 30 cm forward of the photo's centre.
+//! let pose = Pose::from_yaw_pitch_roll(90f64.to_radians(), 0.0, 0.0, glam::DVec3::new(0.0, 0.0, 0.3));
+//! let view = View::Pinhole(Pinhole::from_hfov(320, 240, 90.0)?);
+//! let image = converter.render_view(&scene.mesh, Some(&scene.pano), &view, &pose, Fill::Backdrop)?;
+//! assert_eq!(image.dimensions(), (320, 240));
+//! # Ok(())
+//! # }
+//! ```
 //!
 //! ```
 //! use cylstereo::pano::{ReadOptions, read_panorama};
@@ -27,7 +50,9 @@
 //! ```
 
 use crate::Error;
-use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera, PanoCamera};
+use crate::camera::{
+    DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera, PanoCamera, Pinhole, Pose,
+};
 use crate::depth::{
     DeviceChoice, InferOptions, InferenceNet, OutputCamera, SpherePlanes, WeightsInfo, WeightsSource, estimate_depth,
     fill_with,
@@ -39,7 +64,9 @@ use crate::mesh::{
 use crate::pano::{DepthMap, Interp, Panorama, resample_depth, resample_rgb};
 use crate::render::background::{Backdrop, Fill};
 use crate::render::stereo::{OdsMethod, render_eyes};
-use crate::render::{AnaglyphMode, Frame, Scene, anaglyph};
+use crate::render::view::{render_panorama, render_pinhole};
+use crate::render::{AnaglyphMode, Frame, RenderLimits, Renderer, Scene, anaglyph};
+use glam::DVec3;
 use image::RgbImage;
 
 /// What a conversion does; the defaults are `cylstereo stereo`'s.
@@ -149,12 +176,22 @@ pub struct StereoOutput {
     pub scene: PanoScene,
 }
 
-/// The loaded depth network, reused over any number of photos. The eyes are drawn by the
-/// process's shared renderer ([`crate::render::Renderer::shared`]: a GPU, else lavapipe), set
-/// up on the first [`Converter::stereo`].
+/// A camera to render a scene through ([`Converter::render_view`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum View {
+    /// A perspective image.
+    Pinhole(Pinhole),
+    /// A whole panorama, equirectangular or cylindrical.
+    Panorama(PanoCamera),
+}
+
+/// The loaded depth network, reused over any number of photos, and the renderer: the process's
+/// shared one ([`Renderer::shared`]: a GPU, else lavapipe, set up on the first render) unless
+/// [`Converter::with_renderer`] gave one, e.g. on the application's own wgpu device.
 #[derive(Debug)]
 pub struct Converter {
     net: Option<(InferenceNet, WeightsInfo, String)>,
+    renderer: Option<Renderer>,
 }
 
 impl Converter {
@@ -168,12 +205,27 @@ impl Converter {
         let burn_device = device.device()?;
         let (model, info) = source.load(&burn_device)?;
         let net = InferenceNet::new(model, device, &burn_device);
-        Ok(Self { net: Some((net, info, source.name())) })
+        Ok(Self { net: Some((net, info, source.name())), renderer: None })
     }
 
-    /// No network, for photos whose depth is given ([`Converter::scene`] with a depth map).
+    /// No network, for photos whose depth is given ([`Converter::scene`] with a depth map) and
+    /// for rendering meshes.
     pub fn without_network() -> Self {
-        Self { net: None }
+        Self { net: None, renderer: None }
+    }
+
+    /// This converter rendering with `renderer` (e.g. [`Renderer::new`] on the caller's
+    /// device) instead of the shared one.
+    pub fn with_renderer(self, renderer: Renderer) -> Self {
+        Self { renderer: Some(renderer), ..self }
+    }
+
+    /// The renderer the views are drawn with.
+    pub fn renderer(&self) -> Result<&Renderer, Error> {
+        match &self.renderer {
+            Some(r) => Ok(r),
+            None => Ok(Renderer::shared()?),
+        }
     }
 
     /// The name of the network's weights (a path, or the bundled model's), if one is loaded.
@@ -202,8 +254,9 @@ impl Converter {
         Ok(PanoDepth { depth, planes: Some(planes), scale })
     }
 
-    /// The metric mesh of `pano` (step 2), from `depth` (in `pano`'s camera and size, any
-    /// units; NaN = none) or else from the network.
+    /// Steps 1 and 2: the metric mesh of `pano` from `depth` (in `pano`'s camera and size, any
+    /// units; NaN = none) or else from the network's depth ([`Converter::depth`] of the mesh's
+    /// grid, see [`Converter::mesh`]), reporting the stages `depth` and `mesh`.
     pub fn scene(
         &self,
         pano: Panorama,
@@ -211,48 +264,30 @@ impl Converter {
         opts: &StereoOptions,
         progress: &mut dyn Progress,
     ) -> Result<PanoScene, Error> {
-        let (w, h) = pano.size();
-        let grid = grid_size(w, h, opts.max_triangles);
-        // A photo over the triangle budget: geometry (and the network's depth) at the grid,
-        // the colour from the full-size photo.
-        let (geometry, texture) = if grid == (w, h) {
-            (pano, None)
-        } else {
-            let texture = srgb8_texture(&pano.image);
-            (grid_panorama(&pano, grid)?, Some((pano, texture)))
-        };
-        let (mut depth, planes, fitted_scale) = match depth {
-            Some(d) => {
-                // Nearest: averaging across a depth edge would invent depths of neither side.
-                let d = match &texture {
-                    Some((full, _)) => resample_depth(&d, &full.camera, &geometry.camera, Interp::Nearest),
-                    None => d,
-                };
-                (d, None, None)
-            }
+        let grid = Grid::new(pano, opts)?;
+        let depth = match depth {
+            Some(depth) => PanoDepth { depth, planes: None, scale: None },
             None => {
                 progress.start("depth");
-                let d = self.depth(&geometry, opts)?;
+                let d = self.depth(grid.geometry(), opts)?;
                 progress.done("depth");
-                (d.depth, d.planes, d.scale)
+                d
             }
         };
         progress.start("mesh");
-        let scale = match &planes {
-            Some(_) => fitted_scale,
-            None => estimate_scale(&geometry.camera, &depth, &opts.scale),
-        }
-        .ok_or(Error::NoDepth)?;
-        let mesh_opts =
-            MeshOptions { cut: opts.cut, allow_missing: true, color: ColorMode::Vertex, ..Default::default() };
-        let (mut mesh, pano) = match texture {
-            None => (build_mesh(&geometry, &depth, &mesh_opts)?, geometry),
-            Some((full, texture)) => (build_mesh_textured(&geometry, &depth, &mesh_opts, texture)?, full),
-        };
-        mesh.scale(scale.metres_per_unit as f32);
-        depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
+        let scene = grid.mesh(depth, opts)?;
         progress.done("mesh");
-        Ok(PanoScene { mesh, pano, depth, scale, planes })
+        Ok(scene)
+    }
+
+    /// Step 2: the metric mesh of `pano` from `depth`, its depth in `pano`'s camera at `pano`'s
+    /// size, or at the mesh's grid (a photo over [`StereoOptions::max_triangles`] is meshed on
+    /// the coarser grid of [`grid_size`] and coloured from the full photo as a texture; depth at
+    /// the photo's size is then resampled to the grid, nearest). The scale is `depth.scale`
+    /// when the depth was filled beyond the band (`depth.planes`), else
+    /// [`estimate_scale`]'s.
+    pub fn mesh(&self, pano: Panorama, depth: PanoDepth, opts: &StereoOptions) -> Result<PanoScene, Error> {
+        Grid::new(pano, opts)?.mesh(depth, opts)
     }
 
     /// Both eyes of `scene` (step 3) and their anaglyph, `[left, right, anaglyph]`: what no
@@ -263,7 +298,37 @@ impl Converter {
         opts: &StereoOptions,
         progress: &mut dyn Progress,
     ) -> Result<[RgbImage; 3], Error> {
-        stereo_pair(&scene.mesh, Some(&scene.pano), opts, progress)
+        eyes(self.renderer()?, &scene.mesh, Some(&scene.pano), opts, progress)
+    }
+
+    /// `mesh` (camera frame, metres) seen through `view` at `pose` (camera-to-world: the camera
+    /// sits at `pose.translation` and looks along `pose.rotation·Z`; see
+    /// [`crate::render::view`]), as sRGB. Pixels no triangle covers show `backdrop` at infinity
+    /// with [`Fill::Backdrop`], else black.
+    pub fn render_view(
+        &self,
+        mesh: &Mesh,
+        backdrop: Option<&Panorama>,
+        view: &View,
+        pose: &Pose,
+        fill: Fill,
+    ) -> Result<RgbImage, Error> {
+        let scene = Scene::with_renderer(self.renderer()?, mesh, &RenderLimits::default())?;
+        let pose = *pose;
+        let (frame, direction): (Frame, Box<dyn Fn(u32, u32) -> DVec3 + Sync>) = match *view {
+            View::Pinhole(cam) => (
+                render_pinhole(&scene, &cam, &pose)?,
+                Box::new(move |x, y| pose.transform_vector(cam.ray(f64::from(x), f64::from(y))).normalize()),
+            ),
+            View::Panorama(cam) => (
+                render_panorama(&scene, &cam, &pose)?,
+                Box::new(move |x, y| pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))),
+            ),
+        };
+        Ok(match backdrop {
+            Some(p) => Backdrop::new(p, fill).composite(&frame, direction),
+            None => frame.to_rgb(),
+        })
     }
 
     /// [`Converter::scene`] from the network, then [`Converter::stereo`].
@@ -297,7 +362,19 @@ pub fn eye_size(size: Option<(u32, u32)>, backdrop: Option<&Panorama>) -> (u32, 
 /// Both ODS eyes of `mesh` (camera frame, metres) at [`eye_size`], and their anaglyph:
 /// `[left, right, anaglyph]`. Pixels no triangle covers show `backdrop` at infinity (with
 /// [`Fill::Backdrop`]) or black (with [`Fill::Black`], or without a backdrop).
+/// Drawn by the shared renderer ([`Converter::stereo`] draws with the converter's).
 pub fn stereo_pair(
+    mesh: &Mesh,
+    backdrop: Option<&Panorama>,
+    opts: &StereoOptions,
+    progress: &mut dyn Progress,
+) -> Result<[RgbImage; 3], Error> {
+    eyes(Renderer::shared()?, mesh, backdrop, opts, progress)
+}
+
+/// [`stereo_pair`] drawn by `renderer`.
+fn eyes(
+    renderer: &Renderer,
     mesh: &Mesh,
     backdrop: Option<&Panorama>,
     opts: &StereoOptions,
@@ -306,7 +383,7 @@ pub fn stereo_pair(
     let (w, h) = eye_size(opts.size, backdrop);
     let ods = OdsCamera::new(w, h, opts.ipd, opts.merge_deg.0, opts.merge_deg.1)?;
     progress.start("render");
-    let gpu_scene = Scene::new(mesh)?;
+    let gpu_scene = Scene::with_renderer(renderer, mesh, &RenderLimits::default())?;
     let [left, right] = render_eyes(&gpu_scene, &ods, opts.method)?;
     progress.done("render");
     progress.start("composite");
@@ -319,6 +396,54 @@ pub fn stereo_pair(
     let ana = anaglyph(&left, &right, opts.anaglyph)?;
     progress.done("composite");
     Ok([left, right, ana])
+}
+
+/// A photo and the grid its mesh is built on: the photo itself, or (over the triangle budget)
+/// the photo downsampled to [`grid_size`] for the geometry, the full photo kept for the colour.
+struct Grid {
+    /// The photo at full size.
+    pano: Panorama,
+    /// The downsampled photo and the full photo's 8-bit texture, when the grid is coarser.
+    coarse: Option<(Panorama, RgbImage)>,
+}
+
+impl Grid {
+    fn new(pano: Panorama, opts: &StereoOptions) -> Result<Self, Error> {
+        let (w, h) = pano.size();
+        let grid = grid_size(w, h, opts.max_triangles);
+        let coarse =
+            if grid == (w, h) { None } else { Some((grid_panorama(&pano, grid)?, srgb8_texture(&pano.image))) };
+        Ok(Self { pano, coarse })
+    }
+
+    /// What the depth network and the mesh's geometry see.
+    fn geometry(&self) -> &Panorama {
+        self.coarse.as_ref().map_or(&self.pano, |(g, _)| g)
+    }
+
+    /// The metric mesh from `depth` ([`Converter::mesh`]).
+    fn mesh(self, depth: PanoDepth, opts: &StereoOptions) -> Result<PanoScene, Error> {
+        let PanoDepth { mut depth, planes, scale } = depth;
+        let geometry = self.geometry();
+        if (depth.width, depth.height) != geometry.size() && (depth.width, depth.height) == self.pano.size() {
+            // Nearest: averaging across a depth edge would invent depths of neither side.
+            depth = resample_depth(&depth, &self.pano.camera, &geometry.camera, Interp::Nearest);
+        }
+        let scale = match &planes {
+            Some(_) => scale,
+            None => estimate_scale(&geometry.camera, &depth, &opts.scale),
+        }
+        .ok_or(Error::NoDepth)?;
+        let mesh_opts =
+            MeshOptions { cut: opts.cut, allow_missing: true, color: ColorMode::Vertex, ..Default::default() };
+        let (mut mesh, pano) = match self.coarse {
+            None => (build_mesh(&self.pano, &depth, &mesh_opts)?, self.pano),
+            Some((geometry, texture)) => (build_mesh_textured(&geometry, &depth, &mesh_opts, texture)?, self.pano),
+        };
+        mesh.scale(scale.metres_per_unit as f32);
+        depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);
+        Ok(PanoScene { mesh, pano, depth, scale, planes })
+    }
 }
 
 /// `pano` downsampled (area-averaged, see [`resample_rgb`]) to the `gw×gh` grid of its own

@@ -1,7 +1,8 @@
 //! The module boundaries of `docs/architecture.md`, checked on the source: which top-level
 //! modules each one may import (the pipeline `camera → pano → depth → mesh → render → export`
-//! with `io` and `rng` below everything, `eval`, `synth` and `train` beside, `cli` on top), so
-//! that the library never reaches into the command line and no import cycle can appear.
+//! with `io` and `rng` below everything, `eval`, `synth` and `train` beside), so that no import
+//! cycle can appear; and that the command line (`src/cli/`) is the binary's alone, its
+//! dependencies unused by the library.
 //!
 //! Imports are `crate::MODULE` paths (also inside `use crate::{…}` groups) in code outside
 //! comments and outside `#[cfg(test)]` modules (tests may use any module).
@@ -44,7 +45,11 @@ fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
 }
 
-/// Top-level modules: folders and files of `src/` other than the crate roots.
+/// The command line's own dependencies (Cargo feature `cli`), which the library must not use.
+const CLI_DEPENDENCIES: &[&str] = &["anyhow", "clap", "indicatif", "ctrlc"];
+
+/// Top-level modules of the library: folders and files of `src/` other than the crate roots and
+/// the binary's `cli`.
 fn modules() -> BTreeSet<String> {
     std::fs::read_dir(src())
         .unwrap()
@@ -52,7 +57,7 @@ fn modules() -> BTreeSet<String> {
             let e = e.unwrap();
             let name = e.file_name().into_string().unwrap();
             if e.path().is_dir() {
-                Some(name)
+                (name != "cli").then_some(name)
             } else {
                 name.strip_suffix(".rs").filter(|n| *n != "lib" && *n != "main").map(str::to_owned)
             }
@@ -153,22 +158,38 @@ fn graph() -> Graph {
     g
 }
 
+/// The crates of `candidates` a piece of code names by path (`name::…`, in `use` lines too).
+fn crates_named<'a>(code: &str, candidates: &[&'a str]) -> BTreeSet<&'a str> {
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    candidates
+        .iter()
+        .copied()
+        .filter(|name| code.match_indices(&format!("{name}::")).any(|(i, _)| !code[..i].ends_with(word)))
+        .collect()
+}
+
 #[test]
-fn the_library_never_imports_the_cli() {
-    for (m, deps) in graph() {
-        if m != "cli" {
-            assert!(!deps.contains_key("cli"), "{} imports crate::cli", deps["cli"].display());
+fn the_command_line_is_the_binarys_and_its_dependencies_are_not_the_librarys() {
+    let lib = std::fs::read_to_string(src().join("lib.rs")).unwrap();
+    assert!(!code(&lib).contains("mod cli"), "src/lib.rs declares the command line; it belongs to src/main.rs");
+    let main = std::fs::read_to_string(src().join("main.rs")).unwrap();
+    assert!(code(&main).lines().any(|l| l.trim() == "mod cli;"), "src/main.rs no longer declares `mod cli;`");
+    let mut wrong = Vec::new();
+    for m in modules() {
+        for f in files_of(&m) {
+            let text = std::fs::read_to_string(&f).unwrap();
+            for name in crates_named(&code(&text), CLI_DEPENDENCIES) {
+                wrong.push(format!("{} uses {name}, a dependency of the command line only", f.display()));
+            }
         }
     }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 
 #[test]
 fn modules_import_only_what_the_architecture_allows() {
     let mut wrong = Vec::new();
     for (m, deps) in graph() {
-        if m == "cli" {
-            continue;
-        }
         let Some(ok) = allowed(&m) else {
             wrong.push(format!("module {m} is in no rule of docs/architecture.md (nor of `allowed` here)"));
             continue;
@@ -234,4 +255,6 @@ fn the_checker_sees_groups_paths_and_cycles_and_skips_comments_and_tests() {
     };
     assert_eq!(find_cycle(&graph(&[("a", "b"), ("b", "c"), ("c", "a")])).unwrap(), ["a", "b", "c", "a"]);
     assert_eq!(find_cycle(&graph(&[("a", "b"), ("b", "c"), ("a", "c")])), None);
+    let named = crates_named("use clap::Args;\nfn f() -> anyhow::Result<()> { my_clap::x(); }\n", CLI_DEPENDENCIES);
+    assert_eq!(named.into_iter().collect::<Vec<_>>(), ["anyhow", "clap"]);
 }

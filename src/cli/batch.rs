@@ -1,16 +1,16 @@
 //! `cylstereo batch INPUT… -o OUTROOT [-- STEREO OPTIONS]`: `stereo` for every photo of the
-//! inputs (or of this worker's slice, [`crate::batch::shard`]), one output folder each,
+//! inputs (or of this worker's slice, [`cylstereo::batch::shard`]), one output folder each,
 //! failures logged and skipped, complete photos skipped on reruns unless `--force`. Each photo
 //! runs in its own `cylstereo stereo` process, so one photo's crash, memory or lost GPU device
 //! cannot take the others down.
 
 use super::progress_bar;
-use crate::batch::record::DONE;
-use crate::batch::{
-    Photo, Record, Shard, Status, append_log, collect_photos, is_complete, log_path, shard_from_env, write_done,
-};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use cylstereo::batch::record::DONE;
+use cylstereo::batch::{
+    Photo, Record, Shard, Status, append_log, collect_photos, is_complete, log_path, shard_from_env, write_done,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;

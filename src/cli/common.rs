@@ -1,9 +1,9 @@
 //! Arguments and helpers shared by several commands.
 
-use crate::camera::ProjectionKind;
-use crate::io::MemoryBudget;
-use crate::pano::ReadOptions;
 use clap::{Args, ValueEnum};
+use cylstereo::camera::ProjectionKind;
+use cylstereo::io::MemoryBudget;
+use cylstereo::pano::ReadOptions;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Projection names accepted by `--projection`.
@@ -53,7 +53,7 @@ impl InputArgs {
         MemoryBudget::from_mib(self.memory_budget_mib)
     }
 
-    /// Options for [`crate::pano::read_panorama`].
+    /// Options for [`cylstereo::pano::read_panorama`].
     pub fn read_options(&self) -> ReadOptions {
         ReadOptions { projection: self.projection_kind(), budget: self.budget(), allow_truncated: self.allow_truncated }
     }
@@ -156,7 +156,7 @@ impl Stages {
     }
 }
 
-impl crate::Progress for Stages {
+impl cylstereo::Progress for Stages {
     fn start(&mut self, stage: &'static str) {
         Stages::start(self, stage);
     }
@@ -166,7 +166,7 @@ impl crate::Progress for Stages {
     }
 }
 
-/// [`crate::pano::parse_size`] as a clap value parser.
+/// [`cylstereo::pano::parse_size`] as a clap value parser.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    crate::pano::parse_size(s).map_err(|e| e.to_string())
+    cylstereo::pano::parse_size(s).map_err(|e| e.to_string())
 }

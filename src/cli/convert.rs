@@ -2,14 +2,14 @@
 
 use super::common::ProjectionArg;
 use super::{InputArgs, OutputArgs, parse_size, progress_bar};
-use crate::camera::{PanoCamera, ProjectionKind};
-use crate::io::check_output;
-use crate::pano::{
+use anyhow::{Result, bail};
+use clap::Args;
+use cylstereo::camera::{PanoCamera, ProjectionKind};
+use cylstereo::io::check_output;
+use cylstereo::pano::{
     Interp, detect_projection, read_depth, read_panorama, resample_depth, srgb_to_linear, srgb8, write_depth_exr,
     write_image,
 };
-use anyhow::{Result, bail};
-use clap::Args;
 use image::{DynamicImage, ImageFormat};
 use std::path::{Path, PathBuf};
 

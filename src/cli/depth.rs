@@ -2,13 +2,13 @@
 
 use super::scene::DepthNetArgs;
 use super::{InputArgs, OutputArgs, progress_bar};
-use crate::depth::{
-    DeviceChoice, InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth, fill_beyond_band,
-};
-use crate::io::check_output;
-use crate::pano::{read_panorama, write_depth_exr, write_depth_preview};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
+use cylstereo::depth::{
+    DeviceChoice, InferOptions, InferenceNet, OutputCamera, WeightsSource, estimate_depth, fill_beyond_band,
+};
+use cylstereo::io::check_output;
+use cylstereo::pano::{read_panorama, write_depth_exr, write_depth_preview};
 use std::path::PathBuf;
 
 /// `--device` values.

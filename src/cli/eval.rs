@@ -1,11 +1,11 @@
 //! `cylstereo eval depth|pose`: the paper's metrics over folders of predictions (see
-//! [`crate::eval`]).
+//! [`cylstereo::eval`]).
 
 use super::common::ProjectionArg;
-use crate::eval::{DEFAULT_SNIPPET, DepthEvalOptions, ElevationBand, evaluate_depth_dirs, evaluate_pose_dirs};
-use crate::io::{MemoryBudget, write_atomic};
 use anyhow::Result;
 use clap::{Args, Subcommand};
+use cylstereo::eval::{DEFAULT_SNIPPET, DepthEvalOptions, ElevationBand, evaluate_depth_dirs, evaluate_pose_dirs};
+use cylstereo::io::{MemoryBudget, write_atomic};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -36,10 +36,10 @@ pub struct DepthArgs {
     #[arg(long)]
     pub gt: PathBuf,
     /// Lower depth cap (m): ground truth must exceed it, predictions are clamped to it.
-    #[arg(long, default_value_t = crate::eval::DEFAULT_MIN_DEPTH)]
+    #[arg(long, default_value_t = cylstereo::eval::DEFAULT_MIN_DEPTH)]
     pub min_depth: f64,
     /// Upper depth cap (m): ground truth must be below it, predictions are clamped to it.
-    #[arg(long, default_value_t = crate::eval::DEFAULT_MAX_DEPTH)]
+    #[arg(long, default_value_t = cylstereo::eval::DEFAULT_MAX_DEPTH)]
     pub max_depth: f64,
     /// Only ground truth below a folder of this name (e.g. fov360: one crop of a synth dataset,
     /// whose drives hold all crops).

@@ -1,16 +1,16 @@
 //! `cylstereo export-weights`: the depth network of a training run, in the depth command's
-//! weights format ([`crate::depth::save_weights`]).
+//! weights format ([`cylstereo::depth::save_weights`]).
 
 use super::OutputArgs;
 use super::train::command_line;
-use crate::depth::{WeightsInfo, save_weights};
-use crate::train::checkpoint::{TrainState, load_checkpoint};
-use crate::train::config::TrainConfig;
-use crate::train::loss::Supervision;
 use anyhow::Result;
 use burn::optim::AdamConfig;
 use burn::tensor::Device;
 use clap::Args;
+use cylstereo::depth::{WeightsInfo, save_weights};
+use cylstereo::train::checkpoint::{TrainState, load_checkpoint};
+use cylstereo::train::config::TrainConfig;
+use cylstereo::train::loss::Supervision;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `export-weights`.

@@ -1,9 +1,9 @@
 //! `cylstereo info FILE`: what the tool makes of an input.
 
 use super::InputArgs;
-use crate::pano::{read_depth, read_panorama};
 use anyhow::Result;
 use clap::Args;
+use cylstereo::pano::{read_depth, read_panorama};
 use std::path::PathBuf;
 
 /// Arguments of `info`.

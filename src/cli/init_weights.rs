@@ -1,10 +1,10 @@
 //! `cylstereo init-weights`: write a randomly initialised (untrained) depth network.
 
 use super::{NetShapeArgs, OutputArgs};
-use crate::depth::{DispNetConfig, WeightsInfo, check_input_size, save_weights};
 use anyhow::{Result, bail};
 use burn::tensor::Device;
 use clap::Args;
+use cylstereo::depth::{DispNetConfig, WeightsInfo, check_input_size, save_weights};
 use std::path::PathBuf;
 
 /// Arguments of `init-weights`.

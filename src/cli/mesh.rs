@@ -2,11 +2,11 @@
 
 use super::scene::{CutArgs, read_pano_and_depth};
 use super::{InputArgs, OutputArgs, progress_bar};
-use crate::export::{MeshFormat, write_glb, write_obj};
-use crate::io::check_output;
-use crate::mesh::{ColorMode, MeshOptions, build_mesh};
 use anyhow::{Result, bail};
 use clap::Args;
+use cylstereo::export::{MeshFormat, write_glb, write_obj};
+use cylstereo::io::check_output;
+use cylstereo::mesh::{ColorMode, MeshOptions, build_mesh};
 use std::path::PathBuf;
 
 /// Arguments of `mesh`.

@@ -73,7 +73,7 @@ pub fn run() -> anyhow::Result<()> {
 }
 
 /// Runs the command line `args` (the first item is the program name) in this process, as the
-/// binary would; for benchmarks that measure a whole command's time and memory.
+/// binary would.
 pub fn run_args<I, T>(args: I) -> anyhow::Result<()>
 where
     I: IntoIterator<Item = T>,

@@ -1,12 +1,12 @@
 //! `cylstereo predict`: a training run's depth maps and trajectories on a dataset split, laid
-//! out for `cylstereo eval` ([`crate::train::predict`]).
+//! out for `cylstereo eval` ([`cylstereo::train::predict`]).
 
 use super::depth::DeviceArg;
 use super::{OutputArgs, parse_size, with_progress};
-use crate::depth::load_weights;
-use crate::train::predict::{PredictOptions, TrainedRun, Upsample, predict};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
+use cylstereo::depth::load_weights;
+use cylstereo::train::predict::{PredictOptions, TrainedRun, Upsample, predict};
 use std::path::PathBuf;
 
 /// `--upsample` values.

@@ -2,9 +2,9 @@
 //! training dataset for `cylstereo train`.
 
 use super::{OutputArgs, parse_size, with_progress};
-use crate::train::video::{DEFAULT_MIN_DIFF, VideoConfig, prepare_video};
 use anyhow::{Result, bail};
 use clap::Args;
+use cylstereo::train::video::{DEFAULT_MIN_DIFF, VideoConfig, prepare_video};
 use std::path::PathBuf;
 
 /// Arguments of `prepare-video`.

@@ -3,14 +3,13 @@
 
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
-use crate::camera::{Cylinder, Equirect, PanoCamera, Pinhole, Pose};
-use crate::io::check_output;
-use crate::pano::write_png;
-use crate::render::background::{Backdrop, Fill};
-use crate::render::view::{render_panorama, render_pinhole};
-use crate::render::{Frame, Scene};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use cylstereo::camera::{Cylinder, Equirect, PanoCamera, Pinhole, Pose};
+use cylstereo::io::check_output;
+use cylstereo::pano::write_png;
+use cylstereo::render::background::Fill;
+use cylstereo::{Converter, View};
 use glam::DVec3;
 use image::DynamicImage;
 use std::path::PathBuf;
@@ -105,14 +104,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let loaded = args.scene.load(&mut stages)?;
     stages.println(format!("scale: {}", loaded.scale));
     stages.start("render");
-    let pose = args.pose.pose();
-    let scene = Scene::new(&loaded.mesh)?;
-    let (frame, direction): (Frame, Box<dyn Fn(u32, u32) -> DVec3 + Sync>) = match args.view {
+    let view = match args.view {
         ViewArg::Pinhole => {
             let (w, h) = args.size.unwrap_or((1024, 768));
-            let cam = Pinhole::from_hfov(w, h, args.fov).context("--fov/--size")?;
-            let f = render_pinhole(&scene, &cam, &pose)?;
-            (f, Box::new(move |x, y| pose.transform_vector(cam.ray(f64::from(x), f64::from(y))).normalize()))
+            View::Pinhole(Pinhole::from_hfov(w, h, args.fov).context("--fov/--size")?)
         }
         ViewArg::Equirect | ViewArg::Cylinder => {
             let cam = if args.view == ViewArg::Equirect {
@@ -125,21 +120,19 @@ pub fn run(args: RenderArgs) -> Result<()> {
                     args.size.map_or((f64::from(w) * args.out_h_max / std::f64::consts::PI).round() as u32, |s| s.1);
                 PanoCamera::Cylinder(Cylinder::new(w, h.max(1), args.out_h_max)?)
             };
-            let f = render_panorama(&scene, &cam, &pose)?;
-            (f, Box::new(move |x, y| pose.transform_vector(cam.direction(f64::from(x), f64::from(y)))))
+            View::Panorama(cam)
         }
     };
+    let fill = if args.black { Fill::Black } else { Fill::Backdrop };
+    let backdrop = loaded.pano.as_ref().map(|(p, _)| p);
+    let img = Converter::without_network().render_view(&loaded.mesh, backdrop, &view, &args.pose.pose(), fill)?;
     stages.done("render");
     stages.start("write");
-    let fill = if args.black { Fill::Black } else { Fill::Backdrop };
-    let img = match &loaded.pano {
-        Some((p, _)) => Backdrop::new(p, fill).composite(&frame, direction),
-        None => frame.to_rgb(),
-    };
+    let (w, h) = img.dimensions();
     write_png(&args.output, args.out.force, &DynamicImage::ImageRgb8(img))?;
     stages.done("write");
     stages.finish();
-    println!("{}: {}x{}", args.output.display(), frame.width, frame.height);
+    println!("{}: {w}x{h}", args.output.display());
     Ok(())
 }
 

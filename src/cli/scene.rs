@@ -3,12 +3,14 @@
 
 use super::depth::DeviceArg;
 use super::{InputArgs, Stages, parse_size};
-use crate::depth::{SpherePlanes, WeightsSource};
-use crate::mesh::{CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, Scale, ScaleOptions, ScaleSource, grid_size, load_mesh};
-use crate::pano::{DepthMap, Panorama, read_depth, read_panorama};
-use crate::{Converter, StereoOptions};
 use anyhow::{Result, bail};
 use clap::Args;
+use cylstereo::depth::{SpherePlanes, WeightsSource};
+use cylstereo::mesh::{
+    CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, Scale, ScaleOptions, ScaleSource, grid_size, load_mesh,
+};
+use cylstereo::pano::{DepthMap, Panorama, read_depth, read_panorama};
+use cylstereo::{Converter, StereoOptions};
 use std::path::{Path, PathBuf};
 
 /// Bytes per pixel of a mesh under construction: grid vertex (20), position (12), colour or UV
@@ -176,7 +178,7 @@ pub struct SceneArgs {
     pub max_triangles: u64,
 }
 
-/// A scene ready to render ([`crate::PanoScene`] for a photo, or a mesh file): the mesh in
+/// A scene ready to render ([`cylstereo::PanoScene`] for a photo, or a mesh file): the mesh in
 /// metres, the panorama it came from (the backdrop, at full size), its depth in metres (at the
 /// mesh's grid size: the photo's, unless the photo was larger than `--max-triangles` allows),
 /// and the scale that was applied.
@@ -247,7 +249,7 @@ impl SceneArgs {
             ..StereoOptions::default()
         };
         let scene = match converter.scene(pano, given, &opts, stages) {
-            Err(crate::Error::NoDepth) => {
+            Err(cylstereo::Error::NoDepth) => {
                 bail!("{}: no valid depth values", self.depth.as_deref().unwrap_or(image).display())
             }
             other => other?,

@@ -2,26 +2,26 @@
 //! panoramas, over-under with the left eye on top, anaglyph) and `report.json`; from a photo
 //! also its metric depth (`depth.exr`, `depth_preview.png`) and mesh (`mesh.glb`). The main
 //! job: `cylstereo stereo PHOTO -o DIR` estimates the depth with the bundled network and fills
-//! it beyond the network's band with the ground and ceiling planes ([`crate::depth::sphere`]).
+//! it beyond the network's band with the ground and ceiling planes ([`cylstereo::depth::sphere`]).
 
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
-use crate::StereoOptions;
-use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
-use crate::export::headset::{
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use cylstereo::StereoOptions;
+use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
+use cylstereo::export::headset::{
     DEFAULT_JPEG_QUALITY, LayoutFormat, StereoLayout, stereo_file_name, vr_file_name, write_cardboard_vr,
     write_stereo_layout,
 };
-use crate::export::write_glb;
-use crate::io::{check_output, write_atomic};
-use crate::pano::{write_depth_exr, write_depth_preview, write_png};
-use crate::pipeline::{eye_size, stereo_pair};
-use crate::render::background::Fill;
-use crate::render::ods_columns::ColumnOptions;
-use crate::render::stereo::OdsMethod;
-use crate::render::{AnaglyphMode, Renderer, over_under, side_by_side};
-use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use cylstereo::export::write_glb;
+use cylstereo::io::{check_output, write_atomic};
+use cylstereo::pano::{write_depth_exr, write_depth_preview, write_png};
+use cylstereo::pipeline::{eye_size, stereo_pair};
+use cylstereo::render::background::Fill;
+use cylstereo::render::ods_columns::ColumnOptions;
+use cylstereo::render::stereo::OdsMethod;
+use cylstereo::render::{AnaglyphMode, Renderer, over_under, side_by_side};
 use image::{DynamicImage, RgbImage};
 use std::path::{Path, PathBuf};
 

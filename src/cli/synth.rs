@@ -1,11 +1,11 @@
 //! `cylstereo synth`: render synthetic panoramic drives with ground truth in the training layout
-//! (see [`crate::synth::dataset`]).
+//! (see [`cylstereo::synth::dataset`]).
 
 use super::{OutputArgs, parse_size, progress_bar};
-use crate::synth::shade::ShadeOptions;
-use crate::synth::{Assets, DatasetConfig, TownConfig, WorldKind, write_dataset_with};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use cylstereo::synth::shade::ShadeOptions;
+use cylstereo::synth::{Assets, DatasetConfig, TownConfig, WorldKind, write_dataset_with};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -66,19 +66,19 @@ pub struct SynthArgs {
     #[arg(long)]
     pub assets: Option<PathBuf>,
     /// Horizontal fields of view (degrees) of the crops written for every frame.
-    #[arg(long, value_delimiter = ',', default_values_t = crate::synth::dataset::DEFAULT_FOVS)]
+    #[arg(long, value_delimiter = ',', default_values_t = cylstereo::synth::dataset::DEFAULT_FOVS)]
     pub fov: Vec<u32>,
     /// Minimum camera motion (m) between consecutive frames of a training sample; targets with
     /// less motion on either side are static and left out of the lists.
-    #[arg(long, default_value_t = crate::synth::dataset::DEFAULT_MIN_STEP)]
+    #[arg(long, default_value_t = cylstereo::synth::dataset::DEFAULT_MIN_STEP)]
     pub min_step: f64,
     /// Moving cars and people that come within this distance (m) of a drive's camera are left
     /// out of that drive, so none drives through the camera; 0 keeps them all (datasets made
     /// before this rule, e.g. the default model's).
-    #[arg(long, default_value_t = crate::synth::clearance::CLEARANCE)]
+    #[arg(long, default_value_t = cylstereo::synth::clearance::CLEARANCE)]
     pub clearance: f64,
     /// Share of the training towns' drives listed in val.txt instead of train.txt.
-    #[arg(long, default_value_t = crate::synth::dataset::DEFAULT_VAL_FRACTION)]
+    #[arg(long, default_value_t = cylstereo::synth::dataset::DEFAULT_VAL_FRACTION)]
     pub val_fraction: f64,
     /// Output policy.
     #[command(flatten)]
@@ -114,7 +114,7 @@ pub fn run(args: SynthArgs) -> Result<()> {
     };
     cfg.validate()?;
     let assets = match &args.assets {
-        Some(dir) => crate::synth::assets::load(dir)?,
+        Some(dir) => cylstereo::synth::assets::load(dir)?,
         None => Assets::default(),
     };
     if !args.out.force && !is_empty_or_missing(&args.output)? {

@@ -2,13 +2,13 @@
 
 use super::depth::DeviceArg;
 use super::{NetShapeArgs, OutputArgs, progress_bar};
-use crate::train::checkpoint::CHECKPOINT_FILE;
-use crate::train::config::{DEFAULT_BATCH, DEFAULT_LR, LrDecay, TrainConfig};
-use crate::train::loss::{DEFAULT_GT_WEIGHT, LossConfig, Supervision};
-use crate::train::run::{RunOptions, Start, StepReport, train};
-use crate::train::smooth::SmoothKind;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
+use cylstereo::train::checkpoint::CHECKPOINT_FILE;
+use cylstereo::train::config::{DEFAULT_BATCH, DEFAULT_LR, LrDecay, TrainConfig};
+use cylstereo::train::loss::{DEFAULT_GT_WEIGHT, LossConfig, Supervision};
+use cylstereo::train::run::{RunOptions, Start, StepReport, train};
+use cylstereo::train::smooth::SmoothKind;
 use std::path::{Path, PathBuf};
 
 /// Smoothness term on the command line.

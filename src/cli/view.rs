@@ -1,9 +1,9 @@
-//! `cylstereo view`: serves the WebXR viewer ([`crate::view`]) of a `stereo` output folder on
+//! `cylstereo view`: serves the WebXR viewer ([`cylstereo::view`]) of a `stereo` output folder on
 //! this machine, or converts a photo with `stereo` first and serves the result.
 
-use crate::view::{ViewServer, is_loopback_host};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use cylstereo::view::{ViewServer, is_loopback_host};
 use std::io::Write;
 use std::net::IpAddr;
 use std::path::{Path, PathBuf};

@@ -1,16 +1,17 @@
-//! The wgpu device: one per process, created on first use and shared by every render.
+//! The wgpu device a [`super::Renderer`] draws with: its own ([`GpuContext::new`], what the
+//! process-wide [`super::Renderer::shared`] uses) or a caller's ([`GpuContext::from_device`]).
 //!
-//! Off-screen only (no window, no surface). A real GPU is preferred; without one, Mesa's
-//! lavapipe (software Vulkan, adapter name "llvmpipe") is used. With no adapter at all the
-//! error says how to install lavapipe.
+//! Off-screen only (no window, no surface). A context of its own prefers a real GPU; without
+//! one, Mesa's lavapipe (software Vulkan, adapter name "llvmpipe") is used. With no adapter at
+//! all the error says how to install lavapipe, the cause wgpu gave kept as its source.
 //!
 //! wgpu's default reaction to a validation error, an out-of-memory error or a lost device is a
-//! panic. Here every resource creation and submission runs inside [`ErrorScopes`], the
-//! uncaptured-error handler and the device-lost callback record what happened instead, and
-//! [`GpuContext::wait`] turns a recorded failure into a [`RenderError::Gpu`].
+//! panic. Here every resource creation and submission runs inside [`ErrorScopes`]; on a context
+//! of its own the uncaptured-error handler and the device-lost callback also record what
+//! happened, and [`GpuContext::wait`] turns a recorded failure into a [`RenderError::Gpu`].
 
 use super::RenderError;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 
 /// A device, its queue and what adapter they came from.
 #[derive(Debug)]
@@ -21,7 +22,8 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     /// The adapter's name, backend and type, for messages.
     pub info: wgpu::AdapterInfo,
-    /// The first error wgpu reported outside any error scope, or that the device was lost.
+    /// The first error wgpu reported outside any error scope, or that the device was lost
+    /// (recorded on a context of its own only: a caller's device keeps the caller's handlers).
     failure: Arc<Mutex<Option<String>>>,
 }
 
@@ -50,38 +52,40 @@ impl ErrorScopes<'_> {
     }
 }
 
-/// The process-wide context (or the reason there is none, as text: errors are not `Clone`).
-static SHARED: OnceLock<Result<GpuContext, String>> = OnceLock::new();
-
 impl GpuContext {
-    /// The shared context, created on the first call (adapter request + device creation take
-    /// ~100 ms on lavapipe, so every render in the process reuses it).
-    pub fn shared() -> Result<&'static GpuContext, RenderError> {
-        SHARED
-            .get_or_init(|| pollster::block_on(Self::create()).map_err(|e| e.to_string()))
-            .as_ref()
-            .map_err(|msg| RenderError::NoAdapter(msg.clone()))
+    /// A device of its own: a high-performance adapter (a software one only as the fallback)
+    /// and a device with the adapter's own limits, so large meshes fit in one buffer. Takes
+    /// ~100 ms on lavapipe, which is why [`super::Renderer::shared`] makes one per process.
+    pub fn new() -> Result<GpuContext, RenderError> {
+        pollster::block_on(Self::create())
     }
 
-    /// Requests a high-performance adapter (a software one only as the fallback) and a device
-    /// with the adapter's own limits, so large meshes fit in one buffer.
+    /// The caller's `device` and `queue` (clones of the same handles), e.g. an application's
+    /// own, with whatever features and limits it was created with: scenes are fitted to its
+    /// limits. Its uncaptured-error handler and device-lost callback stay the caller's; the
+    /// renderer's own calls run in error scopes, so their failures still come back as errors.
+    pub fn from_device(device: &wgpu::Device, queue: &wgpu::Queue) -> GpuContext {
+        GpuContext {
+            device: device.clone(),
+            queue: queue.clone(),
+            info: device.adapter_info(),
+            failure: Arc::new(Mutex::new(None)),
+        }
+    }
+
     async fn create() -> Result<GpuContext, RenderError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let mut adapter = None;
-        for force_fallback_adapter in [false, true] {
-            let options = wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter,
-                compatible_surface: None,
-                apply_limit_buckets: false,
-            };
-            if let Ok(a) = instance.request_adapter(&options).await {
-                adapter = Some(a);
-                break;
-            }
-        }
-        let adapter =
-            adapter.ok_or_else(|| RenderError::NoAdapter("wgpu found no GPU and no software Vulkan driver".into()))?;
+        let options = |force_fallback_adapter| wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        };
+        let adapter = match instance.request_adapter(&options(false)).await {
+            Ok(a) => a,
+            // The first attempt's error is the cause: the fallback's only says there is none either.
+            Err(first) => instance.request_adapter(&options(true)).await.map_err(|_| RenderError::NoAdapter(first))?,
+        };
         let info = adapter.get_info();
         let descriptor = wgpu::DeviceDescriptor {
             label: Some("cylstereo"),
@@ -94,7 +98,7 @@ impl GpuContext {
         let (device, queue) = adapter
             .request_device(&descriptor)
             .await
-            .map_err(|e| RenderError::NoAdapter(format!("adapter {} refused a device: {e}", info.name)))?;
+            .map_err(|source| RenderError::NoDevice { adapter: info.name.clone(), source })?;
         let failure = Arc::new(Mutex::new(None));
         let record = |slot: &Arc<Mutex<Option<String>>>, message: String| {
             if let Ok(mut s) = slot.lock() {
@@ -153,18 +157,19 @@ impl GpuContext {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::Renderer;
 
     #[test]
     fn shared_context_is_created_once() {
-        let a = GpuContext::shared().expect("lavapipe or a GPU must be installed for the tests");
-        let b = GpuContext::shared().unwrap();
+        let a = &Renderer::shared().expect("lavapipe or a GPU must be installed for the tests").ctx;
+        let b = &Renderer::shared().unwrap().ctx;
         assert!(std::ptr::eq(a, b));
         assert!(!a.describe().is_empty());
     }
 
     #[test]
     fn a_validation_error_in_a_scope_is_a_typed_error() {
-        let ctx = GpuContext::shared().unwrap();
+        let ctx = &Renderer::shared().unwrap().ctx;
         let scopes = ctx.scopes();
         // A buffer both mappable for reading and writing is invalid.
         let _bad = ctx.device.create_buffer(&wgpu::BufferDescriptor {
@@ -182,7 +187,7 @@ mod tests {
     #[test]
     fn an_error_outside_any_scope_fails_the_next_wait_instead_of_panicking() {
         // A context of its own: the failure is sticky and would poison the shared one.
-        let ctx = pollster::block_on(GpuContext::create()).unwrap();
+        let ctx = GpuContext::new().unwrap();
         let _bad = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("invalid on purpose"),
             size: 16,
@@ -195,7 +200,7 @@ mod tests {
 
     #[test]
     fn limits_are_named_in_the_error() {
-        let ctx = GpuContext::shared().unwrap();
+        let ctx = &Renderer::shared().unwrap().ctx;
         assert!(ctx.check_limit("a buffer (bytes)", 10, "max_buffer_size", 10).is_ok());
         let e = ctx.check_limit("a buffer (bytes)", 11, "max_buffer_size", 10).unwrap_err();
         let text = e.to_string();

@@ -34,7 +34,7 @@ pub struct GpuMesh {
 impl GpuMesh {
     /// Uploads the parts and tiles of `fitted`.
     pub(crate) fn upload(renderer: &Renderer, fitted: &Fitted) -> Result<Self, RenderError> {
-        let ctx = renderer.ctx;
+        let ctx = &renderer.ctx;
         let scopes = ctx.scopes();
         let parts = fitted
             .parts

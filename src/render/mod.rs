@@ -1,8 +1,9 @@
 //! Off-screen wgpu rendering of meshes: novel pinhole views, panoramas from a moved centre,
 //! and omnidirectional stereo (ODS) pairs.
 //!
-//! One device per process ([`GpuContext::shared`], lavapipe when there is no GPU) and one set
-//! of pipelines ([`Renderer::shared`]); a [`Scene`] uploads a mesh once and any number of views
+//! A [`Renderer`] is a device with the compiled pipelines: the process-wide one
+//! ([`Renderer::shared`], a GPU or else lavapipe), or one on an application's own wgpu device
+//! ([`Renderer::new`]). A [`Scene`] uploads a mesh once with a renderer and any number of views
 //! are rendered from it. Every view returns a [`Frame`] (sRGB RGBA8, alpha = coverage); the
 //! [`background`] module fills what no triangle covered from the source panorama at infinity.
 //!
@@ -44,12 +45,21 @@ use std::borrow::Cow;
 /// What the renderer can fail with.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    /// No usable adapter (no GPU and no software Vulkan).
+    /// No usable adapter (no GPU and no software Vulkan); wgpu's reason is the source.
     #[error(
-        "no GPU adapter: {0}. Install a Vulkan driver; without a GPU, Mesa's software renderer \
-         works: `apt-get install mesa-vulkan-drivers libvulkan1`"
+        "no GPU adapter: wgpu found no GPU and no software Vulkan driver. Install a Vulkan driver; \
+         without a GPU, Mesa's software renderer works: `apt-get install mesa-vulkan-drivers libvulkan1`"
     )]
-    NoAdapter(String),
+    NoAdapter(#[source] wgpu::RequestAdapterError),
+    /// The adapter refused to create a device; wgpu's reason is the source.
+    #[error("GPU adapter {adapter} refused a device")]
+    NoDevice {
+        /// The adapter's name.
+        adapter: String,
+        /// wgpu's error.
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
     /// The device reported a failure while rendering or reading back.
     #[error("GPU error: {0}")]
     Gpu(String),
@@ -93,8 +103,8 @@ pub struct Scene<'a> {
     pub mesh: &'a Mesh,
     /// Its uploaded buffers.
     pub gpu: GpuMesh,
-    /// The shared renderer.
-    pub renderer: &'static Renderer,
+    /// The renderer (and so the device) it was uploaded with.
+    pub renderer: &'a Renderer,
     /// The limits the scene was fitted to (the device's, capped by the [`RenderLimits`]).
     pub limits: DeviceLimits,
     /// Positions and part-local indices of each part, in the order of `gpu`'s parts.
@@ -111,7 +121,12 @@ impl<'a> Scene<'a> {
     /// Uploads `mesh` fitted to the device's limits capped by `caps`: buffers and textures
     /// over them are split (`render/split.rs`); a [`RenderError::Limit`] where that cannot help.
     pub fn with_limits(mesh: &'a Mesh, caps: &RenderLimits) -> Result<Self, RenderError> {
-        let renderer = Renderer::shared()?;
+        Self::with_renderer(Renderer::shared()?, mesh, caps)
+    }
+
+    /// Uploads `mesh` with `renderer` (e.g. one on the caller's device, [`Renderer::new`]),
+    /// fitted to its device's limits capped by `caps`.
+    pub fn with_renderer(renderer: &'a Renderer, mesh: &'a Mesh, caps: &RenderLimits) -> Result<Self, RenderError> {
         gpu_mesh::check_mesh(mesh)?;
         let limits = caps.apply(&renderer.ctx.device.limits());
         let fitted = split::fit_mesh(mesh, &limits, &renderer.ctx.describe())?;

@@ -107,7 +107,7 @@ pub fn render_ods_columns_eye(
     options: &ColumnOptions,
 ) -> Result<Frame, RenderError> {
     let sw = options.sector_width.max(1);
-    let ctx = scene.renderer.ctx;
+    let ctx = &scene.renderer.ctx;
     // Per part: its sectors and their index buffer (bound as an index buffer only, so it must
     // fit one buffer, not one binding).
     let mut parts = Vec::with_capacity(scene.parts.len());

@@ -1,4 +1,5 @@
-//! The render pipelines and the process-wide [`Renderer`] that owns them.
+//! The render pipelines and the [`Renderer`] that owns them with their device: the
+//! process-wide one ([`Renderer::shared`]) or one on a caller's device ([`Renderer::new`]).
 //!
 //! All pipelines share one bind group layout (uniform [`Params`], the vertex array as a storage
 //! buffer for vertex pulling, a pulled-triangle index list, the base-colour texture and its
@@ -7,7 +8,7 @@
 
 use super::{GpuContext, RenderError};
 use bytemuck::{Pod, Zeroable};
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// Colour target format: linear shader output is stored sRGB-encoded, as PNGs want it.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -56,11 +57,11 @@ pub enum PipelineKind {
     Columns,
 }
 
-/// The shared device plus compiled pipelines; created once per process.
+/// A device plus the compiled pipelines: the process's shared one, or one per caller's device.
 #[derive(Debug)]
 pub struct Renderer {
     /// Device and queue.
-    pub ctx: &'static GpuContext,
+    pub ctx: GpuContext,
     pub(crate) layout: wgpu::BindGroupLayout,
     pub(crate) sampler: wgpu::Sampler,
     pinhole: wgpu::RenderPipeline,
@@ -69,20 +70,36 @@ pub struct Renderer {
     columns: wgpu::RenderPipeline,
 }
 
-static RENDERER: OnceLock<Result<Renderer, String>> = OnceLock::new();
+static RENDERER: OnceLock<Renderer> = OnceLock::new();
+/// Held while the shared renderer is set up, so two threads do not both make one.
+static SETUP: Mutex<()> = Mutex::new(());
 
 impl Renderer {
-    /// The process-wide renderer (device from [`GpuContext::shared`]); shaders are compiled on
-    /// the first call only.
+    /// The process-wide renderer on a device of its own ([`GpuContext::new`]), set up on the
+    /// first successful call (device and shaders take ~100 ms on lavapipe) and reused by every
+    /// later one. A failed setup is returned as it is (its cause kept) and tried again on the
+    /// next call.
     pub fn shared() -> Result<&'static Renderer, RenderError> {
-        RENDERER
-            .get_or_init(|| Self::create().map_err(|e| e.to_string()))
-            .as_ref()
-            .map_err(|msg| RenderError::NoAdapter(msg.clone()))
+        if let Some(r) = RENDERER.get() {
+            return Ok(r);
+        }
+        let _setup = SETUP.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Some(r) = RENDERER.get() {
+            return Ok(r);
+        }
+        let renderer = Self::with_context(GpuContext::new()?)?;
+        Ok(RENDERER.get_or_init(|| renderer))
     }
 
-    fn create() -> Result<Renderer, RenderError> {
-        let ctx = GpuContext::shared()?;
+    /// A renderer on the caller's `device` and `queue` (see [`GpuContext::from_device`]), for an
+    /// application that has its own wgpu device: its scenes ([`super::Scene::with_renderer`])
+    /// are fitted to that device's limits. Compiles the pipelines; their errors are returned.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Renderer, RenderError> {
+        Self::with_context(GpuContext::from_device(device, queue))
+    }
+
+    /// Compiles the pipelines on `ctx`'s device.
+    fn with_context(ctx: GpuContext) -> Result<Renderer, RenderError> {
         let device = &ctx.device;
         let scopes = ctx.scopes();
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {

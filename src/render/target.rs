@@ -44,7 +44,7 @@ pub(crate) fn render_frame(
 ) -> Result<Frame, RenderError> {
     let renderer = scene.renderer;
     let mesh = &scene.gpu;
-    let ctx = renderer.ctx;
+    let ctx = &renderer.ctx;
     let device = &ctx.device;
     let max = scene.limits.texture_side;
     if width == 0 || height == 0 || width > max || height > max {
