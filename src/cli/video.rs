@@ -1,14 +1,14 @@
 //! `cylstereo video`: a 360° video → a stereo 360° MP4 (over-under, left eye on top, Spherical
 //! Video V2 metadata, the source's audio), frame by frame with one network and one renderer
-//! ([`crate::video`]).
+//! ([`cylstereo::video`]).
 
 use super::scene::{CutArgs, DepthNetArgs, ScaleArgs};
 use super::{OutputArgs, parse_size};
-use crate::StereoOptions;
-use crate::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
-use crate::export::video::Codec;
-use crate::pano::ffmpeg::Span;
-use crate::video::{TemporalOptions, VideoOptions, convert_video};
+use cylstereo::StereoOptions;
+use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
+use cylstereo::export::video::Codec;
+use cylstereo::pano::ffmpeg::Span;
+use cylstereo::video::{TemporalOptions, VideoOptions, convert_video};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -94,7 +94,7 @@ pub fn run(args: VideoArgs) -> Result<()> {
     if !args.input.is_file() {
         bail!("{}: no such video file", args.input.display());
     }
-    crate::io::check_output(&args.output, args.out.force)?;
+    cylstereo::io::check_output(&args.output, args.out.force)?;
     let opts = VideoOptions {
         stereo: StereoOptions {
             ipd: args.ipd,
