@@ -2,8 +2,8 @@
 //! `assets/samples/objects.png`, panned by 4 columns a frame with sensor noise, encoded as H.264
 //! by ffmpeg) converted into 2048×1024 eyes (a 2048×2048 over-under H.264 MP4), in frames per
 //! second beside the target of ≥ 1 frame/s on 2 cores; with and without the temporal
-//! filter, and with the mesh capped at 2²⁰ triangles (a 1024×512 grid textured by the full
-//! frame) beside the default cap of 2²² (the frame's own 2048×1024 grid). Medians of 3 runs;
+//! filter, and with the mesh capped at 2²⁰ triangles (the video default: a 1024×512 grid
+//! textured by the full frame) beside the photo default of 2²² (the frame's own grid). Medians of 3 runs;
 //! the load average is printed before and after. Run: `cargo bench --bench video`.
 
 use cylstereo::video::{TemporalOptions, VideoOptions, convert_video};
@@ -54,12 +54,12 @@ fn main() {
     let converter = Converter::new().expect("the bundled model");
     let stop = AtomicBool::new(false);
     let cases = [
-        ("default (temporal filter, mesh ≤ 2^22 triangles)", VideoOptions::default()),
+        ("default (temporal filter, mesh ≤ 2^20 triangles)", VideoOptions::default()),
         ("--no-temporal", VideoOptions { temporal: TemporalOptions::off(), ..VideoOptions::default() }),
         (
-            "mesh ≤ 2^20 triangles",
+            "mesh ≤ 2^22 triangles (the photo default)",
             VideoOptions {
-                stereo: StereoOptions { max_triangles: 1 << 20, ..StereoOptions::default() },
+                stereo: StereoOptions { max_triangles: 1 << 22, ..StereoOptions::default() },
                 ..VideoOptions::default()
             },
         ),

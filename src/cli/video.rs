@@ -4,13 +4,13 @@
 
 use super::scene::{CutArgs, DepthNetArgs, ScaleArgs};
 use super::{OutputArgs, parse_size};
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
 use cylstereo::StereoOptions;
 use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::export::video::Codec;
 use cylstereo::pano::ffmpeg::Span;
-use cylstereo::video::{TemporalOptions, VideoOptions, convert_video};
-use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use cylstereo::video::{TemporalOptions, VIDEO_MAX_TRIANGLES, VideoOptions, convert_video};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -50,6 +50,10 @@ pub struct VideoArgs {
     /// Constant rate factor, 0-51 (default: 18 for H.264, 22 for H.265; lower is better).
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=51))]
     pub crf: Option<u8>,
+    /// Most triangles of a frame's mesh: a frame whose per-pixel mesh would have more is meshed on
+    /// a coarser grid, coloured by the full frame as a texture (default 2^20: a 1024x512 grid).
+    #[arg(long, default_value_t = VIDEO_MAX_TRIANGLES)]
+    pub max_triangles: u64,
     /// Each frame's own depth and scale: no smoothing over time.
     #[arg(long)]
     pub no_temporal: bool,
@@ -91,6 +95,9 @@ pub fn run(args: VideoArgs) -> Result<()> {
     if !(args.ipd.is_finite() && args.ipd >= 0.0) {
         bail!("--ipd must be a non-negative number of metres (got {})", args.ipd);
     }
+    if args.max_triangles == 0 {
+        bail!("--max-triangles must be at least 1");
+    }
     if !args.input.is_file() {
         bail!("{}: no such video file", args.input.display());
     }
@@ -105,6 +112,7 @@ pub fn run(args: VideoArgs) -> Result<()> {
             net_size: args.net.net_size,
             mirror: !args.net.no_mirror,
             band_only: args.net.band_only,
+            max_triangles: args.max_triangles,
             ..StereoOptions::default()
         },
         temporal: if args.no_temporal { TemporalOptions::off() } else { TemporalOptions::default() },
