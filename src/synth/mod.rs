@@ -8,7 +8,7 @@
 //!
 //! # Pipeline
 //! [`town`] generates a town from a seed (streets, [`material`]-textured buildings, furniture,
-//! [`actor`]s), [`scene`] puts it in a [`grid`] (camera rays) and a [`bvh`] (shadow and occlusion rays) for tracing, [`drive`] simulates the camera's
+//! [`actor`]s), [`scene`] puts it in a [`grid`] for tracing, [`drive`] simulates the camera's
 //! trip along a [`route`] ([`clearance`] keeps traffic from driving through it), [`mod@render`] ray-traces each frame through [`crate::camera::Cylinder`]
 //! with ground-truth depth, and [`dataset`] writes everything in the training layout
 //! ([`split`] picks the samples, [`crop`] the fields of view, [`manifest`] describes it all). All
@@ -16,7 +16,6 @@
 
 pub mod actor;
 pub mod assets;
-pub mod bvh;
 pub mod clearance;
 pub mod crop;
 pub mod dataset;

@@ -6,7 +6,6 @@
 //! and axis-aligned ellipsoids (tree crowns, heads) — or an instance of a triangle mesh
 //! ([`super::trimesh`]: furniture models), yawed and scaled.
 
-use super::bvh::Aabb;
 use super::trimesh::{MeshMaterial, TriMesh};
 use glam::DVec3;
 use std::sync::Arc;
@@ -239,28 +238,6 @@ impl Shape {
             }
             Shape::Mesh(m) => [m.lo.x, m.lo.z, m.hi.x, m.hi.z],
         }
-    }
-
-    /// Its world-frame axis-aligned bounds (for the acceleration hierarchy): every point the
-    /// shape's intersection can report lies inside.
-    pub fn bounds(&self) -> Aabb {
-        let (lo, hi) = match *self {
-            Shape::Box(b) => {
-                // A yawed box's extent along X is `|cos|·hx + |sin|·hz`, along Z the converse.
-                let e = DVec3::new(
-                    b.half.x * b.cos.abs() + b.half.z * b.sin.abs(),
-                    b.half.y,
-                    b.half.x * b.sin.abs() + b.half.z * b.cos.abs(),
-                );
-                (b.centre - e, b.centre + e)
-            }
-            Shape::Cylinder(c) => {
-                (DVec3::new(c.x - c.radius, c.y0, c.z - c.radius), DVec3::new(c.x + c.radius, c.y1, c.z + c.radius))
-            }
-            Shape::Ellipsoid(e) => (e.centre - e.radii, e.centre + e.radii),
-            Shape::Mesh(m) => (m.lo, m.hi),
-        };
-        Aabb { lo, hi }
     }
 
     /// Smallest world Y (the highest point).

@@ -16,7 +16,7 @@ use super::material::Rgb;
 use super::primitive::{Ray, Surface};
 use super::road::ground_albedo;
 use super::scene::{Snapshot, Target};
-use super::shade::{ShadeOptions, ShadeScratch, irradiance};
+use super::shade::{ShadeOptions, irradiance};
 use super::world::Ground;
 use crate::camera::{PanoCamera, Pose, point_to_cyl};
 use crate::pano::{DepthMap, linear_to_srgb};
@@ -99,9 +99,9 @@ pub fn render(snap: &Snapshot<'_>, camera: &PanoCamera, pose: &Pose, opts: &Rend
     let mut pixels: Vec<Pixel> = Vec::with_capacity(w as usize * h as usize);
     (0..w as usize * h as usize)
         .into_par_iter()
-        .map_init(ShadeScratch::default, |scratch, i| {
+        .map(|i| {
             let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
-            shade_pixel(snap, camera, pose, &world_to_cam, pixel_angle, opts, scratch, x, y)
+            shade_pixel(snap, camera, pose, &world_to_cam, pixel_angle, opts, x, y)
         })
         .collect_into_vec(&mut pixels);
     let mut rgb = Vec::with_capacity(pixels.len() * 3);
@@ -137,7 +137,6 @@ fn shade_pixel(
     world_to_cam: &Pose,
     pixel_angle: f64,
     opts: &RenderOptions,
-    scratch: &mut ShadeScratch,
     x: u32,
     y: u32,
 ) -> Pixel {
@@ -166,7 +165,7 @@ fn shade_pixel(
             let e = if opts.shade == ShadeOptions::FLAT {
                 world.light.irradiance(normal)
             } else {
-                irradiance(snap, &world.light, p, normal, &opts.shade, scratch)
+                irradiance(snap, &world.light, p, normal, &opts.shade)
             };
             let d = point_to_cyl(world_to_cam.transform_point(p)).map_or(f32::NAN, |(_, _, d)| d as f32);
             ([albedo[0] * e[0], albedo[1] * e[1], albedo[2] * e[2]], d, moving)

@@ -18,7 +18,7 @@ use super::light::Lighting;
 use super::material::Rgb;
 use super::pattern::smoothstep;
 use super::primitive::Ray;
-use super::scene::{PrimRef, Snapshot};
+use super::scene::Snapshot;
 use glam::DVec3;
 
 /// Lamps whose unshadowed light at a point is below `LAMP_FADE.0` of the point's sky and
@@ -71,71 +71,37 @@ fn hemisphere(k: u32, count: u32) -> DVec3 {
     DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - r2).max(0.0).sqrt())
 }
 
-/// Working memory of [`irradiance`] for one thread, kept from pixel to pixel: it changes
-/// only how fast the answer comes, never the answer.
-#[derive(Debug, Default)]
-pub struct ShadeScratch {
-    /// The primitive that last blocked a shadow ray towards the sun (tried first next time).
-    sun: Option<PrimRef>,
-    /// The same per lamp.
-    lamps: Vec<Option<PrimRef>>,
-    /// The primitives within an occlusion ray's reach of the point.
-    near: Vec<PrimRef>,
-}
-
-/// Ambient obscurance `A(p, n) ∈ [0, 1]` (1 = open). All `K` rays start at one origin and
-/// reach at most `R`, so only primitives whose boxes meet the ball of radius `R` about it can
-/// occlude: they are gathered once and the rays tested against them alone.
-pub fn ambient_occlusion(
-    snap: &Snapshot<'_>,
-    p: DVec3,
-    n: DVec3,
-    radius: f64,
-    rays: u32,
-    scratch: &mut ShadeScratch,
-) -> f64 {
+/// Ambient obscurance `A(p, n) ∈ [0, 1]` (1 = open).
+pub fn ambient_occlusion(snap: &Snapshot<'_>, p: DVec3, n: DVec3, radius: f64, rays: u32) -> f64 {
     if rays == 0 || radius <= 0.0 {
         return 1.0;
     }
     let (t, b) = tangent_frame(n);
     let origin = p + n * OFFSET;
-    // Directions are unit to rounding (an orthonormal frame): the 1e-9 margin covers it.
-    snap.near(origin, radius * (1.0 + 1e-9), &mut scratch.near);
     let mut dark = 0.0;
     for k in 0..rays {
         let h = hemisphere(k, rays);
         let dir = t * h.x + b * h.y + n * h.z;
-        if let Some(t_hit) = snap.occluder_among(&Ray::new(origin, dir), 0.0, radius, &scratch.near) {
-            let f = 1.0 - t_hit / radius;
+        if let Some(hit) = snap.occluder(&Ray::new(origin, dir), 0.0, radius) {
+            let f = 1.0 - hit.t / radius;
             dark += f * f;
         }
     }
     1.0 - dark / f64::from(rays)
 }
 
-/// `E(p, n)` of the module docs; `scratch` is the calling thread's.
-pub fn irradiance(
-    snap: &Snapshot<'_>,
-    light: &Lighting,
-    p: DVec3,
-    n: DVec3,
-    opts: &ShadeOptions,
-    scratch: &mut ShadeScratch,
-) -> Rgb {
+/// `E(p, n)` of the module docs.
+pub fn irradiance(snap: &Snapshot<'_>, light: &Lighting, p: DVec3, n: DVec3, opts: &ShadeOptions) -> Rgb {
     let sky = light.sky_irradiance(n);
-    let ao = ambient_occlusion(snap, p, n, light.ao_radius, opts.ao_rays, scratch);
+    let ao = ambient_occlusion(snap, p, n, light.ao_radius, opts.ao_rays);
     let mut e = [sky[0] * ao, sky[1] * ao, sky[2] * ao];
     let origin = p + n * OFFSET;
-    if n.dot(light.sun) > 0.0
-        && !(opts.shadows
-            && snap.occluded_remembering(&Ray::new(origin, light.sun), 0.0, f64::INFINITY, &mut scratch.sun))
-    {
+    if n.dot(light.sun) > 0.0 && !(opts.shadows && snap.occluded(&Ray::new(origin, light.sun), 0.0, f64::INFINITY)) {
         let s = light.sun_irradiance(n);
         e = [e[0] + s[0], e[1] + s[1], e[2] + s[2]];
     }
     let base = (sky[0] + sky[1] + sky[2]).max(1e-6);
-    scratch.lamps.resize(light.lamps.len(), None);
-    for (lamp, last) in light.lamps.iter().zip(&mut scratch.lamps) {
+    for lamp in &light.lamps {
         let to = lamp.pos - origin;
         let dist = to.length();
         if n.dot(to) <= 0.0 || dist <= 0.0 {
@@ -148,7 +114,7 @@ pub fn irradiance(
             continue;
         }
         let reach = dist - lamp.radius;
-        if opts.shadows && reach > 0.0 && snap.occluded_remembering(&Ray::new(origin, to / dist), 0.0, reach, last) {
+        if opts.shadows && reach > 0.0 && snap.occluded(&Ray::new(origin, to / dist), 0.0, reach) {
             continue;
         }
         e = [e[0] + w * l[0], e[1] + w * l[1], e[2] + w * l[2]];
@@ -206,20 +172,16 @@ mod tests {
         let light = &scene.world.light;
         let opts = ShadeOptions::default();
         let up = DVec3::NEG_Y;
-        let s = &mut ShadeScratch::default();
-        let open = irradiance(&snap, light, DVec3::new(5.0, 0.0, 5.0), up, &opts, s);
+        let open = irradiance(&snap, light, DVec3::new(5.0, 0.0, 5.0), up, &opts);
         // The sun comes from +X: the floor on the −X side, within the box's 1 m shadow, is in it.
-        let shadow = irradiance(&snap, light, DVec3::new(-0.9, 0.0, 0.0), up, &opts, s);
-        let sunny_side = irradiance(&snap, light, DVec3::new(0.9, 0.0, 0.0), up, &opts, s);
+        let shadow = irradiance(&snap, light, DVec3::new(-0.9, 0.0, 0.0), up, &opts);
+        let sunny_side = irradiance(&snap, light, DVec3::new(0.9, 0.0, 0.0), up, &opts);
         assert!(shadow[1] < 0.6 * open[1], "shadow {shadow:?} vs open {open:?}");
         // Right beside the box on its sunny side, occlusion still darkens the floor a little.
         assert!(sunny_side[1] < open[1] && sunny_side[1] > shadow[1], "{sunny_side:?}");
-        assert!(ambient_occlusion(&snap, DVec3::new(0.55, 0.0, 0.0), up, 1.0, 8, s) < 0.95);
-        assert_eq!(ambient_occlusion(&snap, DVec3::new(5.0, 0.0, 5.0), up, 1.0, 8, s), 1.0);
+        assert!(ambient_occlusion(&snap, DVec3::new(0.55, 0.0, 0.0), up, 1.0, 8) < 0.95);
+        assert_eq!(ambient_occlusion(&snap, DVec3::new(5.0, 0.0, 5.0), up, 1.0, 8), 1.0);
         // Flat shading ignores the box.
-        assert_eq!(
-            irradiance(&snap, light, DVec3::new(-0.9, 0.0, 0.0), up, &ShadeOptions::FLAT, s),
-            light.irradiance(up)
-        );
+        assert_eq!(irradiance(&snap, light, DVec3::new(-0.9, 0.0, 0.0), up, &ShadeOptions::FLAT), light.irradiance(up));
     }
 }
