@@ -41,7 +41,7 @@ fn shots(kind: WorldKind, n: usize, (w, h): (u32, u32), still: bool) -> Vec<Shot
             let opts = RenderOptions { noise: 0.02, seed: 3, frame: i as u64, shade: ShadeOptions::default() };
             let f = render(&scene.at(s.time), &camera, &s.pose, &opts);
             let image = Rgb32FImage::from_raw(w, h, f.rgb).unwrap();
-            Shot { pano: Panorama::from_srgb(camera.clone(), image), depth: f.depth, moving: f.moving }
+            Shot { pano: Panorama::from_srgb(camera, image), depth: f.depth, moving: f.moving }
         })
         .collect()
 }

@@ -233,7 +233,7 @@ impl FrameReader {
         let (w, h) = self.camera.size();
         let image = Rgb32FImage::from_raw(w, h, self.buf.iter().map(|&b| f32::from(b) / 255.0).collect())
             .expect("w·h·3 samples");
-        let mut pano = Panorama::from_srgb(self.camera.clone(), image);
+        let mut pano = Panorama::from_srgb(self.camera, image);
         pano.source.clone_from(&self.input);
         Ok(Some(pano))
     }

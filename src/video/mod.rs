@@ -81,9 +81,9 @@ pub enum VideoError {
         input: PathBuf,
         /// The frame's index in the span.
         frame: u64,
-        /// Why.
+        /// Why (boxed: the crate's error is large).
         #[source]
-        source: crate::Error,
+        source: Box<crate::Error>,
     },
     /// The span held no frame.
     #[error("{}: no frames to convert (is --start past the end?)", input.display())]
@@ -190,7 +190,7 @@ fn run(
             return Ok(None);
         }
         let frame = *frames;
-        let at = |source: crate::Error| VideoError::Frame { input: input.to_owned(), frame, source };
+        let at = |source: crate::Error| VideoError::Frame { input: input.to_owned(), frame, source: Box::new(source) };
         let (w, h) = pano.size();
         let grid = grid_size(w, h, stereo.max_triangles);
         let coarse = if grid == (w, h) { None } else { Some(grid_panorama(&pano, grid).map_err(at)?) };
