@@ -9,6 +9,10 @@
 //! cases run through it in the same run (its peak memory read by `/usr/bin/time`), printed
 //! beside the current figures.
 //!
+//! Then the far layer's cost ([`cylstereo::mesh::layer`]): the 2048×1024 case with and without
+//! `--no-layers`, alternating, `LAYER_RUNS` times each; medians of wall time and peak memory
+//! against the issue's targets (≤ +25 % time, ≤ +30 % memory).
+//!
 //! Uses the bundled model, or untrained weights of the default architecture (width 0.25,
 //! 512×128) when none is bundled: the time does not depend on the weights' values.
 //! Run: `cargo bench --bench e2e`.
@@ -23,6 +27,16 @@ const STAGES: [&str; 6] = ["read", "depth", "mesh", "render", "composite", "writ
 /// Photo sizes and the issue's targets: seconds and bytes (`None`: no memory target).
 const CASES: [((u32, u32), f64, Option<f64>); 3] =
     [((2048, 1024), 1.5, None), ((4096, 2048), 4.0, Some(2e9)), ((7680, 3840), 12.0, Some(4e9))];
+
+/// Runs of each side of the layers comparison (medians of this many).
+const LAYER_RUNS: usize = 5;
+
+/// The median of `v` (the mean of the middle two for an even count).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
 
 /// Peak resident set of this process in bytes (Linux `VmHWM`).
 fn peak_rss() -> Option<u64> {
@@ -153,8 +167,42 @@ fn main() -> anyhow::Result<()> {
             stage_line(&run)
         );
         if let Ok(r) = &run.report {
-            println!("          adapter {}, {} triangles, eyes {}", r["adapter"], r["triangles"], r["eye_size"]);
+            println!(
+                "          adapter {}, {} triangles ({} in the far layer), eyes {}",
+                r["adapter"], r["triangles"], r["far_layer_triangles"], r["eye_size"]
+            );
         }
     }
+
+    let photo = photo(root, dir.path(), (2048, 1024))?;
+    let out = dir.path().join("layers");
+    let mut args = vec!["stereo".to_owned(), s(&photo), "-o".into(), s(&out), "--force".into()];
+    args.extend(common.iter().cloned());
+    let mut without = args.clone();
+    without.push("--no-layers".into());
+    let (mut on, mut off) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
+    println!("far layer, 2048x1024, {LAYER_RUNS} alternating runs each:");
+    for _ in 0..LAYER_RUNS {
+        for (a, acc) in [(&args, &mut on), (&without, &mut off)] {
+            let run = run_current(a, &out)?;
+            println!(
+                "  {:<12} {:6.2} s wall, {:5.0} MB peak ({})",
+                if a.len() == args.len() { "layers" } else { "--no-layers" },
+                run.wall,
+                run.peak / 1e6,
+                stage_line(&run)
+            );
+            acc.0.push(run.wall);
+            acc.1.push(run.peak);
+        }
+    }
+    let (t_on, t_off, m_on, m_off) = (median(on.0), median(off.0), median(on.1), median(off.1));
+    println!(
+        "  medians: layers {t_on:.2} s, {:.0} MB; --no-layers {t_off:.2} s, {:.0} MB: time {:+.1} % (target ≤ +25 %), memory {:+.1} % (target ≤ +30 %)",
+        m_on / 1e6,
+        m_off / 1e6,
+        100.0 * (t_on / t_off - 1.0),
+        100.0 * (m_on / m_off - 1.0)
+    );
     Ok(())
 }

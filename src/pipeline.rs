@@ -9,7 +9,8 @@
 //!    plane at [`crate::mesh::ScaleOptions::camera_height`], else the median), one vertex per
 //!    pixel of the photo or of a coarser grid when the photo's mesh would exceed
 //!    [`StereoOptions::max_triangles`] (then coloured from the full photo as a texture), depth
-//!    edges cut;
+//!    edges cut, and the far layer behind them ([`StereoOptions::layers`]; on a grid it is
+//!    coloured from the grid's photo);
 //! 3. **stereo** ([`Converter::stereo`]): both ODS eyes rendered ([`crate::render::stereo`]),
 //!    what no triangle covers filled from the photo at infinity, and the anaglyph.
 //!
@@ -33,7 +34,7 @@ use crate::depth::{
     fill_with,
 };
 use crate::mesh::{
-    ColorMode, CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, MeshOptions, Scale, ScaleOptions, build_mesh,
+    ColorMode, CutOptions, DEFAULT_MAX_TRIANGLES, LayerOptions, Mesh, MeshOptions, Scale, ScaleOptions, build_mesh,
     build_mesh_textured, estimate_scale, grid_size, scale_from_ground,
 };
 use crate::pano::{DepthMap, Interp, Panorama, resample_depth, resample_rgb};
@@ -71,7 +72,19 @@ pub struct StereoOptions {
     /// Keep the network's depth alone (NaN beyond its band) instead of filling the rows beyond
     /// it with the fitted floor and ceiling.
     pub band_only: bool,
+    /// Build the far layer behind depth edges ([`crate::mesh::layer`]) wide enough for the ODS
+    /// eyes at `ipd` and `merge_deg` and for view centres `layer_moves_m` off the capture point;
+    /// `false`: the mesh alone, holes beside near objects show the photo at infinity.
+    pub layers: bool,
+    /// Largest move of a view centre from the capture point (metres, any direction) the far
+    /// layer covers, at most [`MAX_LAYER_MOVES_M`]; 0 covers the ODS eyes alone.
+    pub layer_moves_m: f64,
 }
+
+/// The most head motion the far layer is built for (metres): `render --pose` farther away gets
+/// this band (the rest of a hole shows the backdrop). Bands are also capped at 22.5° of
+/// longitude ([`crate::mesh::layer`]), which this move reaches at 1.3 m.
+pub const MAX_LAYER_MOVES_M: f64 = 0.5;
 
 impl Default for StereoOptions {
     fn default() -> Self {
@@ -88,6 +101,8 @@ impl Default for StereoOptions {
             net_size: None,
             mirror: true,
             band_only: false,
+            layers: true,
+            layer_moves_m: 0.0,
         }
     }
 }
@@ -243,8 +258,14 @@ impl Converter {
             None => estimate_scale(&geometry.camera, &depth, &opts.scale),
         }
         .ok_or(Error::NoDepth)?;
+        let units = |metres: f64| metres / scale.metres_per_unit;
+        let layers = opts.layers.then(|| LayerOptions {
+            eye_radius: units(0.5 * opts.ipd),
+            merge_deg: opts.merge_deg,
+            moves: units(opts.layer_moves_m.clamp(0.0, MAX_LAYER_MOVES_M)),
+        });
         let mesh_opts =
-            MeshOptions { cut: opts.cut, allow_missing: true, color: ColorMode::Vertex, ..Default::default() };
+            MeshOptions { cut: opts.cut, allow_missing: true, color: ColorMode::Vertex, layers, ..Default::default() };
         let (mut mesh, pano) = match texture {
             None => (build_mesh(&geometry, &depth, &mesh_opts)?, geometry),
             Some((full, texture)) => (build_mesh_textured(&geometry, &depth, &mesh_opts, texture)?, full),

@@ -4,9 +4,13 @@
 mod common;
 
 use cylstereo::camera::{Cylinder, PanoCamera, ProjectionKind, from_gltf_frame};
-use cylstereo::export::{write_glb, write_obj};
-use cylstereo::mesh::{ColorMode, CutOptions, MeshOptions, build_mesh};
+use cylstereo::camera::{DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, Equirect, OdsCamera};
+use cylstereo::export::{encode_glb, write_glb, write_obj};
+use cylstereo::mesh::{ColorMode, CutOptions, LayerOptions, MeshOptions, build_mesh, load_mesh};
 use cylstereo::pano::{DepthMap, Panorama, ReadOptions, read_panorama};
+use cylstereo::render::Scene;
+use cylstereo::render::raycast::AnalyticScene;
+use cylstereo::render::stereo::{OdsMethod, render_eyes};
 
 fn cyl_pano(w: u32, h: u32, h_max: f64) -> Panorama {
     let cam = PanoCamera::new(ProjectionKind::Cylinder { h_max }, w, h).unwrap();
@@ -215,4 +219,40 @@ fn threejs_sees_the_glb_the_right_way_up_and_not_mirrored() {
     // Counter-clockwise on screen: three.js' front face, so single-sided materials show it.
     let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     assert!(area > 0.0, "triangle faces away from three.js' camera");
+}
+
+#[test]
+fn the_far_layer_is_a_second_primitive_that_validates_and_renders_like_the_mesh_in_memory() {
+    let cam = PanoCamera::Equirect(Equirect::new(256, 128).unwrap());
+    let (img, depth) = AnalyticScene::pillar_room().render_panorama(&cam);
+    let pano = Panorama::from_srgb(cam, img);
+    let layers =
+        LayerOptions { eye_radius: 0.032, merge_deg: (DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG), moves: 0.1 };
+    let ods = OdsCamera::with_default_merge(256, 128, 0.064).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for color in [ColorMode::Vertex, ColorMode::Texture] {
+        let plain = build_mesh(&pano, &depth, &MeshOptions { color, ..Default::default() }).unwrap();
+        let layered =
+            build_mesh(&pano, &depth, &MeshOptions { color, layers: Some(layers), ..Default::default() }).unwrap();
+        // The near layer is today's mesh, to the byte in the GLB.
+        let mut near = layered.clone();
+        near.far = None;
+        assert_eq!(near, plain, "{color:?}");
+        let p = dir.path().join("p.glb");
+        assert_eq!(encode_glb(&near, &p).unwrap(), encode_glb(&plain, &p).unwrap());
+
+        let path = dir.path().join(format!("{color:?}.glb"));
+        write_glb(&path, &layered, false).unwrap();
+        let (errors, warnings, report) = common::validate_gltf(&path);
+        assert_eq!((errors, warnings), (0, 0), "{color:?}: {report}");
+        let (doc, _, _) = gltf::import(&path).unwrap();
+        assert_eq!(doc.meshes().next().unwrap().primitives().count(), 2);
+
+        let loaded = load_mesh(&path).unwrap();
+        assert_eq!(loaded.far_triangle_count(), layered.far_triangle_count());
+        let eyes = |m: &cylstereo::mesh::Mesh| render_eyes(&Scene::new(m).unwrap(), &ods, OdsMethod::Fast).unwrap();
+        let (ours, theirs) = (eyes(&layered), eyes(&loaded));
+        assert_ne!(ours[0].rgba, eyes(&plain)[0].rgba, "{color:?}: the far layer shows nowhere");
+        assert_eq!(ours, theirs, "{color:?}: the GLB renders differently from the mesh in memory");
+    }
 }

@@ -6,9 +6,10 @@
 
 mod common;
 
+use cylstereo::camera::{DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::camera::{Equirect, Eye, OdsCamera, PanoCamera, Pinhole, Pose};
-use cylstereo::mesh::{Mesh, MeshOptions, build_mesh};
-use cylstereo::pano::Panorama;
+use cylstereo::mesh::{LayerOptions, Mesh, MeshOptions, build_mesh};
+use cylstereo::pano::{DepthMap, Panorama};
 use cylstereo::render::background::{Backdrop, Fill};
 use cylstereo::render::ods_columns::ColumnOptions;
 use cylstereo::render::raycast::AnalyticScene;
@@ -43,6 +44,16 @@ fn capture(scene: &AnalyticScene) -> (Panorama, Mesh) {
     let pano = Panorama::from_srgb(cam, img);
     let mesh = build_mesh(&pano, &depth, &MeshOptions { allow_missing: true, ..Default::default() }).unwrap();
     (pano, mesh)
+}
+
+/// The far layer for ODS eyes 64 mm apart and view centres up to `moves` metres off centre.
+fn layers(moves: f64) -> LayerOptions {
+    LayerOptions { eye_radius: 0.032, merge_deg: (DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG), moves }
+}
+
+/// The mesh of `pano` with `depth` (default cuts), with the far layer of `layers` if given.
+fn mesh_of(pano: &Panorama, depth: &DepthMap, layers: Option<LayerOptions>) -> Mesh {
+    build_mesh(pano, depth, &MeshOptions { allow_missing: true, layers, ..Default::default() }).unwrap()
 }
 
 /// An equirectangular frame composited over the panorama at infinity.
@@ -200,4 +211,126 @@ fn the_seam_column_is_continuous() {
             }
         }
     }
+}
+
+/// Both ODS eyes of `mesh`, composited over `pano` at infinity.
+fn ods_eyes(pano: &Panorama, mesh: &Mesh, ods: &OdsCamera) -> Vec<RgbImage> {
+    let gpu = Scene::new(mesh).unwrap();
+    render_eyes(&gpu, ods, OdsMethod::Fast).unwrap().iter().map(|f| finish(pano, f)).collect()
+}
+
+/// Scenes with near objects in front of surfaces (the rooms have none).
+fn occluded_scenes() -> Vec<(&'static str, AnalyticScene)> {
+    vec![("floor and objects", AnalyticScene::floor_and_objects()), ("pillar room", AnalyticScene::pillar_room())]
+}
+
+#[test]
+fn the_far_layer_fills_ods_disocclusions_and_changes_nothing_else() {
+    let ods = OdsCamera::with_default_merge(EYE.0, EYE.1, 0.064).unwrap();
+    let cam = PanoCamera::Equirect(Equirect::new(SRC.0, SRC.1).unwrap());
+    for (name, scene) in occluded_scenes() {
+        let (img, depth) = scene.render_panorama(&cam);
+        let pano = Panorama::from_srgb(cam, img);
+        let before = ods_eyes(&pano, &mesh_of(&pano, &depth, None), &ods);
+        let after = ods_eyes(&pano, &mesh_of(&pano, &depth, Some(layers(0.0))), &ods);
+        for (k, eye) in [Eye::Left, Eye::Right].into_iter().enumerate() {
+            let truth = rgb8(scene.render_ods(&ods, eye));
+            let hidden = scene.ods_disocclusion_mask(&ods, eye);
+            let n = hidden.iter().filter(|&&h| h).count();
+            let (db_before, db_after) =
+                (psnr(&before[k], &truth, Some(&hidden)).unwrap(), psnr(&after[k], &truth, Some(&hidden)).unwrap());
+            println!("{name}, {eye:?} eye: {n} disoccluded px, PSNR there {db_before:.2} → {db_after:.2} dB");
+            assert!(db_after > db_before + 0.5, "{name} {eye:?}: {db_before:.2} → {db_after:.2} dB");
+            let shown: Vec<bool> = hidden.iter().map(|h| !h).collect();
+            let same = psnr(&after[k], &before[k], Some(&shown)).unwrap();
+            println!("{name}, {eye:?} eye: outside them, layers vs none {same:.1} dB");
+            assert!(same >= 60.0, "{name} {eye:?}: {same:.1} dB against today outside disocclusions");
+        }
+    }
+}
+
+#[test]
+fn the_far_layer_fills_what_pinhole_views_moved_10_to_30_cm_uncover() {
+    let cam = Pinhole::from_hfov(200, 150, 90.0).unwrap();
+    let src = PanoCamera::Equirect(Equirect::new(SRC.0, SRC.1).unwrap());
+    let dir = DVec3::new(0.8, -0.2, 0.55).normalize();
+    for (name, scene) in occluded_scenes() {
+        let (img, depth) = scene.render_panorama(&src);
+        let pano = Panorama::from_srgb(src, img);
+        let plain = mesh_of(&pano, &depth, None);
+        let gpu_plain = Scene::new(&plain).unwrap();
+        for moved in [0.1, 0.2, 0.3] {
+            let layered = mesh_of(&pano, &depth, Some(layers(moved)));
+            let gpu = Scene::new(&layered).unwrap();
+            for yaw in [-30.0f64, 30.0, 150.0] {
+                let pose = Pose::from_yaw_pitch_roll(yaw.to_radians(), -10f64.to_radians(), 0.0, dir * moved);
+                let ray = |x: u32, y: u32| pose.transform_vector(cam.ray(f64::from(x), f64::from(y))).normalize();
+                let view = |g: &Scene| {
+                    Backdrop::new(&pano, Fill::Backdrop).composite(&render_pinhole(g, &cam, &pose).unwrap(), ray)
+                };
+                let (before, after) = (view(&gpu_plain), view(&gpu));
+                let truth = rgb8(scene.render_pinhole(&cam, &pose));
+                let hidden = scene.pinhole_disocclusion_mask(&cam, &pose);
+                let n = hidden.iter().filter(|&&h| h).count();
+                if n < 20 {
+                    continue;
+                }
+                let (db_before, db_after) =
+                    (psnr(&before, &truth, Some(&hidden)).unwrap(), psnr(&after, &truth, Some(&hidden)).unwrap());
+                println!(
+                    "{name}, moved {moved} m, yaw {yaw}°: {n} disoccluded px, PSNR {db_before:.2} → {db_after:.2} dB"
+                );
+                assert!(db_after > db_before, "{name} {moved} m yaw {yaw}: {db_before:.2} → {db_after:.2} dB");
+            }
+        }
+    }
+}
+
+/// `depth` box-filtered over `(2r + 1)²` pixels in inverse depth (columns wrap; pixels without
+/// depth left out): the soft edges of a network's depth, from exact depth.
+fn smoothed(depth: &DepthMap, r: i64) -> DepthMap {
+    let (w, h) = (i64::from(depth.width), i64::from(depth.height));
+    DepthMap::from_fn(depth.width, depth.height, |x, y| {
+        if !depth.get(x, y).is_finite() {
+            return f32::NAN;
+        }
+        let (mut sum, mut n) = (0.0f64, 0.0f64);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (sx, sy) = ((i64::from(x) + dx).rem_euclid(w), (i64::from(y) + dy).clamp(0, h - 1));
+                let d = depth.get(sx as u32, sy as u32);
+                if d.is_finite() {
+                    sum += 1.0 / f64::from(d);
+                    n += 1.0;
+                }
+            }
+        }
+        (n / sum) as f32
+    })
+}
+
+#[test]
+fn with_the_far_layer_exact_depth_beats_smoothed_depth() {
+    let scene = AnalyticScene::pillar_room();
+    let ods = OdsCamera::with_default_merge(EYE.0, EYE.1, 0.064).unwrap();
+    let cam = PanoCamera::Equirect(Equirect::new(SRC.0, SRC.1).unwrap());
+    let (img, exact) = scene.render_panorama(&cam);
+    let pano = Panorama::from_srgb(cam, img);
+    let soft = smoothed(&exact, 3);
+    let truth: Vec<RgbImage> = [Eye::Left, Eye::Right].iter().map(|&e| rgb8(scene.render_ods(&ods, e))).collect();
+    let score = |depth: &DepthMap, l: Option<LayerOptions>| {
+        let eyes = ods_eyes(&pano, &mesh_of(&pano, depth, l), &ods);
+        eyes.iter().zip(&truth).map(|(e, t)| psnr(e, t, None).unwrap()).sum::<f64>() / 2.0
+    };
+    let (exact_before, soft_before) = (score(&exact, None), score(&soft, None));
+    let (exact_after, soft_after) = (score(&exact, Some(layers(0.0))), score(&soft, Some(layers(0.0))));
+    println!(
+        "pillar room, ODS eyes vs the ray caster: no layers exact {exact_before:.2} dB, smoothed {soft_before:.2} dB"
+    );
+    println!("pillar room, ODS eyes vs the ray caster: layers exact {exact_after:.2} dB, smoothed {soft_after:.2} dB");
+    assert!(
+        exact_before < soft_before,
+        "the scene must show the problem: exact {exact_before:.2} ≥ smoothed {soft_before:.2}"
+    );
+    assert!(exact_after > soft_after, "exact {exact_after:.2} ≤ smoothed {soft_after:.2} dB with layers");
 }

@@ -480,3 +480,37 @@ fn the_floor_beyond_the_band_has_parallax_up_to_the_pole_merge() {
     eprintln!("nadir rows: mesh vs backdrop {db:.1} dB");
     assert!(db > 25.0, "the mesh near the nadir should show the panorama: {db:.1} dB");
 }
+
+#[test]
+fn the_far_layer_is_on_by_default_and_no_layers_leaves_the_mesh_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
+    let stereo = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["stereo", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out)];
+        args.extend(extra);
+        ok(&args);
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+        let (doc, _, _) = gltf::import(out.join("mesh.glb")).unwrap();
+        let primitives = doc.meshes().next().unwrap().primitives().count();
+        (load(&out.join("left.png")), report["far_layer_triangles"].as_u64().unwrap(), primitives)
+    };
+    let (with, far, primitives) = stereo("layers", &[]);
+    assert!(far > 0 && primitives == 2, "{far} far-layer triangles, {primitives} primitives");
+    let (without, far, primitives) = stereo("none", &["--no-layers"]);
+    assert_eq!((far, primitives), (0, 1));
+    assert_ne!(with, without);
+
+    // `render` builds the far layer for its pose: none from the centre, so the view is the same.
+    let view = |name: &str, pose: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&out)];
+        args.extend(["--pose", pose, "--size", "160x120"]);
+        args.extend(extra);
+        ok(&args);
+        load(&out)
+    };
+    assert_eq!(view("c1.png", "0,0,0", &[]), view("c2.png", "0,0,0", &["--no-layers"]));
+    assert_ne!(view("m1.png", "0.3,0,0", &[]), view("m2.png", "0.3,0,0", &["--no-layers"]));
+}

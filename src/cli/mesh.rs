@@ -57,6 +57,7 @@ pub fn run(args: MeshArgs) -> Result<()> {
         caps: args.caps,
         color: if args.texture { ColorMode::Texture } else { ColorMode::Vertex },
         allow_missing: args.cut.allow_missing,
+        layers: None,
     };
     let mesh = build_mesh(&pano, &depth, &opts)?;
     bar.inc(1);

@@ -3,6 +3,7 @@
 
 use super::scene::SceneArgs;
 use super::{OutputArgs, Stages, parse_size};
+use crate::StereoOptions;
 use crate::camera::{Cylinder, Equirect, PanoCamera, Pinhole, Pose};
 use crate::io::check_output;
 use crate::pano::write_png;
@@ -102,10 +103,12 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let from_photo = args.scene.mesh.is_none();
     let estimating = from_photo && args.scene.depth.is_none();
     let mut stages = Stages::new(3 + u64::from(from_photo) + u64::from(estimating), "render");
-    let loaded = args.scene.load(&mut stages)?;
+    let pose = args.pose.pose();
+    // No ODS eyes here: the far layer covers the pose's move alone.
+    let view = StereoOptions { ipd: 0.0, layer_moves_m: pose.translation.length(), ..StereoOptions::default() };
+    let loaded = args.scene.load(&mut stages, &view)?;
     stages.println(format!("scale: {}", loaded.scale));
     stages.start("render");
-    let pose = args.pose.pose();
     let scene = Scene::new(&loaded.mesh)?;
     let (frame, direction): (Frame, Box<dyn Fn(u32, u32) -> DVec3 + Sync>) = match args.view {
         ViewArg::Pinhole => {

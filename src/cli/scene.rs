@@ -174,6 +174,10 @@ pub struct SceneArgs {
     /// coloured by the full-size photo as a texture; its depth is estimated at that grid.
     #[arg(long, default_value_t = DEFAULT_MAX_TRIANGLES)]
     pub max_triangles: u64,
+    /// No far layer behind depth edges: what a moved eye sees beside a near object shows the
+    /// photo at infinity, as before layers (a mesh file's far layer is dropped too).
+    #[arg(long)]
+    pub no_layers: bool,
 }
 
 /// A scene ready to render ([`crate::PanoScene`] for a photo, or a mesh file): the mesh in
@@ -203,13 +207,17 @@ impl SceneArgs {
     }
 
     /// Reads (or estimates) the depth, meshes and scales the scene, reporting stages to
-    /// `stages` (`read`, `depth`, `mesh`).
-    pub fn load(&self, stages: &mut Stages) -> Result<LoadedScene> {
+    /// `stages` (`read`, `depth`, `mesh`); the far layer is built for the eyes and moves of
+    /// `view` ([`StereoOptions::ipd`], `merge_deg`, `layer_moves_m`) unless `--no-layers`.
+    pub fn load(&self, stages: &mut Stages, view: &StereoOptions) -> Result<LoadedScene> {
         let scale_opts = self.scale.options()?;
         let cut = self.cut.options()?;
         if let Some(path) = &self.mesh {
             stages.start("read");
             let mut mesh = load_mesh(path)?;
+            if self.no_layers {
+                mesh.far = None;
+            }
             let s = scale_opts.scale.unwrap_or(1.0);
             mesh.scale(s as f32);
             stages.done("read");
@@ -244,7 +252,8 @@ impl SceneArgs {
             net_size: self.net.net_size,
             mirror: !self.net.no_mirror,
             band_only: self.net.band_only,
-            ..StereoOptions::default()
+            layers: view.layers && !self.no_layers,
+            ..view.clone()
         };
         let scene = match converter.scene(pano, given, &opts, stages) {
             Err(crate::Error::NoDepth) => {

@@ -158,7 +158,8 @@ pub fn run(args: StereoArgs) -> Result<()> {
     // read, [depth,] [mesh,] render, composite, write.
     let mut stages = Stages::new(4 + u64::from(from_photo) + u64::from(estimating), "stereo");
 
-    let loaded = args.scene.load(&mut stages)?;
+    let view = StereoOptions { ipd: args.ipd, merge_deg: (args.merge_from, args.merge_to), ..StereoOptions::default() };
+    let loaded = args.scene.load(&mut stages, &view)?;
     stages.println(format!("scale: {}", loaded.scale));
     if let Some(planes) = &loaded.planes {
         stages.println(format!("beyond the band: {planes}"));
@@ -237,6 +238,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
         "scale_m_per_unit": loaded.scale.metres_per_unit,
         "scale_source": loaded.scale.to_string(),
         "triangles": loaded.mesh.triangle_count(),
+        "far_layer_triangles": loaded.mesh.far_triangle_count(),
         "timings_s": stages.timings_json(),
         "total_s": stages.timings.iter().map(|(_, t)| t).sum::<f64>(),
     });

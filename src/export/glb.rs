@@ -1,13 +1,15 @@
 //! GLB writer: one mesh, one unlit material, vertex colours or an embedded PNG texture, and a
-//! camera node at the origin.
+//! camera node at the origin. A far layer ([`Mesh::far`]) is the mesh's second primitive, with
+//! its own vertex-coloured unlit material and `extras` [`GLTF_EXTRAS`] (which [`crate::mesh::load_mesh`] reads back).
 //!
-//! Binary layout (each view 4-byte aligned): POSITION `f32×3`, then COLOR_0 `f32×3` (linear) or
-//! TEXCOORD_0 `f32×2`, then `u32` indices, then the PNG.
+//! Binary layout (each view 4-byte aligned), per primitive: POSITION `f32×3`, then COLOR_0
+//! `f32×3` (linear) or TEXCOORD_0 `f32×2` and the PNG, then `u32` indices.
 
 use super::ExportError;
 use crate::camera::to_gltf_frame;
 use crate::io::write_atomic;
 use crate::mesh::Mesh;
+use crate::mesh::layer::GLTF_EXTRAS;
 use gltf_json as json;
 use json::validation::Checked::Valid;
 use json::validation::USize64;
@@ -74,21 +76,18 @@ fn push_accessor(
     })
 }
 
-/// Encodes `mesh` as GLB bytes; `path` only names the file in errors.
-pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
+/// Appends `mesh`'s arrays (and texture) to `bin` and returns its primitive: unlit material,
+/// POSITION, COLOR_0 or TEXCOORD_0, indices; `far` names the material and marks the primitive
+/// with [`GLTF_EXTRAS`].
+fn push_primitive(
+    root: &mut json::Root,
+    bin: &mut Vec<u8>,
+    mesh: &Mesh,
+    path: &Path,
+    far: bool,
+) -> Result<json::mesh::Primitive, ExportError> {
     use json::accessor::{ComponentType, Type};
-    if mesh.indices.is_empty() || mesh.positions.is_empty() {
-        return Err(ExportError::Empty { path: path.to_owned() });
-    }
-    let mut root = json::Root {
-        asset: json::Asset {
-            generator: Some(format!("cylstereo {}", env!("CARGO_PKG_VERSION"))),
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let mut bin = Vec::with_capacity(mesh.positions.len() * 24 + mesh.indices.len() * 4);
-
+    let encode = |message: String| crate::io::OutputError::Encode { path: path.to_owned(), message };
     let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|&p| to_gltf_frame(p)).collect();
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
     for p in &positions {
@@ -98,35 +97,27 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         }
     }
     let array = Some(json::buffer::Target::ArrayBuffer);
-    let view = push_view(&mut root, &mut bin, bytemuck::cast_slice(&positions), array);
-    let pos = push_accessor(
-        &mut root,
-        view,
-        positions.len(),
-        ComponentType::F32,
-        Type::Vec3,
-        Some((lo.to_vec(), hi.to_vec())),
-    );
+    let view = push_view(root, bin, bytemuck::cast_slice(&positions), array);
+    let pos =
+        push_accessor(root, view, positions.len(), ComponentType::F32, Type::Vec3, Some((lo.to_vec(), hi.to_vec())));
     let mut attributes = std::collections::BTreeMap::new();
     attributes.insert(Valid(json::mesh::Semantic::Positions), pos);
 
     if let Some(colors) = &mesh.colors {
         let clamped: Vec<[f32; 3]> = colors.iter().map(|c| c.map(|v| v.clamp(0.0, 1.0))).collect();
-        let view = push_view(&mut root, &mut bin, bytemuck::cast_slice(&clamped), array);
-        let acc = push_accessor(&mut root, view, clamped.len(), ComponentType::F32, Type::Vec3, None);
+        let view = push_view(root, bin, bytemuck::cast_slice(&clamped), array);
+        let acc = push_accessor(root, view, clamped.len(), ComponentType::F32, Type::Vec3, None);
         attributes.insert(Valid(json::mesh::Semantic::Colors(0)), acc);
     }
     let mut base_color_texture = None;
     if let (Some(uvs), Some(texture)) = (&mesh.uvs, &mesh.texture) {
-        let view = push_view(&mut root, &mut bin, bytemuck::cast_slice(uvs), array);
-        let acc = push_accessor(&mut root, view, uvs.len(), ComponentType::F32, Type::Vec2, None);
+        let view = push_view(root, bin, bytemuck::cast_slice(uvs), array);
+        let acc = push_accessor(root, view, uvs.len(), ComponentType::F32, Type::Vec2, None);
         attributes.insert(Valid(json::mesh::Semantic::TexCoords(0)), acc);
 
         let mut png = std::io::Cursor::new(Vec::new());
-        texture
-            .write_to(&mut png, image::ImageFormat::Png)
-            .map_err(|e| crate::io::OutputError::Encode { path: path.to_owned(), message: e.to_string() })?;
-        let view = push_view(&mut root, &mut bin, png.get_ref(), None);
+        texture.write_to(&mut png, image::ImageFormat::Png).map_err(|e| encode(e.to_string()))?;
+        let view = push_view(root, bin, png.get_ref(), None);
         let image = root.push(json::Image {
             buffer_view: Some(view),
             mime_type: Some(json::image::MimeType("image/png".into())),
@@ -156,16 +147,12 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
             Some(json::texture::Info { index: tex, tex_coord: 0, extensions: None, extras: Default::default() });
     }
 
-    let view = push_view(
-        &mut root,
-        &mut bin,
-        bytemuck::cast_slice(&mesh.indices),
-        Some(json::buffer::Target::ElementArrayBuffer),
-    );
-    let indices = push_accessor(&mut root, view, mesh.indices.len(), ComponentType::U32, Type::Scalar, None);
+    let view =
+        push_view(root, bin, bytemuck::cast_slice(&mesh.indices), Some(json::buffer::Target::ElementArrayBuffer));
+    let indices = push_accessor(root, view, mesh.indices.len(), ComponentType::U32, Type::Scalar, None);
 
     let material = root.push(json::Material {
-        name: Some("panorama (unlit)".into()),
+        name: Some(if far { "far layer (unlit)" } else { "panorama (unlit)" }.into()),
         // Triangles face the viewer at the origin; from outside the mesh is see-through.
         double_sided: false,
         pbr_metallic_roughness: json::material::PbrMetallicRoughness {
@@ -177,21 +164,50 @@ pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
         extensions: Some(json::extensions::material::Material { unlit: Some(json::extensions::material::Unlit {}) }),
         ..Default::default()
     });
+    let extras = if far {
+        Some(json::extras::RawValue::from_string(GLTF_EXTRAS.to_owned()).map_err(|e| encode(e.to_string()))?)
+    } else {
+        None
+    };
+    Ok(json::mesh::Primitive {
+        attributes,
+        extensions: None,
+        extras,
+        indices: Some(indices),
+        material: Some(material),
+        mode: Valid(json::mesh::Mode::Triangles),
+        targets: None,
+    })
+}
+
+/// Encodes `mesh` as GLB bytes, its far layer ([`Mesh::far`]) as a second primitive; `path`
+/// only names the file in errors.
+pub fn encode_glb(mesh: &Mesh, path: &Path) -> Result<Vec<u8>, ExportError> {
+    if mesh.indices.is_empty() || mesh.positions.is_empty() {
+        return Err(ExportError::Empty { path: path.to_owned() });
+    }
+    let mut root = json::Root {
+        asset: json::Asset {
+            generator: Some(format!("cylstereo {}", env!("CARGO_PKG_VERSION"))),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let far = mesh.far.as_deref();
+    let vertices = mesh.positions.len() + far.map_or(0, |f| f.positions.len());
+    let indices = mesh.indices.len() + far.map_or(0, |f| f.indices.len());
+    let mut bin = Vec::with_capacity(vertices * 24 + indices * 4);
+    let mut primitives = vec![push_primitive(&mut root, &mut bin, mesh, path, false)?];
+    if let Some(far) = far.filter(|f| !f.indices.is_empty()) {
+        primitives.push(push_primitive(&mut root, &mut bin, far, path, true)?);
+    }
     root.extensions_used.push("KHR_materials_unlit".into());
 
     let gmesh = root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
         name: Some("panorama".into()),
-        primitives: vec![json::mesh::Primitive {
-            attributes,
-            extensions: None,
-            extras: Default::default(),
-            indices: Some(indices),
-            material: Some(material),
-            mode: Valid(json::mesh::Mode::Triangles),
-            targets: None,
-        }],
+        primitives,
         weights: None,
     });
     let camera = root.push(json::Camera {

@@ -14,7 +14,8 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes `mesh` to `path` as OBJ (plus `.mtl` and `.png` beside it when textured). Each file is
-/// written atomically; if a later file fails, the earlier ones are removed again.
+/// written atomically; if a later file fails, the earlier ones are removed again. The far layer
+/// ([`Mesh::far`]) is not written: OBJ has no way to mark it (GLB does).
 pub fn write_obj(path: &Path, mesh: &Mesh, force: bool) -> Result<(), ExportError> {
     if mesh.indices.is_empty() || mesh.positions.is_empty() {
         return Err(ExportError::Empty { path: path.to_owned() });

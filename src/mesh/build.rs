@@ -1,5 +1,6 @@
 //! Building the per-pixel mesh.
 
+use super::layer::{LayerGrid, LayerOptions, far_layer};
 use super::{CutOptions, Mesh};
 use crate::pano::{DepthError, DepthMap, Panorama, srgb_to_linear};
 use glam::Vec3;
@@ -30,11 +31,21 @@ pub struct MeshOptions {
     pub color: ColorMode,
     /// Accept scattered NaN depth (no vertex there); whole NaN rows are always accepted.
     pub allow_missing: bool,
+    /// Build the far layer behind depth edges ([`Mesh::far`], [`super::layer`]) for eyes this
+    /// far off centre; `None`: the mesh alone.
+    pub layers: Option<LayerOptions>,
 }
 
 impl Default for MeshOptions {
     fn default() -> Self {
-        Self { step: 1, cut: CutOptions::default(), caps: false, color: ColorMode::Vertex, allow_missing: false }
+        Self {
+            step: 1,
+            cut: CutOptions::default(),
+            caps: false,
+            color: ColorMode::Vertex,
+            allow_missing: false,
+            layers: None,
+        }
     }
 }
 
@@ -190,7 +201,21 @@ fn build_geometry(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
         add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
     }
 
-    Ok(Mesh { positions, colors, uvs, texture: None, indices })
+    let far = opts.layers.and_then(|layers| {
+        let nx = xs.len();
+        let at = |j: usize, i: usize| &grid[j * nc + i];
+        let cells = || (0..ys.len()).flat_map(|j| (0..nx).map(move |i| (j, i)));
+        let layer_grid = LayerGrid {
+            nx,
+            ny: ys.len(),
+            depth: cells().map(|(j, i)| if at(j, i).valid { at(j, i).d } else { f32::NAN }).collect(),
+            dirs: cells().map(|(j, i)| if at(j, i).valid { at(j, i).p / at(j, i).d } else { Vec3::ZERO }).collect(),
+            colors: cells().map(|(j, i)| pano.image.get_pixel(xs[i], ys[j]).0.map(srgb_to_linear)).collect(),
+            phi: ys.iter().map(|&y| pano.camera.pixel_to_theta_h(0.0, f64::from(y)).1.atan()).collect(),
+        };
+        far_layer(&layer_grid, &layers, &cut).map(Box::new)
+    });
+    Ok(Mesh { positions, colors, uvs, texture: None, indices, far })
 }
 
 /// Fans grid row `row` to a new vertex on the axis at the row's mean height. `bottom` flips the

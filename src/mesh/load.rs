@@ -70,9 +70,12 @@ struct Part {
     uvs: Option<Vec<[f32; 2]>>,
     texture: Option<usize>,
     indices: Vec<u32>,
+    /// Marked as the far layer ([`super::layer::GLTF_EXTRAS`]).
+    far: bool,
 }
 
-/// Loads `path` (`.obj`, `.gltf`, `.glb`) as one mesh in the camera frame.
+/// Loads `path` (`.obj`, `.gltf`, `.glb`) as one mesh in the camera frame; glTF primitives
+/// marked as a far layer (as our GLB export writes [`Mesh::far`]) become its far layer.
 pub fn load_mesh(path: &Path) -> Result<Mesh, LoadError> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let (parts, images) = match ext.as_deref() {
@@ -80,7 +83,12 @@ pub fn load_mesh(path: &Path) -> Result<Mesh, LoadError> {
         Some("gltf" | "glb") => load_gltf(path)?,
         _ => return Err(LoadError::Format(path.to_path_buf())),
     };
-    merge(path, parts, &images)
+    let (far, near): (Vec<Part>, Vec<Part>) = parts.into_iter().partition(|p| p.far);
+    let mut mesh = merge(path, near, &images)?;
+    if far.iter().any(|p| !p.indices.is_empty()) {
+        mesh.far = Some(Box::new(merge(path, far, &images)?));
+    }
+    Ok(mesh)
 }
 
 /// Reads an OBJ with its materials; textures are loaded relative to the OBJ's folder.
@@ -127,7 +135,7 @@ fn load_obj(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
         // OBJ's v runs up from the image's bottom; glTF's (and ours) runs down from the top.
         let uvs = (texture.is_some() && m.texcoords.len() == 2 * n)
             .then(|| m.texcoords.chunks_exact(2).map(|t| [t[0], 1.0 - t[1]]).collect());
-        parts.push(Part { positions, colors, uvs, texture, indices: m.indices });
+        parts.push(Part { positions, colors, uvs, texture, indices: m.indices, far: false });
     }
     Ok((parts, images))
 }
@@ -207,7 +215,8 @@ fn load_gltf(path: &Path) -> Result<(Vec<Part>, Vec<RgbImage>), LoadError> {
                 Some(i) => i.into_u32().collect(),
                 None => (0..n as u32).collect(),
             };
-            parts.push(Part { positions, colors, uvs, texture: texture.filter(|_| info.is_some()), indices });
+            let far = prim.extras().as_ref().is_some_and(|e| e.get() == super::layer::GLTF_EXTRAS);
+            parts.push(Part { positions, colors, uvs, texture: texture.filter(|_| info.is_some()), indices, far });
         }
     }
     Ok((parts, images))

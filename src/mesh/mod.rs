@@ -7,12 +7,14 @@
 mod build;
 mod cut;
 mod grid;
+pub mod layer;
 mod load;
 mod scale;
 
 pub use build::{ColorMode, MeshError, MeshOptions, build_mesh, build_mesh_textured};
 pub use cut::CutOptions;
 pub use grid::{DEFAULT_MAX_TRIANGLES, grid_size};
+pub use layer::LayerOptions;
 pub use load::{LoadError, load_mesh};
 pub use scale::{Scale, ScaleOptions, ScaleSource, estimate_scale, scale_from_ground};
 
@@ -32,22 +34,35 @@ pub struct Mesh {
     pub texture: Option<image::RgbImage>,
     /// Triangle vertex indices, three per triangle.
     pub indices: Vec<u32>,
+    /// The far layer: surfaces hidden from the centre behind depth edges, continued from the
+    /// far side ([`layer`]); vertex-coloured, drawn with the same depth test, never with a far
+    /// layer of its own. Exported as a second glTF primitive.
+    pub far: Option<Box<Mesh>>,
 }
 
 impl Mesh {
-    /// Number of triangles.
+    /// Number of triangles, the far layer's included.
     pub fn triangle_count(&self) -> usize {
-        self.indices.len() / 3
+        self.indices.len() / 3 + self.far_triangle_count()
     }
 
-    /// Multiplies every position by `s` (e.g. metres per depth unit).
+    /// Number of triangles of the far layer (0 without one).
+    pub fn far_triangle_count(&self) -> usize {
+        self.far.as_ref().map_or(0, |f| f.triangle_count())
+    }
+
+    /// Multiplies every position by `s` (e.g. metres per depth unit), the far layer's too.
     pub fn scale(&mut self, s: f32) {
         for p in &mut self.positions {
             *p = p.map(|v| v * s);
         }
+        if let Some(far) = &mut self.far {
+            far.scale(s);
+        }
     }
 
-    /// Axis-aligned bounds `(min, max)` of the positions; `None` for an empty mesh.
+    /// Axis-aligned bounds `(min, max)` of the positions (the near layer's, not the far
+    /// layer's); `None` for an empty mesh.
     pub fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
         let first = *self.positions.first()?;
         Some(self.positions.iter().fold((first, first), |(mut lo, mut hi), p| {

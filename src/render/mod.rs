@@ -86,7 +86,8 @@ pub enum RenderError {
 }
 
 /// A mesh ready to render: the CPU copy (views sort its triangles), split into parts that fit
-/// the device (`render/split.rs`: one part, the mesh itself, when it fits whole), and their GPU buffers.
+/// the device (`render/split.rs`: one part, the mesh itself, when it fits whole; the far layer's
+/// parts after the near layer's), and their GPU buffers.
 #[derive(Debug)]
 pub struct Scene<'a> {
     /// The mesh in the camera frame.
@@ -113,8 +114,11 @@ impl<'a> Scene<'a> {
     pub fn with_limits(mesh: &'a Mesh, caps: &RenderLimits) -> Result<Self, RenderError> {
         let renderer = Renderer::shared()?;
         gpu_mesh::check_mesh(mesh)?;
+        if let Some(far) = &mesh.far {
+            gpu_mesh::check_mesh(far)?;
+        }
         let limits = caps.apply(&renderer.ctx.device.limits());
-        let fitted = split::fit_mesh(mesh, &limits, &renderer.ctx.describe())?;
+        let fitted = split::fit_layers(mesh, &limits, &renderer.ctx.describe())?;
         let gpu = GpuMesh::upload(renderer, &fitted)?;
         let parts = fitted.parts.into_iter().map(|p| p.mesh).collect();
         Ok(Self { mesh, gpu, renderer, limits, parts })

@@ -160,6 +160,19 @@ fn tile_pixels(texture: &image::RgbImage, ax: &Axis, ay: &Axis, ix: u32, iy: u32
     Tile { width, height, rgba }
 }
 
+/// [`fit_mesh`] of `mesh` and of its far layer ([`Mesh::far`]), the far layer's parts after the
+/// near layer's, each part keeping its own layer's tiles.
+pub(crate) fn fit_layers<'a>(mesh: &'a Mesh, limits: &DeviceLimits, adapter: &str) -> Result<Fitted<'a>, RenderError> {
+    let mut fitted = fit_mesh(mesh, limits, adapter)?;
+    if let Some(far) = mesh.far.as_deref() {
+        let layer = fit_mesh(far, limits, adapter)?;
+        let first_tile = fitted.tiles.len();
+        fitted.parts.extend(layer.parts.into_iter().map(|p| Part { tile: p.tile + first_tile, ..p }));
+        fitted.tiles.extend(layer.tiles);
+    }
+    Ok(fitted)
+}
+
 /// Splits `mesh` into parts and its texture into tiles that fit `limits` (see the module
 /// docs); a mesh that fits is one borrowed part. A [`RenderError::Limit`] names what cannot be
 /// split small enough: one triangle over the array limit, or tile margins over the texture

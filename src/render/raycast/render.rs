@@ -94,6 +94,22 @@ impl AnalyticScene {
     fn visibility_mask(&self, width: u32, height: u32, ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync) -> Vec<bool> {
         self.map_centres(width, height, ray, |_, hit| self.visible_from(DVec3::ZERO, hit.point), false)
     }
+
+    /// Row-major mask over an ODS eye image: true where the pixel-centre ray hits a surface
+    /// point hidden from the panorama centre (disoccluded: what a mesh of the panorama does not
+    /// hold). Sky is false.
+    pub fn ods_disocclusion_mask(&self, camera: &OdsCamera, eye: Eye) -> Vec<bool> {
+        self.disocclusion_mask(camera.width, camera.height, |x, y| camera.ray(x, y, eye))
+    }
+
+    /// [`Self::ods_disocclusion_mask`] for a perspective view.
+    pub fn pinhole_disocclusion_mask(&self, camera: &Pinhole, pose: &Pose) -> Vec<bool> {
+        self.disocclusion_mask(camera.width, camera.height, |x, y| pinhole_ray(camera, pose, x, y))
+    }
+
+    fn disocclusion_mask(&self, width: u32, height: u32, ray: impl Fn(f64, f64) -> (DVec3, DVec3) + Sync) -> Vec<bool> {
+        self.map_centres(width, height, ray, |_, hit| !self.visible_from(DVec3::ZERO, hit.point), false)
+    }
 }
 
 /// World-frame ray of pinhole pixel `(x, y)` for a camera at `pose`.

@@ -156,6 +156,30 @@ impl AnalyticScene {
         ])
     }
 
+    /// A box room ([`AnalyticScene::box_room`]'s bounds: floor 1.6 m below the camera, walls
+    /// 2–3.5 m away) with five square floor-to-ceiling pillars 0.16–0.3 m wide, 0.9–1.6 m from
+    /// the camera in several directions: thin near occluders in front of checkered walls,
+    /// where a moved eye sees wall that the centre does not.
+    pub fn pillar_room() -> Self {
+        let (min, max) = (DVec3::new(-2.0, -1.2, -3.0), DVec3::new(3.5, 1.6, 2.5));
+        let pillar = |x: f64, z: f64, half: f64, a: [f32; 3]| Object {
+            shape: Shape::Cuboid {
+                min: DVec3::new(x - half, min.y, z - half),
+                max: DVec3::new(x + half, max.y, z + half),
+            },
+            texture: Texture::Stripes { period: STRIPE_PERIOD_M / 2.0, a, b: LIGHT },
+        };
+        let mut scene = Self::box_room(min, max);
+        scene.objects.extend([
+            pillar(0.25, 1.0, 0.1, DARK),
+            pillar(-0.9, 0.6, 0.08, GREEN),
+            pillar(1.1, -0.4, 0.15, DARK),
+            pillar(-0.5, -1.5, 0.12, GREEN),
+            pillar(0.6, -1.3, 0.1, WARM),
+        ]);
+        scene
+    }
+
     /// The nearest hit of the ray `origin + t·dir` (any non-zero `dir`; `t` is measured along
     /// the normalised direction).
     pub fn intersect(&self, origin: DVec3, dir: DVec3) -> Option<Hit> {
