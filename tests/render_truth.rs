@@ -213,10 +213,17 @@ fn the_seam_column_is_continuous() {
     }
 }
 
+/// Both ODS eyes of `mesh`: the frames and them composited over `pano` at infinity.
+fn ods_frames(pano: &Panorama, mesh: &Mesh, ods: &OdsCamera) -> (Vec<Frame>, Vec<RgbImage>) {
+    let gpu = Scene::new(mesh).unwrap();
+    let frames = render_eyes(&gpu, ods, OdsMethod::Fast).unwrap();
+    let images = frames.iter().map(|f| finish(pano, f)).collect();
+    (frames.into(), images)
+}
+
 /// Both ODS eyes of `mesh`, composited over `pano` at infinity.
 fn ods_eyes(pano: &Panorama, mesh: &Mesh, ods: &OdsCamera) -> Vec<RgbImage> {
-    let gpu = Scene::new(mesh).unwrap();
-    render_eyes(&gpu, ods, OdsMethod::Fast).unwrap().iter().map(|f| finish(pano, f)).collect()
+    ods_frames(pano, mesh, ods).1
 }
 
 /// Scenes with near objects in front of surfaces (the rooms have none).
@@ -231,7 +238,7 @@ fn the_far_layer_fills_ods_disocclusions_and_changes_nothing_else() {
     for (name, scene) in occluded_scenes() {
         let (img, depth) = scene.render_panorama(&cam);
         let pano = Panorama::from_srgb(cam, img);
-        let before = ods_eyes(&pano, &mesh_of(&pano, &depth, None), &ods);
+        let (today, before) = ods_frames(&pano, &mesh_of(&pano, &depth, None), &ods);
         let after = ods_eyes(&pano, &mesh_of(&pano, &depth, Some(layers(0.0))), &ods);
         for (k, eye) in [Eye::Left, Eye::Right].into_iter().enumerate() {
             let truth = rgb8(scene.render_ods(&ods, eye));
@@ -241,10 +248,23 @@ fn the_far_layer_fills_ods_disocclusions_and_changes_nothing_else() {
                 (psnr(&before[k], &truth, Some(&hidden)).unwrap(), psnr(&after[k], &truth, Some(&hidden)).unwrap());
             println!("{name}, {eye:?} eye: {n} disoccluded px, PSNR there {db_before:.2} → {db_after:.2} dB");
             assert!(db_after > db_before + 0.5, "{name} {eye:?}: {db_before:.2} → {db_after:.2} dB");
+            // Elsewhere the far layer only shows where today's mesh left a hole: the cut's gap,
+            // a pixel wide at each silhouette. Every pixel today's mesh covered is unchanged.
             let shown: Vec<bool> = hidden.iter().map(|h| !h).collect();
-            let same = psnr(&after[k], &before[k], Some(&shown)).unwrap();
-            println!("{name}, {eye:?} eye: outside them, layers vs none {same:.1} dB");
-            assert!(same >= 60.0, "{name} {eye:?}: {same:.1} dB against today outside disocclusions");
+            let w = EYE.0;
+            let covered: Vec<bool> =
+                (0..shown.len()).map(|i| shown[i] && today[k].covered(i as u32 % w, i as u32 / w)).collect();
+            let gaps = shown.iter().zip(&covered).filter(|(s, c)| **s && !**c).count();
+            let same = psnr(&after[k], &before[k], Some(&covered)).unwrap();
+            let all = psnr(&after[k], &before[k], Some(&shown)).unwrap();
+            let (truth_before, truth_after) =
+                (psnr(&before[k], &truth, Some(&shown)).unwrap(), psnr(&after[k], &truth, Some(&shown)).unwrap());
+            println!(
+                "{name}, {eye:?} eye: outside them, layers vs none {same:.1} dB where today's mesh covers, \
+                 {all:.1} dB with its {gaps} uncovered px; vs the ray caster {truth_before:.2} → {truth_after:.2} dB"
+            );
+            assert!(same >= 60.0, "{name} {eye:?}: {same:.1} dB against today where today's mesh covers");
+            assert!(truth_after >= truth_before, "{name} {eye:?}: {truth_before:.2} → {truth_after:.2} dB outside");
         }
     }
 }
