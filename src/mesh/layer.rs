@@ -242,8 +242,8 @@ impl Level {
                     for cx in [2 * x, (2 * x + 1) % self.w] {
                         let k = cy * self.w + cx;
                         let a = self.weight[k];
-                        for c in 0..3 {
-                            sum[c] += a * self.color[k][c];
+                        for (s, v) in sum.iter_mut().zip(self.color[k]) {
+                            *s += a * v;
                         }
                         total += a;
                     }
@@ -263,8 +263,8 @@ impl Level {
             }
             let (x, y) = ((i % w) as f64, (i / w) as f64);
             let s = coarse.sample((x + 0.5) / 2.0 - 0.5, (y + 0.5) / 2.0 - 0.5);
-            for k in 0..3 {
-                c[k] = a * c[k] + (1.0 - a) * s[k];
+            for (v, coarse) in c.iter_mut().zip(s) {
+                *v = a * *v + (1.0 - a) * coarse;
             }
         });
     }
