@@ -354,15 +354,16 @@ pub(crate) fn far_layer(grid: &LayerGrid, opts: &LayerOptions, cut: &CutOptions)
 mod tests {
     use super::*;
 
-    /// A `nx × ny` cylinder grid at unit height spacing: a wall at `far` with a pillar at
-    /// `near` over columns `pillar`, wall red, pillar green.
+    /// A `nx × ny` cylinder grid of square pixels about the horizon: a wall at `far` with a
+    /// pillar at `near` over columns `pillar`, wall red, pillar green.
     fn pillar_grid(nx: usize, ny: usize, pillar: std::ops::Range<usize>, near: f32, far: f32) -> LayerGrid {
         let n = nx * ny;
         let on = |i: usize| pillar.contains(&(i % nx));
         let dirs = (0..n)
             .map(|i| {
-                let theta = (i % nx) as f32 / nx as f32 * std::f32::consts::TAU;
-                Vec3::new(theta.sin(), 0.0, theta.cos())
+                let step = std::f32::consts::TAU / nx as f32;
+                let (theta, h) = ((i % nx) as f32 * step, (i / nx) as f32 * step);
+                Vec3::new(theta.sin(), h, theta.cos())
             })
             .collect();
         LayerGrid {
@@ -371,7 +372,7 @@ mod tests {
             depth: (0..n).map(|i| if on(i) { near } else { far }).collect(),
             dirs,
             colors: (0..n).map(|i| if on(i) { [0.0, 1.0, 0.0] } else { [1.0, 0.0, 0.0] }).collect(),
-            phi: vec![0.0; ny],
+            phi: (0..ny).map(|y| (y as f64 * std::f64::consts::TAU / nx as f64).atan()).collect(),
         }
     }
 
