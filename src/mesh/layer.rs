@@ -23,7 +23,8 @@
 //!
 //! Its colour comes from far-side pixels only, by push-pull (Gortler et al. 1996): pixels of
 //! the far side are known (weight 1); the band and every pixel within twice its width on the
-//! near side are unknown (weight 0), so the near object never bleeds into what is behind it.
+//! near side are unknown (weight 0), so the near object reaches what is behind it only through
+//! the coarsest levels, where it is wider than four bands (a few percent of the colour).
 //! Pull halves the grid (2×2 weighted means, weights clamped to 1) down to one pixel; push
 //! goes back up filling each pixel by `w·own + (1 − w)·bilinear(coarser)`. Columns wrap at
 //! every level (the seam is closed); rows clamp. The fill is a smooth membrane over the hole,
