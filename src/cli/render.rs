@@ -9,7 +9,7 @@ use cylstereo::camera::{Cylinder, Equirect, PanoCamera, Pinhole, Pose};
 use cylstereo::io::check_output;
 use cylstereo::pano::write_png;
 use cylstereo::render::background::Fill;
-use cylstereo::{Converter, View};
+use cylstereo::{Converter, StereoOptions, View};
 use glam::DVec3;
 use image::DynamicImage;
 use std::path::PathBuf;
@@ -101,7 +101,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let from_photo = args.scene.mesh.is_none();
     let estimating = from_photo && args.scene.depth.is_none();
     let mut stages = Stages::new(3 + u64::from(from_photo) + u64::from(estimating), "render");
-    let loaded = args.scene.load(&mut stages)?;
+    let pose = args.pose.pose();
+    // No ODS eyes here: the far layer covers the pose's move alone.
+    let opts = StereoOptions { ipd: 0.0, layer_moves_m: pose.translation.length(), ..StereoOptions::default() };
+    let loaded = args.scene.load(&mut stages, &opts)?;
     stages.println(format!("scale: {}", loaded.scale));
     stages.start("render");
     let view = match args.view {
@@ -125,7 +128,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
     let fill = if args.black { Fill::Black } else { Fill::Backdrop };
     let backdrop = loaded.pano.as_ref().map(|(p, _)| p);
-    let img = Converter::without_network().render_view(&loaded.mesh, backdrop, &view, &args.pose.pose(), fill)?;
+    let img = Converter::without_network().render_view(&loaded.mesh, backdrop, &view, &pose, fill)?;
     stages.done("render");
     stages.start("write");
     let (w, h) = img.dimensions();
