@@ -286,8 +286,20 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
     let (pano, depth) = write_scene(dir.path(), PanoCamera::Equirect(Equirect::new(256, 128).unwrap()));
     let direct = dir.path().join("direct.png");
     let view = ["--view", "equirect", "--size", "256x128", "--pose", "0.2,0,0.1", "--black"];
-    let mut a =
-        vec!["render", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "--scale", "1", "-o", s(&direct)];
+    // `mesh` writes no far layer: compare with the direct render of the same single layer.
+    let mut a = vec![
+        "render",
+        "--image",
+        s(&pano),
+        "--depth",
+        s(&depth),
+        "--allow-missing",
+        "--scale",
+        "1",
+        "--no-layers",
+        "-o",
+        s(&direct),
+    ];
     a.extend(view);
     ok(&a);
     for (texture, ext) in [(false, "glb"), (true, "glb"), (false, "obj"), (true, "obj")] {
