@@ -251,7 +251,13 @@ fn ctrl_c_leaves_no_output_and_bad_input_names_the_file() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(4));
+    // Once the encoder's temporary file exists the run is converting frames.
+    let started = std::time::Instant::now();
+    while std::fs::read_dir(&out_dir).unwrap().next().is_none() {
+        assert!(started.elapsed().as_secs() < 120, "the run never started encoding");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
     // Ctrl-C as the terminal sends it to this one process (ffmpeg's children are its to stop).
     assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
     let out = child.wait_with_output().unwrap();

@@ -124,10 +124,10 @@ pub fn run(args: VideoArgs) -> Result<()> {
         crf: args.crf,
         force: args.out.force,
     };
-    let converter = args.net.converter()?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    let converter = args.net.converter()?;
     let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} frames ({per_sec}, {elapsed}, eta {eta})")
