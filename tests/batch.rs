@@ -3,7 +3,7 @@
 //! corrupt photo is logged and skipped, `--force` redoes, and the Kubernetes and Slurm
 //! variables choose the slice.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! Bad input: every case gets a clear error naming the file, a non-zero exit, no panic and no
 //! output file left behind.
 
-mod common;
+use crate::common;
 
 use cylstereo::pano::{DepthMap, write_depth_exr};
 use std::path::{Path, PathBuf};

@@ -9,7 +9,7 @@
 //! The kill times come from `CYLSTEREO_KILL_SEED` (default: the clock, printed), so a failing
 //! run can be repeated.
 
-mod common;
+use crate::common;
 
 use common::{bin, run_ok};
 use cylstereo::camera::{Equirect, PanoCamera};

@@ -4,7 +4,7 @@
 //! cylinder's band, and by default filled there with the ground and ceiling planes (NaN only
 //! for sky), continuous across the band's edge.
 
-mod common;
+use crate::common;
 
 use burn::tensor::{Device, Distribution, Tensor};
 use cylstereo::camera::{PanoCamera, ProjectionKind};

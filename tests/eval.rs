@@ -1,7 +1,7 @@
 //! `cylstereo eval depth|pose` through the real binary: hand-computed metrics, scale
 //! invariance of the ATE, JSON output and clear errors for missing or mismatched files.
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{Pose, StampedPose, write_tum};
 use cylstereo::pano::{DepthMap, write_depth_exr};

@@ -1,7 +1,7 @@
 //! The player-ready files of `cylstereo stereo`, read back by independent tools: exiftool (the
 //! Photo Sphere and Cardboard Camera XMP, the chroma sampling) and the `image` decoder.
 
-mod common;
+use crate::common;
 
 use common::{exiftool_json, require_tool};
 use cylstereo::camera::{Equirect, PanoCamera};

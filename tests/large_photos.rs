@@ -3,7 +3,7 @@
 //! split is a typed error, large photos run end to end with every output, and the eyes keep
 //! the photo's sharpness through the full-resolution texture.
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{OdsCamera, PanoCamera, ProjectionKind};
 use cylstereo::mesh::{CutOptions, MeshOptions, build_mesh, build_mesh_textured};

@@ -2,7 +2,7 @@
 //! few calls, and gives exactly what `cylstereo stereo` writes (same eyes, anaglyph, depth,
 //! mesh and scale).
 
-mod common;
+use crate::common;
 
 use cylstereo::pano::{ReadOptions, read_depth_exr, read_panorama};
 use cylstereo::{Converter, StereoOptions};

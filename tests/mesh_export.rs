@@ -1,7 +1,7 @@
 //! Meshes of analytic scenes, and the files we export from them (validated by the Khronos
 //! glTF-Validator and read back with tobj).
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{Cylinder, PanoCamera, ProjectionKind, from_gltf_frame};
 use cylstereo::camera::{DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, Equirect, OdsCamera};

@@ -4,7 +4,7 @@
 //! renders: `tests/large_photos.rs` runs it end to end with every output, and tests the typed
 //! error for what still cannot fit a device's limits.
 
-mod common;
+use crate::common;
 
 use common::run;
 use std::path::Path;

@@ -4,7 +4,7 @@
 //! any user panorama, and rendered: ODS eyes and posed pinhole views must match the ray caster's
 //! exact images outside disoccluded pixels.
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::camera::{Equirect, Eye, OdsCamera, PanoCamera, Pinhole, Pose};

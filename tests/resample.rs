@@ -1,6 +1,6 @@
 //! Reprojection quality on a real panorama.
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{PanoCamera, ProjectionKind};
 use cylstereo::pano::{Interp, ReadOptions, read_panorama, resample_rgb};

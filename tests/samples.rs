@@ -1,7 +1,7 @@
 //! The bundled analytic sample is exactly what the ray caster makes, so it can be regenerated:
-//! `CYLSTEREO_REGENERATE=1 cargo test --release --test samples` rewrites it.
+//! `CYLSTEREO_REGENERATE=1 cargo test --release --test it samples::` rewrites it.
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{Equirect, PanoCamera};
 use cylstereo::io::MemoryBudget;

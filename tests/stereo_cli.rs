@@ -1,6 +1,6 @@
 //! `cylstereo stereo` and `cylstereo render` from the outside: real files in, real files out.
 
-mod common;
+use crate::common;
 
 use common::run;
 use cylstereo::camera::{Cylinder, Equirect, PanoCamera};

@@ -1,7 +1,7 @@
 //! `cylstereo synth` end to end: the layout the training loop reads, determinism, the split,
 //! and that images, depth and poses agree (GT depth + GT pose warp one frame onto the next).
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{Cylinder, Pose, read_tum};
 use cylstereo::io::MemoryBudget;

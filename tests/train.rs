@@ -1,6 +1,6 @@
 //! Behaviour tests of `cylstereo train`, `export-weights` and `prepare-video` on tiny data.
 
-mod common;
+use crate::common;
 
 use burn::optim::AdamConfig;
 use burn::tensor::{Device, Tensor, TensorData};

@@ -3,7 +3,7 @@
 //! top and the audio kept; Ctrl-C leaves nothing; and depth over time is steadier on a still
 //! scene and no worse on a moving one than each frame's own depth.
 
-mod common;
+use crate::common;
 
 use cylstereo::camera::{PanoCamera, ProjectionKind};
 use cylstereo::pano::{DepthMap, Panorama};

@@ -3,7 +3,7 @@
 //! through the IWER emulator). The screenshots are compared with the eye images sampled on the
 //! CPU along each canvas pixel's ray.
 
-mod common;
+use crate::common;
 
 use common::require_tool;
 use cylstereo::camera::{Equirect, PanoCamera};
