@@ -274,4 +274,13 @@ fn ctrl_c_leaves_no_output_and_bad_input_names_the_file() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("notes.mp4") && err.contains("ffprobe"), "{err}");
     assert!(!dir.path().join("x.mp4").exists());
+
+    // Options that cannot make a stereo pair are refused before anything is encoded.
+    let bad = out_dir.join("bad_360_TB.mp4");
+    let out = common::run(&["video", s(&input), "-o", s(&bad), "--merge-from", "80", "--merge-to", "70"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("long.mp4") && err.contains("pole merge"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
 }

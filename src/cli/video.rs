@@ -92,9 +92,6 @@ pub fn run(args: VideoArgs) -> Result<()> {
     };
     let span =
         Span { start: seconds("--start", args.start, true)?, duration: seconds("--duration", args.duration, false)? };
-    if !(args.ipd.is_finite() && args.ipd >= 0.0) {
-        bail!("--ipd must be a non-negative number of metres (got {})", args.ipd);
-    }
     if args.max_triangles == 0 {
         bail!("--max-triangles must be at least 1");
     }

@@ -5,20 +5,20 @@
 //!
 //! Per frame `t`: the network's relative depth and the frame's ground-plane scale
 //! ([`Converter::depth`]) → [`TemporalFilter`] (smoothed scale, colour-guided blend with the
-//! last frame's depth) → the metric mesh ([`Converter::scene`] with that depth) → both ODS eyes
-//! ([`Converter::stereo`]) → one over-under frame to the encoder. The frames are decoded and
+//! last frame's depth) → the metric mesh ([`Converter::mesh`] of that depth, at the mesh grid's
+//! size) → both ODS eyes ([`Converter::stereo`]) → one over-under frame to the encoder. The frames are decoded and
 //! encoded by the system `ffmpeg` through pipes, so only a frame or two is ever in memory.
 
 pub mod temporal;
 
 pub use temporal::{TemporalFilter, TemporalOptions};
 
+use crate::camera::OdsCamera;
 use crate::export::spherical::SphericalLayout;
 use crate::export::video::{AudioMode, Codec, EncodeError, EncodeOptions, VideoWriter};
 use crate::mesh::{estimate_scale, grid_size};
 use crate::pano::ffmpeg::{FfmpegError, FrameReader, Span, VideoInfo, probe_video};
-use crate::pano::{Interp, resample_depth};
-use crate::pipeline::{Converter, StereoOptions, eye_size, grid_panorama};
+use crate::pipeline::{Converter, PanoDepth, StereoOptions, grid_panorama};
 use crate::render::over_under;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -85,6 +85,15 @@ pub enum VideoError {
         #[source]
         source: Box<crate::Error>,
     },
+    /// The options cannot make a stereo pair (the eye size, IPD or pole merge).
+    #[error("{}: {source}", input.display())]
+    Options {
+        /// The video.
+        input: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<crate::Error>,
+    },
     /// The span held no frame.
     #[error("{}: no frames to convert (is --start past the end?)", input.display())]
     Empty {
@@ -137,10 +146,10 @@ pub fn convert_video(
     let interrupted = |frames| VideoError::Interrupted { output: output.to_owned(), frames };
     let mut frames = 0;
     match run(converter, input, output, opts, progress, stop, &mut frames) {
-        // Whatever failed once the user asked to stop (a closed pipe, say) is the stop.
-        Err(_) | Ok(None) if stop.load(Ordering::SeqCst) => Err(interrupted(frames)),
-        Ok(None) => Err(interrupted(frames)),
         Ok(Some(s)) => Ok(s),
+        Ok(None) => Err(interrupted(frames)),
+        // Whatever failed once the user asked to stop (a closed pipe, say) is the stop.
+        Err(_) if stop.load(Ordering::SeqCst) => Err(interrupted(frames)),
         Err(e) => Err(e),
     }
 }
@@ -159,13 +168,14 @@ fn run(
     let info = probe_video(input)?;
     let expected = expected_frames(&info, &opts.span);
     let mut reader = FrameReader::open(input, &info, opts.span)?;
-    let eye = match opts.stereo.size {
-        Some(s) => s,
-        None => {
-            let w = info.size.0.min(MAX_EYE_WIDTH);
-            eye_size(Some((w, (w / 2).max(1))), None)
-        }
-    };
+    let eye = opts.stereo.size.unwrap_or_else(|| {
+        let w = info.size.0.min(MAX_EYE_WIDTH);
+        (w, (w / 2).max(1))
+    });
+    // The eyes' camera checks the size, IPD and pole merge before the encoder starts.
+    let (ipd, (from, to)) = (opts.stereo.ipd, opts.stereo.merge_deg);
+    OdsCamera::new(eye.0, eye.1, ipd, from, to)
+        .map_err(|e| VideoError::Options { input: input.to_owned(), source: Box::new(e.into()) })?;
     let audio = info.audio.as_deref().map(|c| (input.to_owned(), opts.span, AudioMode::for_codec(c)));
     let crf = opts.crf.unwrap_or(match opts.codec {
         Codec::H264 => 18,
@@ -203,12 +213,9 @@ fn run(
             }
         };
         let metric = filter.filter(&geometry.image, &d.depth, scale.metres_per_unit);
-        let depth = match &coarse {
-            // Nearest both ways: `scene` samples it back onto the same grid.
-            Some(g) => resample_depth(&metric, &g.camera, &pano.camera, Interp::Nearest),
-            None => metric,
-        };
-        let scene = converter.scene(pano, Some(depth), &given, &mut ()).map_err(at)?;
+        // At the grid's size, which the mesh step takes as it is.
+        let depth = PanoDepth { depth: metric, planes: None, scale: None };
+        let scene = converter.mesh(pano, depth, &given).map_err(at)?;
         let [left, right, _] = converter.stereo(&scene, &given, &mut ()).map_err(at)?;
         let ou = over_under(&left, &right).map_err(|e| at(e.into()))?;
         writer.push(&ou)?;
