@@ -4,7 +4,7 @@
 //! output only when complete, so an interrupted run leaves no partial file under its name.
 
 use super::spherical::{SphericalError, SphericalLayout, inject_spherical};
-use crate::io::{OutputError, write_atomic};
+use crate::io::{OutputError, temp_beside, write_atomic};
 use crate::pano::ffmpeg::{FfmpegError, Span, finish, spawn};
 use image::RgbImage;
 use std::io::Write;
@@ -100,10 +100,7 @@ impl VideoWriter {
     /// Starts encoding `w×h` frames into `path` (refused at once if it exists without `force`).
     pub fn create(path: &Path, (w, h): (u32, u32), opts: EncodeOptions) -> Result<Self, EncodeError> {
         crate::io::check_output(path, opts.force)?;
-        let io = |source| OutputError::Io { path: path.to_owned(), source };
-        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let tmp = tempfile::Builder::new().prefix(".cylstereo-").suffix(".partial").tempfile_in(dir).map_err(io)?;
-        let tmp = tmp.into_temp_path();
+        let tmp = temp_beside(path)?.into_temp_path();
         let mut args: Vec<std::ffi::OsString> =
             ["-nostdin", "-hide_banner", "-loglevel", "error", "-y"].iter().map(Into::into).collect();
         let size = format!("{w}x{h}");

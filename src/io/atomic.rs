@@ -58,12 +58,7 @@ where
 {
     check_output(path, force)?;
     let io_err = |source| OutputError::Io { path: path.to_owned(), source };
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".cylstereo-").suffix(".partial");
-    // Temporary files are owner-only by default; outputs get the usual 0666 minus the umask.
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let tmp = builder.tempfile_in(parent_dir(path)).map_err(io_err)?;
+    let tmp = temp_beside(path)?;
     {
         let mut w = BufWriter::new(tmp.as_file());
         write(&mut w).map_err(|message| OutputError::Encode { path: path.to_owned(), message })?;
@@ -82,6 +77,18 @@ where
         })?;
     }
     Ok(())
+}
+
+/// A temporary file in `path`'s folder (`.cylstereo-*.partial`, removed when dropped), with an
+/// output's permissions: what [`write_atomic`] fills, and what a writer that needs a file of its
+/// own first (an encoder) can fill before the output takes its place.
+pub fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile, OutputError> {
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".cylstereo-").suffix(".partial");
+    // Temporary files are owner-only by default; outputs get the usual 0666 minus the umask.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    builder.tempfile_in(parent_dir(path)).map_err(|source| OutputError::Io { path: path.to_owned(), source })
 }
 
 fn parent_dir(path: &Path) -> &Path {

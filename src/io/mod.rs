@@ -7,5 +7,5 @@
 mod atomic;
 mod budget;
 
-pub use atomic::{OutputError, check_output, write_atomic};
+pub use atomic::{OutputError, check_output, temp_beside, write_atomic};
 pub use budget::{BudgetError, DEFAULT_BUDGET_BYTES, MemoryBudget};
