@@ -9,7 +9,8 @@
 //! With `CYLSTEREO_BASELINE_BIN` set to a binary built from the code before a change, the same
 //! cases run through it in the same run, printed beside the current figures.
 //!
-//! Then the far layer's cost ([`cylstereo::mesh::layer`]): the 2048×1024 case with and without
+//! Then the far layer's cost ([`cylstereo::mesh::layer`]): the 2048×1024 case, with the network's depth and
+//! with the sample's exact depth (sharp edges everywhere), each with and without
 //! `--no-layers`, alternating, `LAYER_RUNS` times each; medians of wall time and peak memory
 //! against the targets (≤ +25 % time, ≤ +30 % memory).
 //!
@@ -143,15 +144,29 @@ fn main() -> anyhow::Result<()> {
     let out = dir.path().join("layers");
     let mut args = vec!["stereo".to_owned(), s(&photo), "-o".into(), s(&out), "--force".into()];
     args.extend(common.iter().cloned());
-    let mut without = args.clone();
+    layer_cost(current, "the network's depth", &args, &out)?;
+    // The analytic sample's exact depth: sharp edges around every object, the far layer's
+    // worst case among the samples.
+    let exact = root.join("assets/samples/objects_depth.exr");
+    args.extend(["--depth".into(), s(&exact), "--allow-missing".into()]);
+    layer_cost(current, "exact depth (objects_depth.exr)", &args, &out)
+}
+
+/// The far layer's cost: `args` with and without `--no-layers`, alternating, medians.
+fn layer_cost(bin: &Path, what: &str, args: &[String], out: &Path) -> anyhow::Result<()> {
+    let mut without = args.to_vec();
     without.push("--no-layers".into());
     let (mut on, mut off) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
-    println!("far layer, 2048x1024, {LAYER_RUNS} alternating runs each:");
+    println!("far layer, 2048x1024, {what}, {LAYER_RUNS} alternating runs each:");
     for _ in 0..LAYER_RUNS {
-        for (a, acc) in [(&args, &mut on), (&without, &mut off)] {
-            let run = run(current, a, &out)?;
+        for (a, acc) in [(args, &mut on), (&without[..], &mut off)] {
+            let run = run(bin, a, out)?;
+            let triangles = run
+                .report
+                .as_ref()
+                .map_or(String::new(), |r| format!(", {} far-layer triangles", r["far_layer_triangles"]));
             println!(
-                "  {:<12} {:6.2} s wall, {:5.0} MB peak ({})",
+                "  {:<12} {:6.2} s wall, {:5.0} MB peak ({}{triangles})",
                 if a.len() == args.len() { "layers" } else { "--no-layers" },
                 run.wall,
                 run.peak / 1e6,

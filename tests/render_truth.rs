@@ -265,6 +265,14 @@ fn the_far_layer_fills_ods_disocclusions_and_changes_nothing_else() {
             );
             assert!(same >= 60.0, "{name} {eye:?}: {same:.1} dB against today where today's mesh covers");
             assert!(truth_after >= truth_before, "{name} {eye:?}: {truth_before:.2} → {truth_after:.2} dB outside");
+            // And on the gap pixels alone, the only ones that change, the eyes get closer to the truth.
+            let gap: Vec<bool> = shown.iter().zip(&covered).map(|(s, c)| *s && !*c).collect();
+            let (gap_before, gap_after) =
+                (psnr(&before[k], &truth, Some(&gap)).unwrap(), psnr(&after[k], &truth, Some(&gap)).unwrap());
+            println!(
+                "{name}, {eye:?} eye: on the {gaps} uncovered px (gaps, sky) vs the ray caster {gap_before:.2} → {gap_after:.2} dB"
+            );
+            assert!(gap_after > gap_before, "{name} {eye:?}: gap pixels {gap_before:.2} → {gap_after:.2} dB");
         }
     }
 }

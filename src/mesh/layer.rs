@@ -22,10 +22,9 @@
 //! object). Where two edges claim a pixel, the nearer edge wins.
 //!
 //! Its colour comes from far-side pixels only, by push-pull (Gortler et al. 1996): pixels of
-//! the far side are known (weight 1); the band and every pixel within twice its width on the
-//! near side are unknown (weight 0), so the near object reaches what is behind it only through
-//! the coarsest levels, where it is wider than four bands (up to 23 % of the colour in the
-//! unit test).
+//! the far side are known (weight 1); the band and the whole run of near pixels behind it (up
+//! to the cap) are unknown (weight 0), so no colour of a near object narrower than the cap
+//! reaches the band, even from the coarsest levels.
 //! Pull halves the grid (2×2 weighted means, weights clamped to 1) down to one pixel; push
 //! goes back up filling each pixel by `w·own + (1 − w)·bilinear(coarser)`. Columns wrap at
 //! every level (the seam is closed); rows clamp. The fill is a smooth membrane over the hole,
@@ -51,9 +50,11 @@ const MARGIN: f64 = 2.0;
 /// Cap on the band, as a fraction of the width (1/16 = 22.5°): an eye offset that moves an edge
 /// further is beyond any head motion we render for, and the hole beyond shows the backdrop.
 const MAX_BAND_FRACTION: usize = 16;
-/// The unknown zone around the band is this many band widths wide, so push-pull's coarse
-/// levels near the band see only far-side pixels.
-const GUARD_BANDS: usize = 2;
+/// Widening of the unknown zone beside the band: with it each band's width reaches the cap, so
+/// the zone is the whole run of near pixels in front of the far surface (up to W/16), and
+/// push-pull's coarse levels see no colour of the near object (a 40-pixel pillar's middle
+/// columns put 23 % of its colour into the band when the zone was two bands wide).
+const GUARD: usize = usize::MAX;
 
 /// How far the far layer must reach; lengths in the depth map's units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,7 +119,7 @@ impl Band {
 fn band_width(near: f32, far: f32, reach: f64, per_rad: f64, widen: usize, max: usize) -> usize {
     let turn = |d: f32| (reach / f64::from(d)).min(1.0).asin();
     let w = ((turn(near) - turn(far)).max(0.0) * per_rad + MARGIN).ceil() as usize;
-    (w * widen).min(max)
+    w.saturating_mul(widen).min(max)
 }
 
 /// Walks from `start` along `step` (pixel index of the `k`-th pixel) over near pixels, offering
@@ -308,7 +309,7 @@ pub(crate) fn far_layer(grid: &LayerGrid, opts: &LayerOptions, cut: &CutOptions)
     if !band.depth.iter().any(|d| d.is_finite()) {
         return None;
     }
-    let guard = find_band(grid, opts, ratio, GUARD_BANDS);
+    let guard = find_band(grid, opts, ratio, GUARD);
     let known: Vec<bool> = (0..nx * ny)
         .map(|i| grid.depth[i].is_finite() && !band.depth[i].is_finite() && !guard.depth[i].is_finite())
         .collect();
@@ -404,12 +405,11 @@ mod tests {
             .collect();
         band_cols.sort();
         assert_eq!(band_cols, [100, 101, 102, 103, 104, 105, 106, 133, 134, 135, 136, 137, 138, 139]);
-        // Every far vertex is at the wall's distance and wall-coloured. The pillar's middle
-        // columns, beyond twice the band, are known pixels too, and push-pull's coarsest levels
-        // mix them in (up to 23 % at the band vertex nearest the pillar's middle): mostly wall.
+        // Every far vertex is at the wall's distance and wall-coloured: the whole pillar is
+        // unknown to push-pull, so no green reaches the band, not even from its middle columns.
         for (p, c) in far.positions.iter().zip(far.colors.as_ref().unwrap()) {
             assert!((p[0].hypot(p[2]) - 3.0).abs() < 1e-4, "{p:?}");
-            assert!(c[0] > 0.7 && c[1] < 0.3, "{c:?}");
+            assert!((c[0] - 1.0).abs() < 1e-5 && c[1].abs() < 1e-5 && c[2].abs() < 1e-5, "{c:?}");
         }
     }
 

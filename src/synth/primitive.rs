@@ -31,6 +31,17 @@ impl Ray {
     pub fn at(&self, t: f64) -> DVec3 {
         self.origin + self.dir * t
     }
+
+    /// Where the ray enters the box `[lo, hi]` within `[t_min, t_max]`, if it meets it there
+    /// (the slab test: `t` between the largest near-plane and the smallest far-plane parameter).
+    /// A NaN (0·∞ for a ray in a face's plane) is ignored by min/max.
+    pub fn box_entry(&self, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
+        let a = (lo - self.origin) * self.inv_dir;
+        let b = (hi - self.origin) * self.inv_dir;
+        let t0 = a.min(b).max_element().max(t_min);
+        let t1 = a.max(b).min_element().min(t_max);
+        (t0 <= t1).then_some(t0)
+    }
 }
 
 /// The surface around a hit point, in the terms textures use.
@@ -131,13 +142,9 @@ impl MeshInstance {
         DVec3::new(self.cos * v.x - self.sin * v.z, v.y, self.sin * v.x + self.cos * v.z)
     }
 
-    /// Whether the ray meets the instance's world bounding box for some `t ∈ [t_min, t_max]`
-    /// (the slab test; a NaN from a ray in a face's plane keeps the slab open).
+    /// Whether the ray meets the instance's world bounding box for some `t ∈ [t_min, t_max]`.
     pub fn bounds_meet(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
-        let a = (self.lo - ray.origin) * ray.inv_dir;
-        let b = (self.hi - ray.origin) * ray.inv_dir;
-        let (enter, exit) = (a.min(b).max_element().max(t_min), a.max(b).min_element().min(t_max));
-        enter.partial_cmp(&exit) != Some(std::cmp::Ordering::Greater)
+        ray.box_entry(self.lo, self.hi, t_min, t_max).is_some()
     }
 
     /// The ray in the mesh frame (same parameter `t`).

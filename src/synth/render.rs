@@ -156,10 +156,14 @@ fn shade_pixel(
                     let fw = (dist * pixel_angle / n.dot(unit).abs().max(MIN_COS)).max(near_fw);
                     (ground_albedo_at(snap, p, n, fw), n, false)
                 }
-                Target::Primitive { prim, face, moving } => {
+                Target::Primitive { prim, face, id } => {
                     let s = prim.shape.surface(p, face, &world.meshes, unit);
                     let fw = (dist * pixel_angle / s.normal.dot(unit).abs().max(MIN_COS)).max(near_fw);
-                    (world.materials[usize::from(prim.material)].albedo(&s, p, fw, &world.textures), s.normal, moving)
+                    (
+                        world.materials[usize::from(prim.material)].albedo(&s, p, fw, &world.textures),
+                        s.normal,
+                        id.moving,
+                    )
                 }
             };
             let e = if opts.shade == ShadeOptions::FLAT {

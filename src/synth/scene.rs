@@ -31,14 +31,14 @@ pub struct Scene {
 pub enum Target<'a> {
     /// The ground ([`World::ground`]).
     Ground,
-    /// A primitive; `moving` for parts of moving actors.
+    /// A primitive: a static one, or a part of a moving actor (`id.moving`).
     Primitive {
         /// The primitive.
         prim: &'a Primitive,
         /// Which face or mesh triangle (see [`crate::synth::primitive::Shape::surface`]).
         face: u32,
-        /// True for moving actors.
-        moving: bool,
+        /// Where it is listed.
+        id: PrimRef,
     },
 }
 
@@ -49,6 +49,16 @@ pub struct Hit<'a> {
     pub t: f64,
     /// What was hit.
     pub target: Target<'a>,
+}
+
+/// One primitive of a [`Snapshot`]: `index` into the world's statics, or into the snapshot's
+/// movers when `moving`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PrimRef {
+    /// True for a moving actor's part.
+    pub moving: bool,
+    /// Index in its list.
+    pub index: u32,
 }
 
 /// The scene at one instant.
@@ -175,14 +185,15 @@ impl<'a> Snapshot<'a> {
                     }
                     *seen = stamp;
                     let prim = &prims[i as usize];
+                    let id = PrimRef { moving, index: i };
                     if first {
                         if prim.shape.occludes(ray, t_min, best_t, &world.meshes) {
-                            best = Some(Hit { t: best_t, target: Target::Primitive { prim, face: 0, moving } });
+                            best = Some(Hit { t: best_t, target: Target::Primitive { prim, face: 0, id } });
                             return true;
                         }
                     } else if let Some((t, face)) = prim.shape.intersect(ray, t_min, best_t, &world.meshes) {
                         best_t = t;
-                        best = Some(Hit { t, target: Target::Primitive { prim, face, moving } });
+                        best = Some(Hit { t, target: Target::Primitive { prim, face, id } });
                     }
                 }
             }
@@ -202,9 +213,23 @@ impl<'a> Snapshot<'a> {
         }
     }
 
+    /// The primitive `id` names, if it is in this snapshot.
+    pub fn primitive(&self, id: PrimRef) -> Option<&Primitive> {
+        if id.moving { &self.movers } else { &self.scene.world.statics }.get(id.index as usize)
+    }
+
     /// True when anything (ground included) lies along `ray` for `t ∈ (t_min, t_max)`: a
     /// shadow ray's test, which stops at the first primitive found instead of the nearest.
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        self.occluded_hinted(ray, t_min, t_max, &mut None)
+    }
+
+    /// [`Self::occluded`], trying the primitive `hint` first and leaving in it the primitive
+    /// that blocked the ray. Neighbouring pixels' shadow rays towards one light are mostly
+    /// blocked by the same wall or crown, so one primitive test replaces a walk through the
+    /// grid. The answer is the same for any hint: a hint is only a primitive of this snapshot
+    /// to test first (one out of range is ignored).
+    pub fn occluded_hinted(&self, ray: &Ray, t_min: f64, t_max: f64, hint: &mut Option<PrimRef>) -> bool {
         let world = &self.scene.world;
         let t_ground = match &world.ground {
             Ground::Terrain(_) => f64::INFINITY,
@@ -215,7 +240,11 @@ impl<'a> Snapshot<'a> {
             return true;
         }
         let t_end = t_max.min(self.exit(ray).max(t_min));
-        if self.primitive_hit(ray, t_min, t_end, true).is_some() {
+        if hint.and_then(|h| self.primitive(h)).is_some_and(|p| p.shape.occludes(ray, t_min, t_end, &world.meshes)) {
+            return true;
+        }
+        if let Some(Hit { target: Target::Primitive { id, .. }, .. }) = self.primitive_hit(ray, t_min, t_end, true) {
+            *hint = Some(id);
             return true;
         }
         match &world.ground {

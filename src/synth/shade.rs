@@ -18,8 +18,9 @@ use super::light::Lighting;
 use super::material::Rgb;
 use super::pattern::smoothstep;
 use super::primitive::Ray;
-use super::scene::Snapshot;
+use super::scene::{PrimRef, Snapshot};
 use glam::DVec3;
+use std::cell::RefCell;
 
 /// Lamps whose unshadowed light at a point is below `LAMP_FADE.0` of the point's sky and
 /// ambient light are skipped (no shadow ray), fading in smoothly up to `LAMP_FADE.1`: a
@@ -90,18 +91,44 @@ pub fn ambient_occlusion(snap: &Snapshot<'_>, p: DVec3, n: DVec3, radius: f64, r
     1.0 - dark / f64::from(rays)
 }
 
+thread_local! {
+    /// The primitive that last blocked this thread's shadow ray towards each light (the sun,
+    /// then the lamps). Neighbouring pixels' shadow rays are mostly blocked by the same wall or
+    /// crown, and a hint is only tried first, so hints speed shadow rays up without changing
+    /// any answer ([`Snapshot::occluded_hinted`]).
+    static SHADOW_HINTS: RefCell<Vec<Option<PrimRef>>> = const { RefCell::new(Vec::new()) };
+}
+
 /// `E(p, n)` of the module docs.
 pub fn irradiance(snap: &Snapshot<'_>, light: &Lighting, p: DVec3, n: DVec3, opts: &ShadeOptions) -> Rgb {
+    SHADOW_HINTS.with_borrow_mut(|hints| {
+        if hints.len() <= light.lamps.len() {
+            hints.resize(light.lamps.len() + 1, None);
+        }
+        irradiance_with(snap, light, p, n, opts, hints)
+    })
+}
+
+fn irradiance_with(
+    snap: &Snapshot<'_>,
+    light: &Lighting,
+    p: DVec3,
+    n: DVec3,
+    opts: &ShadeOptions,
+    hints: &mut [Option<PrimRef>],
+) -> Rgb {
     let sky = light.sky_irradiance(n);
     let ao = ambient_occlusion(snap, p, n, light.ao_radius, opts.ao_rays);
     let mut e = [sky[0] * ao, sky[1] * ao, sky[2] * ao];
     let origin = p + n * OFFSET;
-    if n.dot(light.sun) > 0.0 && !(opts.shadows && snap.occluded(&Ray::new(origin, light.sun), 0.0, f64::INFINITY)) {
+    if n.dot(light.sun) > 0.0
+        && !(opts.shadows && snap.occluded_hinted(&Ray::new(origin, light.sun), 0.0, f64::INFINITY, &mut hints[0]))
+    {
         let s = light.sun_irradiance(n);
         e = [e[0] + s[0], e[1] + s[1], e[2] + s[2]];
     }
     let base = (sky[0] + sky[1] + sky[2]).max(1e-6);
-    for lamp in &light.lamps {
+    for (lamp, hint) in light.lamps.iter().zip(&mut hints[1..]) {
         let to = lamp.pos - origin;
         let dist = to.length();
         if n.dot(to) <= 0.0 || dist <= 0.0 {
@@ -114,7 +141,7 @@ pub fn irradiance(snap: &Snapshot<'_>, light: &Lighting, p: DVec3, n: DVec3, opt
             continue;
         }
         let reach = dist - lamp.radius;
-        if opts.shadows && reach > 0.0 && snap.occluded(&Ray::new(origin, to / dist), 0.0, reach) {
+        if opts.shadows && reach > 0.0 && snap.occluded_hinted(&Ray::new(origin, to / dist), 0.0, reach, hint) {
             continue;
         }
         e = [e[0] + w * l[0], e[1] + w * l[1], e[2] + w * l[2]];

@@ -85,7 +85,7 @@ impl TriMesh {
     /// The nearest hit with `t ∈ (t_min, t_max)` of a ray in the mesh frame.
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<MeshHit> {
         let root = self.nodes.first()?;
-        let t_root = slab(ray, root.lo, root.hi, t_min, t_max)?;
+        let t_root = ray.box_entry(root.lo, root.hi, t_min, t_max)?;
         let mut best: Option<MeshHit> = None;
         let mut t_best = t_max;
         // Nodes to visit with the ray's entry into their box; the nearer child is visited
@@ -114,7 +114,7 @@ impl TriMesh {
             // depth at log2(n / LEAF), far below the stack's 64.
             let child = |i: u32| {
                 let c = &self.nodes[i as usize];
-                slab(ray, c.lo, c.hi, t_min, t_best).map(|t| (i, t))
+                ray.box_entry(c.lo, c.hi, t_min, t_best).map(|t| (i, t))
             };
             match (child(at + 1), child(node.index)) {
                 (Some(a), Some(b)) => {
@@ -145,7 +145,7 @@ impl TriMesh {
             top -= 1;
             let at = stack[top];
             let node = self.nodes[at as usize];
-            if slab(ray, node.lo, node.hi, t_min, t_max).is_none() {
+            if ray.box_entry(node.lo, node.hi, t_min, t_max).is_none() {
                 continue;
             }
             if node.count > 0 {
@@ -229,16 +229,6 @@ fn build(tris: &mut [Triangle], start: usize, end: usize, nodes: &mut Vec<Node>)
     let right = build(tris, mid, end, nodes);
     nodes[me as usize] = Node { lo, hi, index: right, count: 0 };
     me
-}
-
-/// Where the ray enters the box within `[t_min, t_max]`, if it meets it there.
-fn slab(ray: &Ray, lo: DVec3, hi: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
-    let a = (lo - ray.origin) * ray.inv_dir;
-    let b = (hi - ray.origin) * ray.inv_dir;
-    // NaN (0·∞ for a ray in a face's plane) is ignored by min/max, keeping the slab open.
-    let t0 = a.min(b).max_element().max(t_min);
-    let t1 = a.max(b).min_element().min(t_max);
-    (t0 <= t1).then_some(t0)
 }
 
 /// Barycentric slack of [`hit_triangle`]: a ray through the edge two triangles share can
