@@ -6,10 +6,17 @@
 //! per stage and the peak memory beside the issue's targets (≤ 1.5 s; ≤ 4 s and 2 GB; ≤ 12 s
 //! and 4 GB).
 //!
+//! Each case's ODS stage is compared with Blender Cycles' equirectangular stereo camera (spherical
+//! stereo, the same IPD and pole merge, 1 sample, unlit colours) rendering the case's own
+//! `mesh.glb` at the same eye size (`benches/blender_ods.py`; Debian's `blender` and
+//! `python3-numpy`), when `blender` is installed: the ratio of Cycles' render call to our
+//! `render` stage.
+//!
 //! With `CYLSTEREO_BASELINE_BIN` set to a binary built from the code before a change, the same
 //! cases run through it in the same run, printed beside the current figures.
 //!
-//! Then the far layer's cost ([`cylstereo::mesh::layer`]): the 2048×1024 case, with the network's depth and
+//! Then the 2048×1024 photo once more with `--max-triangles 4194304` (its per-pixel mesh instead
+//! of the default 1024×512 grid textured by the photo), and the far layer's cost ([`cylstereo::mesh::layer`]): the 2048×1024 case, with the network's depth and
 //! with the sample's exact depth (sharp edges everywhere), each with and without
 //! `--no-layers`, alternating, `LAYER_RUNS` times each; medians of wall time and peak memory
 //! against the issue's targets (≤ +25 % time, ≤ +30 % memory).
@@ -82,6 +89,34 @@ fn stage_line(run: &Run) -> String {
     }
 }
 
+/// Blender Cycles' ODS render of `mesh` at `eye` per eye (`benches/blender_ods.py`, the
+/// default IPD): `(import s, render s)`, or `None` without `blender` on PATH.
+fn blender(root: &Path, mesh: &Path, eye: (u64, u64), out: &Path) -> anyhow::Result<Option<(f64, f64)>> {
+    if Command::new("blender").arg("--version").output().is_err() {
+        return Ok(None);
+    }
+    let o = Command::new("blender")
+        .args(["-b", "--factory-startup", "-noaudio", "-P"])
+        .arg(root.join("benches/blender_ods.py"))
+        .arg("--")
+        .arg(mesh)
+        .args([eye.0.to_string(), eye.1.to_string(), "0.064".into()])
+        .arg(out)
+        .output()?;
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let value = |key: &str| -> Option<f64> {
+        stdout.lines().find_map(|l| l.strip_prefix(key)).and_then(|v| v.trim().parse().ok())
+    };
+    match (value("CYCLES_IMPORT_S "), value("CYCLES_RENDER_S ")) {
+        (Some(import), Some(render)) => Ok(Some((import, render))),
+        _ => anyhow::bail!(
+            "no timings in Blender's output (status {}): {}",
+            o.status,
+            stdout.lines().last().unwrap_or("")
+        ),
+    }
+}
+
 /// The photo of `size`: the 2048×1024 sample itself, or it upscaled into `dir`.
 fn photo(root: &Path, dir: &Path, (w, h): (u32, u32)) -> anyhow::Result<PathBuf> {
     let sample = root.join("assets/samples/objects.png");
@@ -137,10 +172,37 @@ fn main() -> anyhow::Result<()> {
                 "          adapter {}, {} triangles ({} in the far layer), eyes {}",
                 r["adapter"], r["triangles"], r["far_layer_triangles"], r["eye_size"]
             );
+            let ours = r["timings_s"]["render"].as_f64().unwrap_or(f64::NAN);
+            let eye = (r["eye_size"][0].as_u64().unwrap_or(0), r["eye_size"][1].as_u64().unwrap_or(0));
+            match blender(root, &out.join("mesh.glb"), eye, &out) {
+                Ok(Some((import, render))) => println!(
+                    "          Blender Cycles ODS of mesh.glb, 1 sample, both eyes: {render:.2} s (import {import:.2} s \
+                     not counted); our render stage {ours:.2} s: Cycles / ours = {:.2}",
+                    render / ours
+                ),
+                Ok(None) => {
+                    println!("          Blender Cycles: `blender` not on PATH (apt-get install blender python3-numpy)")
+                }
+                Err(e) => println!("          Blender Cycles failed: {e}"),
+            }
         }
     }
 
     let photo = photo(root, dir.path(), (2048, 1024))?;
+    // The mesh budget trades geometry for speed: the 2048×1024 photo with its per-pixel mesh (2²²
+    // triangles, the budget before 2²⁰), beside the default's 1024×512 grid textured by the photo.
+    let out = dir.path().join("budget");
+    let mut args = vec!["stereo".to_owned(), s(&photo), "-o".into(), s(&out), "--force".into()];
+    args.extend(common.iter().cloned());
+    args.extend(["--max-triangles".into(), (1u64 << 22).to_string()]);
+    let run = run(current, &args, &out)?;
+    let triangles = run.report.as_ref().map_or(String::new(), |r| format!(", {} triangles", r["triangles"]));
+    println!(
+        "2048x1024 photo with --max-triangles 4194304 (per-pixel mesh): {:6.2} s wall, {:5.0} MB peak ({}{triangles})",
+        run.wall,
+        run.peak / 1e6,
+        stage_line(&run)
+    );
     let out = dir.path().join("layers");
     let mut args = vec!["stereo".to_owned(), s(&photo), "-o".into(), s(&out), "--force".into()];
     args.extend(common.iter().cloned());

@@ -57,7 +57,7 @@ fn main() {
         ("default (temporal filter, mesh ≤ 2^20 triangles)", VideoOptions::default()),
         ("--no-temporal", VideoOptions { temporal: TemporalOptions::off(), ..VideoOptions::default() }),
         (
-            "mesh ≤ 2^22 triangles (the photo default)",
+            "mesh ≤ 2^22 triangles (the photo default before 2^20)",
             VideoOptions {
                 stereo: StereoOptions { max_triangles: 1 << 22, ..StereoOptions::default() },
                 ..VideoOptions::default()

@@ -172,7 +172,7 @@ pub struct SceneArgs {
     #[command(flatten)]
     pub input: InputArgs,
     /// Most triangles of a photo's mesh: a photo whose per-pixel mesh would have more is meshed
-    /// on a coarser grid of its projection (2048x1024 for any larger 2:1 photo by default) and
+    /// on a coarser grid of its projection (1024x512 for any larger 2:1 photo by default) and
     /// coloured by the full-size photo as a texture; its depth is estimated at that grid.
     #[arg(long, default_value_t = DEFAULT_MAX_TRIANGLES)]
     pub max_triangles: u64,

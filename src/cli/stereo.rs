@@ -23,6 +23,7 @@ use cylstereo::render::ods_columns::ColumnOptions;
 use cylstereo::render::stereo::OdsMethod;
 use cylstereo::render::{AnaglyphMode, Renderer, over_under, side_by_side};
 use image::{DynamicImage, RgbImage};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// `--method` values.
@@ -193,19 +194,25 @@ pub fn run(args: StereoArgs) -> Result<()> {
     stages.start("write");
     let force = args.out.force;
     let write = |name: &str, img: &RgbImage| write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img.clone()));
-    write(LEFT, &left)?;
-    write(RIGHT, &right)?;
-    write_stereo_layout(&dir.join(&over_under_name), &ou, format, force)?;
-    write_cardboard_vr(&dir.join(&vr_name), &left, &right, args.jpeg_quality, force)?;
-    write(ANAGLYPH, &ana)?;
+    // Each output is encoded and written on its own (a temporary file, then a rename), so they
+    // go in parallel; the first error is reported once all have finished.
+    type Job<'a> = Box<dyn FnOnce() -> Result<()> + Send + 'a>;
+    let mut jobs: Vec<Job> = vec![
+        Box::new(|| Ok(write(LEFT, &left)?)),
+        Box::new(|| Ok(write(RIGHT, &right)?)),
+        Box::new(|| Ok(write_stereo_layout(&dir.join(&over_under_name), &ou, format, force)?)),
+        Box::new(|| Ok(write_cardboard_vr(&dir.join(&vr_name), &left, &right, args.jpeg_quality, force)?)),
+        Box::new(|| Ok(write(ANAGLYPH, &ana)?)),
+    ];
     if let Some(s) = &sbs {
-        write_stereo_layout(&dir.join(&side_by_side_name), s, format, force)?;
+        jobs.push(Box::new(|| Ok(write_stereo_layout(&dir.join(&side_by_side_name), s, format, force)?)));
     }
     if let Some((_, depth)) = &loaded.pano {
-        write_depth_exr(&dir.join(DEPTH), depth, force)?;
-        write_depth_preview(&dir.join(DEPTH_PREVIEW), depth, force)?;
-        write_glb(&dir.join(MESH), &loaded.mesh, force)?;
+        jobs.push(Box::new(|| Ok(write_depth_exr(&dir.join(DEPTH), depth, force)?)));
+        jobs.push(Box::new(|| Ok(write_depth_preview(&dir.join(DEPTH_PREVIEW), depth, force)?)));
+        jobs.push(Box::new(|| Ok(write_glb(&dir.join(MESH), &loaded.mesh, force)?)));
     }
+    jobs.into_par_iter().map(|job| job()).collect::<Result<Vec<()>>>()?;
     stages.done("write");
     stages.finish();
 

@@ -9,8 +9,9 @@ use clap::{Args, ValueEnum};
 use cylstereo::StereoOptions;
 use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::export::video::Codec;
+use cylstereo::mesh::DEFAULT_MAX_TRIANGLES;
 use cylstereo::pano::ffmpeg::Span;
-use cylstereo::video::{TemporalOptions, VIDEO_MAX_TRIANGLES, VideoOptions, convert_video};
+use cylstereo::video::{TemporalOptions, VideoOptions, convert_video};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -52,7 +53,7 @@ pub struct VideoArgs {
     pub crf: Option<u8>,
     /// Most triangles of a frame's mesh: a frame whose per-pixel mesh would have more is meshed on
     /// a coarser grid, coloured by the full frame as a texture (default 2^20: a 1024x512 grid).
-    #[arg(long, default_value_t = VIDEO_MAX_TRIANGLES)]
+    #[arg(long, default_value_t = DEFAULT_MAX_TRIANGLES)]
     pub max_triangles: u64,
     /// Each frame's own depth and scale: no smoothing over time.
     #[arg(long)]

@@ -5,12 +5,14 @@
 //! keep the photo's sharpness while the mesh (and the render time, which grows with the
 //! triangle count on lavapipe) stays bounded.
 
-/// The default triangle budget, 2²²: a 2048×1024 photo keeps its per-pixel mesh
-/// (2·2048·1023 = 4 190 208 triangles), the size today's outputs and the depth network's guided
-/// upsampling were tuned at, and a mesh of this size renders an ODS pair in about a second on
-/// lavapipe; any larger photo is meshed at 2048×1024 (equirectangular) or its cylindrical
-/// equivalent.
-pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 22;
+/// The default triangle budget, 2²⁰: a 1024×512 grid for any larger 2:1 photo (its cylindrical
+/// equivalent for cylinders), textured by the full photo. The depth is the network's 512×256
+/// upsampled, so a finer grid adds triangles more than geometry, and on lavapipe the render
+/// time grows with the triangle count: `cargo bench --bench e2e` on the 2-core machine took
+/// 1.48 s for the 2048×1024 sample on this grid against 3.98 s with its per-pixel mesh (2²²,
+/// the budget before), with eyes 44–45 dB from the per-pixel mesh's (network or exact depth).
+/// `--max-triangles 4194304` gives a 2048×1024 photo its per-pixel mesh back.
+pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 20;
 
 /// Fewest rows a grid may have: two rows make one row of quads.
 const MIN_ROWS: u32 = 2;
@@ -23,6 +25,7 @@ const MIN_ROWS: u32 = 2;
 /// use cylstereo::mesh::grid_size;
 /// assert_eq!(grid_size(2048, 1024, 1 << 22), (2048, 1024));
 /// assert_eq!(grid_size(7680, 3840, 1 << 22), (2048, 1024));
+/// assert_eq!(grid_size(2048, 1024, 1 << 20), (1024, 512));
 /// ```
 pub fn grid_size(w: u32, h: u32, max_triangles: u64) -> (u32, u32) {
     let triangles = |gw: u32, gh: u32| 2 * u64::from(gw) * u64::from(gh.saturating_sub(1));

@@ -12,7 +12,7 @@ use super::photos::{PhotoError, PhotoTextures, crops_from_panorama};
 use super::texture::TextureLibrary;
 use super::trimesh::TriMesh;
 use glam::DVec3;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// What a photo texture shows, so a generator knows where it fits.
@@ -119,8 +119,8 @@ const CROPS_PER_PANORAMA: usize = 8;
 const CROP_REPEAT: f64 = 2.0;
 
 /// Loads the models and photo textures under `dir` (made by `scripts/fetch-synth-assets.sh
-/// DIR`), plus crops of the bundled CC0 panoramas in `samples` (skipped when it is `None`).
-pub fn load_from(dir: &Path, samples: Option<&Path>) -> Result<Assets, AssetsError> {
+/// DIR`), plus crops of the CC0 panoramas of `assets/samples` ([`PANORAMAS`]).
+pub fn load(dir: &Path) -> Result<Assets, AssetsError> {
     if !dir.is_dir() {
         return Err(AssetsError::Missing(dir.to_owned()));
     }
@@ -131,25 +131,13 @@ pub fn load_from(dir: &Path, samples: Option<&Path>) -> Result<Assets, AssetsErr
         .filter(|(_, class, _)| *class != SurfaceClass::Sky)
         .map(|(texture, class, (u, v))| PhotoTexture { texture, class, repeat: 0.5 * (u + v) })
         .collect();
-    if let Some(samples) = samples {
-        let mut files: Vec<_> = std::fs::read_dir(samples)
-            .map_err(|e| AssetsError::Panorama { path: samples.to_owned(), reason: e.to_string() })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "exr") && !p.to_string_lossy().contains("depth"))
-            .collect();
-        files.sort();
-        for (i, path) in files.iter().enumerate() {
-            let pano = crate::pano::read_panorama(path, &crate::pano::ReadOptions::default())
-                .map_err(|e| AssetsError::Panorama { path: path.clone(), reason: e.to_string() })?;
-            let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-            let rgb8 = image::DynamicImage::ImageRgb32F(pano.image).to_rgb8();
-            for t in crops_from_panorama(&name, &rgb8, CROPS_PER_PANORAMA, i as u64) {
-                photos.push(PhotoTexture {
-                    texture: textures.push(t),
-                    class: SurfaceClass::Photo,
-                    repeat: CROP_REPEAT,
-                });
-            }
+    for (i, (name, bytes)) in PANORAMAS.iter().enumerate() {
+        let rgb8 = panorama_rgb8(bytes).map_err(|reason| AssetsError::Panorama {
+            path: PathBuf::from(format!("assets/samples/{name}.exr")),
+            reason,
+        })?;
+        for t in crops_from_panorama(name, &rgb8, CROPS_PER_PANORAMA, i as u64) {
+            photos.push(PhotoTexture { texture: textures.push(t), class: SurfaceClass::Photo, repeat: CROP_REPEAT });
         }
     }
     let furniture = FurnitureLibrary::load(dir, &mut textures)?;
@@ -173,8 +161,41 @@ pub fn load_from(dir: &Path, samples: Option<&Path>) -> Result<Assets, AssetsErr
     Ok(Assets { textures: Arc::new(textures), photos, models })
 }
 
-/// [`load_from`] with the panoramas bundled in `assets/samples` of this source tree.
-pub fn load(dir: &Path) -> Result<Assets, AssetsError> {
-    let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples");
-    load_from(dir, samples.is_dir().then_some(samples.as_path()))
+/// The CC0 panoramas of `assets/samples` whose crops are photo textures, `(name, EXR file)` in
+/// name order. They are compiled in, so a dataset depends on `DIR` and the seed alone, not on
+/// where the binary was built (the samples were once read from the source tree's path, and a
+/// binary built elsewhere silently made other worlds).
+pub const PANORAMAS: [(&str, &[u8]); 3] = [
+    ("city", include_bytes!("../../assets/samples/city.exr")),
+    ("forest", include_bytes!("../../assets/samples/forest.exr")),
+    ("venice", include_bytes!("../../assets/samples/venice.exr")),
+];
+
+/// An HDR panorama file as 8-bit sRGB, tone-mapped as [`crate::pano::read_panorama`] does.
+fn panorama_rgb8(bytes: &[u8]) -> Result<image::RgbImage, String> {
+    let linear = image::load_from_memory(bytes).map_err(|e| e.to_string())?.to_rgb32f();
+    Ok(image::DynamicImage::ImageRgb32F(crate::pano::reinhard_tonemap(&linear)).to_rgb8())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_compiled_in_panoramas_are_the_samples_and_decode() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples");
+        let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "exr") && !p.to_string_lossy().contains("depth"))
+            .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+            .collect();
+        on_disk.sort();
+        assert_eq!(on_disk, PANORAMAS.map(|(name, _)| name.to_owned()));
+        for (name, bytes) in PANORAMAS {
+            let img = panorama_rgb8(bytes).unwrap();
+            assert_eq!(img.width(), 2 * img.height(), "{name}");
+        }
+        assert!(panorama_rgb8(&PANORAMAS[0].1[..100]).is_err());
+    }
 }

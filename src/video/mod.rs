@@ -28,7 +28,8 @@ use std::time::Instant;
 #[derive(Debug, Clone, PartialEq)]
 pub struct VideoOptions {
     /// The conversion of each frame. `size` is each eye's; `None`: as wide as the video, at
-    /// most [`MAX_EYE_WIDTH`]. The default's mesh budget is [`VIDEO_MAX_TRIANGLES`].
+    /// most [`MAX_EYE_WIDTH`]. The default's mesh budget is a photo's,
+    /// [`crate::mesh::DEFAULT_MAX_TRIANGLES`].
     pub stereo: StereoOptions,
     /// How depth and scale are held over time ([`TemporalOptions::off`]: per frame).
     pub temporal: TemporalOptions,
@@ -42,16 +43,10 @@ pub struct VideoOptions {
     pub force: bool,
 }
 
-/// The default mesh budget of a video frame: 2²⁰ triangles, a 1024×512 grid for a 2:1 frame,
-/// textured by the full frame. The depth is the network's 512×256 upsampled, so a finer grid
-/// adds triangles more than geometry; `cargo bench --bench video` measured 2.8× the frame rate
-/// of the photo default of 2²² at 2048×1024 on lavapipe.
-pub const VIDEO_MAX_TRIANGLES: u64 = 1 << 20;
-
 impl Default for VideoOptions {
     fn default() -> Self {
         Self {
-            stereo: StereoOptions { max_triangles: VIDEO_MAX_TRIANGLES, ..StereoOptions::default() },
+            stereo: StereoOptions::default(),
             temporal: TemporalOptions::default(),
             span: Span::default(),
             codec: Codec::H264,
