@@ -55,6 +55,13 @@ fn main() {
     let stop = AtomicBool::new(false);
     let cases = [
         ("default (temporal filter, mesh ≤ 2^20 triangles)", VideoOptions::default()),
+        (
+            "mesh ≤ 2^19 triangles",
+            VideoOptions {
+                stereo: StereoOptions { max_triangles: 1 << 19, ..StereoOptions::default() },
+                ..VideoOptions::default()
+            },
+        ),
         ("--no-temporal", VideoOptions { temporal: TemporalOptions::off(), ..VideoOptions::default() }),
         (
             "mesh ≤ 2^22 triangles (the photo default before 2^20)",
