@@ -99,6 +99,11 @@ fn depth_over_time_is_steadier_on_a_still_scene_and_no_worse_on_a_walk() {
     let variants: Vec<(String, TemporalOptions)> = [0.8f32, 0.6, 0.5]
         .iter()
         .map(|&a| (format!("α {a}"), TemporalOptions { depth_memory: a, ..TemporalOptions::default() }))
+        .chain(
+            [0.9f64, 0.8, 0.7, 0.5]
+                .iter()
+                .map(|&b| (format!("β {b}"), TemporalOptions { scale_memory: b, ..TemporalOptions::default() })),
+        )
         .collect();
     let still = shots(WorldKind::Indoor, 16, (512, 256), true);
     let net = network(&conv, &still);

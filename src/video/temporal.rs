@@ -55,13 +55,16 @@ pub struct TemporalOptions {
     /// `e^{−1/2}` of α. 0.03 is above the guide's noise (a 8×8 box of pixels with noise of
     /// σ = 0.05 leaves 0.006) and below the change of an edge moving into the pixel.
     pub colour_sigma: f32,
-    /// β: the weight of the last scale (0 = per-frame scale; 0.9 ≈ 10 frames).
+    /// β: the weight of the last scale (0 = per-frame scale; 0.8 ≈ 5 frames). With model v2.2
+    /// on the synthetic room walk of `tests/video.rs` 0.9 lagged (metric abs_rel +1.5 % over
+    /// per-frame) and 0.8 stayed within 0.5 %, while the still room's depth still changes 3.2×
+    /// less than per frame.
     pub scale_memory: f64,
 }
 
 impl Default for TemporalOptions {
     fn default() -> Self {
-        Self { depth_memory: 0.6, colour_sigma: 0.03, scale_memory: 0.9 }
+        Self { depth_memory: 0.6, colour_sigma: 0.03, scale_memory: 0.8 }
     }
 }
 
@@ -259,8 +262,9 @@ mod tests {
         d.data[5] = f32::NAN;
         filt.filter(&img, &d, 1.0);
         let out = filt.filter(&img, &d, 2.0);
-        assert!((filt.scale().unwrap() - 2f64.powf(0.1)).abs() < 1e-9);
-        assert!((f64::from(out.data[0]) - 2f64.powf(0.1)).abs() < 1e-5);
+        // β = 0.8: log s̄ = 0.8·log 1 + 0.2·log 2.
+        assert!((filt.scale().unwrap() - 2f64.powf(0.2)).abs() < 1e-9);
+        assert!((f64::from(out.data[0]) - 2f64.powf(0.2)).abs() < 1e-5);
         assert!(out.data[5].is_nan());
         let mut off = TemporalFilter::new(TemporalOptions::off());
         off.filter(&img, &d, 1.0);
