@@ -5,6 +5,7 @@ use super::depth::DeviceArg;
 use super::{InputArgs, Stages, parse_size};
 use anyhow::{Result, bail};
 use clap::Args;
+use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::depth::{SpherePlanes, WeightsSource};
 use cylstereo::mesh::{
     CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, Scale, ScaleOptions, ScaleSource, grid_size, load_mesh,
@@ -46,6 +47,27 @@ pub fn read_pano_and_depth(
     depth.check_size(depth_path, w, h)?;
     depth.validate_with(depth_path, allow_missing)?;
     Ok((pano, depth))
+}
+
+/// The ODS eyes: their separation and the pole merge (`stereo`, `video`).
+#[derive(Debug, Clone, Args)]
+pub struct EyeArgs {
+    /// Interpupillary distance in metres.
+    #[arg(long, default_value_t = DEFAULT_IPD_M)]
+    pub ipd: f64,
+    /// Elevation (degrees) where the IPD starts fading to zero towards the poles.
+    #[arg(long, default_value_t = DEFAULT_MERGE_FROM_DEG)]
+    pub merge_from: f64,
+    /// Elevation (degrees) where the IPD reaches zero.
+    #[arg(long, default_value_t = DEFAULT_MERGE_TO_DEG)]
+    pub merge_to: f64,
+}
+
+impl EyeArgs {
+    /// `(--merge-from, --merge-to)`, as [`StereoOptions::merge_deg`].
+    pub fn merge_deg(&self) -> (f64, f64) {
+        (self.merge_from, self.merge_to)
+    }
 }
 
 /// Discontinuity cutting of per-pixel meshes.

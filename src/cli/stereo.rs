@@ -4,12 +4,12 @@
 //! job: `cylstereo stereo PHOTO -o DIR` estimates the depth with the bundled network and fills
 //! it beyond the network's band with the ground and ceiling planes ([`cylstereo::depth::sphere`]).
 
-use super::scene::SceneArgs;
+use super::scene::{EyeArgs, SceneArgs};
 use super::{OutputArgs, Stages, parse_size};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use cylstereo::StereoOptions;
-use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG, OdsCamera};
+use cylstereo::camera::OdsCamera;
 use cylstereo::export::headset::{
     DEFAULT_JPEG_QUALITY, LayoutFormat, StereoLayout, stereo_file_name, vr_file_name, write_cardboard_vr,
     write_stereo_layout,
@@ -71,9 +71,9 @@ pub struct StereoArgs {
     /// Output folder (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Interpupillary distance in metres.
-    #[arg(long, default_value_t = DEFAULT_IPD_M)]
-    pub ipd: f64,
+    /// The eyes.
+    #[command(flatten)]
+    pub eyes: EyeArgs,
     /// How the eyes are rendered.
     #[arg(long, value_enum, default_value_t = MethodArg::Fast)]
     pub method: MethodArg,
@@ -81,12 +81,6 @@ pub struct StereoArgs {
     /// 8192, 2:1).
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
-    /// Elevation (degrees) where the IPD starts fading to zero towards the poles.
-    #[arg(long, default_value_t = DEFAULT_MERGE_FROM_DEG)]
-    pub merge_from: f64,
-    /// Elevation (degrees) where the IPD reaches zero.
-    #[arg(long, default_value_t = DEFAULT_MERGE_TO_DEG)]
-    pub merge_to: f64,
     /// Anaglyph matrices.
     #[arg(long, value_enum, default_value_t = AnaglyphArg::Dubois)]
     pub anaglyph: AnaglyphArg,
@@ -159,7 +153,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
     // read, [depth,] [mesh,] render, composite, write.
     let mut stages = Stages::new(4 + u64::from(from_photo) + u64::from(estimating), "stereo");
 
-    let view = StereoOptions { ipd: args.ipd, merge_deg: (args.merge_from, args.merge_to), ..StereoOptions::default() };
+    let view = StereoOptions { ipd: args.eyes.ipd, merge_deg: args.eyes.merge_deg(), ..StereoOptions::default() };
     let loaded = args.scene.load(&mut stages, &view)?;
     stages.println(format!("scale: {}", loaded.scale));
     if let Some(planes) = &loaded.planes {
@@ -167,10 +161,11 @@ pub fn run(args: StereoArgs) -> Result<()> {
     }
     let backdrop = loaded.pano.as_ref().map(|(p, _)| p);
     let (w, h) = eye_size(args.size, backdrop);
-    OdsCamera::new(w, h, args.ipd, args.merge_from, args.merge_to).context("--ipd/--merge-from/--merge-to/--size")?;
+    OdsCamera::new(w, h, args.eyes.ipd, args.eyes.merge_from, args.eyes.merge_to)
+        .context("--ipd/--merge-from/--merge-to/--size")?;
     let opts = StereoOptions {
-        ipd: args.ipd,
-        merge_deg: (args.merge_from, args.merge_to),
+        ipd: args.eyes.ipd,
+        merge_deg: args.eyes.merge_deg(),
         size: Some((w, h)),
         method: match args.method {
             MethodArg::Fast => OdsMethod::Fast,
@@ -240,7 +235,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
             "cardboard_vr": vr_name,
             "jpeg_quality": args.jpeg_quality,
         },
-        "ipd_m": args.ipd,
+        "ipd_m": args.eyes.ipd,
         "method": format!("{:?}", args.method).to_lowercase(),
         "scale_m_per_unit": loaded.scale.metres_per_unit,
         "scale_source": loaded.scale.to_string(),

@@ -2,12 +2,11 @@
 //! Video V2 metadata, the source's audio), frame by frame with one network and one renderer
 //! ([`cylstereo::video`]).
 
-use super::scene::{CutArgs, DepthNetArgs, ScaleArgs};
+use super::scene::{CutArgs, DepthNetArgs, EyeArgs, ScaleArgs};
 use super::{OutputArgs, parse_size};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use cylstereo::StereoOptions;
-use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::export::video::Codec;
 use cylstereo::mesh::DEFAULT_MAX_TRIANGLES;
 use cylstereo::pano::ffmpeg::Span;
@@ -58,15 +57,9 @@ pub struct VideoArgs {
     /// Each frame's own depth and scale: no smoothing over time.
     #[arg(long)]
     pub no_temporal: bool,
-    /// Interpupillary distance in metres.
-    #[arg(long, default_value_t = DEFAULT_IPD_M)]
-    pub ipd: f64,
-    /// Elevation (degrees) where the IPD starts fading to zero towards the poles.
-    #[arg(long, default_value_t = DEFAULT_MERGE_FROM_DEG)]
-    pub merge_from: f64,
-    /// Elevation (degrees) where the IPD reaches zero.
-    #[arg(long, default_value_t = DEFAULT_MERGE_TO_DEG)]
-    pub merge_to: f64,
+    /// The eyes.
+    #[command(flatten)]
+    pub eyes: EyeArgs,
     /// Mesh cutting.
     #[command(flatten)]
     pub cut: CutArgs,
@@ -102,8 +95,8 @@ pub fn run(args: VideoArgs) -> Result<()> {
     cylstereo::io::check_output(&args.output, args.out.force)?;
     let opts = VideoOptions {
         stereo: StereoOptions {
-            ipd: args.ipd,
-            merge_deg: (args.merge_from, args.merge_to),
+            ipd: args.eyes.ipd,
+            merge_deg: args.eyes.merge_deg(),
             size: args.size,
             scale: args.scale.options()?,
             cut: args.cut.options()?,
