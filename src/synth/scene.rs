@@ -219,17 +219,13 @@ impl<'a> Snapshot<'a> {
     }
 
     /// True when anything (ground included) lies along `ray` for `t ∈ (t_min, t_max)`: a
-    /// shadow ray's test, which stops at the first primitive found instead of the nearest.
-    pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
-        self.occluded_hinted(ray, t_min, t_max, &mut None)
-    }
-
-    /// [`Self::occluded`], trying the primitive `hint` first and leaving in it the primitive
-    /// that blocked the ray. Neighbouring pixels' shadow rays towards one light are mostly
-    /// blocked by the same wall or crown, so one primitive test replaces a walk through the
-    /// grid. The answer is the same for any hint: a hint is only a primitive of this snapshot
-    /// to test first (one out of range is ignored).
-    pub fn occluded_hinted(&self, ray: &Ray, t_min: f64, t_max: f64, hint: &mut Option<PrimRef>) -> bool {
+    /// shadow ray's test, which stops at the first primitive found instead of the nearest. It
+    /// tries the primitive `hint` first and leaves in it the primitive that blocked the ray:
+    /// neighbouring pixels' shadow rays towards one light are mostly blocked by the same wall
+    /// or crown, so one primitive test replaces a walk through the grid. The answer is the same
+    /// for any hint (`&mut None` for none): a hint is only a primitive of this snapshot to test
+    /// first (one out of range is ignored).
+    pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64, hint: &mut Option<PrimRef>) -> bool {
         let world = &self.scene.world;
         let t_ground = match &world.ground {
             Ground::Terrain(_) => f64::INFINITY,

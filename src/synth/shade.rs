@@ -95,7 +95,7 @@ thread_local! {
     /// The primitive that last blocked this thread's shadow ray towards each light (the sun,
     /// then the lamps). Neighbouring pixels' shadow rays are mostly blocked by the same wall or
     /// crown, and a hint is only tried first, so hints speed shadow rays up without changing
-    /// any answer ([`Snapshot::occluded_hinted`]).
+    /// any answer ([`Snapshot::occluded`]).
     static SHADOW_HINTS: RefCell<Vec<Option<PrimRef>>> = const { RefCell::new(Vec::new()) };
 }
 
@@ -122,7 +122,7 @@ fn irradiance_with(
     let mut e = [sky[0] * ao, sky[1] * ao, sky[2] * ao];
     let origin = p + n * OFFSET;
     if n.dot(light.sun) > 0.0
-        && !(opts.shadows && snap.occluded_hinted(&Ray::new(origin, light.sun), 0.0, f64::INFINITY, &mut hints[0]))
+        && !(opts.shadows && snap.occluded(&Ray::new(origin, light.sun), 0.0, f64::INFINITY, &mut hints[0]))
     {
         let s = light.sun_irradiance(n);
         e = [e[0] + s[0], e[1] + s[1], e[2] + s[2]];
@@ -141,7 +141,7 @@ fn irradiance_with(
             continue;
         }
         let reach = dist - lamp.radius;
-        if opts.shadows && reach > 0.0 && snap.occluded_hinted(&Ray::new(origin, to / dist), 0.0, reach, hint) {
+        if opts.shadows && reach > 0.0 && snap.occluded(&Ray::new(origin, to / dist), 0.0, reach, hint) {
             continue;
         }
         e = [e[0] + w * l[0], e[1] + w * l[1], e[2] + w * l[2]];
