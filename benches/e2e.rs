@@ -16,10 +16,11 @@
 //! cases run through it in the same run, printed beside the current figures.
 //!
 //! Then the 2048×1024 photo once more with `--max-triangles 4194304` (its per-pixel mesh instead
-//! of the default 1024×512 grid textured by the photo), and the far layer's cost ([`cylstereo::mesh::layer`]): the 2048×1024 case, with the network's depth and
-//! with the sample's exact depth (sharp edges everywhere), each with and without
-//! `--no-layers`, alternating, `LAYER_RUNS` times each; medians of wall time and peak memory
-//! against the issue's targets (≤ +25 % time, ≤ +30 % memory).
+//! of the default 1024×512 grid textured by the photo); then, `RUNS` alternating runs each with
+//! medians: the default's adaptive mesh against `--uniform-mesh` ([`cylstereo::mesh::Simplify`]),
+//! and the far layer's cost ([`cylstereo::mesh::layer`]) with the network's depth and with the
+//! sample's exact depth (sharp edges everywhere) against `--no-layers`, beside the issue's
+//! targets (≤ +25 % time, ≤ +30 % memory).
 //!
 //! Uses the bundled model, or untrained weights of the default architecture (width 0.25,
 //! 512×128) when none is bundled: the time does not depend on the weights' values.
@@ -36,8 +37,8 @@ const STAGES: [&str; 6] = ["read", "depth", "mesh", "render", "composite", "writ
 const CASES: [((u32, u32), f64, Option<f64>); 3] =
     [((2048, 1024), 1.5, None), ((4096, 2048), 4.0, Some(2e9)), ((7680, 3840), 12.0, Some(4e9))];
 
-/// Runs of each side of the layers comparison (medians of this many).
-const LAYER_RUNS: usize = 5;
+/// Runs of each side of a comparison (medians of this many).
+const RUNS: usize = 5;
 
 /// The median of `v` (the mean of the middle two for an even count).
 fn median(mut v: Vec<f64>) -> f64 {
@@ -203,48 +204,78 @@ fn main() -> anyhow::Result<()> {
         run.peak / 1e6,
         stage_line(&run)
     );
-    let out = dir.path().join("layers");
+    let out = dir.path().join("compare");
     let mut args = vec!["stereo".to_owned(), s(&photo), "-o".into(), s(&out), "--force".into()];
     args.extend(common.iter().cloned());
-    layer_cost(current, "the network's depth", &args, &out)?;
-    // The analytic sample's exact depth: sharp edges around every object, the far layer's
-    // worst case among the samples.
+    // The adaptive mesh (the default) against two triangles per grid cell.
+    flag_cost(current, "2048x1024 photo, the mesh", &args, "--uniform-mesh", &out, None)?;
+    // The far layer: the network's depth, then the analytic sample's exact depth (sharp edges
+    // around every object, the far layer's worst case among the samples).
+    let layers = Some((25.0, 30.0));
+    flag_cost(current, "2048x1024 photo, the far layer, the network's depth", &args, "--no-layers", &out, layers)?;
     let exact = root.join("assets/samples/objects_depth.exr");
     args.extend(["--depth".into(), s(&exact), "--allow-missing".into()]);
-    layer_cost(current, "exact depth (objects_depth.exr)", &args, &out)
+    flag_cost(
+        current,
+        "2048x1024 photo, the far layer, exact depth (objects_depth.exr)",
+        &args,
+        "--no-layers",
+        &out,
+        layers,
+    )
 }
 
-/// The far layer's cost: `args` with and without `--no-layers`, alternating, medians.
-fn layer_cost(bin: &Path, what: &str, args: &[String], out: &Path) -> anyhow::Result<()> {
-    let mut without = args.to_vec();
-    without.push("--no-layers".into());
-    let (mut on, mut off) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
-    println!("far layer, 2048x1024, {what}, {LAYER_RUNS} alternating runs each:");
-    for _ in 0..LAYER_RUNS {
-        for (a, acc) in [(args, &mut on), (&without[..], &mut off)] {
+/// What `flag` changes: `args` with and without it, alternating, `RUNS` times each; the medians
+/// of wall time and peak memory, and of the `render` stage, beside `targets` (time and memory,
+/// percent) when given.
+fn flag_cost(
+    bin: &Path,
+    what: &str,
+    args: &[String],
+    flag: &str,
+    out: &Path,
+    targets: Option<(f64, f64)>,
+) -> anyhow::Result<()> {
+    let mut with = args.to_vec();
+    with.push(flag.into());
+    let (mut base, mut flagged) = (Vec::new(), Vec::new());
+    println!("{what}, {RUNS} alternating runs each, without and with {flag}:");
+    for _ in 0..RUNS {
+        for (a, acc) in [(args, &mut base), (&with[..], &mut flagged)] {
             let run = run(bin, a, out)?;
-            let triangles = run
-                .report
-                .as_ref()
-                .map_or(String::new(), |r| format!(", {} far-layer triangles", r["far_layer_triangles"]));
+            let triangles = run.report.as_ref().map_or(String::new(), |r| {
+                format!(", {} triangles, {} in the far layer", r["triangles"], r["far_layer_triangles"])
+            });
             println!(
-                "  {:<12} {:6.2} s wall, {:5.0} MB peak ({}{triangles})",
-                if a.len() == args.len() { "layers" } else { "--no-layers" },
+                "  {:<16} {:6.2} s wall, {:5.0} MB peak ({}{triangles})",
+                if a.len() == args.len() { "default" } else { flag },
                 run.wall,
                 run.peak / 1e6,
                 stage_line(&run)
             );
-            acc.0.push(run.wall);
-            acc.1.push(run.peak);
+            let render = run.report.as_ref().ok().and_then(|r| r["timings_s"]["render"].as_f64()).unwrap_or(f64::NAN);
+            acc.push((run.wall, run.peak, render));
         }
     }
-    let (t_on, t_off, m_on, m_off) = (median(on.0), median(off.0), median(on.1), median(off.1));
+    let medians = |v: &[(f64, f64, f64)]| {
+        (
+            median(v.iter().map(|r| r.0).collect()),
+            median(v.iter().map(|r| r.1).collect()),
+            median(v.iter().map(|r| r.2).collect()),
+        )
+    };
+    let ((t0, m0, r0), (t1, m1, r1)) = (medians(&base), medians(&flagged));
+    let vs = |a: f64, b: f64| 100.0 * (a / b - 1.0);
     println!(
-        "  medians: layers {t_on:.2} s, {:.0} MB; --no-layers {t_off:.2} s, {:.0} MB: time {:+.1} % (target ≤ +25 %), memory {:+.1} % (target ≤ +30 %)",
-        m_on / 1e6,
-        m_off / 1e6,
-        100.0 * (t_on / t_off - 1.0),
-        100.0 * (m_on / m_off - 1.0)
+        "  medians: default {t0:.2} s (render {r0:.2} s), {:.0} MB; {flag} {t1:.2} s (render {r1:.2} s), {:.0} MB; \
+         the default's time {:+.1} %, memory {:+.1} % against {flag}",
+        m0 / 1e6,
+        m1 / 1e6,
+        vs(t0, t1),
+        vs(m0, m1)
     );
+    if let Some((time, memory)) = targets {
+        println!("  targets: time ≤ +{time} %, memory ≤ +{memory} %");
+    }
     Ok(())
 }

@@ -1,11 +1,13 @@
 //! `cylstereo video` throughput: a 2048×1024 panorama video (the analytic sample
 //! `assets/samples/objects.png`, panned by 4 columns a frame with sensor noise, encoded as H.264
 //! by ffmpeg) converted into 2048×1024 eyes (a 2048×2048 over-under H.264 MP4), in frames per
-//! second beside the target of ≥ 1 frame/s on 2 cores; with and without the temporal
-//! filter, and with the mesh capped at 2²⁰ triangles (the video default: a 1024×512 grid
-//! textured by the full frame) beside the photo default of 2²² (the frame's own grid). Medians of 3 runs;
-//! the load average is printed before and after. Run: `cargo bench --bench video`.
+//! second beside the target of ≥ 1 frame/s on 2 cores: the default (mesh ≤ 2²⁰
+//! triangles, a 1024×512 grid textured by the full frame; temporal filter; x264 `faster`),
+//! beside x264 `medium` (the encoder's own default, and ours until 15 Dec 2026), a 2¹⁹ mesh, and no
+//! temporal filter. Medians of 3 runs; the load average is printed before and after. Run:
+//! `cargo bench --bench video`.
 
+use cylstereo::export::video::Preset;
 use cylstereo::video::{TemporalOptions, VideoOptions, convert_video};
 use cylstereo::{Converter, StereoOptions};
 use std::io::Write;
@@ -54,7 +56,8 @@ fn main() {
     let converter = Converter::new().expect("the bundled model");
     let stop = AtomicBool::new(false);
     let cases = [
-        ("default (temporal filter, mesh ≤ 2^20 triangles)", VideoOptions::default()),
+        ("default (temporal filter, mesh ≤ 2^20 triangles, x264 faster)", VideoOptions::default()),
+        ("x264 medium", VideoOptions { preset: Preset::Medium, ..VideoOptions::default() }),
         (
             "mesh ≤ 2^19 triangles",
             VideoOptions {
@@ -63,13 +66,6 @@ fn main() {
             },
         ),
         ("--no-temporal", VideoOptions { temporal: TemporalOptions::off(), ..VideoOptions::default() }),
-        (
-            "mesh ≤ 2^22 triangles (the photo default before 2^20)",
-            VideoOptions {
-                stereo: StereoOptions { max_triangles: 1 << 22, ..StereoOptions::default() },
-                ..VideoOptions::default()
-            },
-        ),
     ];
     for (name, opts) in cases {
         let mut fps: Vec<f64> = (0..3)

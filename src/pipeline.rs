@@ -59,8 +59,8 @@ use crate::depth::{
     fill_with,
 };
 use crate::mesh::{
-    ColorMode, CutOptions, DEFAULT_MAX_TRIANGLES, LayerOptions, Mesh, MeshOptions, Scale, ScaleOptions, build_mesh,
-    build_mesh_textured, estimate_scale, grid_size, scale_from_ground,
+    ColorMode, CutOptions, DEFAULT_MAX_TRIANGLES, LayerOptions, Mesh, MeshOptions, Scale, ScaleOptions, Simplify,
+    build_mesh, build_mesh_textured, estimate_scale, grid_size, scale_from_ground,
 };
 use crate::pano::{DepthMap, Interp, Panorama, resample_depth, resample_rgb};
 use crate::render::background::{Backdrop, Fill};
@@ -92,6 +92,10 @@ pub struct StereoOptions {
     pub cut: CutOptions,
     /// Most triangles of the photo's mesh (see the module docs).
     pub max_triangles: u64,
+    /// A photo over `max_triangles`, meshed on the coarser grid and textured, gets large
+    /// triangles where its surface is flat ([`crate::mesh::Simplify`]); `None`: two per grid
+    /// cell.
+    pub simplify: Option<Simplify>,
     /// Network cylinder size; `None`: the weights' training size.
     pub net_size: Option<(u32, u32)>,
     /// Average the network's disparity with that of the mirror image.
@@ -125,6 +129,7 @@ impl Default for StereoOptions {
             scale: ScaleOptions::default(),
             cut: CutOptions::default(),
             max_triangles: DEFAULT_MAX_TRIANGLES,
+            simplify: Some(Simplify::default()),
             net_size: None,
             mirror: true,
             band_only: false,
@@ -313,7 +318,19 @@ impl Converter {
         opts: &StereoOptions,
         progress: &mut dyn Progress,
     ) -> Result<[RgbImage; 3], Error> {
-        eyes(self.renderer()?, &scene.mesh, Some(&scene.pano), opts, progress)
+        let ([left, right], ana) = eyes(self.renderer()?, &scene.mesh, Some(&scene.pano), opts, true, progress)?;
+        Ok([left, right, ana.expect("asked for")])
+    }
+
+    /// Both eyes of `scene`, `[left, right]`: [`Converter::stereo`] without the anaglyph (what
+    /// a stereo video encodes).
+    pub fn eyes(
+        &self,
+        scene: &PanoScene,
+        opts: &StereoOptions,
+        progress: &mut dyn Progress,
+    ) -> Result<[RgbImage; 2], Error> {
+        Ok(eyes(self.renderer()?, &scene.mesh, Some(&scene.pano), opts, false, progress)?.0)
     }
 
     /// `mesh` (camera frame, metres) seen through `view` at `pose` (camera-to-world: the camera
@@ -384,17 +401,19 @@ pub fn stereo_pair(
     opts: &StereoOptions,
     progress: &mut dyn Progress,
 ) -> Result<[RgbImage; 3], Error> {
-    eyes(Renderer::shared()?, mesh, backdrop, opts, progress)
+    let ([left, right], ana) = eyes(Renderer::shared()?, mesh, backdrop, opts, true, progress)?;
+    Ok([left, right, ana.expect("asked for")])
 }
 
-/// [`stereo_pair`] drawn by `renderer`.
+/// [`stereo_pair`] drawn by `renderer`, with the anaglyph only when `with_anaglyph`.
 fn eyes(
     renderer: &Renderer,
     mesh: &Mesh,
     backdrop: Option<&Panorama>,
     opts: &StereoOptions,
+    with_anaglyph: bool,
     progress: &mut dyn Progress,
-) -> Result<[RgbImage; 3], Error> {
+) -> Result<([RgbImage; 2], Option<RgbImage>), Error> {
     let (w, h) = eye_size(opts.size, backdrop);
     let ods = OdsCamera::new(w, h, opts.ipd, opts.merge_deg.0, opts.merge_deg.1)?;
     progress.start("render");
@@ -408,9 +427,9 @@ fn eyes(
         None => f.to_rgb(),
     };
     let (left, right) = (finish(&left), finish(&right));
-    let ana = anaglyph(&left, &right, opts.anaglyph)?;
+    let ana = with_anaglyph.then(|| anaglyph(&left, &right, opts.anaglyph)).transpose()?;
     progress.done("composite");
-    Ok([left, right, ana])
+    Ok(([left, right], ana))
 }
 
 /// A photo and the grid its mesh is built on: the photo itself, or (over the triangle budget)
@@ -459,7 +478,10 @@ impl Grid {
             MeshOptions { cut: opts.cut, allow_missing: true, color: ColorMode::Vertex, layers, ..Default::default() };
         let (mut mesh, pano) = match self.coarse {
             None => (build_mesh(&self.pano, &depth, &mesh_opts)?, self.pano),
-            Some((geometry, texture)) => (build_mesh_textured(&geometry, &depth, &mesh_opts, texture)?, self.pano),
+            Some((geometry, texture)) => {
+                let mesh_opts = MeshOptions { simplify: opts.simplify, ..mesh_opts };
+                (build_mesh_textured(&geometry, &depth, &mesh_opts, texture)?, self.pano)
+            }
         };
         mesh.scale(scale.metres_per_unit as f32);
         depth.data.iter_mut().for_each(|d| *d *= scale.metres_per_unit as f32);

@@ -6,7 +6,7 @@
 use crate::common;
 
 use cylstereo::camera::{OdsCamera, PanoCamera, ProjectionKind};
-use cylstereo::mesh::{CutOptions, MeshOptions, build_mesh, build_mesh_textured};
+use cylstereo::mesh::{CutOptions, MeshOptions, Simplify, build_mesh, build_mesh_textured};
 use cylstereo::pano::{Interp, Panorama, ReadOptions, read_depth, read_panorama, resample_depth, resample_rgb};
 use cylstereo::render::stereo::{OdsMethod, render_eyes};
 use cylstereo::render::{Frame, RenderError, RenderLimits, Scene, psnr};
@@ -18,13 +18,18 @@ const SPLIT_PSNR_DB: f64 = 45.0;
 
 /// The analytic sample's mesh on a 512×256 grid, textured with the 2048×1024 photo.
 fn textured_sample_mesh() -> cylstereo::mesh::Mesh {
+    sample_mesh_on_grid(None)
+}
+
+/// [`textured_sample_mesh`], adaptive with `simplify`.
+fn sample_mesh_on_grid(simplify: Option<Simplify>) -> cylstereo::mesh::Mesh {
     let photo = read_panorama(&common::sample("objects.png"), &ReadOptions::default()).unwrap();
     let depth = read_depth(&common::sample("objects_depth.exr"), Default::default()).unwrap();
     let grid = PanoCamera::new(ProjectionKind::Equirect, 512, 256).unwrap();
     let pano = Panorama::from_srgb(grid, resample_rgb(&photo.image, &photo.camera, &grid, Interp::Bilinear));
     let depth = resample_depth(&depth, &photo.camera, &grid, Interp::Nearest);
     let texture = image::DynamicImage::ImageRgb32F(photo.image.clone()).to_rgb8();
-    let opts = MeshOptions { cut: CutOptions::default(), allow_missing: true, ..Default::default() };
+    let opts = MeshOptions { cut: CutOptions::default(), allow_missing: true, simplify, ..Default::default() };
     build_mesh_textured(&pano, &depth, &opts, texture).unwrap()
 }
 
@@ -41,6 +46,33 @@ fn assert_same_eyes(a: &[Frame; 2], b: &[Frame; 2]) {
         assert!(db >= SPLIT_PSNR_DB, "split eye differs: {db:.1} dB");
         let coverage = |f: &Frame| f.rgba.chunks_exact(4).filter(|p| p[3] > 0).count();
         assert!(coverage(x).abs_diff(coverage(y)) <= x.rgba.len() / 4 / 1000, "coverage differs");
+    }
+}
+
+/// The adaptive mesh's eyes against the uniform mesh's (dB): the 2048×1024 samples give 66–72.
+const ADAPTIVE_PSNR_DB: f64 = 55.0;
+
+#[test]
+fn the_adaptive_mesh_draws_the_uniform_eyes_with_fewer_triangles() {
+    let uniform = textured_sample_mesh();
+    let adaptive = sample_mesh_on_grid(Some(Simplify::default()));
+    let (u, a) = (uniform.triangle_count(), adaptive.triangle_count());
+    println!("triangles: uniform {u}, adaptive {a} ({:.2}x fewer)", u as f64 / a as f64);
+    assert!(a * 2 < u, "{a} of {u}");
+    assert!(adaptive.positions.len() < uniform.positions.len(), "unused vertices are dropped");
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("adaptive.glb");
+    cylstereo::export::write_glb(&glb, &adaptive, false).unwrap();
+    let (errors, warnings, report) = common::validate_gltf(&glb);
+    assert_eq!((errors, warnings), (0, 0), "{report}");
+    let (eu, ea) = (eyes(&Scene::new(&uniform).unwrap()), eyes(&Scene::new(&adaptive).unwrap()));
+    for (x, y) in eu.iter().zip(&ea) {
+        let db = psnr(&x.to_rgb(), &y.to_rgb(), None).unwrap();
+        // No cracks: a pixel the uniform mesh covers is covered by the adaptive one.
+        let lost = x.rgba.chunks_exact(4).zip(y.rgba.chunks_exact(4)).filter(|(p, q)| p[3] > 0 && q[3] == 0).count();
+        println!("adaptive vs uniform eye: {db:.1} dB, {lost} pixels no longer covered");
+        assert!(db >= ADAPTIVE_PSNR_DB, "{db:.1} dB");
+        assert!(lost <= x.rgba.len() / 4 / 10_000, "{lost} pixels lost");
     }
 }
 

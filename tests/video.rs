@@ -286,6 +286,10 @@ fn ctrl_c_leaves_no_output_and_bad_input_names_the_file() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("long.mp4") && err.contains("pole merge"), "{err}");
+    let out = common::run(&["video", s(&input), "-o", s(&bad), "--preset", "quick"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("unknown preset \"quick\"") && err.contains("ultrafast, superfast"), "{err}");
     let left: Vec<_> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "left behind: {left:?}");
 }

@@ -58,6 +58,7 @@ pub fn run(args: MeshArgs) -> Result<()> {
         color: if args.texture { ColorMode::Texture } else { ColorMode::Vertex },
         allow_missing: args.cut.allow_missing,
         layers: None,
+        simplify: None,
     };
     let mesh = build_mesh(&pano, &depth, &opts)?;
     bar.inc(1);

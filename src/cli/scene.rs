@@ -8,7 +8,7 @@ use clap::Args;
 use cylstereo::camera::{DEFAULT_IPD_M, DEFAULT_MERGE_FROM_DEG, DEFAULT_MERGE_TO_DEG};
 use cylstereo::depth::{SpherePlanes, WeightsSource};
 use cylstereo::mesh::{
-    CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, Scale, ScaleOptions, ScaleSource, grid_size, load_mesh,
+    CutOptions, DEFAULT_MAX_TRIANGLES, Mesh, Scale, ScaleOptions, ScaleSource, Simplify, grid_size, load_mesh,
 };
 use cylstereo::pano::{DepthMap, Panorama, read_depth, read_panorama};
 use cylstereo::{Converter, StereoOptions};
@@ -198,6 +198,10 @@ pub struct SceneArgs {
     /// coloured by the full-size photo as a texture; its depth is estimated at that grid.
     #[arg(long, default_value_t = DEFAULT_MAX_TRIANGLES)]
     pub max_triangles: u64,
+    /// Two triangles per cell of that coarser grid, instead of large triangles where the surface
+    /// is flat (within 0.05 % across and 1 % along the line of sight).
+    #[arg(long)]
+    pub uniform_mesh: bool,
     /// No far layer behind depth edges: what a moved eye sees beside a near object shows the
     /// photo at infinity, as before layers (a mesh file's far layer is dropped too).
     #[arg(long)]
@@ -273,6 +277,7 @@ impl SceneArgs {
             scale: scale_opts,
             cut,
             max_triangles: self.max_triangles,
+            simplify: if self.uniform_mesh { None } else { Some(Simplify::default()) },
             net_size: self.net.net_size,
             mirror: !self.net.no_mirror,
             band_only: self.net.band_only,

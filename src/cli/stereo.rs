@@ -182,16 +182,41 @@ pub fn run(args: StereoArgs) -> Result<()> {
         ..StereoOptions::default()
     };
     let renderer = Renderer::shared()?;
-    let [left, right, ana] = stereo_pair(&loaded.mesh, backdrop, &opts, &mut stages)?;
+    let force = args.out.force;
+    // Each output is encoded and written on its own (a temporary file, then a rename), so they
+    // go in parallel; the first error is reported once all have finished. The depth, its
+    // preview and the mesh do not wait for the eyes: they are written while the eyes render
+    // (on lavapipe the render's front end is single-threaded, which leaves a core free).
+    type Job<'a> = Box<dyn FnOnce() -> Result<()> + Send + 'a>;
+    let run_all = |jobs: Vec<Job>| jobs.into_par_iter().map(|job| job()).collect::<Result<Vec<()>>>().map(drop);
+    let early: Vec<Job> = match &loaded.pano {
+        Some((_, depth)) => vec![
+            Box::new(|| Ok(write_depth_exr(&dir.join(DEPTH), depth, force)?)),
+            Box::new(|| Ok(write_depth_preview(&dir.join(DEPTH_PREVIEW), depth, force)?)),
+            Box::new(|| Ok(write_glb(&dir.join(MESH), &loaded.mesh, force)?)),
+        ],
+        None => Vec::new(),
+    };
+    let (eyes, early) = std::thread::scope(|scope| {
+        let early = scope.spawn(|| run_all(early));
+        let eyes = stereo_pair(&loaded.mesh, backdrop, &opts, &mut stages);
+        (eyes, early.join().expect("writing does not panic"))
+    });
+    let [left, right, ana] = match eyes {
+        Ok(eyes) => eyes,
+        Err(e) => {
+            // No folder of some outputs and not others: what was written beside is removed.
+            for name in [DEPTH, DEPTH_PREVIEW, MESH] {
+                let _ = std::fs::remove_file(dir.join(name));
+            }
+            return Err(e.into());
+        }
+    };
     let ou = over_under(&left, &right)?;
     let sbs = args.side_by_side.then(|| side_by_side(&left, &right)).transpose()?;
 
     stages.start("write");
-    let force = args.out.force;
     let write = |name: &str, img: &RgbImage| write_png(&dir.join(name), force, &DynamicImage::ImageRgb8(img.clone()));
-    // Each output is encoded and written on its own (a temporary file, then a rename), so they
-    // go in parallel; the first error is reported once all have finished.
-    type Job<'a> = Box<dyn FnOnce() -> Result<()> + Send + 'a>;
     let mut jobs: Vec<Job> = vec![
         Box::new(|| Ok(write(LEFT, &left)?)),
         Box::new(|| Ok(write(RIGHT, &right)?)),
@@ -202,12 +227,9 @@ pub fn run(args: StereoArgs) -> Result<()> {
     if let Some(s) = &sbs {
         jobs.push(Box::new(|| Ok(write_stereo_layout(&dir.join(&side_by_side_name), s, format, force)?)));
     }
-    if let Some((_, depth)) = &loaded.pano {
-        jobs.push(Box::new(|| Ok(write_depth_exr(&dir.join(DEPTH), depth, force)?)));
-        jobs.push(Box::new(|| Ok(write_depth_preview(&dir.join(DEPTH_PREVIEW), depth, force)?)));
-        jobs.push(Box::new(|| Ok(write_glb(&dir.join(MESH), &loaded.mesh, force)?)));
-    }
-    jobs.into_par_iter().map(|job| job()).collect::<Result<Vec<()>>>()?;
+    let late = run_all(jobs);
+    early?;
+    late?;
     stages.done("write");
     stages.finish();
 

@@ -132,7 +132,7 @@ pub struct TrainArgs {
     /// Validate on val.txt every N steps when it has ground-truth depth (0 = never).
     #[arg(long, default_value_t = 1000)]
     pub val_every: u64,
-    /// Validation samples per validation.
+    /// Validation samples per validation, spread evenly over val.txt.
     #[arg(long, default_value_t = 64)]
     pub val_samples: usize,
     /// Data-loading threads.

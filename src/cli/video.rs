@@ -7,8 +7,8 @@ use super::{OutputArgs, parse_size};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use cylstereo::StereoOptions;
-use cylstereo::export::video::Codec;
-use cylstereo::mesh::DEFAULT_MAX_TRIANGLES;
+use cylstereo::export::video::{Codec, Preset};
+use cylstereo::mesh::{DEFAULT_MAX_TRIANGLES, Simplify};
 use cylstereo::pano::ffmpeg::Span;
 use cylstereo::video::{TemporalOptions, VideoOptions, convert_video};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -23,6 +23,14 @@ pub enum CodecArg {
     H264,
     /// H.265 (HEVC): smaller files, eyes up to 8192 wide.
     H265,
+}
+
+/// `--preset`: one of x264's preset names.
+fn parse_preset(name: &str) -> Result<Preset, String> {
+    Preset::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Preset::ALL.iter().map(|p| p.name()).collect();
+        format!("unknown preset {name:?}; one of {}", names.join(", "))
+    })
 }
 
 /// Arguments of `video`.
@@ -50,10 +58,17 @@ pub struct VideoArgs {
     /// Constant rate factor, 0-51 (default: 18 for H.264, 22 for H.265; lower is better).
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=51))]
     pub crf: Option<u8>,
+    /// Encoder preset, ultrafast … veryslow (x264's names): slower gives a smaller file at the
+    /// same --crf.
+    #[arg(long, default_value = "faster", value_parser = parse_preset)]
+    pub preset: Preset,
     /// Most triangles of a frame's mesh: a frame whose per-pixel mesh would have more is meshed on
     /// a coarser grid, coloured by the full frame as a texture (default 2^20: a 1024x512 grid).
     #[arg(long, default_value_t = DEFAULT_MAX_TRIANGLES)]
     pub max_triangles: u64,
+    /// Two triangles per cell of that grid, instead of large triangles where the surface is flat.
+    #[arg(long)]
+    pub uniform_mesh: bool,
     /// Each frame's own depth and scale: no smoothing over time.
     #[arg(long)]
     pub no_temporal: bool,
@@ -104,6 +119,7 @@ pub fn run(args: VideoArgs) -> Result<()> {
             mirror: !args.net.no_mirror,
             band_only: args.net.band_only,
             max_triangles: args.max_triangles,
+            simplify: if args.uniform_mesh { None } else { Some(Simplify::default()) },
             ..StereoOptions::default()
         },
         temporal: if args.no_temporal { TemporalOptions::off() } else { TemporalOptions::default() },
@@ -113,6 +129,7 @@ pub fn run(args: VideoArgs) -> Result<()> {
             CodecArg::H265 => Codec::H265,
         },
         crf: args.crf,
+        preset: args.preset,
         force: args.out.force,
     };
     let stop = Arc::new(AtomicBool::new(false));

@@ -21,11 +21,83 @@ pub enum Codec {
     H265,
 }
 
+/// The encoder's speed/size trade-off: x264's and x265's `-preset`, fastest first. At the same
+/// CRF a slower preset gives a smaller file of about the same quality; it does not change the
+/// quality the CRF asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preset {
+    /// `ultrafast`.
+    Ultrafast,
+    /// `superfast`.
+    Superfast,
+    /// `veryfast`.
+    Veryfast,
+    /// `faster`: the default. On the 2-core machine it takes half `medium`'s CPU time for a
+    /// 2048×2048 frame (0.22 against 0.44 CPU-seconds), time the conversion itself needs
+    /// (`docs/video.md`).
+    #[default]
+    Faster,
+    /// `fast`.
+    Fast,
+    /// `medium`: ffmpeg's own default.
+    Medium,
+    /// `slow`.
+    Slow,
+    /// `slower`.
+    Slower,
+    /// `veryslow`.
+    Veryslow,
+}
+
+impl Preset {
+    /// Every preset, fastest first.
+    pub const ALL: [Self; 9] = [
+        Self::Ultrafast,
+        Self::Superfast,
+        Self::Veryfast,
+        Self::Faster,
+        Self::Fast,
+        Self::Medium,
+        Self::Slow,
+        Self::Slower,
+        Self::Veryslow,
+    ];
+
+    /// The preset named `name` (x264's names), if there is one.
+    ///
+    /// ```
+    /// use cylstereo::export::video::Preset;
+    /// assert_eq!(Preset::from_name("veryfast"), Some(Preset::Veryfast));
+    /// assert_eq!(Preset::from_name("quick"), None);
+    /// assert!(Preset::ALL.iter().all(|p| Preset::from_name(p.name()) == Some(*p)));
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The name x264 and x265 know it by.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ultrafast => "ultrafast",
+            Self::Superfast => "superfast",
+            Self::Veryfast => "veryfast",
+            Self::Faster => "faster",
+            Self::Fast => "fast",
+            Self::Medium => "medium",
+            Self::Slow => "slow",
+            Self::Slower => "slower",
+            Self::Veryslow => "veryslow",
+        }
+    }
+}
+
 /// How to encode.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EncodeOptions {
     /// The codec.
     pub codec: Codec,
+    /// The encoder preset.
+    pub preset: Preset,
     /// Constant rate factor: 0 lossless … 51 worst; 18 (H.264) is visually lossless.
     pub crf: u8,
     /// The frame rate as ffmpeg writes it (`30`, `30000/1001`).
@@ -120,12 +192,11 @@ impl VideoWriter {
         }
         let crf = opts.crf.to_string();
         let codec: &[&str] = match opts.codec {
-            Codec::H264 => &["-c:v", "libx264", "-preset", "medium"],
-            Codec::H265 => {
-                &["-c:v", "libx265", "-preset", "medium", "-tag:v", "hvc1", "-x265-params", "log-level=error"]
-            }
+            Codec::H264 => &["-c:v", "libx264"],
+            Codec::H265 => &["-c:v", "libx265", "-tag:v", "hvc1", "-x265-params", "log-level=error"],
         };
         args.extend(codec.iter().map(Into::into));
+        args.extend(["-preset", opts.preset.name()].iter().map(Into::into));
         // 4:2:0: what hardware decoders (headsets, phones) take; the audio may be longer or
         // shorter than the frames given, the video's length wins.
         args.extend(["-crf", &crf, "-pix_fmt", "yuv420p", "-shortest", "-f", "mp4"].iter().map(Into::into));

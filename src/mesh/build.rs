@@ -1,5 +1,6 @@
 //! Building the per-pixel mesh.
 
+use super::adaptive::{Lattice, Simplify, adaptive_indices};
 use super::layer::{LayerGrid, LayerOptions, far_layer};
 use super::{CutOptions, Mesh};
 use crate::pano::{DepthError, DepthMap, Panorama, srgb_to_linear};
@@ -34,6 +35,10 @@ pub struct MeshOptions {
     /// Build the far layer behind depth edges ([`Mesh::far`], [`super::layer`]) for eyes this
     /// far off centre; `None`: the mesh alone.
     pub layers: Option<LayerOptions>,
+    /// With [`ColorMode::Texture`]: large triangles where the surface is flat ([`super::adaptive`]);
+    /// `None` (and always in vertex mode, whose colours need every vertex): the uniform grid's
+    /// two triangles per cell.
+    pub simplify: Option<Simplify>,
 }
 
 impl Default for MeshOptions {
@@ -45,6 +50,7 @@ impl Default for MeshOptions {
             color: ColorMode::Vertex,
             allow_missing: false,
             layers: None,
+            simplify: None,
         }
     }
 }
@@ -171,34 +177,29 @@ fn build_geometry(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
         }
     }
 
-    // Texture mode's extra column closes the seam itself; vertex mode wraps to column 0.
-    let quads_per_row = xs.len();
-    let right = |i: usize| if textured { i + 1 } else { (i + 1) % xs.len() };
     let cut = opts.cut;
-    let mut indices: Vec<u32> = (0..ys.len().saturating_sub(1))
-        .into_par_iter()
-        .flat_map_iter(|j| {
-            let grid = &grid;
-            let remap = &remap;
-            (0..quads_per_row).flat_map(move |i| {
-                let a = j * nc + i;
-                let b = j * nc + right(i);
-                let c = (j + 1) * nc + i;
-                let d = (j + 1) * nc + right(i);
-                let tri = move |t: [usize; 3]| {
-                    let [p, q, r] = t.map(|k| grid[k]);
-                    (p.valid && q.valid && r.valid && cut.keep(p.p, q.p, r.p, [p.d, q.d, r.d]))
-                        .then(|| t.map(|k| remap[k]))
-                };
-                // Wound so the normal faces the origin (see `Mesh`).
-                [tri([a, c, b]), tri([b, c, d])].into_iter().flatten().flatten()
-            })
-        })
-        .collect();
+    let mut indices: Vec<u32> = match opts.simplify.filter(|_| textured) {
+        Some(simplify) => {
+            let lattice = Lattice {
+                nc,
+                ny: ys.len(),
+                positions: &grid.iter().map(|g| g.p).collect::<Vec<_>>(),
+                depths: &grid.iter().map(|g| g.d).collect::<Vec<_>>(),
+                valid: &grid.iter().map(|g| g.valid).collect::<Vec<_>>(),
+                remap: &remap,
+                seam: true,
+            };
+            adaptive_indices(&lattice, &cut, &simplify)
+        }
+        None => uniform_indices(&grid, &remap, nc, ys.len(), xs.len(), textured, &cut),
+    };
 
     if opts.caps {
         add_cap(&grid, &remap, 0, nc, false, &mut positions, &mut colors, &mut uvs, &mut indices);
         add_cap(&grid, &remap, ys.len() - 1, nc, true, &mut positions, &mut colors, &mut uvs, &mut indices);
+    }
+    if opts.simplify.is_some() && textured {
+        drop_unused(&mut positions, &mut uvs, &mut indices);
     }
 
     let far = opts.layers.and_then(|layers| {
@@ -216,6 +217,61 @@ fn build_geometry(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
         far_layer(&layer_grid, &layers, &cut).map(Box::new)
     });
     Ok(Mesh { positions, colors, uvs, texture: None, indices, far })
+}
+
+/// The uniform grid's triangles: two per cell of the `nc × ny` vertex grid, those with an
+/// invalid vertex or dropped by `cut` left out. Texture mode's extra column closes the seam
+/// itself; vertex mode wraps to column 0.
+fn uniform_indices(
+    grid: &[GridVertex],
+    remap: &[u32],
+    nc: usize,
+    ny: usize,
+    quads_per_row: usize,
+    textured: bool,
+    cut: &CutOptions,
+) -> Vec<u32> {
+    let right = |i: usize| if textured { i + 1 } else { (i + 1) % quads_per_row };
+    (0..ny.saturating_sub(1))
+        .into_par_iter()
+        .flat_map_iter(|j| {
+            (0..quads_per_row).flat_map(move |i| {
+                let a = j * nc + i;
+                let b = j * nc + right(i);
+                let c = (j + 1) * nc + i;
+                let d = (j + 1) * nc + right(i);
+                let tri = move |t: [usize; 3]| {
+                    let [p, q, r] = t.map(|k| grid[k]);
+                    (p.valid && q.valid && r.valid && cut.keep(p.p, q.p, r.p, [p.d, q.d, r.d]))
+                        .then(|| t.map(|k| remap[k]))
+                };
+                // Wound so the normal faces the origin (see `Mesh`).
+                [tri([a, c, b]), tri([b, c, d])].into_iter().flatten().flatten()
+            })
+        })
+        .collect()
+}
+
+/// Removes the vertices no triangle uses (inside an adaptive mesh's large triangles), keeping
+/// the order of the rest.
+fn drop_unused(positions: &mut Vec<[f32; 3]>, uvs: &mut Option<Vec<[f32; 2]>>, indices: &mut [u32]) {
+    let mut new_id = vec![u32::MAX; positions.len()];
+    for &i in indices.iter() {
+        new_id[i as usize] = 0;
+    }
+    let mut next = 0;
+    for id in &mut new_id {
+        if *id == 0 {
+            *id = next;
+            next += 1;
+        }
+    }
+    let keep = |k: usize| new_id[k] != u32::MAX;
+    *positions = positions.iter().enumerate().filter(|&(k, _)| keep(k)).map(|(_, p)| *p).collect();
+    if let Some(t) = uvs.as_mut() {
+        *t = t.iter().enumerate().filter(|&(k, _)| keep(k)).map(|(_, p)| *p).collect();
+    }
+    indices.par_iter_mut().for_each(|i| *i = new_id[*i as usize]);
 }
 
 /// Fans grid row `row` to a new vertex on the axis at the row's mean height. `bottom` flips the

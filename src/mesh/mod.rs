@@ -3,7 +3,9 @@
 //! Vertex `(x, y)` sits at `d(x, y)·(sin θ, h, cos θ)` in the camera frame (X right, Y down,
 //! Z forward). Neighbouring pixels are joined by two triangles; the last column joins the first
 //! (the seam is closed). Triangles that span a depth discontinuity are cut (see [`CutOptions`]).
+//! A textured mesh may instead take large triangles where its surface is flat ([`Simplify`]).
 
+pub mod adaptive;
 mod build;
 mod cut;
 mod grid;
@@ -11,6 +13,7 @@ pub mod layer;
 mod load;
 mod scale;
 
+pub use adaptive::Simplify;
 pub use build::{ColorMode, MeshError, MeshOptions, build_mesh, build_mesh_textured};
 pub use cut::CutOptions;
 pub use grid::{DEFAULT_MAX_TRIANGLES, grid_size};

@@ -1,5 +1,5 @@
-//! Validation: depth metrics of the current depth network on the first validation samples that
-//! have ground truth ([`crate::eval`], median scaling as SfMLearner).
+//! Validation: depth metrics of the current depth network on validation samples that have
+//! ground truth, spread evenly over `val.txt` ([`crate::eval`], median scaling as SfMLearner).
 //!
 //! The prediction is `1/D` at the network size; the ground truth is sampled at the network's
 //! pixel centres (nearest ground-truth pixel) so both maps share one grid.
@@ -24,8 +24,9 @@ pub fn sample_to_grid(gt: &DepthMap, w: u32, h: u32) -> DepthMap {
     DepthMap { width: w, height: h, data }
 }
 
-/// Mean depth errors over up to `max_samples` samples of `val` with ground truth, or `None` when
-/// there are none (or none has a valid pixel).
+/// Mean depth errors over up to `max_samples` samples of `val` with ground truth, evenly spaced
+/// over the list (so they span its drives and world kinds, not the first drive alone), or
+/// `None` when there are none (or none has a valid pixel).
 pub fn validate(
     depth: &DispNet,
     val: &Dataset,
@@ -36,7 +37,8 @@ pub fn validate(
     let net = depth.valid();
     let opts = DepthEvalOptions::default();
     let mut results = Vec::new();
-    for files in val.samples.iter().filter(|s| s.depth.is_some()).take(max_samples) {
+    let with_gt: Vec<_> = val.samples.iter().filter(|s| s.depth.is_some()).collect();
+    for files in spread(&with_gt, max_samples) {
         let Ok(sample) = load_sample(files, size) else {
             continue;
         };
@@ -50,4 +52,29 @@ pub fn validate(
         }
     }
     (!results.is_empty()).then(|| mean_errors(&results))
+}
+
+/// Up to `n` items of `items`, evenly spaced: item `⌊k·len/n⌋` for `k = 0 … n − 1` (all of
+/// them when `n ≥ len`).
+fn spread<T: Copy>(items: &[T], n: usize) -> Vec<T> {
+    if n >= items.len() {
+        return items.to_vec();
+    }
+    (0..n).map(|k| items[k * items.len() / n]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::spread;
+
+    #[test]
+    fn spread_spans_the_list() {
+        let items: Vec<u32> = (0..10).collect();
+        assert_eq!(spread(&items, 5), [0, 2, 4, 6, 8]);
+        assert_eq!(spread(&items, 3), [0, 3, 6]);
+        assert_eq!(spread(&items, 10), items);
+        assert_eq!(spread(&items, 64), items);
+        assert!(spread(&items, 0).is_empty());
+        assert!(spread::<u32>(&[], 4).is_empty());
+    }
 }

@@ -6,8 +6,10 @@
 //! Per frame `t`: the network's relative depth and the frame's ground-plane scale
 //! ([`Converter::depth`]) → [`TemporalFilter`] (smoothed scale, colour-guided blend with the
 //! last frame's depth) → the metric mesh ([`Converter::mesh`] of that depth, at the mesh grid's
-//! size) → both ODS eyes ([`Converter::stereo`]) → one over-under frame to the encoder. The frames are decoded and
-//! encoded by the system `ffmpeg` through pipes, so only a frame or two is ever in memory.
+//! size) → both ODS eyes ([`Converter::eyes`]) → one over-under frame to the encoder. The
+//! network's step of frame `t + 1` runs on its own thread beside the rest of frame `t`. The
+//! frames are decoded and encoded by the system `ffmpeg` through pipes, so only a few frames
+//! are ever in memory.
 
 pub mod temporal;
 
@@ -15,8 +17,10 @@ pub use temporal::{TemporalFilter, TemporalOptions};
 
 use crate::camera::OdsCamera;
 use crate::export::spherical::SphericalLayout;
-use crate::export::video::{AudioMode, Codec, EncodeError, EncodeOptions, VideoWriter};
+use crate::export::video::{AudioMode, Codec, EncodeError, EncodeOptions, Preset, VideoWriter};
+use crate::mesh::Scale;
 use crate::mesh::{estimate_scale, grid_size};
+use crate::pano::Panorama;
 use crate::pano::ffmpeg::{FfmpegError, FrameReader, Span, VideoInfo, probe_video};
 use crate::pipeline::{Converter, PanoDepth, StereoOptions, grid_panorama};
 use crate::render::over_under;
@@ -39,6 +43,8 @@ pub struct VideoOptions {
     pub codec: Codec,
     /// Constant rate factor; `None`: 18 for H.264, 22 for H.265 (each visually lossless).
     pub crf: Option<u8>,
+    /// The encoder's speed/size trade-off.
+    pub preset: Preset,
     /// Replace an existing output.
     pub force: bool,
 }
@@ -51,6 +57,7 @@ impl Default for VideoOptions {
             span: Span::default(),
             codec: Codec::H264,
             crf: None,
+            preset: Preset::default(),
             force: false,
         }
     }
@@ -162,7 +169,7 @@ fn run(
     let started = Instant::now();
     let info = probe_video(input)?;
     let expected = expected_frames(&info, &opts.span);
-    let mut reader = FrameReader::open(input, &info, opts.span)?;
+    let reader = FrameReader::open(input, &info, opts.span)?;
     let eye = opts.stereo.size.unwrap_or_else(|| {
         let w = info.size.0.min(MAX_EYE_WIDTH);
         (w, (w / 2).max(1))
@@ -178,6 +185,7 @@ fn run(
     });
     let encode = EncodeOptions {
         codec: opts.codec,
+        preset: opts.preset,
         crf,
         rate: info.rate.clone(),
         audio,
@@ -190,34 +198,54 @@ fn run(
     let given =
         StereoOptions { scale: crate::mesh::ScaleOptions { scale: Some(1.0), ..stereo.scale }, ..stereo.clone() };
     let mut filter = TemporalFilter::new(opts.temporal);
-    while let Some(pano) = reader.next_frame()? {
-        if stop.load(Ordering::SeqCst) {
-            return Ok(None);
-        }
-        let frame = *frames;
-        let at = |source: crate::Error| VideoError::Frame { input: input.to_owned(), frame, source: Box::new(source) };
-        let (w, h) = pano.size();
-        let grid = grid_size(w, h, stereo.max_triangles);
-        let coarse = if grid == (w, h) { None } else { Some(grid_panorama(&pano, grid).map_err(at)?) };
-        let geometry = coarse.as_ref().unwrap_or(&pano);
-        let d = converter.depth(geometry, &stereo).map_err(at)?;
-        let scale = match d.scale {
-            Some(s) => s,
-            None => {
-                estimate_scale(&geometry.camera, &d.depth, &stereo.scale).ok_or(crate::Error::NoDepth).map_err(at)?
+    // Two stages overlap: a thread decodes frame t + 1 and runs the network on it while this
+    // one filters, meshes, renders and encodes frame t. The render's front end is
+    // single-threaded on lavapipe, so the network gets the other core.
+    let (send, receive) = std::sync::mpsc::sync_channel::<Result<Estimated, VideoError>>(1);
+    let completed = std::thread::scope(|scope| -> Result<bool, VideoError> {
+        let stereo = &stereo;
+        scope.spawn(move || {
+            let mut reader = reader;
+            let mut frame = 0;
+            loop {
+                let next = match reader.next_frame() {
+                    Ok(Some(pano)) => estimate(converter, pano, stereo).map_err(|source| VideoError::Frame {
+                        input: input.to_owned(),
+                        frame,
+                        source: Box::new(source),
+                    }),
+                    Ok(None) => return,
+                    Err(e) => Err(e.into()),
+                };
+                frame += 1;
+                let failed = next.is_err();
+                if stop.load(Ordering::SeqCst) || send.send(next).is_err() || failed {
+                    return;
+                }
             }
-        };
-        let metric = filter.filter(&geometry.image, &d.depth, scale.metres_per_unit);
-        // At the grid's size, which the mesh step takes as it is.
-        let depth = PanoDepth { depth: metric, planes: None, scale: None };
-        let scene = converter.mesh(pano, depth, &given).map_err(at)?;
-        let [left, right, _] = converter.stereo(&scene, &given, &mut ()).map_err(at)?;
-        let ou = over_under(&left, &right).map_err(|e| at(e.into()))?;
-        writer.push(&ou)?;
-        *frames += 1;
-        progress(*frames, expected);
-    }
-    if stop.load(Ordering::SeqCst) {
+        });
+        for next in receive {
+            if stop.load(Ordering::SeqCst) {
+                return Ok(false);
+            }
+            let Estimated { pano, geometry, depth, scale } = next?;
+            let frame = *frames;
+            let at =
+                |source: crate::Error| VideoError::Frame { input: input.to_owned(), frame, source: Box::new(source) };
+            let guide = geometry.as_ref().map_or(&pano.image, |g| &g.image);
+            let metric = filter.filter(guide, &depth, scale.metres_per_unit);
+            // At the grid's size, which the mesh step takes as it is.
+            let depth = PanoDepth { depth: metric, planes: None, scale: None };
+            let scene = converter.mesh(pano, depth, &given).map_err(at)?;
+            let [left, right] = converter.eyes(&scene, &given, &mut ()).map_err(at)?;
+            let ou = over_under(&left, &right).map_err(|e| at(e.into()))?;
+            writer.push(&ou)?;
+            *frames += 1;
+            progress(*frames, expected);
+        }
+        Ok(!stop.load(Ordering::SeqCst))
+    });
+    if !completed? {
         return Ok(None);
     }
     if *frames == 0 {
@@ -225,4 +253,30 @@ fn run(
     }
     writer.finish()?;
     Ok(Some(VideoSummary { input: info, frames: *frames, eye, seconds: started.elapsed().as_secs_f64() }))
+}
+
+/// A decoded frame with the network's depth: what the first stage hands the second.
+struct Estimated {
+    /// The frame at full size.
+    pano: Panorama,
+    /// The frame downsampled to the mesh's grid, when that is coarser.
+    geometry: Option<Panorama>,
+    /// The network's relative depth at the grid's size.
+    depth: crate::pano::DepthMap,
+    /// The frame's own scale.
+    scale: Scale,
+}
+
+/// The first stage: the frame's grid, the network's depth on it and the frame's scale.
+fn estimate(converter: &Converter, pano: Panorama, stereo: &StereoOptions) -> Result<Estimated, crate::Error> {
+    let (w, h) = pano.size();
+    let grid = grid_size(w, h, stereo.max_triangles);
+    let geometry = if grid == (w, h) { None } else { Some(grid_panorama(&pano, grid)?) };
+    let on = geometry.as_ref().unwrap_or(&pano);
+    let d = converter.depth(on, stereo)?;
+    let scale = match d.scale {
+        Some(s) => s,
+        None => estimate_scale(&on.camera, &d.depth, &stereo.scale).ok_or(crate::Error::NoDepth)?,
+    };
+    Ok(Estimated { pano, geometry, depth: d.depth, scale })
 }
