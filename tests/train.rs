@@ -564,6 +564,43 @@ fn both_supervisions_and_augmentation_train_and_resume() {
     assert_ne!(log(&tilted), log(&plain), "augmentation changed nothing");
 }
 
+/// `--sky-depth` supervises the sky (the synthetic towns' upper rows have no depth): it changes
+/// the ground-truth loss, is kept by a resumed run (bit for bit), lands in the weights' retrain
+/// command, and is refused without ground-truth supervision or outside the loss's range.
+#[test]
+fn sky_supervision_counts_the_sky_and_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    synth_gt_data(&data);
+    let base = ["--steps", "2", "--batch", "2", "--val-every", "0", "--checkpoint-every", "1", "--supervision", "gt"];
+    let plain = tmp.path().join("plain");
+    train(&data, &plain, &base);
+    let sky = tmp.path().join("sky");
+    let with_sky = [&base[..], &["--sky-depth", "79"]].concat();
+    train(&data, &sky, &[&with_sky[..], &["--stop-after", "1"]].concat());
+    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", sky.to_str().unwrap(), "--resume"]);
+    let full = tmp.path().join("full");
+    train(&data, &full, &with_sky);
+    let log = |p: &Path| std::fs::read_to_string(p.join("log.jsonl")).unwrap();
+    assert_eq!(log(&sky), log(&full), "the sky option survives a resume");
+    let gt = |p: &Path| value(&entries(p, "train")[0], "gt");
+    assert!(gt(&sky) > gt(&plain), "the sky adds error on the first step: {} vs {}", gt(&sky), gt(&plain));
+    let weights = tmp.path().join("sky.safetensors");
+    run_ok(&["export-weights", sky.to_str().unwrap(), "-o", weights.to_str().unwrap()]);
+    let info = read_weights_info(&weights).unwrap();
+    assert!(info.training_data.contains("--sky-depth 79"), "{}", info.training_data);
+    for (extra, needle) in [
+        (&["--sky-depth", "79"][..], "--sky-depth needs --supervision gt or both"),
+        (&["--sky-depth", "200", "--supervision", "gt"][..], "--sky-depth must lie between"),
+    ] {
+        let r = tmp.path().join("refused");
+        let args = common::train_args(&data, &r, &[&["--steps", "1"][..], extra].concat());
+        let out = run(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(!out.status.success());
+        assert_stderr_has(&out, needle);
+    }
+}
+
 /// Ground-truth supervision on data without ground truth (here a toy dataset whose depth maps of
 /// one drive were removed) stops before training, naming the dataset and a missing file.
 #[test]

@@ -117,6 +117,10 @@ pub struct TrainArgs {
     /// Weight of the ground-truth (scale-invariant log) loss.
     #[arg(long, default_value_t = DEFAULT_GT_WEIGHT)]
     pub gt_weight: f64,
+    /// With --supervision gt or both: supervise sky pixels (no depth in the dataset) at this
+    /// depth in metres, e.g. 79 (just inside the loss's 80 m cap); default: the sky is ignored.
+    #[arg(long)]
+    pub sky_depth: Option<f32>,
     /// Augment training samples: mirror, yaw roll (360° crops), colour jitter, and small tilts
     /// with --supervision gt; deterministic from --seed.
     #[arg(long)]
@@ -173,6 +177,7 @@ fn train_config(args: &TrainArgs) -> TrainConfig {
         wrap: !args.no_wrap,
         supervision: args.supervision.supervision(),
         gt_weight: args.gt_weight,
+        sky_depth: args.sky_depth,
     };
     TrainConfig {
         data: args.data.clone(),
@@ -236,6 +241,9 @@ pub fn command_line(config: &TrainConfig, output: &Path) -> String {
     }
     if loss.supervision != Supervision::None || loss.gt_weight != DEFAULT_GT_WEIGHT {
         cmd += &format!(" --gt-weight {}", loss.gt_weight);
+    }
+    if let Some(sky) = loss.sky_depth {
+        cmd += &format!(" --sky-depth {sky}");
     }
     if config.augment {
         cmd += " --augment";

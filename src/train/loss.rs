@@ -89,6 +89,11 @@ pub struct LossConfig {
     /// Weight `λ_gt` of the ground-truth term.
     #[serde(default = "default_gt_weight")]
     pub gt_weight: f64,
+    /// Depth (m) the ground-truth term takes for sky pixels (NaN in a synthetic dataset's
+    /// depth), so the network is told the sky is far; `None` (and in checkpoints written before
+    /// it existed): the sky is not supervised. Below [`super::gt::GT_MAX_DEPTH`] to count.
+    #[serde(default)]
+    pub sky_depth: Option<f32>,
 }
 
 impl Default for LossConfig {
@@ -105,6 +110,7 @@ impl Default for LossConfig {
             wrap: true,
             supervision: Supervision::None,
             gt_weight: DEFAULT_GT_WEIGHT,
+            sky_depth: None,
         }
     }
 }

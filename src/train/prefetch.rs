@@ -32,6 +32,9 @@ pub struct PrefetchConfig {
     pub workers: usize,
     /// Augmentation of each loaded sample, when on.
     pub augment: Option<Augmenter>,
+    /// Ground truth given to sky pixels (NaN when loaded) before augmentation, when set
+    /// ([`super::loss::LossConfig::sky_depth`]).
+    pub sky_depth: Option<f32>,
 }
 
 type Loaded = (u64, Result<Vec<Sample>, DataError>);
@@ -53,6 +56,9 @@ fn work(ds: &Dataset, cfg: &PrefetchConfig, id: usize, tx: &SyncSender<Loaded>) 
             .enumerate()
             .map(|(j, i)| {
                 let mut sample = load_sample(&ds.samples[i], cfg.size)?;
+                if let (Some(sky), Some(gt)) = (cfg.sky_depth, sample.gt.as_mut()) {
+                    fill_sky(gt, sky);
+                }
                 if let Some(a) = &cfg.augment {
                     a.apply(k, j, &mut sample);
                 }
@@ -64,6 +70,12 @@ fn work(ds: &Dataset, cfg: &PrefetchConfig, id: usize, tx: &SyncSender<Loaded>) 
         }
         k += cfg.workers as u64;
     }
+}
+
+/// Gives every sky pixel of `gt` (NaN as loaded: the rays that hit nothing) the depth `sky`.
+/// Done before augmentation, whose resampling marks pixels it has no data for as NaN too.
+fn fill_sky(gt: &mut [f32], sky: f32) {
+    gt.iter_mut().filter(|d| d.is_nan()).for_each(|d| *d = sky);
 }
 
 impl Prefetcher {
@@ -101,5 +113,17 @@ impl Drop for Prefetcher {
         for h in self.workers.drain(..) {
             let _ = h.join();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fill_sky;
+
+    #[test]
+    fn only_the_sky_gets_the_sky_depth() {
+        let mut gt = vec![2.0, f32::NAN, 0.05, 95.0, f32::NAN];
+        fill_sky(&mut gt, 79.0);
+        assert_eq!(gt, [2.0, 79.0, 0.05, 95.0, 79.0]);
     }
 }

@@ -224,6 +224,18 @@ pub fn train(
     if cfg.batch == 0 || cfg.checkpoint_every == 0 {
         return Err(TrainError::Options("--batch and --checkpoint-every must be positive".into()));
     }
+    if let Some(sky) = cfg.loss.sky_depth {
+        if !cfg.loss.supervision.ground_truth() {
+            return Err(TrainError::Options("--sky-depth needs --supervision gt or both".into()));
+        }
+        if !super::gt::valid_gt(sky) {
+            return Err(TrainError::Options(format!(
+                "--sky-depth must lie between {} and {} m (got {sky})",
+                super::gt::GT_MIN_DEPTH,
+                super::gt::GT_MAX_DEPTH
+            )));
+        }
+    }
     if cfg.loss.gt_weight.is_nan() || cfg.loss.gt_weight < 0.0 {
         return Err(TrainError::Options("--gt-weight must be ≥ 0".into()));
     }
@@ -256,6 +268,7 @@ pub fn train(
                 options: AugmentOptions::for_run(cfg.fov, cfg.loss.supervision),
                 view,
             }),
+            sky_depth: cfg.loss.sky_depth,
         },
     );
     if state.step == 0 && cfg.val_every > 0 {
