@@ -19,7 +19,7 @@
 //!
 //! For independent noise of variance σ_q² on a still pixel the filtered disparity changes from
 //! frame to frame with a standard deviation of `(1 − α)·√(2/(1 + α))·σ_q` against `√2·σ_q`
-//! unfiltered: 3.2× less at α = 0.6, 6.7× at 0.8. (The scale's smoothing does more on real
+//! unfiltered: 3.2× less at α = 0.6, 6.7× at 0.8, the default. (The scale's smoothing does more on real
 //! frames, where the ground plane's scale jumps by far more than the network's noise.)
 //!
 //! ```
@@ -47,24 +47,25 @@ pub const MAX_PAN_DEG: f64 = 6.0;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TemporalOptions {
     /// α: the weight of the last frame's disparity on a pixel whose colour did not change
-    /// (0 = per-frame depth). 0.6 averages a still pixel over 4 frames: on synthetic walks at
-    /// 30 frames/s (`tests/video.rs`) 0.8 lagged behind the moving camera (abs_rel +2.5 % in a
-    /// room) while 0.6 stayed within 0.5 % of per-frame depth.
+    /// (0 = per-frame depth). 0.8 averages a still pixel over 9 frames. With model v2.4 on the
+    /// synthetic frames of `tests/video.rs` (30 frames/s) it makes a still room's depth change
+    /// 4.6× less than per frame (0.6: 2.8×) and keeps both walks within 0.5 % of per-frame
+    /// abs_rel; with model v2.1 it had lagged behind a walking camera (+2.5 % in a room).
     pub depth_memory: f32,
     /// σ: the change of luma (sRGB, 0–1, on the guide) at which that weight has fallen to
     /// `e^{−1/2}` of α. 0.03 is above the guide's noise (a 8×8 box of pixels with noise of
     /// σ = 0.05 leaves 0.006) and below the change of an edge moving into the pixel.
     pub colour_sigma: f32,
-    /// β: the weight of the last scale (0 = per-frame scale; 0.8 ≈ 5 frames). With model v2.2
-    /// on the synthetic room walk of `tests/video.rs` 0.9 lagged (metric abs_rel +1.5 % over
-    /// per-frame) and 0.8 stayed within 0.5 %, while the still room's depth still changes 3.2×
-    /// less than per frame.
+    /// β: the weight of the last scale (0 = per-frame scale; 0.5 ≈ 2 frames). With model v2.4
+    /// and α = 0.8 on the synthetic room walk of `tests/video.rs` 0.8 lagged (metric abs_rel
+    /// +1.1 % over per-frame) and 0.5 stayed within 0.5 %: v2.4's per-frame scale is steady
+    /// enough that a long memory only lags.
     pub scale_memory: f64,
 }
 
 impl Default for TemporalOptions {
     fn default() -> Self {
-        Self { depth_memory: 0.6, colour_sigma: 0.03, scale_memory: 0.8 }
+        Self { depth_memory: 0.8, colour_sigma: 0.03, scale_memory: 0.5 }
     }
 }
 
@@ -257,7 +258,8 @@ mod tests {
     #[test]
     fn the_scale_is_smoothed_in_log_space_and_nan_stays_nan() {
         let img = Rgb32FImage::from_pixel(64, 32, image::Rgb([0.5; 3]));
-        let mut filt = TemporalFilter::new(TemporalOptions { depth_memory: 0.0, ..Default::default() });
+        let opts = TemporalOptions { depth_memory: 0.0, scale_memory: 0.8, ..Default::default() };
+        let mut filt = TemporalFilter::new(opts);
         let mut d = DepthMap::filled(64, 32, 1.0);
         d.data[5] = f32::NAN;
         filt.filter(&img, &d, 1.0);
