@@ -318,8 +318,7 @@ impl Converter {
         opts: &StereoOptions,
         progress: &mut dyn Progress,
     ) -> Result<[RgbImage; 3], Error> {
-        let ([left, right], ana) = eyes(self.renderer()?, &scene.mesh, Some(&scene.pano), opts, true, progress)?;
-        Ok([left, right, ana.expect("asked for")])
+        eyes_and_anaglyph(self.renderer()?, &scene.mesh, Some(&scene.pano), opts, progress)
     }
 
     /// Both eyes of `scene`, `[left, right]`: [`Converter::stereo`] without the anaglyph (what
@@ -401,7 +400,18 @@ pub fn stereo_pair(
     opts: &StereoOptions,
     progress: &mut dyn Progress,
 ) -> Result<[RgbImage; 3], Error> {
-    let ([left, right], ana) = eyes(Renderer::shared()?, mesh, backdrop, opts, true, progress)?;
+    eyes_and_anaglyph(Renderer::shared()?, mesh, backdrop, opts, progress)
+}
+
+/// [`eyes`] with the anaglyph: `[left, right, anaglyph]`.
+fn eyes_and_anaglyph(
+    renderer: &Renderer,
+    mesh: &Mesh,
+    backdrop: Option<&Panorama>,
+    opts: &StereoOptions,
+    progress: &mut dyn Progress,
+) -> Result<[RgbImage; 3], Error> {
+    let ([left, right], ana) = eyes(renderer, mesh, backdrop, opts, true, progress)?;
     Ok([left, right, ana.expect("asked for")])
 }
 
@@ -434,7 +444,7 @@ fn eyes(
 
 /// A photo and the grid its mesh is built on: the photo itself, or (over the triangle budget)
 /// the photo downsampled to [`grid_size`] for the geometry, the full photo kept for the colour.
-struct Grid {
+pub(crate) struct Grid {
     /// The photo at full size.
     pano: Panorama,
     /// The downsampled photo and the full photo's 8-bit texture, when the grid is coarser.
@@ -442,7 +452,7 @@ struct Grid {
 }
 
 impl Grid {
-    fn new(pano: Panorama, opts: &StereoOptions) -> Result<Self, Error> {
+    pub(crate) fn new(pano: Panorama, opts: &StereoOptions) -> Result<Self, Error> {
         let (w, h) = pano.size();
         let grid = grid_size(w, h, opts.max_triangles);
         let coarse =
@@ -451,12 +461,12 @@ impl Grid {
     }
 
     /// What the depth network and the mesh's geometry see.
-    fn geometry(&self) -> &Panorama {
+    pub(crate) fn geometry(&self) -> &Panorama {
         self.coarse.as_ref().map_or(&self.pano, |(g, _)| g)
     }
 
     /// The metric mesh from `depth` ([`Converter::mesh`]).
-    fn mesh(self, depth: PanoDepth, opts: &StereoOptions) -> Result<PanoScene, Error> {
+    pub(crate) fn mesh(self, depth: PanoDepth, opts: &StereoOptions) -> Result<PanoScene, Error> {
         let PanoDepth { mut depth, planes, scale } = depth;
         let geometry = self.geometry();
         if (depth.width, depth.height) != geometry.size() && (depth.width, depth.height) == self.pano.size() {

@@ -5,8 +5,7 @@
 //!
 //! Per frame `t`: the network's relative depth and the frame's ground-plane scale
 //! ([`Converter::depth`]) → [`TemporalFilter`] (smoothed scale, colour-guided blend with the
-//! last frame's depth) → the metric mesh ([`Converter::mesh`] of that depth, at the mesh grid's
-//! size) → both ODS eyes ([`Converter::eyes`]) → one over-under frame to the encoder. The
+//! last frame's depth) → the metric mesh (as [`Converter::mesh`], on the grid the network saw) → both ODS eyes ([`Converter::eyes`]) → one over-under frame to the encoder. The
 //! network's step of frame `t + 1` runs on its own thread beside the rest of frame `t`. The
 //! frames are decoded and encoded by the system `ffmpeg` through pipes, so only a few frames
 //! are ever in memory.
@@ -19,10 +18,10 @@ use crate::camera::OdsCamera;
 use crate::export::spherical::SphericalLayout;
 use crate::export::video::{AudioMode, Codec, EncodeError, EncodeOptions, Preset, VideoWriter};
 use crate::mesh::Scale;
-use crate::mesh::{estimate_scale, grid_size};
+use crate::mesh::estimate_scale;
 use crate::pano::Panorama;
 use crate::pano::ffmpeg::{FfmpegError, FrameReader, Span, VideoInfo, probe_video};
-use crate::pipeline::{Converter, PanoDepth, StereoOptions, grid_panorama};
+use crate::pipeline::{Converter, Grid, PanoDepth, StereoOptions};
 use crate::render::over_under;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -228,15 +227,14 @@ fn run(
             if stop.load(Ordering::SeqCst) {
                 return Ok(false);
             }
-            let Estimated { pano, geometry, depth, scale } = next?;
+            let Estimated { grid, depth, scale } = next?;
             let frame = *frames;
             let at =
                 |source: crate::Error| VideoError::Frame { input: input.to_owned(), frame, source: Box::new(source) };
-            let guide = geometry.as_ref().map_or(&pano.image, |g| &g.image);
-            let metric = filter.filter(guide, &depth, scale.metres_per_unit);
+            let metric = filter.filter(&grid.geometry().image, &depth, scale.metres_per_unit);
             // At the grid's size, which the mesh step takes as it is.
             let depth = PanoDepth { depth: metric, planes: None, scale: None };
-            let scene = converter.mesh(pano, depth, &given).map_err(at)?;
+            let scene = grid.mesh(depth, &given).map_err(at)?;
             let [left, right] = converter.eyes(&scene, &given, &mut ()).map_err(at)?;
             let ou = over_under(&left, &right).map_err(|e| at(e.into()))?;
             writer.push(&ou)?;
@@ -257,10 +255,8 @@ fn run(
 
 /// A decoded frame with the network's depth: what the first stage hands the second.
 struct Estimated {
-    /// The frame at full size.
-    pano: Panorama,
-    /// The frame downsampled to the mesh's grid, when that is coarser.
-    geometry: Option<Panorama>,
+    /// The frame and, when coarser, its mesh grid (the network's input and the filter's guide).
+    grid: Grid,
     /// The network's relative depth at the grid's size.
     depth: crate::pano::DepthMap,
     /// The frame's own scale.
@@ -269,14 +265,12 @@ struct Estimated {
 
 /// The first stage: the frame's grid, the network's depth on it and the frame's scale.
 fn estimate(converter: &Converter, pano: Panorama, stereo: &StereoOptions) -> Result<Estimated, crate::Error> {
-    let (w, h) = pano.size();
-    let grid = grid_size(w, h, stereo.max_triangles);
-    let geometry = if grid == (w, h) { None } else { Some(grid_panorama(&pano, grid)?) };
-    let on = geometry.as_ref().unwrap_or(&pano);
+    let grid = Grid::new(pano, stereo)?;
+    let on = grid.geometry();
     let d = converter.depth(on, stereo)?;
     let scale = match d.scale {
         Some(s) => s,
         None => estimate_scale(&on.camera, &d.depth, &stereo.scale).ok_or(crate::Error::NoDepth)?,
     };
-    Ok(Estimated { pano, geometry, depth: d.depth, scale })
+    Ok(Estimated { grid, depth: d.depth, scale })
 }
