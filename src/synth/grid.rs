@@ -55,6 +55,15 @@ impl GridLayout {
         (a.min(n - 1), b.min(n - 1))
     }
 
+    /// The cells a footprint overlaps, row by row; a footprint beyond the grid's edge counts
+    /// in the edge cells (as [`CellLists::build`] lists it).
+    pub fn cells(&self, f: Footprint) -> impl Iterator<Item = usize> + use<> {
+        let (ax, bx) = self.cell_range(f[0], f[2], self.x0, self.nx);
+        let (az, bz) = self.cell_range(f[1], f[3], self.z0, self.nz);
+        let nx = self.nx;
+        (az..=bz).flat_map(move |iz| (ax..=bx).map(move |ix| iz * nx + ix))
+    }
+
     /// Visits the cells `ray` crosses for `t ∈ [t_start, t_end]`, nearest first, as
     /// `visit(cell, t_exit)`; stops when `visit` returns true. Parts of the ray outside the grid
     /// are skipped.
@@ -120,13 +129,8 @@ impl CellLists {
     /// footprint overlaps.
     pub fn build(layout: &GridLayout, footprints: impl Iterator<Item = (u32, Footprint)> + Clone) -> Self {
         let mut counts = vec![0u32; layout.len() + 1];
-        let cells = |f: Footprint| {
-            let (ax, bx) = layout.cell_range(f[0], f[2], layout.x0, layout.nx);
-            let (az, bz) = layout.cell_range(f[1], f[3], layout.z0, layout.nz);
-            (az..=bz).flat_map(move |iz| (ax..=bx).map(move |ix| iz * layout.nx + ix))
-        };
         for (_, f) in footprints.clone() {
-            for c in cells(f) {
+            for c in layout.cells(f) {
                 counts[c + 1] += 1;
             }
         }
@@ -136,7 +140,7 @@ impl CellLists {
         let mut fill = counts.clone();
         let mut items = vec![0u32; counts[layout.len()] as usize];
         for (i, f) in footprints {
-            for c in cells(f) {
+            for c in layout.cells(f) {
                 items[fill[c] as usize] = i;
                 fill[c] += 1;
             }
@@ -194,5 +198,8 @@ mod tests {
         assert_eq!(lists.cell(0), &[7]);
         assert_eq!(lists.cell(1), &[7]);
         assert!(lists.cell(3).is_empty());
+        // A footprint beyond the grid's edge lands in the edge cells.
+        assert_eq!(g.cells([-5.0, 2.5, -4.0, 9.0]).collect::<Vec<_>>(), vec![6]);
+        assert_eq!(g.cells([0.5, 0.5, 1.5, 1.5]).collect::<Vec<_>>(), vec![0, 1, 3, 4]);
     }
 }

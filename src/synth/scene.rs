@@ -2,8 +2,9 @@
 //! that add the moving actors in a second grid of the same layout.
 
 use super::grid::{CellLists, GridLayout};
-use super::primitive::{Primitive, Ray};
+use super::primitive::{Footprint, Primitive, Ray};
 use super::world::{Ground, World};
+use glam::DVec3;
 use std::cell::RefCell;
 
 /// Town grid cell side (m): about a car's length, so a cell holds a handful of primitives while
@@ -24,6 +25,8 @@ pub struct Scene {
     /// `(min, max)` world Y of each static primitive: a ray passing a cell wholly above or
     /// below a primitive skips it (eye-level rays under forest crowns).
     static_y: Vec<(f64, f64)>,
+    /// Footprint of each static primitive (for [`Snapshot::occluders_near`]).
+    static_footprints: Vec<Footprint>,
 }
 
 /// What a ray hit.
@@ -69,6 +72,7 @@ pub struct Snapshot<'a> {
     movers: Vec<Primitive>,
     mover_lists: CellLists,
     mover_y: Vec<(f64, f64)>,
+    mover_footprints: Vec<Footprint>,
 }
 
 impl Scene {
@@ -78,7 +82,8 @@ impl Scene {
         let statics =
             CellLists::build(&layout, world.statics.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())));
         let static_y = world.statics.iter().map(|p| p.shape.y_range()).collect();
-        Self { world, layout, statics, static_y }
+        let static_footprints = world.statics.iter().map(|p| p.shape.footprint()).collect();
+        Self { world, layout, statics, static_y, static_footprints }
     }
 
     /// The scene with the moving actors placed at time `t` (s).
@@ -98,7 +103,8 @@ impl Scene {
         let mover_lists =
             CellLists::build(&self.layout, movers.iter().enumerate().map(|(i, p)| (i as u32, p.shape.footprint())));
         let mover_y = movers.iter().map(|p| p.shape.y_range()).collect();
-        Snapshot { scene: self, movers, mover_lists, mover_y }
+        let mover_footprints = movers.iter().map(|p| p.shape.footprint()).collect();
+        Snapshot { scene: self, movers, mover_lists, mover_y, mover_footprints }
     }
 }
 
@@ -203,14 +209,64 @@ impl<'a> Snapshot<'a> {
         best
     }
 
-    /// The nearest hit within `(t_min, t_max)` of an ambient-occlusion ray: like
-    /// [`Self::trace_between`] but a terrain does not occlude itself (its slopes bend by
-    /// millimetres over an occlusion range, and marching it is most of a park frame's cost).
-    pub fn occluder(&'a self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit<'a>> {
-        match self.scene.world.ground {
-            Ground::Terrain(_) => self.nearest_primitive(ray, t_min, t_max),
-            _ => self.trace_between(ray, t_min, t_max),
+    /// The primitives, static and moving, whose bounds meet the axis-aligned box `lo..hi`,
+    /// each once, into `out` (cleared first): every primitive a ray can hit while it stays in
+    /// the box. Short rays from one point (ambient occlusion's) share one such gathering
+    /// instead of walking the grid each.
+    pub fn occluders_near(&self, lo: DVec3, hi: DVec3, out: &mut Vec<PrimRef>) {
+        out.clear();
+        let world = &self.scene.world;
+        MAILBOX.with_borrow_mut(|mailbox| {
+            let stamp = mailbox.next_ray(world.statics.len() + self.movers.len());
+            let offsets = [0, world.statics.len()];
+            for cell in self.scene.layout.cells([lo.x, lo.z, hi.x, hi.z]) {
+                for (list, ys, footprints, moving, offset) in [
+                    (
+                        self.scene.statics.cell(cell),
+                        &self.scene.static_y,
+                        &self.scene.static_footprints,
+                        false,
+                        offsets[0],
+                    ),
+                    (self.mover_lists.cell(cell), &self.mover_y, &self.mover_footprints, true, offsets[1]),
+                ] {
+                    for &i in list {
+                        let (top, bottom) = ys[i as usize];
+                        let f = footprints[i as usize];
+                        if top > hi.y || bottom < lo.y || f[0] > hi.x || f[2] < lo.x || f[1] > hi.z || f[3] < lo.z {
+                            continue;
+                        }
+                        let seen = &mut mailbox.stamps[offset + i as usize];
+                        if *seen != stamp {
+                            *seen = stamp;
+                            out.push(PrimRef { moving, index: i });
+                        }
+                    }
+                }
+            }
+        });
+    }
+
+    /// The nearest hit `t ∈ (0, t_max)` of an ambient-occlusion ray among the primitives `near`
+    /// ([`Self::occluders_near`] of a box the ray stays in for `t < t_max`) and a flat ground;
+    /// a terrain does not occlude itself (its slopes bend by millimetres over an occlusion
+    /// range, and marching it is most of a park frame's cost).
+    pub fn nearest_occluder(&self, ray: &Ray, t_max: f64, near: &[PrimRef]) -> Option<f64> {
+        let world = &self.scene.world;
+        let mut best = t_max;
+        if !matches!(world.ground, Ground::Terrain(_)) && ray.dir.y > 0.0 {
+            let t = -ray.origin.y / ray.dir.y;
+            if t > 0.0 && t < best {
+                best = t;
+            }
         }
+        for &id in near {
+            let prim = if id.moving { &self.movers[id.index as usize] } else { &world.statics[id.index as usize] };
+            if let Some((t, _)) = prim.shape.intersect(ray, 0.0, best, &world.meshes) {
+                best = t;
+            }
+        }
+        (best < t_max).then_some(best)
     }
 
     /// The primitive `id` names, if it is in this snapshot.

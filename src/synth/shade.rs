@@ -8,7 +8,8 @@
 //!   cosine-weighted hemisphere about `n` (a spherical Fibonacci set in the tangent frame of
 //!   Duff et al. 2017): `tₖ` is the distance to the first hit within the range `R`
 //!   ([`Lighting::ao_radius`]) and `w(t) = (1 − t/R)²` (0 without a hit), so nearby occluders
-//!   darken most and the term fades smoothly with distance instead of banding.
+//!   darken most and the term fades smoothly with distance instead of banding. The `K` rays
+//!   share one gathering of the primitives near the half ball they stay in.
 //!
 //! Every term is a function of `p`, `n` and the scene alone — the directions are the same for
 //! every point, never random per pixel or frame — so a static point has the same radiance in
@@ -72,26 +73,50 @@ fn hemisphere(k: u32, count: u32) -> DVec3 {
     DVec3::new(r * phi.cos(), r * phi.sin(), (1.0 - r2).max(0.0).sqrt())
 }
 
-/// Ambient obscurance `A(p, n) ∈ [0, 1]` (1 = open).
+/// Axis-aligned bounds of the half ball `{o + v : |v| ≤ r, v·n ≥ 0}` about the unit normal
+/// `n`: along an axis `e` it reaches `r` on the side `n` faces and `r·√(1 − (e·n)²)` on the
+/// other, padded by [`BOUNDS_PAD`].
+fn half_ball_bounds(o: DVec3, n: DVec3, r: f64) -> (DVec3, DVec3) {
+    let side = (DVec3::ONE - n * n).max(DVec3::ZERO).map(f64::sqrt) * r;
+    let up = DVec3::select(n.cmpge(DVec3::ZERO), DVec3::splat(r), side);
+    let down = DVec3::select(n.cmple(DVec3::ZERO), DVec3::splat(r), side);
+    (o - down - BOUNDS_PAD, o + up + BOUNDS_PAD)
+}
+
+/// Margin (m) of [`half_ball_bounds`]: far above the rounding of a unit direction times a
+/// metre-sized radius (~1e-15 m), so no occluder an occlusion ray can reach is left out, and far
+/// below any gap between objects, so the bounds stay tight.
+const BOUNDS_PAD: f64 = 1e-6;
+
+/// Ambient obscurance `A(p, n) ∈ [0, 1]` (1 = open). Every ray stays within `radius` of its
+/// origin on the side `n` faces, so the primitives near that half ball are gathered once
+/// ([`Snapshot::occluders_near`]) and each ray tests only those: the same nearest hits as
+/// tracing each ray through the grid, at a fraction of the cost.
 pub fn ambient_occlusion(snap: &Snapshot<'_>, p: DVec3, n: DVec3, radius: f64, rays: u32) -> f64 {
     if rays == 0 || radius <= 0.0 {
         return 1.0;
     }
     let (t, b) = tangent_frame(n);
     let origin = p + n * OFFSET;
-    let mut dark = 0.0;
-    for k in 0..rays {
-        let h = hemisphere(k, rays);
-        let dir = t * h.x + b * h.y + n * h.z;
-        if let Some(hit) = snap.occluder(&Ray::new(origin, dir), 0.0, radius) {
-            let f = 1.0 - hit.t / radius;
-            dark += f * f;
+    let (lo, hi) = half_ball_bounds(origin, n, radius);
+    NEAR.with_borrow_mut(|near| {
+        snap.occluders_near(lo, hi, near);
+        let mut dark = 0.0;
+        for k in 0..rays {
+            let h = hemisphere(k, rays);
+            let dir = t * h.x + b * h.y + n * h.z;
+            if let Some(t_hit) = snap.nearest_occluder(&Ray::new(origin, dir), radius, near) {
+                let f = 1.0 - t_hit / radius;
+                dark += f * f;
+            }
         }
-    }
-    1.0 - dark / f64::from(rays)
+        1.0 - dark / f64::from(rays)
+    })
 }
 
 thread_local! {
+    /// This thread's gathering of [`ambient_occlusion`]'s nearby primitives (reused).
+    static NEAR: RefCell<Vec<PrimRef>> = const { RefCell::new(Vec::new()) };
     /// The primitive that last blocked this thread's shadow ray towards each light (the sun,
     /// then the lamps). Neighbouring pixels' shadow rays are mostly blocked by the same wall or
     /// crown, and a hint is only tried first, so hints speed shadow rays up without changing
@@ -164,6 +189,80 @@ mod tests {
         // Cosine-weighted: E[cos θ] = 2/3.
         assert!((mean_z - 2.0 / 3.0).abs() < 0.01, "{mean_z}");
         assert!((0..8).all(|k| (hemisphere(k, 8).length() - 1.0).abs() < 1e-12));
+    }
+
+    #[test]
+    fn half_ball_bounds_hold_every_occlusion_ray_and_stay_tight() {
+        let o = DVec3::new(1.0, -2.0, 3.0);
+        for n in [DVec3::NEG_Y, DVec3::X, DVec3::new(0.3, -0.8, -0.52).normalize(), DVec3::new(-0.6, 0.0, 0.8)] {
+            let (lo, hi) = half_ball_bounds(o, n, 0.7);
+            let (t, b) = tangent_frame(n);
+            for k in 0..64 {
+                let h = hemisphere(k, 64);
+                let end = o + (t * h.x + b * h.y + n * h.z) * 0.7;
+                assert!(end.cmpge(lo).all() && end.cmple(hi).all(), "{n}: {end} outside {lo}..{hi}");
+            }
+        }
+        // Facing up (−Y) the bounds reach the radius above and end at the origin below.
+        let (lo, hi) = half_ball_bounds(o, DVec3::NEG_Y, 0.5);
+        assert!((lo - DVec3::new(0.5, -2.5, 2.5)).abs().max_element() < 2.0 * BOUNDS_PAD);
+        assert!((hi - DVec3::new(1.5, -2.0, 3.5)).abs().max_element() < 2.0 * BOUNDS_PAD);
+    }
+
+    /// Occlusion with the gathered neighbourhood is exactly occlusion by every primitive of the
+    /// world (and a flat ground), at points the camera sees in a town, a room and a park.
+    #[test]
+    fn gathered_occlusion_equals_testing_every_primitive() {
+        use crate::synth::dataset::{DatasetConfig, drive_samples_for, generate_world};
+        use crate::synth::scene::Target;
+        use crate::synth::world::{Ground, WorldKind};
+        let cfg = DatasetConfig { frames: 8, ..DatasetConfig::v2() };
+        for kind in WorldKind::ALL {
+            let scene = crate::synth::Scene::new(generate_world(&cfg, kind, 0, &crate::synth::Assets::default()));
+            let pose = drive_samples_for(&cfg, &scene, kind, 0, 5)[3].pose;
+            let snap = scene.at(3.0);
+            let world = &scene.world;
+            let mut prims: Vec<_> = world.statics.iter().collect();
+            prims.extend((0..).map_while(|index| snap.primitive(PrimRef { moving: true, index })));
+            let radius = world.light.ao_radius;
+            let (mut points, mut darkened) = (0, 0);
+            for k in 0..400 {
+                let a = k as f64 * 2.399;
+                let dir = DVec3::new(a.sin(), (k % 9) as f64 * 0.2 - 0.8, a.cos());
+                let Some(hit) = snap.trace(&Ray::new(pose.translation, dir)) else { continue };
+                let p = pose.translation + dir * hit.t;
+                let n = match hit.target {
+                    Target::Ground => world.ground.normal(p.x, p.z),
+                    Target::Primitive { prim, face, .. } => prim.shape.surface(p, face, &world.meshes, dir).normal,
+                };
+                let (t, b) = tangent_frame(n);
+                let origin = p + n * OFFSET;
+                let mut dark = 0.0;
+                for j in 0..8 {
+                    let h = hemisphere(j, 8);
+                    let ray = Ray::new(origin, t * h.x + b * h.y + n * h.z);
+                    let mut best = radius;
+                    if !matches!(world.ground, Ground::Terrain(_)) && ray.dir.y > 0.0 {
+                        best = best.min(-ray.origin.y / ray.dir.y);
+                    }
+                    for prim in &prims {
+                        if let Some((t, _)) = prim.shape.intersect(&ray, 0.0, best, &world.meshes) {
+                            best = t;
+                        }
+                    }
+                    if best < radius {
+                        let f = 1.0 - best / radius;
+                        dark += f * f;
+                    }
+                }
+                let expected = 1.0 - dark / 8.0;
+                assert_eq!(ambient_occlusion(&snap, p, n, radius, 8), expected, "{kind} point {k} at {p}");
+                points += 1;
+                darkened += usize::from(expected < 1.0);
+            }
+            // The check means something: most points were seen and many are occluded.
+            assert!(points > 300 && darkened > 30, "{kind}: {points} points, {darkened} darkened");
+        }
     }
 
     /// A 1 m box on the floor under a sun 45° high in the +X direction.
