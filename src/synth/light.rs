@@ -117,13 +117,14 @@ impl Lighting {
     }
 
     /// Radiance of the sky in unit direction `dir`, `pixel_angle` radians per pixel: a
-    /// horizon-to-zenith gradient with clouds projected on a plane 1 unit up.
+    /// horizon-to-zenith gradient with clouds projected on a plane 1 unit up, plus the sun
+    /// ([`Self::sun_glow`]).
     pub fn sky(&self, dir: DVec3, pixel_angle: f64) -> Rgb {
         let up = (-dir.y).max(0.0);
         let base = mix(self.horizon, self.zenith, up.sqrt());
         if up < 0.02 {
             // Near the horizon the cloud plane is infinitely far: fade the clouds out.
-            return base;
+            return self.sun_glow(dir, pixel_angle, base, 0.0);
         }
         let (u, v) = (dir.x / up, dir.z / up);
         // The footprint on the cloud plane grows as 1/up² towards the horizon.
@@ -131,9 +132,38 @@ impl Lighting {
         let c = fbm(self.salt, u, v, 1.5, 5, fw);
         // Noise above `0.5 − clouds` is cloud; clouds thin out towards the horizon.
         let cover = ((c - (0.5 - self.clouds)) * 2.0).clamp(0.0, 1.0) * (up * 10.0).min(1.0);
-        mix(base, scale([1.0, 1.0, 1.0], 0.9), cover)
+        self.sun_glow(dir, pixel_angle, mix(base, scale([1.0, 1.0, 1.0], 0.9), cover), cover)
+    }
+
+    /// `sky` plus the sun seen in direction `dir` through cloud `cover ∈ [0, 1]`: at the angle
+    /// `γ` from the sun, `sun_color · ((1 − cover)·DISC·S(γ) + (1 − cover/2)·Σ aᵢ e^(−γ/σᵢ))`,
+    /// where `S` is 1 on the disc, widened to the pixel footprint so that the sun never falls
+    /// between pixels, and fades to 0 over one more footprint. The disc and the inner glow
+    /// overexpose as the sun does in a photograph; the aureole brightens a wide patch of sky
+    /// round it (forward scattering). A sun below the horizon adds nothing.
+    fn sun_glow(&self, dir: DVec3, pixel_angle: f64, sky: Rgb, cover: f64) -> Rgb {
+        if self.sun.y >= 0.0 {
+            return sky;
+        }
+        let gamma = dir.dot(self.sun).clamp(-1.0, 1.0).acos();
+        let radius = SUN_RADIUS.max(pixel_angle);
+        let disc = 1.0 - super::pattern::smoothstep(radius, 2.0 * radius, gamma);
+        let glow: f64 = SUN_GLOW.iter().map(|&(a, sigma)| a * (-gamma / sigma).exp()).sum();
+        let k = (1.0 - cover) * SUN_DISC * disc + (1.0 - 0.5 * cover) * glow;
+        [sky[0] + k * self.sun_color[0], sky[1] + k * self.sun_color[1], sky[2] + k * self.sun_color[2]]
     }
 }
+
+/// Angular radius of the sun's disc (rad): 0.27°.
+const SUN_RADIUS: f64 = 0.0047;
+/// Radiance of the disc in units of `sun_color`: far above white at any exposure the camera
+/// looks choose (±1.5 stops), so it clips as in a photograph.
+const SUN_DISC: f64 = 40.0;
+/// The glow round the sun, `(a, σ)` of `a·e^(−γ/σ)` in units of `sun_color`: an inner glow
+/// that overexposes within about 6° (`σ` 0.06 rad, 3.4°) and an aureole that lifts the sky by
+/// a third of the sun's colour at the sun and by a tenth 25° away (`σ` 0.4 rad, 23°) — the
+/// bright patch round the sun in real panoramas, which a network must learn is sky.
+const SUN_GLOW: [(f64, f64); 2] = [(3.0, 0.06), (0.45, 0.4)];
 
 #[cfg(test)]
 mod tests {
@@ -147,5 +177,38 @@ mod tests {
         assert!(up[0] > down[0]);
         assert!((down[0] - l.ambient[0] * 0.5).abs() < 1e-12);
         assert!(l.sun.y < 0.0);
+    }
+
+    /// The sky at elevation `e` (rad) and azimuth `a` (rad), Y down.
+    fn towards(e: f64, a: f64) -> DVec3 {
+        DVec3::new(a.sin() * e.cos(), -e.sin(), a.cos() * e.cos())
+    }
+
+    #[test]
+    fn the_sun_overexposes_its_disc_and_glows_smoothly_around_it() {
+        let mut l = Lighting::random(&mut Rng::new(3));
+        l.clouds = 0.0;
+        let (e, a) = ((-l.sun.y).asin(), l.sun.x.atan2(l.sun.z));
+        let px = 0.006;
+        let at = l.sky(l.sun, px);
+        assert!(at.iter().all(|&v| v > 10.0), "the disc clips: {at:?}");
+        // The glow falls off with the angle from the sun, and is gone on the other side.
+        let glow = |deg: f64| l.sky(towards(e, a + deg.to_radians() / e.cos()), px)[2];
+        assert!(glow(3.0) > 1.0, "overexposed close to the sun: {}", glow(3.0));
+        assert!(glow(3.0) > glow(10.0) && glow(10.0) > glow(30.0) && glow(30.0) > glow(90.0));
+        let plain = Lighting { sun: DVec3::Y, ..l.clone() };
+        let far = towards(e, a + std::f64::consts::PI);
+        assert!((l.sky(far, px)[2] - plain.sky(far, px)[2]).abs() < 0.02 * plain.sky(far, px)[2]);
+        // No step between neighbouring pixels outside the disc: the glow is continuous.
+        for deg in [2.0f64, 5.0, 20.0] {
+            let (a0, a1) = (a + deg.to_radians() / e.cos(), a + (deg.to_radians() + px) / e.cos());
+            let (g0, g1) = (l.sky(towards(e, a0), px)[1], l.sky(towards(e, a1), px)[1]);
+            assert!((g0 - g1).abs() < 0.12 * g0, "{deg}°: {g0} → {g1}");
+        }
+        // A sun below the horizon adds nothing; the sun is always at least a pixel wide.
+        assert_eq!(plain.sun_glow(far, px, [0.5; 3], 0.0), [0.5; 3]);
+        let coarse = 0.05;
+        let beside = towards(e, a + 0.9 * coarse / e.cos());
+        assert!(l.sky(beside, coarse)[0] > 10.0);
     }
 }
