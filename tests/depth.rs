@@ -586,3 +586,38 @@ fn no_plane_falls_back_to_nan_beyond_the_band() {
     let depth = read_depth(Path::new(&o), MemoryBudget::default()).unwrap();
     assert!(depth.get(0, 0).is_nan() && depth.get(0, 127).is_nan() && depth.get(0, 64).is_finite());
 }
+
+/// Every model shipped in `assets/model/` (the default and the alternatives users may pick with
+/// `--weights`) loads, records how it was trained, and on a real photo finds the ground.
+#[test]
+fn shipped_models_load_and_find_the_ground_in_a_real_photo() {
+    let case = Case::new();
+    let dir = common::root().join("assets/model");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "safetensors"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3, "{files:?}");
+    let photo = common::sample("venice.exr");
+    for w in &files {
+        let (_, info) = load_weights(w, &Device::flex()).unwrap();
+        assert!(info.training_data.contains("steps"), "{}: {}", w.display(), info.training_data);
+        if info.h_max < 1.5 {
+            continue; // model v1: the ±45° band alone, no planes beyond it to check
+        }
+        let o = case.s("venice.exr");
+        let out = common::run_ok(&[
+            "depth",
+            &photo.to_string_lossy(),
+            "--weights",
+            &w.to_string_lossy(),
+            "-o",
+            &o,
+            "--force",
+        ]);
+        let said = String::from_utf8_lossy(&out.stdout);
+        assert!(said.contains("ground plane") && !said.contains("no ground"), "{}: {said}", w.display());
+    }
+}
