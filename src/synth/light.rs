@@ -117,8 +117,8 @@ impl Lighting {
     }
 
     /// Radiance of the sky in unit direction `dir`, `pixel_angle` radians per pixel: a
-    /// horizon-to-zenith gradient with clouds projected on a plane 1 unit up, plus the sun
-    /// ([`Self::sun_glow`]).
+    /// horizon-to-zenith gradient with clouds projected on a plane 1 unit up, plus the sun: a
+    /// disc that clips, an inner glow and a wide aureole round it, dimmed by the clouds.
     pub fn sky(&self, dir: DVec3, pixel_angle: f64) -> Rgb {
         let up = (-dir.y).max(0.0);
         let base = mix(self.horizon, self.zenith, up.sqrt());
