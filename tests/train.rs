@@ -25,6 +25,20 @@ fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
     run_ok(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
+/// A run's `log.jsonl` as text.
+fn log_text(run_dir: &Path) -> String {
+    std::fs::read_to_string(run_dir.join("log.jsonl")).unwrap()
+}
+
+/// Trains `args` into `resumed`, stopped after `stop` steps and resumed, and straight through
+/// into `full`, and asserts that the two logs are the same line for line (`what` says which run).
+fn assert_resume_is_bit_for_bit(data: &Path, resumed: &Path, full: &Path, args: &[&str], stop: &str, what: &str) {
+    train(data, resumed, &[args, &["--stop-after", stop]].concat());
+    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", resumed.to_str().unwrap(), "--resume"]);
+    train(data, full, args);
+    assert_eq!(log_text(resumed), log_text(full), "{what}");
+}
+
 fn entries(run_dir: &Path, kind: &str) -> Vec<LogEntry> {
     read_log(&run_dir.join("log.jsonl")).unwrap().into_iter().filter(|e| e.kind == kind).collect()
 }
@@ -47,8 +61,7 @@ fn short_training_learns_deterministically() {
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     train(&data, &a, &opts("150"));
     train(&data, &b, &opts("20"));
-    let log_a = std::fs::read_to_string(a.join("log.jsonl")).unwrap();
-    let log_b = std::fs::read_to_string(b.join("log.jsonl")).unwrap();
+    let (log_a, log_b) = (log_text(&a), log_text(&b));
     // b = the step-0 validation, 20 steps, and its final validation (step 20 is its last).
     let prefix: Vec<&str> = log_b.lines().take(21).collect();
     assert_eq!(prefix, log_a.lines().take(21).collect::<Vec<_>>(), "same seed, same trajectory");
@@ -547,12 +560,8 @@ fn both_supervisions_and_augmentation_train_and_resume() {
         "0.5",
         "--augment",
     ];
-    train(&data, &r, &[&args[..], &["--stop-after", "2"]].concat());
-    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume"]);
     let full = tmp.path().join("full");
-    train(&data, &full, &args);
-    let log = |p: &Path| std::fs::read_to_string(p.join("log.jsonl")).unwrap();
-    assert_eq!(log(&r), log(&full), "augmented `both` runs resume bit for bit");
+    assert_resume_is_bit_for_bit(&data, &r, &full, &args, "2", "augmented `both` runs resume bit for bit");
     for e in entries(&r, "train") {
         let (photo, gt, total) = (value(&e, "photometric"), value(&e, "gt"), value(&e, "total"));
         assert!(photo > 0.0 && gt > 0.0 && total > photo + 0.5 * gt - 1e-6, "{e:?}");
@@ -561,7 +570,7 @@ fn both_supervisions_and_augmentation_train_and_resume() {
     train(&data, &tilted, &["--steps", "2", "--batch", "2", "--val-every", "0", "--supervision", "gt", "--augment"]);
     let plain = tmp.path().join("plain");
     train(&data, &plain, &["--steps", "2", "--batch", "2", "--val-every", "0", "--supervision", "gt"]);
-    assert_ne!(log(&tilted), log(&plain), "augmentation changed nothing");
+    assert_ne!(log_text(&tilted), log_text(&plain), "augmentation changed nothing");
 }
 
 /// `--sky-depth` supervises the sky (the synthetic towns' upper rows have no depth): it changes
@@ -577,12 +586,8 @@ fn sky_supervision_counts_the_sky_and_resumes() {
     train(&data, &plain, &base);
     let sky = tmp.path().join("sky");
     let with_sky = [&base[..], &["--sky-depth", "79"]].concat();
-    train(&data, &sky, &[&with_sky[..], &["--stop-after", "1"]].concat());
-    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", sky.to_str().unwrap(), "--resume"]);
     let full = tmp.path().join("full");
-    train(&data, &full, &with_sky);
-    let log = |p: &Path| std::fs::read_to_string(p.join("log.jsonl")).unwrap();
-    assert_eq!(log(&sky), log(&full), "the sky option survives a resume");
+    assert_resume_is_bit_for_bit(&data, &sky, &full, &with_sky, "1", "the sky option survives a resume");
     let gt = |p: &Path| value(&entries(p, "train")[0], "gt");
     assert!(gt(&sky) > gt(&plain), "the sky adds error on the first step: {} vs {}", gt(&sky), gt(&plain));
     let weights = tmp.path().join("sky.safetensors");

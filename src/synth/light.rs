@@ -8,7 +8,7 @@
 //! direction, as for light from infinitely far away.
 
 use super::material::Rgb;
-use super::pattern::{fbm, mix, scale};
+use super::pattern::{fbm, mix, scale, smoothstep};
 use crate::rng::Rng;
 use glam::DVec3;
 
@@ -147,7 +147,7 @@ impl Lighting {
         }
         let gamma = dir.dot(self.sun).clamp(-1.0, 1.0).acos();
         let radius = SUN_RADIUS.max(pixel_angle);
-        let disc = 1.0 - super::pattern::smoothstep(radius, 2.0 * radius, gamma);
+        let disc = 1.0 - smoothstep(radius, 2.0 * radius, gamma);
         let glow: f64 = SUN_GLOW.iter().map(|&(a, sigma)| a * (-gamma / sigma).exp()).sum();
         let k = (1.0 - cover) * SUN_DISC * disc + (1.0 - 0.5 * cover) * glow;
         [sky[0] + k * self.sun_color[0], sky[1] + k * self.sun_color[1], sky[2] + k * self.sun_color[2]]

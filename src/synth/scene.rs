@@ -117,22 +117,29 @@ impl<'a> Snapshot<'a> {
     /// The nearest hit with `t ∈ (t_min, t_max)`.
     pub fn trace_between(&'a self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit<'a>> {
         let world = &self.scene.world;
-        let t_ground = match &world.ground {
-            Ground::Terrain(terrain) => {
-                // The march is the costly part: bound it by the primitives' hit first.
-                let mut best = self.nearest_primitive(ray, t_min, t_max);
-                let limit = best.map_or(t_max.min(self.exit(ray)), |h| h.t);
-                if let Some(t) = terrain.intersect(ray, t_min, limit) {
-                    best = Some(Hit { t, target: Target::Ground });
-                }
-                return best;
+        if let Ground::Terrain(terrain) = &world.ground {
+            // The march is the costly part: bound it by the primitives' hit first.
+            let mut best = self.nearest_primitive(ray, t_min, t_max);
+            let limit = best.map_or(t_max.min(self.exit(ray)), |h| h.t);
+            if let Some(t) = terrain.intersect(ray, t_min, limit) {
+                best = Some(Hit { t, target: Target::Ground });
             }
-            _ if ray.dir.y > 0.0 => -ray.origin.y / ray.dir.y,
-            _ => f64::INFINITY,
-        };
+            return best;
+        }
+        let t_ground = self.flat_ground(ray);
         let ground = (t_ground > t_min && t_ground < t_max).then_some(Hit { t: t_ground, target: Target::Ground });
         let limit = t_max.min(t_ground);
         self.nearest_primitive(ray, t_min, limit).or(ground)
+    }
+
+    /// Ray parameter where the ray meets a flat ground (the plane `y = 0`); ∞ for a ray that
+    /// does not descend, and for a terrain (marched on its own).
+    fn flat_ground(&self, ray: &Ray) -> f64 {
+        match self.scene.world.ground {
+            Ground::Terrain(_) => f64::INFINITY,
+            _ if ray.dir.y > 0.0 => -ray.origin.y / ray.dir.y,
+            _ => f64::INFINITY,
+        }
     }
 
     /// Ray parameter where the ray climbs above everything (∞ when it does not climb).
@@ -185,11 +192,9 @@ impl<'a> Snapshot<'a> {
                     if top > y_hi || bottom < y_lo {
                         continue;
                     }
-                    let seen = &mut mailbox.stamps[offset + i as usize];
-                    if *seen == stamp {
+                    if !mailbox.first_visit(offset + i as usize, stamp) {
                         continue;
                     }
-                    *seen = stamp;
                     let prim = &prims[i as usize];
                     let id = PrimRef { moving, index: i };
                     if first {
@@ -236,9 +241,7 @@ impl<'a> Snapshot<'a> {
                         if top > hi.y || bottom < lo.y || f[0] > hi.x || f[2] < lo.x || f[1] > hi.z || f[3] < lo.z {
                             continue;
                         }
-                        let seen = &mut mailbox.stamps[offset + i as usize];
-                        if *seen != stamp {
-                            *seen = stamp;
+                        if mailbox.first_visit(offset + i as usize, stamp) {
                             out.push(PrimRef { moving, index: i });
                         }
                     }
@@ -252,17 +255,10 @@ impl<'a> Snapshot<'a> {
     /// a terrain does not occlude itself (its slopes bend by millimetres over an occlusion
     /// range, and marching it is most of a park frame's cost).
     pub fn nearest_occluder(&self, ray: &Ray, t_max: f64, near: &[PrimRef]) -> Option<f64> {
-        let world = &self.scene.world;
-        let mut best = t_max;
-        if !matches!(world.ground, Ground::Terrain(_)) && ray.dir.y > 0.0 {
-            let t = -ray.origin.y / ray.dir.y;
-            if t > 0.0 && t < best {
-                best = t;
-            }
-        }
-        for &id in near {
-            let prim = if id.moving { &self.movers[id.index as usize] } else { &world.statics[id.index as usize] };
-            if let Some((t, _)) = prim.shape.intersect(ray, 0.0, best, &world.meshes) {
+        let t_ground = self.flat_ground(ray);
+        let mut best = if t_ground > 0.0 { t_max.min(t_ground) } else { t_max };
+        for prim in near.iter().filter_map(|&id| self.primitive(id)) {
+            if let Some((t, _)) = prim.shape.intersect(ray, 0.0, best, &self.scene.world.meshes) {
                 best = t;
             }
         }
@@ -283,11 +279,7 @@ impl<'a> Snapshot<'a> {
     /// first (one out of range is ignored).
     pub fn occluded(&self, ray: &Ray, t_min: f64, t_max: f64, hint: &mut Option<PrimRef>) -> bool {
         let world = &self.scene.world;
-        let t_ground = match &world.ground {
-            Ground::Terrain(_) => f64::INFINITY,
-            _ if ray.dir.y > 0.0 => -ray.origin.y / ray.dir.y,
-            _ => f64::INFINITY,
-        };
+        let t_ground = self.flat_ground(ray);
         if t_ground > t_min && t_ground < t_max {
             return true;
         }
@@ -327,6 +319,14 @@ impl Mailbox {
             self.ray = 1;
         }
         self.ray
+    }
+
+    /// Marks primitive `slot` as seen by the ray `stamp`; false when it already was.
+    fn first_visit(&mut self, slot: usize, stamp: u32) -> bool {
+        let seen = &mut self.stamps[slot];
+        let first = *seen != stamp;
+        *seen = stamp;
+        first
     }
 }
 

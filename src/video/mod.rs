@@ -5,7 +5,8 @@
 //!
 //! Per frame `t`: the network's relative depth and the frame's ground-plane scale
 //! ([`Converter::depth`]) → [`TemporalFilter`] (smoothed scale, colour-guided blend with the
-//! last frame's depth) → the metric mesh (as [`Converter::mesh`], on the grid the network saw) → both ODS eyes ([`Converter::eyes`]) → one over-under frame to the encoder. The
+//! last frame's depth) → the metric mesh (as [`Converter::mesh`], on the grid the network
+//! saw) → both ODS eyes ([`Converter::eyes`]) → one over-under frame to the encoder. The
 //! network's step of frame `t + 1` runs on its own thread beside the rest of frame `t`. The
 //! frames are decoded and encoded by the system `ffmpeg` through pipes, so only a few frames
 //! are ever in memory.
