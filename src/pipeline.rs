@@ -268,7 +268,7 @@ impl Converter {
         if opts.band_only {
             return Ok(PanoDepth { depth, planes: None, scale: None });
         }
-        let planes = SpherePlanes::fit(&pano.camera, &depth);
+        let planes = SpherePlanes::fit(&pano.camera, &depth, est.net.h_max);
         let scale = scale_from_ground(planes.ground.as_ref(), &depth, &opts.scale);
         fill_with(&pano.camera, &mut depth, est.net.h_max, &planes)?;
         Ok(PanoDepth { depth, planes: Some(planes), scale })

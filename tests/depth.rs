@@ -389,9 +389,7 @@ fn row_h(width: u32, height: u32, y: u32) -> f64 {
 /// Acceptance (a): the three bundled photos through `depth` with the bundled model have depth at
 /// every pixel but the sky. Sky, for this test: pixels beyond the band above the horizon when no
 /// ceiling plane was fitted (the printed line says which planes were). Below the horizon there
-/// is no NaN at all once a ground plane was fitted; inside the band none ever. (forest.exr's
-/// uneven forest floor holds under 30% of its points in any plane, so it keeps NaN below the
-/// band, as its scale falls back to the median.)
+/// is no NaN at all (a fitted ground, or the edge floor without one); inside the band none ever.
 #[test]
 fn bundled_samples_have_depth_everywhere_but_the_sky() {
     let Some(h_max) = common::bundled_h_max() else { return };
@@ -421,7 +419,7 @@ fn bundled_samples_have_depth_everywhere_but_the_sky() {
                 assert!(d.is_nan(), "{name} ({x}, {y}): bad depth {d}");
                 sky += 1;
                 assert!(beyond, "{name} ({x}, {y}): NaN inside the band");
-                assert!(h > 0.0 && !ground || h < 0.0 && !ceiling, "{name} ({x}, {y}), h = {h}: NaN but {line}");
+                assert!(h < 0.0 && !ceiling, "{name} ({x}, {y}), h = {h}: NaN but {line}");
             }
         }
         eprintln!("{name}: {filled} pixels filled beyond the band, {sky} NaN");
@@ -552,12 +550,13 @@ fn box_room_floor_and_ceiling_are_filled_from_the_band() {
     assert!(raw_step > 0.2, "the room should have a wall at the band's edge (step {raw_step})");
 }
 
-/// Acceptance (d): with no plane below (random depth, or a sky at one far distance all round),
-/// the fill finds nothing and leaves the band as it was and NaN beyond it, without an error;
-/// the `depth` command on a sky says so and writes NaN beyond the band.
+/// Acceptance (d): with no plane to fit (random depth, or a sky at one far distance all round),
+/// the fill finds no ground and no ceiling, without an error: the inner band stays as it was,
+/// above the band stays NaN (sky), and below it the level edge floor continues the band's bottom
+/// edge; the `depth` command on a sky says so.
 #[test]
-fn no_plane_falls_back_to_nan_beyond_the_band() {
-    use cylstereo::depth::{SpherePlanes, fill_beyond_band};
+fn no_plane_leaves_the_sky_nan_and_continues_the_band_below() {
+    use cylstereo::depth::fill_beyond_band;
     use cylstereo::pano::DepthMap;
     use cylstereo::rng::Rng;
     let cam = PanoCamera::new(ProjectionKind::Equirect, 512, 256).unwrap();
@@ -571,20 +570,37 @@ fn no_plane_falls_back_to_nan_beyond_the_band() {
     for (name, depth) in [("random", &mut random), ("sky", &mut sky.clone())] {
         let before = depth.clone();
         let planes = fill_beyond_band(&cam, depth, 1.0).unwrap();
-        assert_eq!(planes, SpherePlanes::default(), "{name}: {planes}");
-        assert!(depth.data.iter().zip(&before.data).all(|(a, b)| a.to_bits() == b.to_bits()), "{name} changed");
+        assert!(planes.ground.is_none() && planes.ceiling.is_none(), "{name}: {planes}");
+        assert!(planes.edge_floor.is_some(), "{name}: {planes}");
+        for y in 0..256 {
+            let h = row_h(512, 256, y);
+            for x in 0..512 {
+                let (d, b) = (depth.get(x, y), before.get(x, y));
+                if h.abs() < 0.8 {
+                    assert_eq!(d.to_bits(), b.to_bits(), "{name} ({x}, {y}) changed");
+                } else if h < -1.0 {
+                    assert!(d.is_nan(), "{name} ({x}, {y}) above the band: {d}");
+                } else if h > 1.0 {
+                    assert!(d.is_finite() && d > 0.0, "{name} ({x}, {y}) below the band: {d}");
+                }
+            }
+        }
     }
-    // The command: an untrained network on a plain sky gradient has no plane either.
+    // The command: the bundled model on a plain blue sky (it was taught the sky is far) finds
+    // no plane, leaves NaN above the band and continues the band below.
+    if common::bundled_h_max().is_none() {
+        return;
+    }
     let case = Case::new();
-    case.init_weights("w.safetensors", &[]);
     let sky_image = image::RgbImage::from_fn(256, 128, |_, y| image::Rgb([90, 140 + (y / 2) as u8, 230]));
     sky_image.save(case.path("sky.png")).unwrap();
-    let (i, o, w) = (case.s("sky.png"), case.s("sky.exr"), case.s("w.safetensors"));
-    let out = common::run_ok(&["depth", &i, "-o", &o, "--weights", &w]);
+    let (i, o) = (case.s("sky.png"), case.s("sky.exr"));
+    let out = common::run_ok(&["depth", &i, "-o", &o]);
     let stdout = String::from_utf8(out.stdout).unwrap();
-    assert!(stdout.contains("no ground plane, no ceiling plane"), "{stdout}");
+    assert!(stdout.contains("no ground plane (below the band: a level floor"), "{stdout}");
+    assert!(stdout.contains("no ceiling plane"), "{stdout}");
     let depth = read_depth(Path::new(&o), MemoryBudget::default()).unwrap();
-    assert!(depth.get(0, 0).is_nan() && depth.get(0, 127).is_nan() && depth.get(0, 64).is_finite());
+    assert!(depth.get(0, 0).is_nan() && depth.get(0, 127).is_finite() && depth.get(0, 64).is_finite());
 }
 
 /// Every model shipped in `assets/model/` (the default and the alternatives users may pick with

@@ -94,6 +94,51 @@ fn depth_metrics_match_hand_computed_values() {
 
 /// `--elevation` evaluates rows of one band only, each image scaled by its band's median;
 /// `--nan-is-far` reads NaN predictions as the far cap; bad bands are clear errors.
+/// `--by-distance`: pixels pooled per ground-truth distance range, over all images and per
+/// world kind, with the bias of a far surface predicted at half its distance.
+#[test]
+fn errors_by_distance_pool_pixels_per_kind() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (gt, pred) = (tmp.path().join("gt"), tmp.path().join("pred"));
+    // A town frame: 2 m and 8 m exact, 50 m predicted at 25 m (median scale 8/8 = 1).
+    // A park frame: 3 m and 12 m exact.
+    let frames = [
+        ("town01_drive00", vec![2.0, 8.0, 50.0], vec![2.0, 8.0, 25.0]),
+        ("nature01_drive00", vec![3.0, 12.0], vec![3.0, 12.0]),
+    ];
+    for (drive, g, p) in &frames {
+        for (root, v) in [(&gt, g), (&pred, p)] {
+            let dir = root.join(drive).join("fov360/depth");
+            std::fs::create_dir_all(&dir).unwrap();
+            let map = DepthMap { width: v.len() as u32, height: 1, data: v.clone() };
+            write_depth_exr(&dir.join("000000.exr"), &map, false).unwrap();
+        }
+    }
+    let out = tmp.path().join("d.json");
+    let (ok, stdout, err) = eval(&["depth", "--pred", &s(&pred), "--gt", &s(&gt), "--json", &s(&out)]);
+    assert!(ok, "{err}");
+    assert!(!stdout.contains("by ground-truth distance"), "{stdout}");
+    let (ok, stdout, err) =
+        eval(&["depth", "--pred", &s(&pred), "--gt", &s(&gt), "--by-distance", "--json", &s(&out), "--force"]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("by ground-truth distance") && stdout.contains("40+"), "{stdout}");
+    let j = json(&out);
+    let groups: Vec<&str> = j["by_distance"].as_array().unwrap().iter().map(|g| g["kind"].as_str().unwrap()).collect();
+    assert_eq!(groups, ["all", "nature", "town"]);
+    let all = &j["by_distance"][0]["bins"];
+    let pixels: Vec<u64> = all.as_array().unwrap().iter().map(|b| b["pixels"].as_u64().unwrap()).collect();
+    assert_eq!(pixels, [2, 1, 1, 0, 1], "0-5: 2 and 3 m; 5-10: 8; 10-20: 12; 40+: 50");
+    close(&all[0]["share"], 0.4);
+    close(&all[4]["bias"], 0.5);
+    close(&all[4]["abs_rel"], 0.5);
+    close(&all[4]["a1"], 0.0);
+    close(&all[0]["bias"], 1.0);
+    assert!(all[3]["abs_rel"].is_null(), "an empty range has no error: {}", all[3]);
+    let town = &j["by_distance"][2]["bins"];
+    close(&town[4]["share"], 1.0 / 3.0);
+    close(&j["by_distance"][1]["bins"][2]["share"], 0.5);
+}
+
 #[test]
 fn elevation_bands_and_nan_as_far() {
     let tmp = tempfile::tempdir().unwrap();

@@ -62,7 +62,12 @@ pub struct DepthArgs {
     /// tan of the half vertical field of view of cylindrical ground truth, for --elevation.
     #[arg(long, default_value_t = 1.0, requires = "elevation")]
     pub h_max: f64,
-    /// Also write the results (means and per image) as JSON to this file.
+    /// Also print the errors by ground-truth distance (0–5, 5–10, 10–20, 20–40, ≥ 40 m): share
+    /// of pixels, abs_rel, δ<1.25 and bias (geometric mean of prediction / truth), overall and
+    /// per world kind. The JSON always has them.
+    #[arg(long)]
+    pub by_distance: bool,
+    /// Also write the results (means, by distance, and per image) as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
     /// Overwrite an existing --json file.
@@ -105,6 +110,9 @@ pub fn run(args: EvalArgs) -> Result<()> {
             };
             let report = evaluate_depth_dirs(&a.gt, &a.pred, &opts, a.within.as_deref(), MemoryBudget::default())?;
             print!("{}", report.table());
+            if a.by_distance {
+                print!("{}", report.distance_table());
+            }
             write_json(a.json.as_deref(), a.force, &report)
         }
         EvalCommand::Pose(a) => {

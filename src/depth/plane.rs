@@ -1,5 +1,8 @@
-//! Planes in a depth map: a RANSAC fit of the floor or the ceiling to the points
-//! `d·(sin θ, h, cos θ)` of a band of elevations, refined by least squares on its inliers.
+//! Planes in a depth map, fitted to the points `d·(sin θ, h, cos θ)` of a band of elevations:
+//! - [`fit_plane`]: any near-horizontal plane (the floor or the ground), by RANSAC refined by
+//!   least squares on its inliers;
+//! - [`fit_plane_along`]: a plane of a given normal (the ceiling, parallel to the floor), by the
+//!   densest window of the points' distances along that normal.
 //!
 //! [`crate::mesh::estimate_scale`] takes the metric scale from the ground plane's distance, and
 //! [`super::fill_beyond_band`] continues the ground and ceiling beyond the network's band.
@@ -19,13 +22,27 @@ pub const MAX_GROUND_TILT_DEG: f64 = 15.0;
 /// near eye level.
 const MIN_GROUND_H: f64 = 0.364;
 
-/// Inlier band of the plane fit, relative to the plane's distance: 5% of the camera height
+/// Inlier band of the ground fit, relative to the plane's distance: 5% of the camera height
 /// (8 cm at 1.6 m) absorbs depth noise but not kerbs, cars or furniture.
-const INLIER_REL: f64 = 0.05;
+const GROUND_INLIER_REL: f64 = 0.05;
+
+/// Inlier band of the ceiling fit, relative to its distance. Twice the ground's: a ceiling is
+/// seen at grazing angles towards the band's top, where the network's depth is noisier than on
+/// the floor under it. On the real interiors of `scripts/real-previews.sh` (models v2.4 and v2.5)
+/// a ceiling parallel to the floor holds 23–54% of the points at 5% but 38–85% at 10%, while
+/// the outdoor photos' best "ceiling" (the sky) stays beyond [`super::sphere::MAX_CEILING_RATIO`].
+const CEILING_INLIER_REL: f64 = 0.10;
 
 /// The fitted plane must explain at least this fraction of the candidate points, so a scene
 /// with no visible ground (a ceiling-high foreground, a drone shot) falls back to the median.
 const MIN_INLIER_FRACTION: f64 = 0.3;
+
+/// Largest distance of [`fit_plane_along`]'s inliers' depth slope (`ln d` against `ln(n·r)`)
+/// from a plane's −1. A window of distances along the normal also holds a surface at one
+/// distance all round (slope 0) over the few rows where `n·r` varies by ±10%; halfway between
+/// tells the two apart: the ceilings of the five interiors of `scripts/real-previews.sh` lie
+/// within ±0.12 of −1 (models v2.4 and v2.5).
+const MAX_SLOPE_ERROR: f64 = 0.5;
 
 /// Fewest candidate points for a fit: below this a "plane" is noise.
 const MIN_POINTS: usize = 64;
@@ -67,14 +84,18 @@ pub struct PlaneSearch {
     pub h_max: f64,
     /// The side of the camera the plane must lie on.
     pub side: PlaneSide,
+    /// Half-width of the inlier band, relative to the plane's distance.
+    pub inlier_rel: f64,
 }
 
 impl PlaneSearch {
     /// The ground: points at least 20° below the horizon, a plane below.
-    pub const GROUND: Self = Self { h_min: MIN_GROUND_H, h_max: f64::INFINITY, side: PlaneSide::Below };
+    pub const GROUND: Self =
+        Self { h_min: MIN_GROUND_H, h_max: f64::INFINITY, side: PlaneSide::Below, inlier_rel: GROUND_INLIER_REL };
     /// A ceiling: points at least 20° above the horizon (the same threshold mirrored: it leaves
-    /// out walls near eye level), a plane above.
-    pub const CEILING: Self = Self { h_min: f64::NEG_INFINITY, h_max: -MIN_GROUND_H, side: PlaneSide::Above };
+    /// out walls near eye level), a plane above, with an inlier band of 10% (the ground's is 5%).
+    pub const CEILING: Self =
+        Self { h_min: f64::NEG_INFINITY, h_max: -MIN_GROUND_H, side: PlaneSide::Above, inlier_rel: CEILING_INLIER_REL };
 }
 
 /// A fitted plane `normal · p = offset` in the camera frame, `normal` a unit vector pointing from
@@ -91,13 +112,93 @@ pub struct PlaneFit {
 
 /// Fits a near-horizontal plane to the points of `depth` (seen through `camera`, same size) that
 /// `search` selects, by RANSAC: at least 64 candidates, evenly subsampled to at most 4096; 200
-/// deterministic hypotheses; inliers within 5% of the plane's distance; the best plane refined by
-/// least squares on its inliers. Accepted when it lies on `search.side`, its normal is within
-/// [`MAX_GROUND_TILT_DEG`] of vertical and it holds at least 30% of the candidates; otherwise
-/// `None`. The ground of the scale estimate and the planes of the depth fill beyond the
-/// network's band ([`crate::depth::sphere`]) both come from here.
+/// deterministic hypotheses; inliers within `search.inlier_rel` of the plane's distance; the best
+/// plane refined by least squares on its inliers. Accepted when it lies on `search.side`, its
+/// normal is within [`MAX_GROUND_TILT_DEG`] of vertical and it holds at least 30% of the
+/// candidates; otherwise `None`. The ground of the scale estimate and of the depth fill beyond
+/// the network's band ([`crate::depth::sphere`]) come from here.
 pub fn fit_plane(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) -> Option<PlaneFit> {
-    fit_points(&candidates(camera, depth, search), search.side.sign())
+    fit_points(&candidates(camera, depth, search), search.side.sign(), search.inlier_rel)
+}
+
+/// The ground or floor below the camera: [`fit_plane`]'s plane of [`PlaneSearch::GROUND`] when
+/// one holds its 30%, else the level plane (`+Y`, the camera assumed upright) that
+/// [`fit_plane_along`] finds. The second chance is for floors seen mostly between near walls (a
+/// corridor), where RANSAC's best triple, tilted by the walls' feet, holds too few points.
+pub fn fit_ground(camera: &PanoCamera, depth: &DepthMap) -> Option<PlaneFit> {
+    fit_plane(camera, depth, &PlaneSearch::GROUND)
+        .or_else(|| fit_plane_along(camera, depth, &PlaneSearch::GROUND, DVec3::Y))
+}
+
+/// Fits the plane of unit normal `normal` (pointing from the camera towards it) to the points `p`
+/// of `depth` that `search` selects: with `t = normal·p` each point's distance along the normal,
+/// the plane's offset is the `t` whose window `|t′ − t| < r·t` (`r = search.inlier_rel`) holds
+/// the most points, refined to the median of that window's points. Accepted, as [`fit_plane`]'s,
+/// when it holds at least 30% of at least 64 candidates, and when its points' depth falls with
+/// the ray's slant as a plane's does (`d ∝ 1/(n·r)`, the least-squares slope of `ln d` against
+/// `ln(n·r)` within 0.5 of −1), which a surface at one distance all round does not.
+///
+/// One unknown instead of three: the ceiling of [`crate::depth::sphere`] is the floor's
+/// parallel, and a room's ceiling seen from 20° up to the band's edge, mixed with the tops of
+/// walls, leaves RANSAC's tilt to the noise of a few rows.
+///
+/// ```
+/// use cylstereo::camera::{Cylinder, PanoCamera};
+/// use cylstereo::depth::{PlaneSearch, fit_plane_along};
+/// use cylstereo::pano::DepthMap;
+/// // A ceiling 1.2 above a camera in a cylinder of ±45°, walls 3 away.
+/// let cyl = Cylinder::new(64, 32, 1.0).unwrap();
+/// let depth = DepthMap::from_fn(64, 32, |_, y| {
+///     let h = cyl.y_to_h(f64::from(y));
+///     if h < 0.0 { (1.2 / -h).min(3.0) as f32 } else { 3.0 }
+/// });
+/// let cam = PanoCamera::Cylinder(cyl);
+/// let ceiling = fit_plane_along(&cam, &depth, &PlaneSearch::CEILING, glam::DVec3::NEG_Y).unwrap();
+/// assert!((ceiling.offset - 1.2).abs() < 1e-6);
+/// ```
+pub fn fit_plane_along(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch, normal: DVec3) -> Option<PlaneFit> {
+    let points = candidates(camera, depth, search);
+    if points.len() < MIN_POINTS {
+        return None;
+    }
+    let r = search.inlier_rel;
+    // (t, axis distance d) of the points in front of the plane, by t.
+    let mut td: Vec<(f64, f64)> =
+        points.iter().map(|p| (normal.dot(*p), p.x.hypot(p.z))).filter(|&(t, d)| t > 0.0 && d > 0.0).collect();
+    td.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // Both ends of the window only move up as its centre does: one pass of two cursors.
+    let (mut lo, mut hi) = (0, 0);
+    let mut best = (0, 0);
+    for &(c, _) in &td {
+        while td[lo].0 <= c * (1.0 - r) {
+            lo += 1;
+        }
+        while hi < td.len() && td[hi].0 < c * (1.0 + r) {
+            hi += 1;
+        }
+        if hi - lo > best.1 - best.0 {
+            best = (lo, hi);
+        }
+    }
+    let (lo, hi) = best;
+    let fraction = (hi - lo) as f64 / points.len() as f64;
+    let falls_as_a_plane = (depth_slope(&td[lo..hi]) + 1.0).abs() <= MAX_SLOPE_ERROR;
+    (fraction >= MIN_INLIER_FRACTION && falls_as_a_plane).then(|| PlaneFit {
+        normal,
+        offset: td[(lo + hi) / 2].0,
+        inlier_fraction: fraction,
+    })
+}
+
+/// The least-squares slope of `ln d` against `ln(t/d)` over points `(t, d)` (`t/d = n·r`, the
+/// ray's component along the normal): −1 on a plane (`d = t/(n·r)`), 0 on a surface at one
+/// distance all round; NaN when every point has the same `t/d`.
+fn depth_slope(td: &[(f64, f64)]) -> f64 {
+    let n = td.len() as f64;
+    let xy: Vec<(f64, f64)> = td.iter().map(|&(t, d)| ((t / d).ln(), d.ln())).collect();
+    let (mx, my) = xy.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (sxy, sxx) = xy.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + (x - mx) * (y - my), b + (x - mx) * (x - mx)));
+    sxy / sxx
 }
 
 /// Points of valid depth with `h ∈ [search.h_min, search.h_max]`, row-major, evenly subsampled
@@ -143,8 +244,8 @@ fn candidates(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) -> Ve
 
 /// RANSAC plane fit: the plane through three sample points with the most inliers, refined by
 /// least squares on them. `sign` is +1 for a plane below the camera (normal towards +Y), −1
-/// above. Returns the accepted plane or `None`.
-fn fit_points(points: &[DVec3], sign: f64) -> Option<PlaneFit> {
+/// above; inliers lie within `inlier_rel` of the plane's distance. Returns the accepted plane or `None`.
+fn fit_points(points: &[DVec3], sign: f64, inlier_rel: f64) -> Option<PlaneFit> {
     if points.len() < MIN_POINTS {
         return None;
     }
@@ -163,7 +264,7 @@ fn fit_points(points: &[DVec3], sign: f64) -> Option<PlaneFit> {
         if normal.y * sign < max_tilt_cos || g <= 0.0 {
             continue;
         }
-        let count = points.iter().filter(|p| (normal.dot(**p) - g).abs() < INLIER_REL * g).count();
+        let count = points.iter().filter(|p| (normal.dot(**p) - g).abs() < inlier_rel * g).count();
         if best.is_none_or(|(k, _, _)| count > k) {
             best = Some((count, normal, g));
         }
@@ -173,7 +274,7 @@ fn fit_points(points: &[DVec3], sign: f64) -> Option<PlaneFit> {
     if fraction < MIN_INLIER_FRACTION {
         return None;
     }
-    let inliers: Vec<DVec3> = points.iter().copied().filter(|p| (normal.dot(*p) - g).abs() < INLIER_REL * g).collect();
+    let inliers: Vec<DVec3> = points.iter().copied().filter(|p| (normal.dot(*p) - g).abs() < inlier_rel * g).collect();
     let (normal, g) = refine_plane(&inliers, sign).unwrap_or((normal, g));
     (normal.y * sign >= max_tilt_cos && g > 0.0).then_some(PlaneFit { normal, offset: g, inlier_fraction: fraction })
 }
@@ -223,5 +324,58 @@ mod tests {
         assert!((ceiling.offset - 1.0).abs() < 1e-6 && ceiling.normal.y < -0.9999, "{ceiling:?}");
         let floor = fit_plane(&cam, &depth, &PlaneSearch::GROUND).unwrap();
         assert!((floor.offset - 1.5).abs() < 1e-6 && floor.normal.y > 0.9999, "{floor:?}");
+    }
+
+    /// Exact depth on a cylinder of ±45° of a room whose floor lies `below` and ceiling `above`
+    /// the camera along `up` (both planes perpendicular to it), walls at axis distance `wall`.
+    fn tilted_room(cam: &Cylinder, up: DVec3, below: f64, above: f64, wall: f64) -> DepthMap {
+        DepthMap::from_fn(cam.width, cam.height, |x, y| {
+            let (theta, hh) = (crate::camera::x_to_theta(f64::from(x), cam.width), cam.y_to_h(f64::from(y)));
+            let ray = DVec3::new(theta.sin(), hh, theta.cos());
+            let along = up.dot(ray);
+            let plane = if along > 0.0 { above / along } else { below / -along };
+            plane.min(wall) as f32
+        })
+    }
+
+    #[test]
+    fn the_ceiling_along_the_floor_normal_of_a_tilted_camera_is_exact() {
+        let cyl = Cylinder::new(256, 128, 1.0).unwrap();
+        // The camera pitched 8° and rolled 3°: the room's "up" seen from it.
+        let up = DVec3::new(3f64.to_radians().sin(), -1.0, 8f64.to_radians().sin()).normalize();
+        let depth = tilted_room(&cyl, up, 1.6, 1.1, 3.5);
+        let cam = PanoCamera::Cylinder(cyl);
+        let exact = fit_plane_along(&cam, &depth, &PlaneSearch::CEILING, up).unwrap();
+        assert!((exact.offset - 1.1).abs() < 1e-6 && exact.normal == up, "{exact:?}");
+        // Along the floor RANSAC finds (its least squares pulled a little by the walls' feet).
+        let floor = fit_plane(&cam, &depth, &PlaneSearch::GROUND).unwrap();
+        assert!(floor.normal.dot(-up) > 0.9999 && (floor.offset - 1.6).abs() < 0.01, "{floor:?}");
+        let ceiling = fit_plane_along(&cam, &depth, &PlaneSearch::CEILING, -floor.normal).unwrap();
+        assert!((ceiling.offset - 1.1).abs() < 0.01, "{ceiling:?}");
+    }
+
+    #[test]
+    fn a_noisy_ceiling_is_found_to_within_its_noise() {
+        // ±8% multiplicative noise on the depth of a level room, inside the 10% inlier band.
+        let cyl = Cylinder::new(256, 128, 1.0).unwrap();
+        let mut depth = tilted_room(&cyl, DVec3::NEG_Y, 1.5, 1.2, 4.0);
+        let mut rng = Rng::new(11);
+        for d in &mut depth.data {
+            *d *= 1.0 + 0.16 * ((rng.next_u64() % 1001) as f32 / 1000.0 - 0.5);
+        }
+        let cam = PanoCamera::Cylinder(cyl);
+        let ceiling = fit_plane_along(&cam, &depth, &PlaneSearch::CEILING, DVec3::NEG_Y).unwrap();
+        assert!((ceiling.offset - 1.2).abs() < 0.02 && ceiling.inlier_fraction > 0.5, "{ceiling:?}");
+    }
+
+    #[test]
+    fn walls_without_a_ceiling_or_the_sky_give_no_plane() {
+        let cyl = Cylinder::new(128, 64, 1.0).unwrap();
+        // Walls at distances that change with the azimuth, 2 to 8 units: heights h·d spread wide.
+        let walls = DepthMap::from_fn(128, 64, |x, _| 2.0 + 6.0 * (x as f32 / 127.0));
+        let sky = DepthMap::from_fn(128, 64, |_, y| if cyl.y_to_h(f64::from(y)) < 0.0 { f32::NAN } else { 2.0 });
+        let cam = PanoCamera::Cylinder(cyl);
+        assert_eq!(fit_plane_along(&cam, &walls, &PlaneSearch::CEILING, DVec3::NEG_Y), None);
+        assert_eq!(fit_plane_along(&cam, &sky, &PlaneSearch::CEILING, DVec3::NEG_Y), None, "no point up there");
     }
 }

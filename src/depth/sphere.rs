@@ -4,10 +4,14 @@
 //! rows of an equirectangular panorama towards the poles come back NaN. [`fill_beyond_band`]
 //! gives them the depth of two planes fitted to the band's own depth with the RANSAC of the
 //! metric scale ([`super::fit_plane`]):
-//! - below the horizon the **ground** or floor ([`PlaneSearch::GROUND`]: points ≥ 20° down);
+//! - below the horizon the **ground** or floor ([`super::fit_ground`], [`PlaneSearch::GROUND`]:
+//!   points ≥ 20° down), or when none fits the level floor that continues the band's bottom
+//!   edge ([`edge_floor`]): there is always something below the camera;
 //! - above it a **ceiling** ([`PlaneSearch::CEILING`]: points ≥ 20° up, the top of the band),
-//!   when one fits (indoors: a plane within 15° of horizontal holding ≥ 30% of the points).
-//!   Outdoors none does, and the sky stays NaN (infinitely far).
+//!   when one fits ([`super::fit_plane_along`]: the plane parallel to the ground, or level when
+//!   there is none, holding ≥ 30% of the points within 10% of its distance, at most
+//!   [`MAX_CEILING_RATIO`] times as far up as the ground is down). Outdoors none does, and the
+//!   sky stays NaN (infinitely far).
 //!
 //! A plane is `n·p = c` (`n` a unit normal pointing from the camera towards it, `c > 0`). The
 //! ray of a pixel scaled to unit axis distance, `r = (sin θ, h, cos θ)`, meets it at `p = d·r`:
@@ -35,7 +39,7 @@
 //!
 //! The fill is one pass of per-pixel arithmetic, in parallel over rows.
 
-use super::plane::{PlaneFit, PlaneSearch, fit_plane};
+use super::plane::{PlaneFit, PlaneSearch, fit_ground, fit_plane_along};
 use crate::camera::PanoCamera;
 use crate::pano::DepthMap;
 use glam::DVec3;
@@ -76,29 +80,38 @@ pub enum FillError {
 /// The planes that fill the depth beyond the band.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SpherePlanes {
-    /// The ground or floor, below the camera.
+    /// The ground or floor, below the camera, when one fits (also the metric scale's).
     pub ground: Option<PlaneFit>,
     /// A ceiling above the camera (none outdoors: the sky stays NaN).
     pub ceiling: Option<PlaneFit>,
+    /// Without a fitted ground, the level floor that continues the band's bottom edge
+    /// ([`edge_floor`]): below the camera there is always something, and infinity there is a
+    /// tear at the band's edge.
+    pub edge_floor: Option<PlaneFit>,
 }
 
 impl SpherePlanes {
     /// Fits the ground and the ceiling to `depth` (seen through `camera`, same size): the
-    /// network's depth, NaN beyond its band.
+    /// network's depth, NaN beyond its band `|h| ≤ band_h_max`.
     ///
-    /// With both fitted, a ceiling more than [`MAX_CEILING_RATIO`] times as far above as the
-    /// ground is below is dropped (the sky stays NaN).
-    pub fn fit(camera: &PanoCamera, depth: &DepthMap) -> Self {
-        let ground = fit_plane(camera, depth, &PlaneSearch::GROUND);
-        let ceiling = fit_plane(camera, depth, &PlaneSearch::CEILING)
-            .filter(|c| ground.is_none_or(|g| c.offset <= MAX_CEILING_RATIO * g.offset));
-        Self { ground, ceiling }
+    /// The ceiling is parallel to the ground (a room's floor and ceiling are; the ground's tilt
+    /// is the camera's), or level without a ground. A ceiling more than [`MAX_CEILING_RATIO`]
+    /// times as far above as the ground (or the edge floor) is below is dropped (the sky stays
+    /// NaN).
+    pub fn fit(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Self {
+        let ground = fit_ground(camera, depth);
+        let edge_floor = if ground.is_none() { edge_floor(camera, depth, band_h_max) } else { None };
+        let up = ground.map_or(DVec3::NEG_Y, |g| -g.normal);
+        let ceiling = fit_plane_along(camera, depth, &PlaneSearch::CEILING, up)
+            .filter(|c| ground.or(edge_floor).is_none_or(|g| c.offset <= MAX_CEILING_RATIO * g.offset));
+        Self { ground, ceiling, edge_floor }
     }
 
-    /// The plane on the side of `h`: the ground below the horizon (`h > 0`), the ceiling above.
+    /// The plane on the side of `h`: the ground (or the edge floor) below the horizon
+    /// (`h > 0`), the ceiling above.
     pub fn on_side_of(&self, h: f64) -> Option<&PlaneFit> {
         if h > 0.0 {
-            self.ground.as_ref()
+            self.ground.as_ref().or(self.edge_floor.as_ref())
         } else if h < 0.0 {
             self.ceiling.as_ref()
         } else {
@@ -119,7 +132,11 @@ impl SpherePlanes {
                 })
             })
         };
-        serde_json::json!({ "ground": plane(&self.ground), "ceiling": plane(&self.ceiling) })
+        serde_json::json!({
+            "ground": plane(&self.ground),
+            "ceiling": plane(&self.ceiling),
+            "edge_floor": plane(&self.edge_floor),
+        })
     }
 }
 
@@ -141,6 +158,9 @@ impl std::fmt::Display for SpherePlanes {
             None => write!(f, "no {name} plane"),
         };
         plane(f, "ground", "below", &self.ground)?;
+        if let Some(e) = &self.edge_floor {
+            write!(f, " (below the band: a level floor {:.3} units down, from its bottom rows)", e.offset)?;
+        }
         f.write_str(", ")?;
         plane(f, "ceiling", "above", &self.ceiling)?;
         if self.ceiling.is_none() {
@@ -148,6 +168,32 @@ impl std::fmt::Display for SpherePlanes {
         }
         Ok(())
     }
+}
+
+/// The level floor (normal `+Y`) at the median height `h·d` of the valid points of `depth` in
+/// the band's lower cross-fade rows, `h ∈ [(1 − 2·BLEND_FRACTION)·band_h_max, band_h_max]`: the
+/// plane that meets the network's depth where the fill takes over from it, so the floor goes on
+/// without a step when no plane holds enough of the points (an uneven forest floor, a corridor
+/// whose walls hide most of it). Its `inlier_fraction` is the share of those points within 10%
+/// of it. `None` with fewer than 64 such points.
+pub fn edge_floor(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Option<PlaneFit> {
+    let (w, _) = camera.size();
+    let lowest = (1.0 - 2.0 * BLEND_FRACTION) * band_h_max;
+    let mut heights: Vec<f64> = depth
+        .data
+        .chunks_exact(w as usize)
+        .enumerate()
+        .map(|(y, row)| (camera.pixel_to_theta_h(0.0, y as f64).1, row))
+        .filter(|&(h, _)| h >= lowest && h <= band_h_max)
+        .flat_map(|(h, row)| row.iter().filter(|d| d.is_finite() && **d > 0.0).map(move |&d| h * f64::from(d)))
+        .collect();
+    if heights.len() < 64 {
+        return None;
+    }
+    let mid = heights.len() / 2;
+    let offset = *heights.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let near = heights.iter().filter(|t| (*t - offset).abs() < 0.1 * offset).count();
+    Some(PlaneFit { normal: DVec3::Y, offset, inlier_fraction: near as f64 / heights.len() as f64 })
 }
 
 /// Axis distance at which the ray `r = (sin θ, h, cos θ)` meets `plane`: `c / (n·r)`, NaN
@@ -168,7 +214,7 @@ pub fn network_weight(h: f64, band_h_max: f64) -> f64 {
 /// and fills and blends it with them in place ([`fill_with`]). Returns the planes.
 pub fn fill_beyond_band(camera: &PanoCamera, depth: &mut DepthMap, band_h_max: f64) -> Result<SpherePlanes, FillError> {
     check(camera, depth, band_h_max)?;
-    let planes = SpherePlanes::fit(camera, depth);
+    let planes = SpherePlanes::fit(camera, depth, band_h_max);
     fill_with(camera, depth, band_h_max, &planes)?;
     Ok(planes)
 }
@@ -298,7 +344,7 @@ mod tests {
     }
 
     #[test]
-    fn no_plane_keeps_the_band_and_nan_beyond() {
+    fn without_planes_the_edge_floor_continues_the_band_and_the_sky_stays_nan() {
         let cam = PanoCamera::Equirect(Equirect::new(128, 64).unwrap());
         let mut rng = crate::rng::Rng::new(3);
         let mut depth = DepthMap::from_fn(128, 64, |x, y| {
@@ -310,8 +356,51 @@ mod tests {
         }
         let before = depth.clone();
         let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
-        assert_eq!(planes, SpherePlanes::default(), "random depth has no plane");
-        assert!(depth.data.iter().zip(&before.data).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(planes.ground.is_none() && planes.ceiling.is_none(), "random depth has no plane: {planes}");
+        let floor = planes.edge_floor.expect("an edge floor");
+        assert_eq!(floor.normal, DVec3::Y);
+        for y in 0..64 {
+            let h = cam.pixel_to_theta_h(0.0, f64::from(y)).1;
+            for x in 0..128 {
+                let (d, b) = (depth.get(x, y), before.get(x, y));
+                if h.abs() < 0.8 {
+                    assert_eq!(d.to_bits(), b.to_bits());
+                } else if h > 1.0 {
+                    assert!((f64::from(d) - floor.offset / h).abs() < 1e-4 * f64::from(d), "({x}, {y}): {d}");
+                } else if h < -1.0 {
+                    assert!(d.is_nan(), "({x}, {y}) above the band: {d}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_edge_floor_is_the_median_height_of_the_bottom_rows() {
+        // Depth 2 in the band's upper half, and below a floor 1.2 down on a third of the columns,
+        // walls 0.9 away on the rest: the median height is the walls' feet's, 0.9·h.
+        let cam = PanoCamera::Cylinder(Cylinder::new(300, 100, 1.0).unwrap());
+        let depth = DepthMap::from_fn(300, 100, |x, y| {
+            let h = cam.pixel_to_theta_h(0.0, f64::from(y)).1;
+            if h <= 0.0 {
+                2.0
+            } else if x < 100 {
+                (1.2 / h) as f32
+            } else {
+                (1.2 / h).min(0.9) as f32
+            }
+        });
+        let floor = edge_floor(&cam, &depth, 1.0).unwrap();
+        let heights: Vec<f64> = (0..100)
+            .map(|y| cam.pixel_to_theta_h(0.0, f64::from(y)).1)
+            .filter(|h| *h >= 0.8 && *h <= 1.0)
+            .flat_map(|h| [1.2, 0.9 * h, 0.9 * h])
+            .collect();
+        let mut sorted = heights.clone();
+        sorted.sort_by(f64::total_cmp);
+        assert!((floor.offset - sorted[sorted.len() / 2]).abs() < 1e-6, "{floor:?}");
+        // Too few points: one row of 16 columns in the lower cross-fade is no floor.
+        let thin = PanoCamera::Cylinder(Cylinder::new(16, 10, 1.0).unwrap());
+        assert_eq!(edge_floor(&thin, &DepthMap::filled(16, 10, 1.0), 1.0), None);
     }
 
     #[test]

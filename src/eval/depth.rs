@@ -12,6 +12,7 @@
 //! A dataset's metrics are the plain means of the per-image values.
 
 use super::band::ElevationBand;
+use super::distance::DistanceSums;
 use crate::pano::DepthMap;
 use serde::Serialize;
 
@@ -79,6 +80,8 @@ pub struct ImageDepthResult {
     pub scale: f64,
     /// Pixels evaluated.
     pub pixels: usize,
+    /// The same pixels' error sums by ground-truth distance.
+    pub by_distance: DistanceSums,
 }
 
 /// Why one image cannot be evaluated.
@@ -220,7 +223,12 @@ pub fn evaluate_depth(
     for v in &mut p {
         *v = (*v * scale).clamp(min, max);
     }
-    Ok(ImageDepthResult { errors: compute_errors(&g, &p), scale, pixels: g.len() })
+    Ok(ImageDepthResult {
+        errors: compute_errors(&g, &p),
+        scale,
+        pixels: g.len(),
+        by_distance: DistanceSums::of(&g, &p),
+    })
 }
 
 /// The mean of each metric over images (SfMLearner's final numbers); zeros for an empty list.

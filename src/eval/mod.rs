@@ -3,6 +3,7 @@
 //! * [`depth`]: the seven depth metrics (abs_rel, sq_rel, rmse, rmse_log, δ < 1.25, 1.25²,
 //!   1.25³) with per-image median scaling and depth caps.
 //! * [`band`]: elevation bands, to evaluate some rows only (e.g. 45–75°).
+//! * [`distance`]: the errors by ground-truth distance (0–5, 5–10, 10–20, 20–40, ≥ 40 m).
 //! * [`ate`]: absolute trajectory error on 5-frame snippets with least-squares scale.
 //! * [`report`]: whole folders of predictions against ground truth ([`files`] pairs them by
 //!   relative path), as a table or JSON.
@@ -10,6 +11,7 @@
 pub mod ate;
 pub mod band;
 pub mod depth;
+pub mod distance;
 pub mod files;
 pub mod report;
 

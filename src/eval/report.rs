@@ -3,6 +3,7 @@
 use super::EvalError;
 use super::ate::{mean_std, snippet_ates};
 use super::depth::{DepthErrors, DepthEvalOptions, ImageDepthResult, evaluate_depth, mean_errors};
+use super::distance::{BinSummary, DISTANCE_BINS, DistanceSums};
 use super::files::pair_files;
 use crate::camera::{Pose, read_tum};
 use crate::io::MemoryBudget;
@@ -35,6 +36,9 @@ pub struct DepthReport {
     /// Means per world kind of a synthetic dataset ([`kind_of`]), in name order; empty when
     /// no file lies in a synthetic drive's folder.
     pub by_kind: Vec<KindMean>,
+    /// Errors by ground-truth distance, pixels pooled over all images (`all`) and over each
+    /// world kind's ([`super::distance`]).
+    pub by_distance: Vec<KindDistance>,
     /// Per image, in the ground truth's order.
     pub per_image: Vec<ImageEntry>,
 }
@@ -60,6 +64,15 @@ pub struct KindMean {
     pub mean: DepthErrors,
 }
 
+/// The errors by distance of a group of images.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KindDistance {
+    /// `all`, or a world kind.
+    pub kind: String,
+    /// One per distance range, nearest first.
+    pub bins: [BinSummary; DISTANCE_BINS],
+}
+
 /// The world kind of a file of a synthetic dataset: the letters of the first path component
 /// named like a drive's folder, `<kind><NN>_drive<NN>` (`test/indoor01_drive00/fov360/...`).
 ///
@@ -80,6 +93,22 @@ pub fn kind_of(file: &str) -> Option<String> {
             && drive.chars().all(|ch| ch.is_ascii_digit());
         ok.then(|| letters.to_owned())
     })
+}
+
+fn distance_by_kind(per_image: &[ImageEntry]) -> Vec<KindDistance> {
+    let mut all = DistanceSums::default();
+    let mut groups: std::collections::BTreeMap<String, DistanceSums> = Default::default();
+    for e in per_image {
+        all.add(&e.result.by_distance);
+        if let Some(k) = kind_of(&e.file) {
+            groups.entry(k).or_default().add(&e.result.by_distance);
+        }
+    }
+    let kinds = if groups.len() > 1 { groups.into_iter().collect() } else { Vec::new() };
+    std::iter::once(("all".to_owned(), all))
+        .chain(kinds)
+        .map(|(kind, sums)| KindDistance { kind, bins: sums.summaries() })
+        .collect()
 }
 
 fn kind_means(per_image: &[ImageEntry]) -> Vec<KindMean> {
@@ -153,6 +182,7 @@ pub fn evaluate_depth_dirs(
         band: opts.band.map(|b| b.to_string()),
         mean: mean_errors(&all),
         by_kind: kind_means(&per_image),
+        by_distance: distance_by_kind(&per_image),
         per_image,
     })
 }
@@ -231,6 +261,24 @@ impl DepthReport {
         if self.by_kind.len() > 1 {
             for k in &self.by_kind {
                 row(&mut s, &format!("{} ({})", k.kind, k.images), &k.mean);
+            }
+        }
+        s
+    }
+
+    /// [`Self::by_distance`] as a table: per group and range, the share of pixels, abs_rel,
+    /// δ<1.25 and the bias (geometric mean of prediction / truth; < 1: too near).
+    pub fn distance_table(&self) -> String {
+        let mut s = String::from("by ground-truth distance (pixels pooled over images)\n");
+        let _ = writeln!(s, "{:<12}{:>10}{:>10}{:>10}{:>10}{:>10}", "", "range (m)", "share", "abs_rel", "a1", "bias");
+        for k in &self.by_distance {
+            for b in &k.bins {
+                let range = if b.to.is_finite() { format!("{}-{}", b.from, b.to) } else { format!("{}+", b.from) };
+                let _ = writeln!(
+                    s,
+                    "{:<12}{range:>10}{:>10.4}{:>10.4}{:>10.4}{:>10.4}",
+                    k.kind, b.share, b.abs_rel, b.a1, b.bias
+                );
             }
         }
         s
