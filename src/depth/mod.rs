@@ -39,7 +39,7 @@ pub use infer::{
 };
 pub use mirror::mirror_average;
 pub use model::{ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL_STRIDE, check_input_size};
-pub use plane::{MAX_GROUND_TILT_DEG, PlaneFit, PlaneSearch, PlaneSide, fit_ground, fit_plane, fit_plane_along};
+pub use plane::{MAX_GROUND_TILT_DEG, PlaneFit, PlaneSearch, PlaneSide, fit_plane, fit_plane_along};
 pub use profile::{OPS, Op, OpProfile};
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
 pub use sphere::{FillError, SpherePlanes, fill_beyond_band, fill_with};

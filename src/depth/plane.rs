@@ -121,15 +121,6 @@ pub fn fit_plane(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) ->
     fit_points(&candidates(camera, depth, search), search.side.sign(), search.inlier_rel)
 }
 
-/// The ground or floor below the camera: [`fit_plane`]'s plane of [`PlaneSearch::GROUND`] when
-/// one holds its 30%, else the level plane (`+Y`, the camera assumed upright) that
-/// [`fit_plane_along`] finds. The second chance is for floors seen mostly between near walls (a
-/// corridor), where RANSAC's best triple, tilted by the walls' feet, holds too few points.
-pub fn fit_ground(camera: &PanoCamera, depth: &DepthMap) -> Option<PlaneFit> {
-    fit_plane(camera, depth, &PlaneSearch::GROUND)
-        .or_else(|| fit_plane_along(camera, depth, &PlaneSearch::GROUND, DVec3::Y))
-}
-
 /// Fits the plane of unit normal `normal` (pointing from the camera towards it) to the points `p`
 /// of `depth` that `search` selects: with `t = normal·p` each point's distance along the normal,
 /// the plane's offset is the `t` whose window `|t′ − t| < r·t` (`r = search.inlier_rel`) holds

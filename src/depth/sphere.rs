@@ -1,12 +1,12 @@
 //! Depth over the whole sphere: planes beyond the network's band.
 //!
-//! The network sees only its cylinder's band `|h| ≤ h_max` (±45° for the bundled model), so the
+//! The network sees only its cylinder's band `|h| ≤ h_max` (±63° for the bundled model), so the
 //! rows of an equirectangular panorama towards the poles come back NaN. [`fill_beyond_band`]
-//! gives them the depth of two planes fitted to the band's own depth with the RANSAC of the
-//! metric scale ([`super::fit_plane`]):
-//! - below the horizon the **ground** or floor ([`super::fit_ground`], [`PlaneSearch::GROUND`]:
-//!   points ≥ 20° down), or when none fits the level floor that continues the band's bottom
-//!   edge ([`edge_floor`]): there is always something below the camera;
+//! gives them the depth of planes fitted to the band's own depth:
+//! - below the horizon the **ground** or floor, by the RANSAC of the metric scale
+//!   ([`super::fit_plane`], [`PlaneSearch::GROUND`]: points ≥ 20° down), or when none fits the
+//!   level floor that continues the band's bottom edge ([`edge_floor`]): there is always
+//!   something below the camera;
 //! - above it a **ceiling** ([`PlaneSearch::CEILING`]: points ≥ 20° up, the top of the band),
 //!   when one fits ([`super::fit_plane_along`]: the plane parallel to the ground, or level when
 //!   there is none, holding ≥ 30% of the points within 10% of its distance, at most
@@ -39,7 +39,7 @@
 //!
 //! The fill is one pass of per-pixel arithmetic, in parallel over rows.
 
-use super::plane::{PlaneFit, PlaneSearch, fit_ground, fit_plane_along};
+use super::plane::{PlaneFit, PlaneSearch, fit_plane, fit_plane_along};
 use crate::camera::PanoCamera;
 use crate::pano::DepthMap;
 use glam::DVec3;
@@ -99,7 +99,7 @@ impl SpherePlanes {
     /// times as far above as the ground (or the edge floor) is below is dropped (the sky stays
     /// NaN).
     pub fn fit(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Self {
-        let ground = fit_ground(camera, depth);
+        let ground = fit_plane(camera, depth, &PlaneSearch::GROUND);
         let edge_floor = if ground.is_none() { edge_floor(camera, depth, band_h_max) } else { None };
         let up = ground.map_or(DVec3::NEG_Y, |g| -g.normal);
         let ceiling = fit_plane_along(camera, depth, &PlaneSearch::CEILING, up)

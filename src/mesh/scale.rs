@@ -9,11 +9,11 @@
 //!    centre is the camera height in depth units and `s = camera_height / g`;
 //! 3. the **median depth** fallback: `s = median_distance / median(d)`.
 //!
-//! The plane fit itself is [`crate::depth::fit_ground`] (RANSAC, else the level plane): the
-//! depth fill beyond the network's band uses the same ground.
+//! The plane fit itself is [`crate::depth::fit_plane`]: the depth fill beyond the network's
+//! band uses the same ground.
 
 use crate::camera::PanoCamera;
-use crate::depth::{PlaneFit, fit_ground};
+use crate::depth::{PlaneFit, PlaneSearch, fit_plane};
 use crate::pano::DepthMap;
 
 /// What the scale is derived from.
@@ -102,10 +102,11 @@ pub fn estimate_scale(camera: &PanoCamera, depth: &DepthMap, opts: &ScaleOptions
     if opts.scale.is_some() {
         return scale_from_ground(None, depth, opts);
     }
-    scale_from_ground(fit_ground(camera, depth).as_ref(), depth, opts)
+    scale_from_ground(fit_plane(camera, depth, &PlaneSearch::GROUND).as_ref(), depth, opts)
 }
 
-/// [`estimate_scale`] with the ground plane already fitted ([`fit_ground`], e.g. by the depth fill beyond the network's band): the user's scale,
+/// [`estimate_scale`] with the ground plane already fitted (`fit_plane(camera, depth,
+/// &PlaneSearch::GROUND)`, e.g. by the depth fill beyond the network's band): the user's scale,
 /// else the ground's, else the median of `depth`.
 pub fn scale_from_ground(ground: Option<&PlaneFit>, depth: &DepthMap, opts: &ScaleOptions) -> Option<Scale> {
     if let Some(s) = opts.scale {
