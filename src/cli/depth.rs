@@ -38,9 +38,10 @@ pub struct DepthArgs {
     /// Input panorama (JPEG/PNG/EXR/HDR), equirectangular or cylindrical.
     pub input: PathBuf,
     /// Output depth map (.exr, one float channel): relative depth = 1/disparity, no metric
-    /// scale. Beyond the network cylinder's band, the ground plane below and a ceiling plane
-    /// above (when one fits) fitted to the band's depth; NaN only for sky (no ceiling), or with
-    /// --band-only everywhere outside the band.
+    /// scale. Beyond the network cylinder's band, the ground plane below (or, when none fits, a
+    /// level floor continuing the band's bottom rows) and a ceiling plane above (when one fits)
+    /// fitted to the band's depth; NaN only for sky (no ceiling), or with --band-only everywhere
+    /// outside the band.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Also write an 8-bit colour preview of the depth (.png).
