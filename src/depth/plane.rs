@@ -369,4 +369,18 @@ mod tests {
         assert_eq!(fit_plane_along(&cam, &walls, &PlaneSearch::CEILING, DVec3::NEG_Y), None);
         assert_eq!(fit_plane_along(&cam, &sky, &PlaneSearch::CEILING, DVec3::NEG_Y), None, "no point up there");
     }
+
+    #[test]
+    fn a_surface_at_one_distance_all_round_is_no_ceiling() {
+        // Depth 3 everywhere on a cylinder of ±38°: the ceiling candidates (20°–38° up) have
+        // heights 3·|h|, and the densest ±10% window of them holds over a third of the points,
+        // but their depth does not fall with |h| as a plane's would (slope 0, not −1).
+        let cyl = Cylinder::new(128, 256, 0.785).unwrap();
+        let (w, h) = (cyl.width, cyl.height);
+        let ups: Vec<f64> = (0..h).map(|y| -cyl.y_to_h(f64::from(y))).filter(|u| *u >= 0.364).collect();
+        let densest = ups.iter().map(|&c| ups.iter().filter(|&&u| (u - c).abs() < 0.1 * c).count()).max().unwrap();
+        assert!(densest as f64 > 0.33 * ups.len() as f64, "{densest} of {}", ups.len());
+        let cam = PanoCamera::Cylinder(cyl);
+        assert_eq!(fit_plane_along(&cam, &DepthMap::filled(w, h, 3.0), &PlaneSearch::CEILING, DVec3::NEG_Y), None);
+    }
 }
