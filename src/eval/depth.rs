@@ -127,6 +127,14 @@ pub enum DepthEvalError {
     },
 }
 
+/// The threshold of the `δ < 1.25ᵏ` accuracies.
+pub const DELTA: f64 = 1.25;
+
+/// `δ = max(gt/pred, pred/gt)` of one pixel: 1 when exact, the factor it is off by otherwise.
+pub fn delta(gt: f64, pred: f64) -> f64 {
+    (gt / pred).max(pred / gt)
+}
+
 /// SfMLearner's `compute_errors(gt, pred)` over paired values (both positive).
 ///
 /// ```
@@ -141,10 +149,10 @@ pub fn compute_errors(gt: &[f64], pred: &[f64]) -> DepthErrors {
     let mut e = DepthErrors::default();
     let (mut se, mut sle) = (0.0, 0.0);
     for (&g, &p) in gt.iter().zip(pred) {
-        let thresh = (g / p).max(p / g);
-        e.a1 += f64::from(u8::from(thresh < 1.25));
-        e.a2 += f64::from(u8::from(thresh < 1.25 * 1.25));
-        e.a3 += f64::from(u8::from(thresh < 1.25 * 1.25 * 1.25));
+        let thresh = delta(g, p);
+        e.a1 += f64::from(u8::from(thresh < DELTA));
+        e.a2 += f64::from(u8::from(thresh < DELTA * DELTA));
+        e.a3 += f64::from(u8::from(thresh < DELTA * DELTA * DELTA));
         let d = g - p;
         se += d * d;
         let dl = g.ln() - p.ln();

@@ -24,6 +24,7 @@
 //! assert!((far.bias - 0.5).abs() < 1e-12 && far.a1 == 0.0 && far.share == 0.5 && far.from == 40.0);
 //! ```
 
+use super::depth::{DELTA, delta};
 use serde::Serialize;
 
 /// Upper ends (m) of the distance ranges but the last, which runs to the evaluation's cap.
@@ -84,7 +85,7 @@ impl DistanceSums {
             let b = &mut s.bins[bin_of(d)];
             b.pixels += 1;
             b.abs_rel += (d - p).abs() / d;
-            b.a1 += usize::from((d / p).max(p / d) < 1.25);
+            b.a1 += usize::from(delta(d, p) < DELTA);
             b.log_ratio += (p / d).ln();
         }
         s

@@ -10,6 +10,7 @@ use crate::io::MemoryBudget;
 use crate::pano::read_depth;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -95,30 +96,43 @@ pub fn kind_of(file: &str) -> Option<String> {
     })
 }
 
-fn distance_by_kind(per_image: &[ImageEntry]) -> Vec<KindDistance> {
-    let mut all = DistanceSums::default();
-    let mut groups: std::collections::BTreeMap<String, DistanceSums> = Default::default();
+/// The images of each world kind ([`kind_of`]) of `per_image`, in name order.
+fn kind_groups(per_image: &[ImageEntry]) -> BTreeMap<String, Vec<&ImageEntry>> {
+    let mut groups: BTreeMap<String, Vec<&ImageEntry>> = BTreeMap::new();
     for e in per_image {
-        all.add(&e.result.by_distance);
         if let Some(k) = kind_of(&e.file) {
-            groups.entry(k).or_default().add(&e.result.by_distance);
+            groups.entry(k).or_default().push(e);
         }
     }
+    groups
+}
+
+/// The distance sums of `images`, pooled.
+fn pooled<'a>(images: impl IntoIterator<Item = &'a ImageEntry>) -> DistanceSums {
+    let mut sums = DistanceSums::default();
+    for e in images {
+        sums.add(&e.result.by_distance);
+    }
+    sums
+}
+
+fn distance_by_kind(per_image: &[ImageEntry]) -> Vec<KindDistance> {
+    let groups = kind_groups(per_image);
     let kinds = if groups.len() > 1 { groups.into_iter().collect() } else { Vec::new() };
-    std::iter::once(("all".to_owned(), all))
-        .chain(kinds)
+    std::iter::once(("all".to_owned(), pooled(per_image)))
+        .chain(kinds.into_iter().map(|(kind, images)| (kind, pooled(images))))
         .map(|(kind, sums)| KindDistance { kind, bins: sums.summaries() })
         .collect()
 }
 
 fn kind_means(per_image: &[ImageEntry]) -> Vec<KindMean> {
-    let mut groups: std::collections::BTreeMap<String, Vec<DepthErrors>> = Default::default();
-    for e in per_image {
-        if let Some(k) = kind_of(&e.file) {
-            groups.entry(k).or_default().push(e.result.errors);
-        }
-    }
-    groups.into_iter().map(|(kind, v)| KindMean { kind, images: v.len(), mean: mean_errors(&v) }).collect()
+    kind_groups(per_image)
+        .into_iter()
+        .map(|(kind, images)| {
+            let errors: Vec<DepthErrors> = images.iter().map(|e| e.result.errors).collect();
+            KindMean { kind, images: images.len(), mean: mean_errors(&errors) }
+        })
+        .collect()
 }
 
 /// The pose evaluation of a folder.
