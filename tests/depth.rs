@@ -550,13 +550,15 @@ fn box_room_floor_and_ceiling_are_filled_from_the_band() {
     assert!(raw_step > 0.2, "the room should have a wall at the band's edge (step {raw_step})");
 }
 
-/// Acceptance (d): with no plane to fit (random depth, or a sky at one far distance all round),
-/// the fill finds no ground and no ceiling, without an error: the inner band stays as it was,
-/// above the band stays NaN (sky), and below it the level edge floor continues the band's bottom
-/// edge; the `depth` command on a sky says it has no ceiling and writes depth below the band.
+/// Acceptance (d): with no plane to fit (random depth, or one distance all round), the fill
+/// finds no ground and no ceiling, without an error: the inner band stays as it was, below it the
+/// level edge floor continues the band's bottom edge, and above it, the band's top being no
+/// farther than the floor's distance times `SKY_RATIO`, walls go up to `WALL_TOP_DEG` and NaN
+/// (sky) beyond; the `depth` command on a plain sky says it has no ceiling and no walls, leaves
+/// NaN above the band and writes depth below it.
 #[test]
-fn no_plane_leaves_the_sky_nan_and_continues_the_band_below() {
-    use cylstereo::depth::fill_beyond_band;
+fn no_plane_continues_the_band_with_walls_above_and_a_floor_below() {
+    use cylstereo::depth::{WALL_TOP_DEG, fill_beyond_band};
     use cylstereo::pano::DepthMap;
     use cylstereo::rng::Rng;
     let cam = PanoCamera::new(ProjectionKind::Equirect, 512, 256).unwrap();
@@ -572,23 +574,25 @@ fn no_plane_leaves_the_sky_nan_and_continues_the_band_below() {
         let planes = fill_beyond_band(&cam, depth, 1.0).unwrap();
         assert!(planes.ground.is_none() && planes.ceiling.is_none(), "{name}: {planes}");
         assert!(planes.edge_floor.is_some(), "{name}: {planes}");
+        assert_eq!(planes.walls.as_ref().map(|w| w.coverage()), Some(1.0), "{name}: {planes}");
+        let top = WALL_TOP_DEG.to_radians().tan();
         for y in 0..256 {
             let h = row_h(512, 256, y);
             for x in 0..512 {
                 let (d, b) = (depth.get(x, y), before.get(x, y));
                 if h.abs() < 0.8 {
                     assert_eq!(d.to_bits(), b.to_bits(), "{name} ({x}, {y}) changed");
-                } else if h < -1.0 {
-                    assert!(d.is_nan(), "{name} ({x}, {y}) above the band: {d}");
-                } else if h > 1.0 {
-                    assert!(d.is_finite() && d > 0.0, "{name} ({x}, {y}) below the band: {d}");
+                } else if h < -top {
+                    assert!(d.is_nan(), "{name} ({x}, {y}) above the walls: {d}");
+                } else if h.abs() > 1.0 {
+                    assert!(d.is_finite() && d > 0.0, "{name} ({x}, {y}) beyond the band: {d}");
                 }
             }
         }
     }
     // The command: the bundled model on a plain blue sky (it was taught the sky is far) finds
-    // no ceiling and leaves NaN above the band; below it there is depth, from a ground plane
-    // (model v2.6 reads the gradient's lower half as one) or the edge floor.
+    // no ceiling and no wall, and leaves NaN above the band; below it there is depth, from a
+    // ground plane or the edge floor (model v2.6 reads the gradient's lower half as a floor).
     if common::bundled_h_max().is_none() {
         return;
     }
@@ -598,9 +602,11 @@ fn no_plane_leaves_the_sky_nan_and_continues_the_band_below() {
     let (i, o) = (case.s("sky.png"), case.s("sky.exr"));
     let out = common::run_ok(&["depth", &i, "-o", &o]);
     let stdout = String::from_utf8(out.stdout).unwrap();
-    assert!(stdout.contains("no ceiling plane"), "{stdout}");
+    assert!(stdout.contains("no ceiling plane") && stdout.contains("sky: no depth above the band"), "{stdout}");
     let depth = read_depth(Path::new(&o), MemoryBudget::default()).unwrap();
-    assert!(depth.get(0, 0).is_nan() && depth.get(0, 127).is_finite() && depth.get(0, 64).is_finite());
+    // Row 14 of 128 is 69.6° up: above the bundled band (±63.4°), below the walls' top (75°).
+    assert!(depth.get(0, 0).is_nan() && depth.get(0, 14).is_nan());
+    assert!(depth.get(0, 127).is_finite() && depth.get(0, 64).is_finite());
 }
 
 /// Every model shipped in `assets/model/` (the default and the alternatives users may pick with

@@ -203,6 +203,34 @@ fn elevation_bands_and_nan_as_far() {
     ]);
     assert!(ok, "{err}");
     assert_eq!(json(&tmp.path().join("cyl.json"))["per_image"][0]["pixels"], 2);
+    // One side of the horizon: above, only the NaN row counts (no finite prediction left to
+    // scale by, so scale 1: 10 m against 2 m); below, only the bottom row (exact once scaled).
+    for (side, abs_rel) in [("above", 4.0), ("below", 0.0)] {
+        let out = tmp.path().join(format!("{side}.json"));
+        let (ok, stdout, err) = eval(&[
+            "depth",
+            "--pred",
+            &ps,
+            "--gt",
+            &gs,
+            "--elevation",
+            "45:75",
+            "--side",
+            side,
+            "--nan-is-far",
+            "--max-depth",
+            "10",
+            "--json",
+            &s(&out),
+        ]);
+        assert!(ok, "{side}: {err}");
+        assert!(stdout.contains(&format!("45–75° elevation {side} the horizon")), "{stdout}");
+        let img = &json(&out)["per_image"][0];
+        assert_eq!(img["pixels"], 1, "{side}");
+        close(&img["abs_rel"], abs_rel);
+    }
+    let (ok, _, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--side", "above"]);
+    assert!(!ok && err.contains("--elevation"), "--side needs a band: {err}");
     for bad in ["50:40", "0:95", "x:10", "10"] {
         let (ok, _, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--elevation", bad]);
         assert!(!ok && (err.contains("elevation") || err.contains("MIN:MAX")), "{bad}: {err}");

@@ -40,7 +40,8 @@ pub struct DepthArgs {
     /// Output depth map (.exr, one float channel): relative depth = 1/disparity, no metric
     /// scale. Beyond the network cylinder's band, the ground plane below (or, when none fits, a
     /// level floor continuing the band's bottom rows) and a ceiling plane above (when one fits)
-    /// fitted to the band's depth; NaN only for sky (no ceiling), or with --band-only everywhere
+    /// fitted to the band's depth, or without a ceiling the band's top continued upwards as
+    /// walls to 75° where it is not the sky; NaN only for sky, or with --band-only everywhere
     /// outside the band.
     #[arg(short, long)]
     pub output: PathBuf,

@@ -4,7 +4,9 @@
 use super::common::ProjectionArg;
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use cylstereo::eval::{DEFAULT_SNIPPET, DepthEvalOptions, ElevationBand, evaluate_depth_dirs, evaluate_pose_dirs};
+use cylstereo::eval::{
+    DEFAULT_SNIPPET, DepthEvalOptions, ElevationBand, Side, evaluate_depth_dirs, evaluate_pose_dirs,
+};
 use cylstereo::io::{MemoryBudget, write_atomic};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -52,6 +54,10 @@ pub struct DepthArgs {
     /// (e.g. 0:45, the paper's band, or 45:75); each image is median-scaled over the band.
     #[arg(long, value_name = "MIN:MAX", value_parser = parse_band)]
     pub elevation: Option<(f64, f64)>,
+    /// Keep the --elevation band's rows on one side of the horizon only (above: the upper half
+    /// of the map, where the product fills a ceiling or sky; below: the floor or ground).
+    #[arg(long, value_enum, default_value = "both", requires = "elevation")]
+    pub side: SideArg,
     /// Read NaN predictions as infinitely far (the sky of `cylstereo depth` beyond the network's
     /// band): they count as --max-depth and stay out of the median scale.
     #[arg(long)]
@@ -73,6 +79,27 @@ pub struct DepthArgs {
     /// Overwrite an existing --json file.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Side of the horizon for `--side`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SideArg {
+    /// Above and below the horizon.
+    Both,
+    /// Above the horizon only.
+    Above,
+    /// Below the horizon only.
+    Below,
+}
+
+impl From<SideArg> for Side {
+    fn from(s: SideArg) -> Self {
+        match s {
+            SideArg::Both => Side::Both,
+            SideArg::Above => Side::Above,
+            SideArg::Below => Side::Below,
+        }
+    }
 }
 
 /// Arguments of `eval pose`.
@@ -100,7 +127,10 @@ pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
         EvalCommand::Depth(a) => {
             let projection = a.projection.kind(a.h_max);
-            let band = a.elevation.map(|(min, max)| ElevationBand::new(min, max, projection)).transpose()?;
+            let band = a
+                .elevation
+                .map(|(min, max)| ElevationBand::new(min, max, projection).map(|b| b.side(a.side.into())))
+                .transpose()?;
             let opts = DepthEvalOptions {
                 min_depth: a.min_depth,
                 max_depth: a.max_depth,

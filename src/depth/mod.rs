@@ -42,7 +42,7 @@ pub use model::{ARCHITECTURE, DispNet, DispNetConfig, Disparities, SCALES, TOTAL
 pub use plane::{MAX_GROUND_TILT_DEG, PlaneFit, PlaneSearch, PlaneSide, fit_plane, fit_plane_along};
 pub use profile::{OPS, Op, OpProfile};
 pub use source::{BUNDLED, BundledModel, NoWeights, WeightsSource};
-pub use sphere::{FillError, SpherePlanes, fill_beyond_band, fill_with};
+pub use sphere::{FillError, SKY_RATIO, SpherePlanes, WALL_TOP_DEG, Walls, fill_beyond_band, fill_with};
 pub use upconv::{WrapUpConv2d, WrapUpConv2dConfig};
 pub use upsample::upsample2x;
 pub use weights::{

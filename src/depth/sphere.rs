@@ -10,8 +10,12 @@
 //! - above it a **ceiling** ([`PlaneSearch::CEILING`]: points ≥ 20° up, the top of the band),
 //!   when one fits ([`super::fit_plane_along`]: the plane parallel to the ground, or level when
 //!   there is none, holding ≥ 30% of the points within 10% of its distance, at most
-//!   [`MAX_CEILING_RATIO`] times as far up as the ground is down). Outdoors none does, and the
-//!   sky stays NaN (infinitely far).
+//!   [`MAX_CEILING_RATIO`] times as far up as the ground is down);
+//! - above it without a ceiling (outdoors), **walls**: each column's top edge of the band
+//!   continued upwards as a vertical surface ([`Walls`]: a façade, a trunk, a hedge), up to
+//!   [`WALL_TOP_DEG`], where the band's top is not the sky (nearer than [`SKY_RATIO`] times the
+//!   floor's distance); over the sky's columns, and above the walls, the sky stays NaN
+//!   (infinitely far).
 //!
 //! A plane is `n·p = c` (`n` a unit normal pointing from the camera towards it, `c > 0`). The
 //! ray of a pixel scaled to unit axis distance, `r = (sin θ, h, cos θ)`, meets it at `p = d·r`:
@@ -20,7 +24,8 @@
 //! d_plane = c / (n·r)        (no depth when n·r ≤ 0: parallel to the plane, or it is behind)
 //! ```
 //!
-//! which is directly the axis distance `d` a depth map holds.
+//! which is directly the axis distance `d` a depth map holds. A wall keeps its column's axis
+//! distance: `d = d_wall(x)` for every row above the band up to [`WALL_TOP_DEG`].
 //!
 //! **Blend.** The network's depth and the plane's disagree at the band's edge, so the network's
 //! is cross-faded into the plane's inside the band, in disparity, over the outer
@@ -57,6 +62,19 @@ pub const BLEND_FRACTION: f64 = 0.1;
 /// (model v2 fitted one 10.7 units above a 1.5-unit ground on the Venice sample).
 pub const MAX_CEILING_RATIO: f64 = 4.0;
 
+/// A column's top edge of the band is the sky, not a wall, when its depth is over this many
+/// times the floor's distance below the camera: 30 × 1.6 m = 48 m, which at the ±63° edge of
+/// the bundled model's band is the top of something 96 m tall; the network's sky is some 50–90×
+/// (trained at 79 m over a 1.6 m camera; 75–90× on the Venice sample), tree canopies and façades
+/// 2–20×.
+pub const SKY_RATIO: f64 = 30.0;
+
+/// Walls go up to this elevation (degrees), then the sky: a vertical surface continued to the
+/// zenith would be infinitely tall (its depth along the ray is `d·√(1 + h²)`, 3.9·d here), and
+/// at 75° the default pole merge has taken the stereo away
+/// ([`crate::camera::DEFAULT_MERGE_TO_DEG`]).
+pub const WALL_TOP_DEG: f64 = 75.0;
+
 /// Why the fill could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FillError {
@@ -75,19 +93,94 @@ pub enum FillError {
     /// The band's `h_max` is not a positive finite number.
     #[error("the network band's h_max must be positive and finite (got {0})")]
     BandHMax(f64),
+    /// The walls were fitted to a map of another width.
+    #[error("walls fitted to {columns} columns cannot fill a map {width} wide")]
+    WallColumns {
+        /// Columns of the walls.
+        columns: usize,
+        /// Width of the map.
+        width: u32,
+    },
 }
 
 /// The planes that fill the depth beyond the band.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SpherePlanes {
     /// The ground or floor, below the camera, when one fits (also the metric scale's).
     pub ground: Option<PlaneFit>,
-    /// A ceiling above the camera (none outdoors: the sky stays NaN).
+    /// A ceiling above the camera (none outdoors).
     pub ceiling: Option<PlaneFit>,
     /// Without a fitted ground, the level floor that continues the band's bottom edge
     /// ([`edge_floor`]): below the camera there is always something, and infinity there is a
     /// tear at the band's edge.
     pub edge_floor: Option<PlaneFit>,
+    /// Without a ceiling, the walls that continue the band's top edge upwards (`None` with
+    /// neither a ground nor an edge floor to tell the sky by).
+    pub walls: Option<Walls>,
+}
+
+/// The band's top edge continued upwards as vertical surfaces, one per column.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Walls {
+    /// Axis distance of each column's wall (depth units), NaN where the band's top is the sky.
+    pub depth: Vec<f32>,
+}
+
+impl Walls {
+    /// Each column's median depth over the band's upper cross-fade rows,
+    /// `h ∈ [−band_h_max, −(1 − 2·BLEND_FRACTION)·band_h_max]` (where the fill takes over from
+    /// the network, so a wall goes on without a step); NaN (sky) when that median is over
+    /// [`SKY_RATIO`]` · floor`, or the column has no valid depth there.
+    ///
+    /// ```
+    /// use cylstereo::camera::{Cylinder, PanoCamera};
+    /// use cylstereo::depth::Walls;
+    /// use cylstereo::pano::DepthMap;
+    /// // A façade 5 units away on the left half, sky 100 away on the right, floor 1 below.
+    /// let cam = PanoCamera::Cylinder(Cylinder::new(8, 10, 1.0).unwrap());
+    /// let depth = DepthMap::from_fn(8, 10, |x, _| if x < 4 { 5.0 } else { 100.0 });
+    /// let walls = Walls::fit(&cam, &depth, 1.0, 1.0);
+    /// assert_eq!(walls.depth[..4], [5.0; 4]);
+    /// assert!(walls.depth[4..].iter().all(|d| d.is_nan()));
+    /// ```
+    pub fn fit(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64, floor: f64) -> Self {
+        let (w, h) = camera.size();
+        let highest = -(1.0 - 2.0 * BLEND_FRACTION) * band_h_max;
+        let rows: Vec<usize> = (0..h)
+            .filter(|&y| {
+                let hh = camera.pixel_to_theta_h(0.0, f64::from(y)).1;
+                hh >= -band_h_max && hh <= highest
+            })
+            .map(|y| y as usize)
+            .collect();
+        let depth = (0..w as usize)
+            .map(|x| {
+                let mut column: Vec<f32> = rows
+                    .iter()
+                    .map(|&y| depth.data[y * w as usize + x])
+                    .filter(|d| d.is_finite() && *d > 0.0)
+                    .collect();
+                if column.is_empty() {
+                    return f32::NAN;
+                }
+                let mid = column.len() / 2;
+                let median = *column.select_nth_unstable_by(mid, f32::total_cmp).1;
+                if f64::from(median) > SKY_RATIO * floor { f32::NAN } else { median }
+            })
+            .collect();
+        Self { depth }
+    }
+
+    /// Share of the columns with a wall.
+    pub fn coverage(&self) -> f64 {
+        self.depth.iter().filter(|d| d.is_finite()).count() as f64 / self.depth.len().max(1) as f64
+    }
+}
+
+/// What fills one side of the horizon.
+enum Fill<'a> {
+    Plane(&'a PlaneFit),
+    Walls(&'a Walls),
 }
 
 impl SpherePlanes {
@@ -102,9 +195,14 @@ impl SpherePlanes {
         let ground = fit_plane(camera, depth, &PlaneSearch::GROUND);
         let edge_floor = if ground.is_none() { edge_floor(camera, depth, band_h_max) } else { None };
         let up = ground.map_or(DVec3::NEG_Y, |g| -g.normal);
+        let floor = ground.or(edge_floor);
         let ceiling = fit_plane_along(camera, depth, &PlaneSearch::CEILING, up)
-            .filter(|c| ground.or(edge_floor).is_none_or(|g| c.offset <= MAX_CEILING_RATIO * g.offset));
-        Self { ground, ceiling, edge_floor }
+            .filter(|c| floor.is_none_or(|g| c.offset <= MAX_CEILING_RATIO * g.offset));
+        let walls = match (ceiling, floor) {
+            (None, Some(f)) => Some(Walls::fit(camera, depth, band_h_max, f.offset)),
+            _ => None,
+        };
+        Self { ground, ceiling, edge_floor, walls }
     }
 
     /// The plane on the side of `h`: the ground (or the edge floor) below the horizon
@@ -116,6 +214,16 @@ impl SpherePlanes {
             self.ceiling.as_ref()
         } else {
             None
+        }
+    }
+
+    /// What fills row `h`: the plane on its side, or above the horizon without a ceiling the
+    /// walls, up to [`WALL_TOP_DEG`].
+    fn fill_at(&self, h: f64) -> Option<Fill<'_>> {
+        match (self.on_side_of(h), &self.walls) {
+            (Some(p), _) => Some(Fill::Plane(p)),
+            (None, Some(w)) if h < 0.0 && -h <= WALL_TOP_DEG.to_radians().tan() => Some(Fill::Walls(w)),
+            _ => None,
         }
     }
 
@@ -136,6 +244,10 @@ impl SpherePlanes {
             "ground": plane(&self.ground),
             "ceiling": plane(&self.ceiling),
             "edge_floor": plane(&self.edge_floor),
+            "walls": self.walls.as_ref().map(|w| serde_json::json!({
+                "column_fraction": w.coverage(),
+                "top_deg": WALL_TOP_DEG,
+            })),
         })
     }
 }
@@ -163,8 +275,14 @@ impl std::fmt::Display for SpherePlanes {
         }
         f.write_str(", ")?;
         plane(f, "ceiling", "above", &self.ceiling)?;
-        if self.ceiling.is_none() {
-            f.write_str(" (sky: no depth above the band)")?;
+        match (&self.ceiling, &self.walls) {
+            (Some(_), _) => {}
+            (None, Some(w)) if w.coverage() > 0.0 => write!(
+                f,
+                " (above the band: walls over {:.0}% of the columns up to {WALL_TOP_DEG}°, sky elsewhere)",
+                w.coverage() * 100.0
+            )?,
+            (None, _) => f.write_str(" (sky: no depth above the band)")?,
         }
         Ok(())
     }
@@ -230,6 +348,9 @@ pub fn fill_with(
 ) -> Result<(), FillError> {
     check(camera, depth, band_h_max)?;
     let (w, _) = camera.size();
+    if let Some(walls) = planes.walls.as_ref().filter(|walls| walls.depth.len() != w as usize) {
+        return Err(FillError::WallColumns { columns: walls.depth.len(), width: w });
+    }
     let columns: Vec<(f64, f64)> = (0..w)
         .map(|x| {
             let theta = camera.pixel_to_theta_h(f64::from(x), 0.0).0;
@@ -240,9 +361,12 @@ pub fn fill_with(
         let h = camera.pixel_to_theta_h(0.0, y as f64).1;
         let weight = network_weight(h, band_h_max);
         // Non-finite h (an equirectangular pole row, never at pixel centres) has no ray.
-        let Some(plane) = planes.on_side_of(h).filter(|_| weight < 1.0 && h.is_finite()) else { return };
-        for (d, &(s, c)) in row.iter_mut().zip(&columns) {
-            let p = plane_depth(plane, DVec3::new(s, h, c));
+        let Some(fill) = planes.fill_at(h).filter(|_| weight < 1.0 && h.is_finite()) else { return };
+        for (x, (d, &(s, c))) in row.iter_mut().zip(&columns).enumerate() {
+            let p = match fill {
+                Fill::Plane(plane) => plane_depth(plane, DVec3::new(s, h, c)),
+                Fill::Walls(walls) => f64::from(walls.depth[x]),
+            };
             if !(p.is_finite() && p > 0.0) {
                 continue;
             }
@@ -318,6 +442,7 @@ mod tests {
         let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
         let (g, c) = (planes.ground.unwrap(), planes.ceiling.unwrap());
         assert!((g.offset - 1.5).abs() < 1e-6 && (c.offset - 1.0).abs() < 1e-6, "{planes}");
+        assert!(planes.walls.is_none(), "a room with a ceiling has no walls");
         for y in 0..128 {
             let h = cam.pixel_to_theta_h(0.0, f64::from(y)).1;
             for x in 0..256 {
@@ -344,7 +469,7 @@ mod tests {
     }
 
     #[test]
-    fn without_planes_the_edge_floor_continues_the_band_and_the_sky_stays_nan() {
+    fn without_planes_the_edge_floor_continues_the_band_and_walls_go_up_to_their_top() {
         let cam = PanoCamera::Equirect(Equirect::new(128, 64).unwrap());
         let mut rng = crate::rng::Rng::new(3);
         let mut depth = DepthMap::from_fn(128, 64, |x, y| {
@@ -367,11 +492,81 @@ mod tests {
                     assert_eq!(d.to_bits(), b.to_bits());
                 } else if h > 1.0 {
                     assert!((f64::from(d) - floor.offset / h).abs() < 1e-4 * f64::from(d), "({x}, {y}): {d}");
+                } else if h < -WALL_TOP_DEG.to_radians().tan() {
+                    assert!(d.is_nan(), "({x}, {y}) above the walls: {d}");
                 } else if h < -1.0 {
-                    assert!(d.is_nan(), "({x}, {y}) above the band: {d}");
+                    // Random depth of median ~25 over an edge floor of ~20: walls, not sky.
+                    let wall = planes.walls.as_ref().expect("walls").depth[x as usize];
+                    assert_eq!(d.to_bits(), wall.to_bits(), "({x}, {y}) above the band");
                 }
             }
         }
+    }
+
+    /// A street: a floor 1.5 below, façades at axis distance 6 on the left half of the columns
+    /// (as tall as the sky), the sky (1000 away, as the network gives it) over the right half;
+    /// NaN beyond `|h| > 1` when `band`.
+    fn street(cam: &PanoCamera, band: bool) -> DepthMap {
+        let (w, h) = cam.size();
+        DepthMap::from_fn(w, h, |x, y| {
+            let hh = cam.pixel_to_theta_h(f64::from(x), f64::from(y)).1;
+            if band && hh.abs() > 1.0 {
+                return f32::NAN;
+            }
+            let far = if x < w / 2 { 6.0 } else { 1000.0 };
+            if hh > 0.0 { (1.5 / hh).min(far) as f32 } else { far as f32 }
+        })
+    }
+
+    #[test]
+    fn a_street_continues_its_facades_up_to_the_wall_top_and_leaves_the_sky() {
+        let cam = PanoCamera::Equirect(Equirect::new(256, 128).unwrap());
+        let truth = street(&cam, false);
+        let mut depth = street(&cam, true);
+        let planes = fill_beyond_band(&cam, &mut depth, 1.0).unwrap();
+        assert!(planes.ceiling.is_none(), "façades and sky are no ceiling: {planes}");
+        let walls = planes.walls.as_ref().expect("walls");
+        assert_eq!(walls.coverage(), 0.5, "{planes}");
+        assert!(planes.to_string().contains("walls over 50% of the columns"), "{planes}");
+        let top = WALL_TOP_DEG.to_radians().tan();
+        for y in 0..128 {
+            let h = cam.pixel_to_theta_h(0.0, f64::from(y)).1;
+            for x in 0..256 {
+                let (d, t) = (depth.get(x, y), truth.get(x, y));
+                if h < -top || (h < -1.0 && x >= 128) {
+                    assert!(d.is_nan(), "({x}, {y}) sky: {d}");
+                } else {
+                    // The façade goes on at its distance; no step anywhere across the band edge.
+                    assert!((d - t).abs() <= 1e-4 * t, "({x}, {y}): {d} vs {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_wall_is_the_median_of_its_column_and_sky_beyond_the_ratio() {
+        // Column 0's upper cross-fade rows (|h| ≥ 0.8 of a band h_max = 1: rows 0–2 of 30) hold
+        // 3, 4 and 100 (a bright spot the network put far): its wall is at 4. Column 1 at
+        // SKY_RATIO × the floor's 2 is still a wall, column 2 just beyond it the sky.
+        let tall = PanoCamera::Cylinder(Cylinder::new(3, 30, 1.0).unwrap());
+        let upper: Vec<u32> = (0..30).filter(|&y| tall.pixel_to_theta_h(0.0, f64::from(y)).1 <= -0.8).collect();
+        assert_eq!(upper, vec![0, 1, 2]);
+        let depth = DepthMap::from_fn(3, 30, |x, y| match (x, y) {
+            (0, 0) => 3.0,
+            (0, 1) => 4.0,
+            (0, 2) => 100.0,
+            (1, _) => (SKY_RATIO * 2.0) as f32,
+            _ => (SKY_RATIO * 2.0) as f32 * 1.001,
+        });
+        let walls = Walls::fit(&tall, &depth, 1.0, 2.0);
+        assert_eq!(walls.depth[0], 4.0);
+        assert_eq!(f64::from(walls.depth[1]), SKY_RATIO * 2.0);
+        assert!(walls.depth[2].is_nan());
+        // Walls fitted to another width are refused, not read out of bounds.
+        let planes = SpherePlanes { walls: Some(walls), ..SpherePlanes::default() };
+        let mut wide = DepthMap::filled(6, 30, 1.0);
+        let cam6 = PanoCamera::Cylinder(Cylinder::new(6, 30, 1.0).unwrap());
+        assert_eq!(fill_with(&cam6, &mut wide, 1.0, &planes), Err(FillError::WallColumns { columns: 3, width: 6 }));
     }
 
     #[test]

@@ -16,7 +16,7 @@ pub mod files;
 pub mod report;
 
 pub use ate::{DEFAULT_SNIPPET, compute_ate, mean_std, snippet_ates};
-pub use band::{BadBand, ElevationBand};
+pub use band::{BadBand, ElevationBand, Side};
 pub use depth::{
     DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH, DepthErrors, DepthEvalError, DepthEvalOptions, compute_errors,
     evaluate_depth, mean_errors,
