@@ -164,70 +164,32 @@ fn elevation_bands_and_nan_as_far() {
     // Outside the band the NaN is an error unless it reads as far.
     let (ok, _, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--elevation", "45:75"]);
     assert!(!ok && err.contains("a.exr"), "{err}");
-    let outer = tmp.path().join("outer.json");
-    let (ok, _, err) = eval(&[
-        "depth",
-        "--pred",
-        &ps,
-        "--gt",
-        &gs,
-        "--elevation",
-        "45:75",
-        "--nan-is-far",
-        "--max-depth",
-        "10",
-        "--json",
-        &s(&outer),
-    ]);
-    assert!(ok, "{err}");
-    let img = &json(&outer)["per_image"][0];
+    // `eval depth` of the pair with `extra` arguments, its JSON written to `name`.
+    let with = |extra: &[&str], name: &str| {
+        let out = tmp.path().join(name);
+        let out_s = s(&out);
+        let mut args = vec!["depth", "--pred", &ps, "--gt", &gs, "--json", &out_s];
+        args.extend_from_slice(extra);
+        let (ok, stdout, err) = eval(&args);
+        assert!(ok, "{extra:?}: {err}");
+        (stdout, json(&out))
+    };
+    let (_, outer) = with(&["--elevation", "45:75", "--nan-is-far", "--max-depth", "10"], "outer.json");
+    let img = &outer["per_image"][0];
     // Scale from the finite row only (8 / 4); the NaN row counts as 10 m against 2 m.
     close(&img["scale"], 2.0);
     close(&img["abs_rel"], (10.0 - 2.0) / 2.0 / 2.0);
     // A cylinder's rows are at atan(h): with h_max 2, rows of a 4-row map are at ±56° and ±27°.
-    let (ok, _, err) = eval(&[
-        "depth",
-        "--pred",
-        &ps,
-        "--gt",
-        &gs,
-        "--elevation",
-        "45:90",
-        "--projection",
-        "cylinder",
-        "--h-max",
-        "2",
-        "--nan-is-far",
-        "--json",
-        &s(&tmp.path().join("cyl.json")),
-    ]);
-    assert!(ok, "{err}");
-    assert_eq!(json(&tmp.path().join("cyl.json"))["per_image"][0]["pixels"], 2);
+    let cylinder = ["--elevation", "45:90", "--projection", "cylinder", "--h-max", "2", "--nan-is-far"];
+    assert_eq!(with(&cylinder, "cyl.json").1["per_image"][0]["pixels"], 2);
     // One side of the horizon: above, only the NaN row counts (no finite prediction left to
     // scale by, so scale 1: 10 m against 2 m); below, only the bottom row (exact once scaled).
     for (side, abs_rel) in [("above", 4.0), ("below", 0.0)] {
-        let out = tmp.path().join(format!("{side}.json"));
-        let (ok, stdout, err) = eval(&[
-            "depth",
-            "--pred",
-            &ps,
-            "--gt",
-            &gs,
-            "--elevation",
-            "45:75",
-            "--side",
-            side,
-            "--nan-is-far",
-            "--max-depth",
-            "10",
-            "--json",
-            &s(&out),
-        ]);
-        assert!(ok, "{side}: {err}");
+        let args = ["--elevation", "45:75", "--side", side, "--nan-is-far", "--max-depth", "10"];
+        let (stdout, j) = with(&args, &format!("{side}.json"));
         assert!(stdout.contains(&format!("45–75° elevation {side} the horizon")), "{stdout}");
-        let img = &json(&out)["per_image"][0];
-        assert_eq!(img["pixels"], 1, "{side}");
-        close(&img["abs_rel"], abs_rel);
+        assert_eq!(j["per_image"][0]["pixels"], 1, "{side}");
+        close(&j["per_image"][0]["abs_rel"], abs_rel);
     }
     let (ok, _, err) = eval(&["depth", "--pred", &ps, "--gt", &gs, "--side", "above"]);
     assert!(!ok && err.contains("--elevation"), "--side needs a band: {err}");
