@@ -64,9 +64,10 @@ pub const MAX_CEILING_RATIO: f64 = 4.0;
 
 /// A column's top edge of the band is the sky, not a wall, when its depth is over this many
 /// times the floor's distance below the camera: 30 × 1.6 m = 48 m, which at the ±63° edge of
-/// the bundled model's band is the top of something 96 m tall; the network's sky is some 50–90×
-/// (trained at 79 m over a 1.6 m camera; 75–90× on the Venice sample), tree canopies and façades
-/// 2–20×.
+/// the bundled model's band is the top of something 96 m tall. It sits in a gap of the
+/// network's outputs: its sky (trained at 79 m over a 1.6 m camera) comes out past 40× on the
+/// held-out worlds and at 75–90× on the Venice sample, while 96% of the held-out outdoor walls
+/// (canopies, trunks, façades) are within 20×.
 pub const SKY_RATIO: f64 = 30.0;
 
 /// Walls go up to this elevation (degrees), then the sky: a vertical surface continued to the
