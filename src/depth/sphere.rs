@@ -145,22 +145,11 @@ impl Walls {
     /// assert!(walls.depth[4..].iter().all(|d| d.is_nan()));
     /// ```
     pub fn fit(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64, floor: f64) -> Self {
-        let (w, h) = camera.size();
-        let highest = -(1.0 - 2.0 * BLEND_FRACTION) * band_h_max;
-        let rows: Vec<usize> = (0..h)
-            .filter(|&y| {
-                let hh = camera.pixel_to_theta_h(0.0, f64::from(y)).1;
-                hh >= -band_h_max && hh <= highest
-            })
-            .map(|y| y as usize)
-            .collect();
-        let depth = (0..w as usize)
+        let rows: Vec<&[f32]> = cross_fade_rows(camera, depth, band_h_max, -1.0).map(|(_, row)| row).collect();
+        let depth = (0..depth.width as usize)
             .map(|x| {
-                let mut column: Vec<f32> = rows
-                    .iter()
-                    .map(|&y| depth.data[y * w as usize + x])
-                    .filter(|d| d.is_finite() && *d > 0.0)
-                    .collect();
+                let mut column: Vec<f32> =
+                    rows.iter().map(|row| row[x]).filter(|d| d.is_finite() && *d > 0.0).collect();
                 if column.is_empty() {
                     return f32::NAN;
                 }
@@ -296,14 +285,7 @@ impl std::fmt::Display for SpherePlanes {
 /// whose walls hide most of it). Its `inlier_fraction` is the share of those points within 10%
 /// of it. `None` with fewer than 64 such points.
 pub fn edge_floor(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Option<PlaneFit> {
-    let (w, _) = camera.size();
-    let lowest = (1.0 - 2.0 * BLEND_FRACTION) * band_h_max;
-    let mut heights: Vec<f64> = depth
-        .data
-        .chunks_exact(w as usize)
-        .enumerate()
-        .map(|(y, row)| (camera.pixel_to_theta_h(0.0, y as f64).1, row))
-        .filter(|&(h, _)| h >= lowest && h <= band_h_max)
+    let mut heights: Vec<f64> = cross_fade_rows(camera, depth, band_h_max, 1.0)
         .flat_map(|(h, row)| row.iter().filter(|d| d.is_finite() && **d > 0.0).map(move |&d| h * f64::from(d)))
         .collect();
     if heights.len() < 64 {
@@ -313,6 +295,25 @@ pub fn edge_floor(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Opt
     let offset = *heights.select_nth_unstable_by(mid, f64::total_cmp).1;
     let near = heights.iter().filter(|t| (*t - offset).abs() < 0.1 * offset).count();
     Some(PlaneFit { normal: DVec3::Y, offset, inlier_fraction: near as f64 / heights.len() as f64 })
+}
+
+/// The rows of `depth` (seen through `camera`) in the band's outer cross-fade on one side,
+/// `sign·h ∈ [(1 − 2·BLEND_FRACTION)·band_h_max, band_h_max]` (`sign` +1 below the horizon, −1
+/// above), with their `h`: where [`network_weight`] falls to 0 and the fill takes over, so what
+/// is fitted there goes on without a step.
+fn cross_fade_rows<'a>(
+    camera: &PanoCamera,
+    depth: &'a DepthMap,
+    band_h_max: f64,
+    sign: f64,
+) -> impl Iterator<Item = (f64, &'a [f32])> {
+    let inner = (1.0 - 2.0 * BLEND_FRACTION) * band_h_max;
+    depth
+        .data
+        .chunks_exact(depth.width.max(1) as usize)
+        .enumerate()
+        .map(|(y, row)| (camera.pixel_to_theta_h(0.0, y as f64).1, row))
+        .filter(move |&(h, _)| sign * h >= inner && sign * h <= band_h_max)
 }
 
 /// Axis distance at which the ray `r = (sin θ, h, cos θ)` meets `plane`: `c / (n·r)`, NaN
@@ -563,10 +564,13 @@ mod tests {
         assert_eq!(walls.depth[0], 4.0);
         assert_eq!(f64::from(walls.depth[1]), SKY_RATIO * 2.0);
         assert!(walls.depth[2].is_nan());
-        // Walls fitted to another width are refused, not read out of bounds.
+        // The fit follows the depth map's size, whatever the camera's; walls fitted to another
+        // width are refused by the fill, not read out of bounds.
+        let cam6 = PanoCamera::Cylinder(Cylinder::new(6, 30, 1.0).unwrap());
+        let bits = |w: &Walls| w.depth.iter().map(|d| d.to_bits()).collect::<Vec<u32>>();
+        assert_eq!(bits(&Walls::fit(&cam6, &depth, 1.0, 2.0)), bits(&walls));
         let planes = SpherePlanes { walls: Some(walls), ..SpherePlanes::default() };
         let mut wide = DepthMap::filled(6, 30, 1.0);
-        let cam6 = PanoCamera::Cylinder(Cylinder::new(6, 30, 1.0).unwrap());
         assert_eq!(fill_with(&cam6, &mut wide, 1.0, &planes), Err(FillError::WallColumns { columns: 3, width: 6 }));
     }
 
