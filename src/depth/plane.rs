@@ -196,16 +196,26 @@ fn depth_slope(td: &[(f64, f64)]) -> f64 {
 /// to at most [`MAX_POINTS`] (every `stride`-th). θ depends only on the column and h only on the
 /// row in both projections, so each is computed once; the rows are counted first, so only the
 /// points kept are ever built.
+/// The rows of `depth` (seen through `camera`) with a finite `h` in `[h_min, h_max]`, with their
+/// `h`, top to bottom.
+pub(super) fn rows_between<'a>(
+    camera: &PanoCamera,
+    depth: &'a DepthMap,
+    h_min: f64,
+    h_max: f64,
+) -> impl Iterator<Item = (f64, &'a [f32])> {
+    depth
+        .data
+        .chunks_exact(depth.width.max(1) as usize)
+        .enumerate()
+        .map(|(y, row)| (camera.pixel_to_theta_h(0.0, y as f64).1, row))
+        .filter(move |&(h, _)| h.is_finite() && h >= h_min && h <= h_max)
+}
+
 fn candidates(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) -> Vec<DVec3> {
     let (w, _) = camera.size();
     let valid = |d: f32| d.is_finite() && d > 0.0;
-    let rows: Vec<(f64, &[f32])> = depth
-        .data
-        .chunks_exact(w as usize)
-        .enumerate()
-        .map(|(y, row)| (camera.pixel_to_theta_h(0.0, y as f64).1, row))
-        .filter(|&(hh, _)| hh.is_finite() && hh >= search.h_min && hh <= search.h_max)
-        .collect();
+    let rows: Vec<(f64, &[f32])> = rows_between(camera, depth, search.h_min, search.h_max).collect();
     let counts: Vec<usize> = rows.par_iter().map(|(_, row)| row.iter().filter(|&&d| valid(d)).count()).collect();
     let stride = counts.iter().sum::<usize>().div_ceil(MAX_POINTS).max(1);
     let starts: Vec<usize> = counts.iter().scan(0, |acc, &n| Some(std::mem::replace(acc, *acc + n))).collect();

@@ -44,7 +44,7 @@
 //!
 //! The fill is one pass of per-pixel arithmetic, in parallel over rows.
 
-use super::plane::{PlaneFit, PlaneSearch, fit_plane, fit_plane_along};
+use super::plane::{PlaneFit, PlaneSearch, PlaneSide, fit_plane, fit_plane_along, rows_between};
 use crate::camera::PanoCamera;
 use crate::pano::DepthMap;
 use glam::DVec3;
@@ -145,7 +145,8 @@ impl Walls {
     /// assert!(walls.depth[4..].iter().all(|d| d.is_nan()));
     /// ```
     pub fn fit(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64, floor: f64) -> Self {
-        let rows: Vec<&[f32]> = cross_fade_rows(camera, depth, band_h_max, -1.0).map(|(_, row)| row).collect();
+        let rows: Vec<&[f32]> =
+            cross_fade_rows(camera, depth, band_h_max, PlaneSide::Above).map(|(_, row)| row).collect();
         let depth = (0..depth.width as usize)
             .map(|x| {
                 let mut column: Vec<f32> =
@@ -285,7 +286,7 @@ impl std::fmt::Display for SpherePlanes {
 /// whose walls hide most of it). Its `inlier_fraction` is the share of those points within 10%
 /// of it. `None` with fewer than 64 such points.
 pub fn edge_floor(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Option<PlaneFit> {
-    let mut heights: Vec<f64> = cross_fade_rows(camera, depth, band_h_max, 1.0)
+    let mut heights: Vec<f64> = cross_fade_rows(camera, depth, band_h_max, PlaneSide::Below)
         .flat_map(|(h, row)| row.iter().filter(|d| d.is_finite() && **d > 0.0).map(move |&d| h * f64::from(d)))
         .collect();
     if heights.len() < 64 {
@@ -298,22 +299,21 @@ pub fn edge_floor(camera: &PanoCamera, depth: &DepthMap, band_h_max: f64) -> Opt
 }
 
 /// The rows of `depth` (seen through `camera`) in the band's outer cross-fade on one side,
-/// `sign·h ∈ [(1 − 2·BLEND_FRACTION)·band_h_max, band_h_max]` (`sign` +1 below the horizon, −1
-/// above), with their `h`: where [`network_weight`] falls to 0 and the fill takes over, so what
+/// `|h| ∈ [(1 − 2·BLEND_FRACTION)·band_h_max, band_h_max]` below the horizon (`h > 0`) or above
+/// it, with their `h`: where [`network_weight`] falls to 0 and the fill takes over, so what
 /// is fitted there goes on without a step.
 fn cross_fade_rows<'a>(
     camera: &PanoCamera,
     depth: &'a DepthMap,
     band_h_max: f64,
-    sign: f64,
+    side: PlaneSide,
 ) -> impl Iterator<Item = (f64, &'a [f32])> {
     let inner = (1.0 - 2.0 * BLEND_FRACTION) * band_h_max;
-    depth
-        .data
-        .chunks_exact(depth.width.max(1) as usize)
-        .enumerate()
-        .map(|(y, row)| (camera.pixel_to_theta_h(0.0, y as f64).1, row))
-        .filter(move |&(h, _)| sign * h >= inner && sign * h <= band_h_max)
+    let (lo, hi) = match side {
+        PlaneSide::Below => (inner, band_h_max),
+        PlaneSide::Above => (-band_h_max, -inner),
+    };
+    rows_between(camera, depth, lo, hi)
 }
 
 /// Axis distance at which the ray `r = (sin θ, h, cos θ)` meets `plane`: `c / (n·r)`, NaN
