@@ -143,6 +143,46 @@ fn weights_round_trip_through_files() {
     assert_ne!(split(&case.path("w.safetensors")).1, split(&case.path("other.safetensors")).1);
 }
 
+/// `init-weights --widen`: a wider network (Net2WiderNet) whose depth is the narrow one's, its
+/// metadata saying where it came from; a narrower width or a shape option is refused.
+#[test]
+fn widened_weights_give_the_same_depth() {
+    let case = Case::new();
+    case.init_weights("narrow.safetensors", &["--seed", "3"]);
+    let (narrow, wide) = (case.s("narrow.safetensors"), case.s("wide.safetensors"));
+    let (ok, err) = case.run(&["init-weights", "--widen", &narrow, "--width", "0.2", "-o", &wide]);
+    assert!(ok, "{err}");
+    let info = cylstereo::depth::read_weights_info(&case.path("wide.safetensors")).unwrap();
+    assert_eq!((info.config, info.input_size), (DispNetConfig::new(0.2), (256, 64)));
+    assert!(info.training_data.starts_with("widened from width 0.125 to 0.2"), "{}", info.training_data);
+    assert!(info.training_data.ends_with("untrained (random initialisation, seed 3)"), "{}", info.training_data);
+    let depth_with = |weights: &str, out: &str| {
+        let o = case.s(out);
+        let (ok, err) =
+            case.run(&["depth", &case.s("pano.png"), "-o", &o, "--weights", &case.s(weights), "--band-only"]);
+        assert!(ok, "{err}");
+        read_depth(&case.path(out), MemoryBudget::default()).unwrap()
+    };
+    let (a, b) = (depth_with("narrow.safetensors", "a.exr"), depth_with("wide.safetensors", "b.exr"));
+    let mut compared = 0;
+    for (x, y) in a.data.iter().zip(&b.data) {
+        assert_eq!(x.is_nan(), y.is_nan());
+        if x.is_finite() {
+            assert!((x - y).abs() <= 1e-4 * x, "{x} vs {y}");
+            compared += 1;
+        }
+    }
+    // The network band (±38°, the untrained default h_max) covers 42 % of the rows.
+    assert!(compared > a.data.len() / 3, "{compared} of {}", a.data.len());
+    let narrower = case.s("narrower.safetensors");
+    let (ok, err) = case.run(&["init-weights", "--widen", &narrow, "--width", "0.05", "-o", &narrower]);
+    assert!(!ok && err.contains("narrow.safetensors") && err.contains("narrower than the network"), "{err}");
+    assert!(!case.path("narrower.safetensors").exists());
+    let (ok, err) =
+        case.run(&["init-weights", "--widen", &narrow, "--width", "0.2", "--size", "512x128", "-o", &narrower]);
+    assert!(!ok && err.contains("--size"), "{err}");
+}
+
 #[test]
 fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
     let case = Case::new();

@@ -29,6 +29,7 @@ pub mod sphere;
 pub mod upconv;
 pub mod upsample;
 pub mod weights;
+pub mod widen;
 pub mod wrap;
 
 pub use cpu::{CpuDispNet, FeatureMap};
@@ -49,4 +50,5 @@ pub use weights::{
     FORMAT_VERSION, WeightsError, WeightsInfo, load_weights, load_weights_bytes, read_weights_info, save_weights,
     weights_to_bytes,
 };
+pub use widen::{WidenError, widen};
 pub use wrap::{WrapConv2d, WrapConv2dConfig, wrap_pad_w, wrap_padding};
