@@ -32,9 +32,9 @@ use crate::rng::Rng;
 use burn::module::Param;
 use burn::tensor::{Tensor, TensorData};
 
-/// Share bounds before normalisation: copies keep between a third and three fifths of a pair's
-/// weight, far enough from ½ to separate their gradients, near enough to keep activations in the
-/// range the trained layers saw.
+/// Share bounds before normalisation: each of two copies keeps between a quarter and three
+/// quarters of the old weight, far enough from ½ to separate their gradients, near enough that
+/// no copy's weights grow beyond the old ones.
 const SHARE_RANGE: (f64, f64) = (0.5, 1.5);
 
 /// Why a network cannot be widened to a width.
