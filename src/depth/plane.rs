@@ -192,10 +192,6 @@ fn depth_slope(td: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// Points of valid depth with `h ∈ [search.h_min, search.h_max]`, row-major, evenly subsampled
-/// to at most [`MAX_POINTS`] (every `stride`-th). θ depends only on the column and h only on the
-/// row in both projections, so each is computed once; the rows are counted first, so only the
-/// points kept are ever built.
 /// The rows of `depth` (seen through `camera`) with a finite `h` in `[h_min, h_max]`, with their
 /// `h`, top to bottom.
 pub(super) fn rows_between<'a>(
@@ -212,6 +208,10 @@ pub(super) fn rows_between<'a>(
         .filter(move |&(h, _)| h.is_finite() && h >= h_min && h <= h_max)
 }
 
+/// Points of valid depth with `h ∈ [search.h_min, search.h_max]`, row-major, evenly subsampled
+/// to at most [`MAX_POINTS`] (every `stride`-th). θ depends only on the column and h only on the
+/// row in both projections, so each is computed once; the rows are counted first, so only the
+/// points kept are ever built.
 fn candidates(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) -> Vec<DVec3> {
     let (w, _) = camera.size();
     let valid = |d: f32| d.is_finite() && d > 0.0;
