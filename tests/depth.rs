@@ -661,7 +661,8 @@ fn shipped_models_load_and_find_the_ground_in_a_real_photo() {
         .filter(|p| p.extension().is_some_and(|e| e == "safetensors"))
         .collect();
     files.sort();
-    assert!(files.len() >= 3, "{files:?}");
+    // The default and model v1 (the comparisons' and v2's starting point) at least.
+    assert!(files.len() >= 2 && files.iter().any(|p| p.ends_with("default.safetensors")), "{files:?}");
     let photo = common::sample("venice.exr");
     for w in &files {
         let (_, info) = load_weights(w, &Device::flex()).unwrap();
