@@ -32,9 +32,9 @@ use crate::rng::Rng;
 use burn::module::Param;
 use burn::tensor::{Tensor, TensorData};
 
-/// Share bounds before normalisation: each of two copies keeps between a quarter and three
-/// quarters of the old weight, far enough from ½ to separate their gradients, near enough that
-/// no copy's weights grow beyond the old ones.
+/// Share bounds before normalisation (two copies then keep between ¼ and ¾ of the old weight
+/// each): far enough from ½ to separate their gradients, and no copy so small a share that its
+/// channel starts out nearly silent.
 const SHARE_RANGE: (f64, f64) = (0.5, 1.5);
 
 /// Why a network cannot be widened to a width.
@@ -78,9 +78,8 @@ impl ChannelMap {
         let mut source = Vec::new();
         let mut offset = 0;
         for p in parts {
-            let old = p.source.iter().max().map_or(0, |m| m + 1);
             source.extend(p.source.iter().map(|s| s + offset));
-            offset += old;
+            offset += p.old_len();
         }
         Self { source }
     }
