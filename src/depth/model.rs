@@ -213,6 +213,11 @@ impl DispNet {
     }
 }
 
+/// The values of a weight tensor, row-major (the network's parameters are `f32`).
+pub(crate) fn weight_values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_into_vec::<f32>().expect("f32 weights")
+}
+
 /// Input size requirement: width a positive multiple of [`TOTAL_STRIDE`], height ≥ 1.
 pub fn check_input_size(width: usize, height: usize) -> Result<(), String> {
     if width == 0 || !width.is_multiple_of(TOTAL_STRIDE) || height == 0 {

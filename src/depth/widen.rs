@@ -26,8 +26,7 @@
 //! assert!(gap < 1e-4);
 //! ```
 
-use super::model::{DispNet, DispNetConfig, FIRST_HEAD_STAGE};
-use super::wrap::WrapConv2d;
+use super::model::{DispNet, DispNetConfig, FIRST_HEAD_STAGE, weight_values};
 use crate::rng::Rng;
 use burn::module::Param;
 use burn::tensor::{Tensor, TensorData};
@@ -108,10 +107,6 @@ impl ChannelMap {
     }
 }
 
-fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_into_vec::<f32>().expect("f32 weights")
-}
-
 /// `new[o, i] = old[out(o), in(i)] · r[o][i]` for a weight laid out `[out, in, k, k]`
 /// (`transposed`: `[in, out, k, k]`), and the bias `new[o] = old[out(o)]`.
 fn widen_weight(
@@ -127,7 +122,7 @@ fn widen_weight(
     let taps = dims[2] * dims[3];
     let (old_in, old_out) = if transposed { (dims[0], dims[1]) } else { (dims[1], dims[0]) };
     debug_assert_eq!((input.old_len(), output.old_len()), (old_in, old_out));
-    let w = values(old);
+    let w = weight_values(old);
     let (n_in, n_out) = (input.source.len(), output.source.len());
     let shares = input.shares(n_out, rng);
     let mut new = vec![0.0f32; n_in * n_out * taps];
@@ -147,7 +142,7 @@ fn widen_weight(
     let shape = if transposed { [n_in, n_out, dims[2], dims[3]] } else { [n_out, n_in, dims[2], dims[3]] };
     let weight = Tensor::from_data(TensorData::new(new, shape), &device);
     let bias = bias.map(|b| {
-        let b = values(b);
+        let b = weight_values(b);
         let data: Vec<f32> = output.source.iter().map(|&s| b[s]).collect();
         Tensor::from_data(TensorData::new(data, [n_out]), &device)
     });
@@ -159,11 +154,17 @@ fn out_channels(weight: &Tensor<4>, transposed: bool) -> usize {
     weight.dims()[usize::from(transposed)]
 }
 
-fn set_conv(layer: &mut WrapConv2d, old: &WrapConv2d, input: &ChannelMap, output: &ChannelMap, rng: &mut Rng) {
-    let bias = old.conv.bias.as_ref().map(|b| b.val());
-    let (w, b) = widen_weight(old.conv.weight.val(), bias, input, output, false, rng);
-    layer.conv.weight = Param::from_tensor(w);
-    layer.conv.bias = b.map(Param::from_tensor);
+/// [`widen_weight`] of one layer's parameters, as parameters.
+fn widen_params(
+    weight: &Param<Tensor<4>>,
+    bias: Option<&Param<Tensor<1>>>,
+    input: &ChannelMap,
+    output: &ChannelMap,
+    transposed: bool,
+    rng: &mut Rng,
+) -> (Param<Tensor<4>>, Option<Param<Tensor<1>>>) {
+    let (w, b) = widen_weight(weight.val(), bias.map(Param::val), input, output, transposed, rng);
+    (Param::from_tensor(w), b.map(Param::from_tensor))
 }
 
 /// A network of width `width` (≥ `net`'s) computing what `net` computes (module docs), on
@@ -184,20 +185,19 @@ pub fn widen(net: &DispNet, width: f64, seed: u64) -> Result<DispNet, WidenError
         for (layer, old_layer) in [(&mut new.down, &old.down), (&mut new.conv, &old.conv)] {
             let old_out = out_channels(&old_layer.conv.weight.val(), false);
             let out = ChannelMap::widened(old_out, out_channels(&layer.conv.weight.val(), false), width, &mut rng)?;
-            set_conv(layer, old_layer, &x, &out, &mut rng);
+            (layer.conv.weight, layer.conv.bias) =
+                widen_params(&old_layer.conv.weight, old_layer.conv.bias.as_ref(), &x, &out, false, &mut rng);
             x = out;
         }
         skips.push(x.clone());
     }
     let disparity = ChannelMap::identity(1);
     for (d, (new, old)) in wide.decoder.iter_mut().zip(&net.decoder).enumerate() {
-        let old_w = old.up.conv.weight.val();
-        let new_up = out_channels(&new.up.conv.weight.val(), true);
-        let up = ChannelMap::widened(out_channels(&old_w, true), new_up, width, &mut rng)?;
-        let bias = old.up.conv.bias.as_ref().map(|b| b.val());
-        let (w, b) = widen_weight(old_w, bias, &x, &up, true, &mut rng);
-        new.up.conv.weight = Param::from_tensor(w);
-        new.up.conv.bias = b.map(Param::from_tensor);
+        let (old_up, new_up) =
+            (out_channels(&old.up.conv.weight.val(), true), out_channels(&new.up.conv.weight.val(), true));
+        let up = ChannelMap::widened(old_up, new_up, width, &mut rng)?;
+        (new.up.conv.weight, new.up.conv.bias) =
+            widen_params(&old.up.conv.weight, old.up.conv.bias.as_ref(), &x, &up, true, &mut rng);
         let mut parts = vec![&up];
         if d < 6 {
             parts.push(&skips[5 - d]);
@@ -208,11 +208,14 @@ pub fn widen(net: &DispNet, width: f64, seed: u64) -> Result<DispNet, WidenError
         let input = ChannelMap::concat(&parts);
         let old_out = out_channels(&old.iconv.conv.weight.val(), false);
         let out = ChannelMap::widened(old_out, out_channels(&new.iconv.conv.weight.val(), false), width, &mut rng)?;
-        set_conv(&mut new.iconv, &old.iconv, &input, &out, &mut rng);
+        (new.iconv.conv.weight, new.iconv.conv.bias) =
+            widen_params(&old.iconv.conv.weight, old.iconv.conv.bias.as_ref(), &input, &out, false, &mut rng);
         x = out;
         if d >= FIRST_HEAD_STAGE {
             let h = d - FIRST_HEAD_STAGE;
-            set_conv(&mut wide.heads[h], &net.heads[h], &x, &disparity, &mut rng);
+            let (head, old_head) = (&mut wide.heads[h], &net.heads[h]);
+            (head.conv.weight, head.conv.bias) =
+                widen_params(&old_head.conv.weight, old_head.conv.bias.as_ref(), &x, &disparity, false, &mut rng);
         }
     }
     Ok(wide)

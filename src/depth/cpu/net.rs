@@ -4,10 +4,9 @@ use super::conv::{Epilogue, TapConv};
 use super::map::FeatureMap;
 use super::upconv::ParityUpConv;
 use super::upsample::upsample2x;
-use crate::depth::model::{ALPHA, BETA, DispNet, FIRST_HEAD_STAGE};
+use crate::depth::model::{ALPHA, BETA, DispNet, FIRST_HEAD_STAGE, weight_values};
 use crate::depth::profile::{Op, OpProfile};
 use crate::depth::wrap::WrapConv2d;
-use burn::tensor::Tensor;
 
 /// The same network as [`DispNet`], weights copied once into the layouts the CPU kernels read.
 /// [`CpuDispNet::forward`] computes what [`DispNet::forward`] does (to float rounding) for one
@@ -24,15 +23,11 @@ pub struct CpuDispNet {
     wrap: bool,
 }
 
-fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_into_vec::<f32>().expect("f32 weights")
-}
-
 fn pack_conv(layer: &WrapConv2d) -> TapConv {
     let weight = layer.conv.weight.val();
     let [out, input, k, _] = weight.dims();
-    let bias = layer.conv.bias.as_ref().map_or_else(|| vec![0.0; out], |b| values(b.val()));
-    TapConv::square(input, k, layer.conv.stride[0], layer.wrap, values(weight), bias)
+    let bias = layer.conv.bias.as_ref().map_or_else(|| vec![0.0; out], |b| weight_values(b.val()));
+    TapConv::square(input, k, layer.conv.stride[0], layer.wrap, weight_values(weight), bias)
 }
 
 impl CpuDispNet {
@@ -45,8 +40,8 @@ impl CpuDispNet {
             .map(|s| {
                 let weight = s.up.conv.weight.val();
                 let [input, out, _, _] = weight.dims();
-                let bias = s.up.conv.bias.as_ref().map_or_else(|| vec![0.0; out], |b| values(b.val()));
-                (ParityUpConv::new(input, &values(weight), bias, s.up.wrap), pack_conv(&s.iconv))
+                let bias = s.up.conv.bias.as_ref().map_or_else(|| vec![0.0; out], |b| weight_values(b.val()));
+                (ParityUpConv::new(input, &weight_values(weight), bias, s.up.wrap), pack_conv(&s.iconv))
             })
             .collect();
         let heads = net.heads.iter().map(pack_conv).collect();
@@ -108,7 +103,7 @@ impl CpuDispNet {
 mod tests {
     use super::*;
     use crate::depth::DispNetConfig;
-    use burn::tensor::{Device, Distribution, TensorData};
+    use burn::tensor::{Device, Distribution, Tensor, TensorData};
 
     /// The single image of an `[1, C, H, W]` tensor.
     fn to_map(t: Tensor<4>) -> FeatureMap {
