@@ -84,6 +84,17 @@ fn split(path: &Path) -> (serde_json::Map<String, Value>, Vec<u8>) {
     (serde_json::from_slice(&bytes[8..8 + n]).unwrap(), bytes[8 + n..].to_vec())
 }
 
+/// A weights file's tensors by name, as `f32` values (all of cylstereo's are `F32`).
+fn f32_tensors(path: &Path) -> std::collections::BTreeMap<String, Vec<f32>> {
+    let tensors = common::safetensors_tensors(&std::fs::read(path).unwrap());
+    tensors
+        .into_iter()
+        .map(|(name, (_, bytes))| {
+            (name, bytes.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect())
+        })
+        .collect()
+}
+
 /// Writes a safetensors file from a header and data bytes.
 fn join(path: &Path, header: &serde_json::Map<String, Value>, data: &[u8]) {
     let h = serde_json::to_vec(header).unwrap();
@@ -181,6 +192,44 @@ fn widened_weights_give_the_same_depth() {
     let (ok, err) =
         case.run(&["init-weights", "--widen", &narrow, "--width", "0.2", "--size", "512x128", "-o", &narrower]);
     assert!(!ok && err.contains("--size"), "{err}");
+}
+
+/// `average-weights`: the parameter-wise mean of two files of one shape, recorded as such; a
+/// file of another shape is refused by name and nothing is written.
+#[test]
+fn averaged_weights_are_the_parameters_mean() {
+    let case = Case::new();
+    case.init_weights("a.safetensors", &["--seed", "3"]);
+    case.init_weights("b.safetensors", &["--seed", "4"]);
+    let mean = case.s("mean.safetensors");
+    let (ok, err) = case.run(&["average-weights", &case.s("a.safetensors"), &case.s("b.safetensors"), "-o", &mean]);
+    assert!(ok, "{err}");
+    let info = cylstereo::depth::read_weights_info(&case.path("mean.safetensors")).unwrap();
+    assert_eq!((info.config, info.input_size), (DispNetConfig::new(0.125), (256, 64)));
+    assert!(info.training_data.starts_with("mean of 2 weight files"), "{}", info.training_data);
+    assert!(info.training_data.ends_with("untrained (random initialisation, seed 3)"), "{}", info.training_data);
+    let (a, b, m) = (
+        f32_tensors(&case.path("a.safetensors")),
+        f32_tensors(&case.path("b.safetensors")),
+        f32_tensors(&case.path("mean.safetensors")),
+    );
+    assert_eq!((a.len(), m.keys().collect::<Vec<_>>()), (b.len(), a.keys().collect()));
+    let mut differ = 0;
+    for (name, x) in &a {
+        for ((x, y), m) in x.iter().zip(&b[name]).zip(&m[name]) {
+            assert!((m - 0.5 * (x + y)).abs() < 1e-6, "{name}: {m} is not the mean of {x} and {y}");
+            differ += usize::from(x != y);
+        }
+    }
+    assert!(differ > 1000, "the two seeds' weights should differ ({differ} values do)");
+    let (c, bad) = (case.s("c.safetensors"), case.s("bad.safetensors"));
+    let (ok, err) = case.run(&["init-weights", "-o", &c, "--width", WIDTH, "--size", "512x64"]);
+    assert!(ok, "{err}");
+    let (ok, err) = case.run(&["average-weights", &case.s("a.safetensors"), &case.s("c.safetensors"), "-o", &bad]);
+    assert!(!ok && err.contains("c.safetensors") && err.contains("512x64"), "{err}");
+    assert!(!case.path("bad.safetensors").exists());
+    let (ok, err) = case.run(&["average-weights", &case.s("a.safetensors"), "-o", &bad]);
+    assert!(!ok && err.contains("2"), "one file is no average: {err}");
 }
 
 #[test]

@@ -196,6 +196,68 @@ fn exported_weights_run_in_the_depth_command() {
     assert!(depth.exists());
 }
 
+/// `--snapshots`: the depth network as weights at every checkpoint, each the export of that
+/// checkpoint, which `average-weights` averages.
+#[test]
+fn snapshots_are_the_checkpoints_weights_and_average() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    common::toy_train_data(&data);
+    let r = tmp.path().join("run");
+    train(
+        &data,
+        &r,
+        &["--steps", "4", "--checkpoint-every", "2", "--snapshots", "--val-every", "0", "--stop-after", "3"],
+    );
+    // Resumed without --snapshots, then with: the checkpoint interval is the run's.
+    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume", "--steps", "5"]);
+    run_ok(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "-o",
+        r.to_str().unwrap(),
+        "--resume",
+        "--steps",
+        "6",
+        "--snapshots",
+    ]);
+    let snaps = r.join("snapshots");
+    let mut names: Vec<String> =
+        std::fs::read_dir(&snaps).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    // Steps 2 and 3 (the stop) of the first run, 6 of the third.
+    assert_eq!(names, ["step-0000002.safetensors", "step-0000003.safetensors", "step-0000006.safetensors"]);
+    for (name, steps) in names.iter().zip(["for 2 steps", "for 3 steps", "for 6 steps"]) {
+        let info = read_weights_info(&snaps.join(name)).unwrap();
+        assert!(info.training_data.contains(steps), "{name}: {}", info.training_data);
+    }
+    // The last snapshot is the run's final network and record, as `export-weights` writes them.
+    let exported = tmp.path().join("final.safetensors");
+    run_ok(&["export-weights", r.to_str().unwrap(), "-o", exported.to_str().unwrap()]);
+    let tensors = |p: &Path| common::safetensors_tensors(&std::fs::read(p).unwrap());
+    assert_eq!(tensors(&exported), tensors(&snaps.join(&names[2])));
+    assert_eq!(read_weights_info(&exported).unwrap(), read_weights_info(&snaps.join(&names[2])).unwrap());
+    assert_ne!(tensors(&snaps.join(&names[0])), tensors(&snaps.join(&names[1])));
+    // A snapshot that cannot be written stops training at its checkpoint, naming the folder.
+    let r2 = tmp.path().join("run2");
+    std::fs::create_dir_all(&r2).unwrap();
+    std::fs::write(r2.join("snapshots"), "in the way").unwrap();
+    let args =
+        common::train_args(&data, &r2, &["--steps", "4", "--checkpoint-every", "2", "--snapshots", "--val-every", "0"]);
+    let out = run(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(!out.status.success());
+    assert_stderr_has(&out, "after step 2: ");
+    assert_stderr_has(&out, "snapshots: cannot make the folder");
+    assert_eq!(common::checkpoint_tensors(&r2).0, 2);
+    let mean = tmp.path().join("mean.safetensors");
+    let paths: Vec<String> = names.iter().map(|n| snaps.join(n).to_str().unwrap().to_owned()).collect();
+    run_ok(&["average-weights", &paths[0], &paths[1], "-o", mean.to_str().unwrap()]);
+    let info = read_weights_info(&mean).unwrap();
+    assert!(info.training_data.starts_with("mean of 2 weight files"), "{}", info.training_data);
+    assert_eq!(info.input_size, (128, 32));
+}
+
 #[test]
 fn train_reports_bad_inputs() {
     let tmp = tempfile::tempdir().unwrap();

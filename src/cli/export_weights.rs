@@ -48,18 +48,25 @@ fn training_description(state: &TrainState, note: Option<&str>) -> String {
     text
 }
 
-/// Runs `export-weights`.
-pub fn run(args: ExportWeightsArgs) -> Result<()> {
+/// Writes the depth network of the checkpoint in `run` to `output` with its training record;
+/// returns the checkpoint's step.
+pub fn export(run: &Path, output: &Path, note: Option<&str>, force: bool) -> Result<u64> {
     let device = Device::flex();
-    let (state, models, _) = load_checkpoint(&args.run, &device, AdamConfig::new().init())?;
+    let (state, models, _) = load_checkpoint(run, &device, AdamConfig::new().init())?;
     let info = WeightsInfo {
         config: state.depth_config(),
         input_size: state.config.size,
         h_max: state.h_max,
-        training_data: training_description(&state, args.note.as_deref()),
+        training_data: training_description(&state, note),
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
-    save_weights(&args.output, &models.depth, &info, args.out.force)?;
-    eprintln!("{}: depth network of {} after {} steps", args.output.display(), args.run.display(), state.step);
+    save_weights(output, &models.depth, &info, force)?;
+    Ok(state.step)
+}
+
+/// Runs `export-weights`.
+pub fn run(args: ExportWeightsArgs) -> Result<()> {
+    let step = export(&args.run, &args.output, args.note.as_deref(), args.out.force)?;
+    eprintln!("{}: depth network of {} after {step} steps", args.output.display(), args.run.display());
     Ok(())
 }

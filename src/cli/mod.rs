@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand, each with an `Args` struct and a `run` function.
 //! `main.rs` only calls [`run`].
 
+mod average_weights;
 mod batch;
 mod common;
 mod convert;
@@ -64,6 +65,8 @@ pub enum Command {
     PrepareVideo(prepare_video::PrepareVideoArgs),
     /// Write a randomly initialised (untrained) depth network's weights.
     InitWeights(init_weights::InitWeightsArgs),
+    /// Average weight files, snapshots of one training run, parameter by parameter.
+    AverageWeights(average_weights::AverageWeightsArgs),
     /// Convert a 360° video into a stereo 360° MP4 (over-under, left eye on top, with its audio and
     /// the Spherical Video V2 metadata headset players and YouTube read).
     Video(video::VideoArgs),
@@ -96,6 +99,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
         Command::Depth(a) => depth::run(a),
         Command::InitWeights(a) => init_weights::run(a),
+        Command::AverageWeights(a) => average_weights::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Train(a) => train::run(a),

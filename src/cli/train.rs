@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 use cylstereo::train::checkpoint::CHECKPOINT_FILE;
 use cylstereo::train::config::{DEFAULT_BATCH, DEFAULT_LR, LrDecay, TrainConfig};
 use cylstereo::train::loss::{DEFAULT_GT_WEIGHT, LossConfig, Supervision};
-use cylstereo::train::run::{RunOptions, Start, StepReport, train};
+use cylstereo::train::run::{ReportError, RunOptions, Start, StepReport, train};
 use cylstereo::train::smooth::SmoothKind;
 use std::path::{Path, PathBuf};
 
@@ -133,6 +133,10 @@ pub struct TrainArgs {
     /// Write a checkpoint every N steps (and at the end).
     #[arg(long, default_value_t = 1000)]
     pub checkpoint_every: u64,
+    /// Also write the depth network as weights at every checkpoint, to
+    /// RUN/snapshots/step-NNNNNNN.safetensors (for `average-weights`).
+    #[arg(long)]
+    pub snapshots: bool,
     /// Validate on val.txt every N steps when it has ground-truth depth (0 = never).
     #[arg(long, default_value_t = 1000)]
     pub val_every: u64,
@@ -261,6 +265,9 @@ pub fn command_line(config: &TrainConfig, output: &Path) -> String {
     cmd
 }
 
+/// Folder of a run's weight snapshots (`--snapshots`).
+const SNAPSHOT_DIR: &str = "snapshots";
+
 /// Runs `train`.
 pub fn run(args: TrainArgs) -> Result<()> {
     let ckpt = args.output.join(CHECKPOINT_FILE);
@@ -278,7 +285,7 @@ pub fn run(args: TrainArgs) -> Result<()> {
     args.net.check_width()?;
     let config = train_config(&args);
     let bar = progress_bar(config.steps, "train");
-    let mut report = |r: &StepReport| {
+    let mut report = |r: &StepReport| -> Result<(), ReportError> {
         bar.set_length(r.total);
         bar.set_position(r.step);
         let mut msg = format!("loss {:.4} photo {:.4}", r.losses.total, r.losses.photometric);
@@ -290,6 +297,13 @@ pub fn run(args: TrainArgs) -> Result<()> {
             msg.push_str(&format!(" val abs_rel {:.3}", v.abs_rel));
         }
         bar.set_message(msg);
+        if args.snapshots && r.checkpointed {
+            let path = args.output.join(SNAPSHOT_DIR).join(format!("step-{:07}.safetensors", r.step));
+            let dir = path.parent().expect("in the run folder");
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot make the folder: {e}", dir.display()))?;
+            super::export_weights::export(&args.output, &path, None, true)?;
+        }
+        Ok(())
     };
     let opts = RunOptions { device: args.device.choice(), workers: args.workers.max(1), stop_after: args.stop_after };
     let state = train(config, &args.output, start, opts, &mut report)?;

@@ -8,13 +8,17 @@
 //! - [`cpu`]: the CPU inference engine ([`CpuDispNet`]: packed weights, fused padding and
 //!   activations);
 //! - [`weights`]: safetensors weight files with metadata;
+//! - [`widen`]: a trained network widened to more channels computing the same function;
+//! - [`average`]: the parameter-wise mean of snapshots of one training run;
 //! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
 //! - [`mirror`]: disparity averaged with that of the mirror image (θ → −θ);
 //! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
+//! - [`plane`]: the ground and ceiling planes fitted to depth (RANSAC);
 //! - [`sphere`]: depth over the whole sphere, the ground and ceiling planes beyond the band;
 //! - [`source`]: weights from a file or compiled into the binary;
 //! - [`profile`]: per-operation time of a forward pass (benchmarks).
 
+pub mod average;
 pub mod cpu;
 pub mod device;
 pub mod guided;
@@ -32,6 +36,7 @@ pub mod weights;
 pub mod widen;
 pub mod wrap;
 
+pub use average::{AverageError, average};
 pub use cpu::{CpuDispNet, FeatureMap};
 pub use device::{DeviceChoice, NoGpuSupport};
 pub use guided::{GuidedConfig, guided_upsample};

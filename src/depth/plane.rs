@@ -110,8 +110,8 @@ pub struct PlaneFit {
     pub inlier_fraction: f64,
 }
 
-/// Fits a near-horizontal plane to the points of `depth` (seen through `camera`, same size) that
-/// `search` selects, by RANSAC: at least 64 candidates, evenly subsampled to at most 4096; 200
+/// Fits a near-horizontal plane to the points of `depth` (seen through `camera`, same size: a
+/// depth of another size gives `None`) that `search` selects, by RANSAC: at least 64 candidates, evenly subsampled to at most 4096; 200
 /// deterministic hypotheses; inliers within `search.inlier_rel` of the plane's distance; the best
 /// plane refined by least squares on its inliers. Accepted when it lies on `search.side`, its
 /// normal is within [`MAX_GROUND_TILT_DEG`] of vertical and it holds at least 30% of the
@@ -121,8 +121,9 @@ pub fn fit_plane(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) ->
     fit_points(&candidates(camera, depth, search), search.side.sign(), search.inlier_rel)
 }
 
-/// Fits the plane of unit normal `normal` (pointing from the camera towards it) to the points `p`
-/// of `depth` that `search` selects: with `t = normal·p` each point's distance along the normal,
+/// Fits the plane of unit normal `normal` to the points `p` of `depth` (same size as `camera`, or
+/// `None`) that `search` selects. The normal is turned to point from the camera towards
+/// `search.side` (`n ↦ −n` when its Y component points the other way). With `t = normal·p` each point's distance along the normal,
 /// the plane's offset is the `t` whose window `|t′ − t| < r·t` (`r = search.inlier_rel`) holds
 /// the most points, refined to the median of that window's points. Accepted, as [`fit_plane`]'s,
 /// when it holds at least 30% of at least 64 candidates, and when its points' depth falls with
@@ -152,6 +153,7 @@ pub fn fit_plane_along(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSear
     if points.len() < MIN_POINTS {
         return None;
     }
+    let normal = if normal.y * search.side.sign() < 0.0 { -normal } else { normal };
     let r = search.inlier_rel;
     // (t, axis distance d) of the points in front of the plane, by t.
     let mut td: Vec<(f64, f64)> =
@@ -209,11 +211,15 @@ pub(super) fn rows_between<'a>(
 }
 
 /// Points of valid depth with `h ∈ [search.h_min, search.h_max]`, row-major, evenly subsampled
-/// to at most [`MAX_POINTS`] (every `stride`-th). θ depends only on the column and h only on the
+/// to at most [`MAX_POINTS`] (every `stride`-th); none when `depth` and `camera` differ in size
+/// (a pixel's ray would be another pixel's). θ depends only on the column and h only on the
 /// row in both projections, so each is computed once; the rows are counted first, so only the
 /// points kept are ever built.
 fn candidates(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) -> Vec<DVec3> {
-    let (w, _) = camera.size();
+    let (w, h) = camera.size();
+    if (w, h) != (depth.width, depth.height) {
+        return Vec::new();
+    }
     let valid = |d: f32| d.is_finite() && d > 0.0;
     let rows: Vec<(f64, &[f32])> = rows_between(camera, depth, search.h_min, search.h_max).collect();
     let counts: Vec<usize> = rows.par_iter().map(|(_, row)| row.iter().filter(|&&d| valid(d)).count()).collect();
@@ -392,5 +398,27 @@ mod tests {
         assert!(densest as f64 > 0.33 * ups.len() as f64, "{densest} of {}", ups.len());
         let cam = PanoCamera::Cylinder(cyl);
         assert_eq!(fit_plane_along(&cam, &DepthMap::filled(w, h, 3.0), &PlaneSearch::CEILING, DVec3::NEG_Y), None);
+    }
+
+    #[test]
+    fn the_normal_is_turned_towards_the_searched_side() {
+        // The level room's ceiling searched with the floor's normal (+Y, pointing down).
+        let cyl = Cylinder::new(256, 128, 1.0).unwrap();
+        let depth = tilted_room(&cyl, DVec3::NEG_Y, 1.5, 1.2, 4.0);
+        let cam = PanoCamera::Cylinder(cyl);
+        let ceiling = fit_plane_along(&cam, &depth, &PlaneSearch::CEILING, DVec3::Y).unwrap();
+        assert!(ceiling.normal == DVec3::NEG_Y && (ceiling.offset - 1.2).abs() < 1e-6, "{ceiling:?}");
+    }
+
+    #[test]
+    fn a_depth_of_another_size_than_the_camera_gives_no_plane() {
+        // The room of the first test at half the camera's width: its columns are other rays.
+        let cyl = Cylinder::new(256, 128, 1.0).unwrap();
+        let room = tilted_room(&cyl, DVec3::NEG_Y, 1.5, 1.2, 4.0);
+        let cam = PanoCamera::Cylinder(Cylinder::new(512, 128, 1.0).unwrap());
+        assert_eq!(fit_plane(&cam, &room, &PlaneSearch::GROUND), None);
+        assert_eq!(fit_plane_along(&cam, &room, &PlaneSearch::CEILING, DVec3::NEG_Y), None);
+        let cam = PanoCamera::Cylinder(cyl);
+        assert!(fit_plane(&cam, &room, &PlaneSearch::GROUND).is_some(), "and the same size does");
     }
 }

@@ -84,7 +84,19 @@ pub enum TrainError {
         /// Why.
         source: std::io::Error,
     },
+    /// The caller's report after a step failed (the checkpoint due at that step is written);
+    /// training stops there.
+    #[error("after step {step}: {source}")]
+    Report {
+        /// The step just done.
+        step: u64,
+        /// The caller's error.
+        source: ReportError,
+    },
 }
+
+/// What a caller's report after a step may fail with ([`train`]).
+pub type ReportError = Box<dyn std::error::Error + Send + Sync>;
 
 /// What the loop reports after each step.
 #[derive(Debug, Clone, Copy)]
@@ -99,6 +111,8 @@ pub struct StepReport {
     pub steps_per_s: f64,
     /// Validation metrics, when validation ran after this step.
     pub val: Option<DepthErrors>,
+    /// Whether a checkpoint of this step was written (before the report).
+    pub checkpointed: bool,
 }
 
 /// How to start.
@@ -190,13 +204,14 @@ fn adam() -> ModuleOptimizer {
     AdamConfig::new().with_beta_1(ADAM_BETA1).init()
 }
 
-/// Trains into folder `run` (created), calling `report` after every step.
+/// Trains into folder `run` (created), calling `report` after every step (after that step's
+/// checkpoint, when one is due); an error from `report` stops training.
 pub fn train(
     config: TrainConfig,
     run: &Path,
     start: Start,
     opts: RunOptions,
-    report: &mut dyn FnMut(&StepReport),
+    report: &mut dyn FnMut(&StepReport) -> Result<(), ReportError>,
 ) -> Result<TrainState, TrainError> {
     let device = opts.device.device()?.autodiff();
     std::fs::create_dir_all(run).map_err(|source| TrainError::RunDir { path: run.to_owned(), source })?;
@@ -289,7 +304,8 @@ pub fn train(
         state.step += 1;
         log.write(state.step, "train", losses)?;
         let done = state.step == end;
-        if state.step % cfg.checkpoint_every == 0 || done {
+        let checkpointed = state.step % cfg.checkpoint_every == 0 || done;
+        if checkpointed {
             save_checkpoint(run, &state, &models, &optim)?;
         }
         let val_due = cfg.val_every > 0 && (state.step % cfg.val_every == 0 || state.step == cfg.steps);
@@ -299,7 +315,8 @@ pub fn train(
         }
         let secs = started.elapsed().as_secs_f64().max(1e-9);
         let steps_per_s = (state.step - first_step) as f64 / secs;
-        report(&StepReport { step: state.step, total: cfg.steps, losses, steps_per_s, val });
+        report(&StepReport { step: state.step, total: cfg.steps, losses, steps_per_s, val, checkpointed })
+            .map_err(|source| TrainError::Report { step: state.step, source })?;
     }
     Ok(state)
 }

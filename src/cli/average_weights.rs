@@ -1,0 +1,67 @@
+//! `cylstereo average-weights`: the parameter-wise mean of weight files, snapshots of one
+//! training run ([`cylstereo::depth::average`]).
+
+use super::OutputArgs;
+use anyhow::{Result, bail};
+use burn::tensor::Device;
+use clap::Args;
+use cylstereo::depth::{WeightsInfo, average, load_weights, save_weights};
+use std::path::PathBuf;
+
+/// Arguments of `average-weights`.
+#[derive(Debug, Args)]
+pub struct AverageWeightsArgs {
+    /// Weight files to average: snapshots of one run (`export-weights` at its checkpoints), all
+    /// of one width, cylinder size, h_max and padding.
+    #[arg(required = true, num_args = 2..)]
+    pub weights: Vec<PathBuf>,
+    /// Output weights (.safetensors).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Free text appended to the recorded training description.
+    #[arg(long)]
+    pub note: Option<String>,
+    /// Output policy.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
+/// The shape a weight file's metadata gives its network, as compared between files.
+fn shape(info: &WeightsInfo) -> String {
+    let (w, h) = info.input_size;
+    format!("width {}, {w}x{h}, h_max {}, wrap {}", info.config.width, info.h_max, info.config.wrap)
+}
+
+/// Runs `average-weights`.
+pub fn run(args: AverageWeightsArgs) -> Result<()> {
+    let device = Device::flex();
+    let mut nets = Vec::with_capacity(args.weights.len());
+    let mut first: Option<WeightsInfo> = None;
+    for path in &args.weights {
+        let (net, info) = load_weights(path, &device)?;
+        if let Some(f) = &first
+            && shape(f) != shape(&info)
+        {
+            bail!("{}: {} differs from {}'s {}", path.display(), shape(&info), args.weights[0].display(), shape(f));
+        }
+        first.get_or_insert(info);
+        nets.push(net);
+    }
+    let mean = average(&nets)?;
+    let first = first.expect("two or more files");
+    let names: Vec<String> = args.weights.iter().map(|p| p.display().to_string()).collect();
+    let mut record = format!(
+        "mean of {} weight files (weight averaging): {}; the first's record: {}",
+        names.len(),
+        names.join(", "),
+        first.training_data
+    );
+    if let Some(note) = &args.note {
+        record += "; ";
+        record += note;
+    }
+    let info = WeightsInfo { training_data: record, version: env!("CARGO_PKG_VERSION").to_string(), ..first };
+    save_weights(&args.output, &mean, &info, args.out.force)?;
+    println!("{}: mean of {} networks ({})", args.output.display(), nets.len(), shape(&info));
+    Ok(())
+}
