@@ -25,6 +25,13 @@ fn train(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
     run_ok(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
+/// Resumes the run in `run_dir` on `data` with `extra` options.
+fn resume(data: &Path, run_dir: &Path, extra: &[&str]) -> std::process::Output {
+    let args =
+        [&["train", "--data", data.to_str().unwrap(), "-o", run_dir.to_str().unwrap(), "--resume"], extra].concat();
+    run_ok(&args)
+}
+
 /// A run's `log.jsonl` as text.
 fn log_text(run_dir: &Path) -> String {
     std::fs::read_to_string(run_dir.join("log.jsonl")).unwrap()
@@ -34,7 +41,7 @@ fn log_text(run_dir: &Path) -> String {
 /// into `full`, and asserts that the two logs are the same line for line (`what` says which run).
 fn assert_resume_is_bit_for_bit(data: &Path, resumed: &Path, full: &Path, args: &[&str], stop: &str, what: &str) {
     train(data, resumed, &[args, &["--stop-after", stop]].concat());
-    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", resumed.to_str().unwrap(), "--resume"]);
+    resume(data, resumed, &[]);
     train(data, full, args);
     assert_eq!(log_text(resumed), log_text(full), "{what}");
 }
@@ -96,7 +103,7 @@ fn resume_continues_bit_for_bit() {
     let mut text = std::fs::read_to_string(&log).unwrap();
     text.push_str("{\"step\":8,\"kind\":\"train\",\"total\":1.0}\n");
     std::fs::write(&log, text).unwrap();
-    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", split.to_str().unwrap(), "--resume"]);
+    resume(&data, &split, &[]);
 
     let read = |p: &Path| std::fs::read(p).unwrap();
     // Both networks (the optimiser state's byte order follows a hash map, so compare through
@@ -210,18 +217,8 @@ fn snapshots_are_the_checkpoints_weights_and_average() {
         &["--steps", "4", "--checkpoint-every", "2", "--snapshots", "--val-every", "0", "--stop-after", "3"],
     );
     // Resumed without --snapshots, then with: the checkpoint interval is the run's.
-    run_ok(&["train", "--data", data.to_str().unwrap(), "-o", r.to_str().unwrap(), "--resume", "--steps", "5"]);
-    run_ok(&[
-        "train",
-        "--data",
-        data.to_str().unwrap(),
-        "-o",
-        r.to_str().unwrap(),
-        "--resume",
-        "--steps",
-        "6",
-        "--snapshots",
-    ]);
+    resume(&data, &r, &["--steps", "5"]);
+    resume(&data, &r, &["--steps", "6", "--snapshots"]);
     let snaps = r.join("snapshots");
     let mut names: Vec<String> =
         std::fs::read_dir(&snaps).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();

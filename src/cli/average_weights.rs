@@ -1,7 +1,7 @@
 //! `cylstereo average-weights`: the parameter-wise mean of weight files, snapshots of one
 //! training run ([`cylstereo::depth::average`]).
 
-use super::OutputArgs;
+use super::WeightsOutArgs;
 use anyhow::{Result, bail};
 use burn::tensor::Device;
 use clap::Args;
@@ -15,15 +15,9 @@ pub struct AverageWeightsArgs {
     /// of one width, cylinder size, h_max and padding.
     #[arg(required = true, num_args = 2..)]
     pub weights: Vec<PathBuf>,
-    /// Output weights (.safetensors).
-    #[arg(short, long)]
-    pub output: PathBuf,
-    /// Free text appended to the recorded training description.
-    #[arg(long)]
-    pub note: Option<String>,
-    /// Output policy.
+    /// Output and record.
     #[command(flatten)]
-    pub out: OutputArgs,
+    pub to: WeightsOutArgs,
 }
 
 /// The shape a weight file's metadata gives its network, as compared between files.
@@ -56,12 +50,12 @@ pub fn run(args: AverageWeightsArgs) -> Result<()> {
         names.join(", "),
         first.training_data
     );
-    if let Some(note) = &args.note {
+    if let Some(note) = &args.to.note {
         record += "; ";
         record += note;
     }
     let info = WeightsInfo { training_data: record, version: env!("CARGO_PKG_VERSION").to_string(), ..first };
-    save_weights(&args.output, &mean, &info, args.out.force)?;
-    println!("{}: mean of {} networks ({})", args.output.display(), nets.len(), shape(&info));
+    save_weights(&args.to.output, &mean, &info, args.to.out.force)?;
+    println!("{}: mean of {} networks ({})", args.to.output.display(), nets.len(), shape(&info));
     Ok(())
 }

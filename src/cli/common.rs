@@ -5,6 +5,7 @@ use cylstereo::camera::ProjectionKind;
 use cylstereo::io::MemoryBudget;
 use cylstereo::pano::ReadOptions;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
 
 /// Projection names accepted by `--projection`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -65,6 +66,22 @@ pub struct OutputArgs {
     /// Overwrite existing output files.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Where weights are written and what their training record adds (`export-weights`,
+/// `average-weights`).
+#[derive(Debug, Args)]
+pub struct WeightsOutArgs {
+    /// Output weights (.safetensors).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Free text appended to the recorded training description (e.g. the hardware and wall time
+    /// of the run).
+    #[arg(long)]
+    pub note: Option<String>,
+    /// Output policy.
+    #[command(flatten)]
+    pub out: OutputArgs,
 }
 
 /// The depth network's shape on the command line (`init-weights`, `train`).

@@ -1,7 +1,7 @@
 //! `cylstereo export-weights`: the depth network of a training run, in the depth command's
 //! weights format ([`cylstereo::depth::save_weights`]).
 
-use super::OutputArgs;
+use super::WeightsOutArgs;
 use super::train::command_line;
 use anyhow::Result;
 use burn::optim::AdamConfig;
@@ -18,16 +18,9 @@ use std::path::{Path, PathBuf};
 pub struct ExportWeightsArgs {
     /// Run folder written by `cylstereo train`.
     pub run: PathBuf,
-    /// Output weights (.safetensors).
-    #[arg(short, long)]
-    pub output: PathBuf,
-    /// Free text appended to the recorded training description (e.g. the hardware and wall time
-    /// of the run).
-    #[arg(long)]
-    pub note: Option<String>,
-    /// Output policy.
+    /// Output and record.
     #[command(flatten)]
-    pub out: OutputArgs,
+    pub to: WeightsOutArgs,
 }
 
 /// What the weights' metadata records of their training: the steps done, the command that
@@ -66,7 +59,7 @@ pub fn export(run: &Path, output: &Path, note: Option<&str>, force: bool) -> Res
 
 /// Runs `export-weights`.
 pub fn run(args: ExportWeightsArgs) -> Result<()> {
-    let step = export(&args.run, &args.output, args.note.as_deref(), args.out.force)?;
-    eprintln!("{}: depth network of {} after {step} steps", args.output.display(), args.run.display());
+    let step = export(&args.run, &args.to.output, args.to.note.as_deref(), args.to.out.force)?;
+    eprintln!("{}: depth network of {} after {step} steps", args.to.output.display(), args.run.display());
     Ok(())
 }

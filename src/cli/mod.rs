@@ -21,7 +21,9 @@ mod train;
 mod video;
 mod view;
 
-pub use common::{InputArgs, NetShapeArgs, OutputArgs, Stages, parse_size, progress_bar, with_progress};
+pub use common::{
+    InputArgs, NetShapeArgs, OutputArgs, Stages, WeightsOutArgs, parse_size, progress_bar, with_progress,
+};
 
 use clap::{Parser, Subcommand};
 
