@@ -681,7 +681,7 @@ fn no_plane_continues_the_band_with_walls_above_and_a_floor_below() {
     }
     // The command: the bundled model on a plain blue sky (it was taught the sky is far) finds
     // no ceiling and no wall, and leaves NaN above the band; below it there is depth, from a
-    // ground plane or the edge floor (models v2.7 and v2.8 find no plane in the gradient and take the
+    // ground plane or the edge floor (models v2.7 to v2.9 find no plane in the gradient and take the
     // edge floor).
     if common::bundled_h_max().is_none() {
         return;
