@@ -8,8 +8,8 @@
 //! - [`cpu`]: the CPU inference engine ([`CpuDispNet`]: packed weights, fused padding and
 //!   activations);
 //! - [`weights`]: safetensors weight files with metadata;
-//! - [`widen`]: a trained network widened to more channels computing the same function;
-//! - [`average`]: the parameter-wise mean of snapshots of one training run;
+//! - [`widen`](mod@widen): a trained network widened to more channels computing the same function;
+//! - [`average`](mod@average): the parameter-wise mean of snapshots of one training run;
 //! - [`guided`]: joint bilateral (image-guided) upsampling of disparity to any panorama camera;
 //! - [`mirror`]: disparity averaged with that of the mirror image (θ → −θ);
 //! - [`infer`]: panorama in, relative depth out; [`device`]: CPU (flex) or GPU (wgpu);
