@@ -232,6 +232,29 @@ fn averaged_weights_are_the_parameters_mean() {
     assert!(!ok && err.contains("2"), "one file is no average: {err}");
 }
 
+/// `info` on weights: the network's shape and training record from the header; a cut file is
+/// named as truncated.
+#[test]
+fn info_describes_weights() {
+    let case = Case::new();
+    case.init_weights("w.safetensors", &["--seed", "5"]);
+    let out = common::run_ok(&["info", &case.s("w.safetensors")]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let params = burn::module::Module::num_params(&DispNetConfig::new(0.125).init(&Device::flex()));
+    for part in [
+        "depth network weights".to_string(),
+        format!("width 0.125 ({params} parameters), wrap padding"),
+        "cylinder 256x64".into(),
+        "training: untrained (random initialisation, seed 5)".into(),
+    ] {
+        assert!(text.contains(&part), "{part:?} not in {text}");
+    }
+    let bytes = std::fs::read(case.path("w.safetensors")).unwrap();
+    std::fs::write(case.path("cut.safetensors"), &bytes[..bytes.len() / 2]).unwrap();
+    let (ok, err) = case.run(&["info", &case.s("cut.safetensors")]);
+    assert!(!ok && err.contains("cut.safetensors") && err.contains("truncated"), "{err}");
+}
+
 #[test]
 fn depth_comes_back_in_the_input_projection_with_nan_outside_the_band() {
     let case = Case::new();

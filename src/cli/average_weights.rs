@@ -11,8 +11,8 @@ use std::path::PathBuf;
 /// Arguments of `average-weights`.
 #[derive(Debug, Args)]
 pub struct AverageWeightsArgs {
-    /// Weight files to average: snapshots of one run (`export-weights` at its checkpoints), all
-    /// of one width, cylinder size, h_max and padding.
+    /// Weight files to average: snapshots of one run (`train --snapshots`), all of one width,
+    /// cylinder size, h_max and padding.
     #[arg(required = true, num_args = 2..)]
     pub weights: Vec<PathBuf>,
     /// Output and record.

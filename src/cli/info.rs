@@ -3,24 +3,30 @@
 use super::InputArgs;
 use anyhow::Result;
 use clap::Args;
+use cylstereo::depth::read_weights_info;
 use cylstereo::pano::{read_depth, read_panorama};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `info`.
 #[derive(Debug, Args)]
 pub struct InfoArgs {
-    /// A panorama (JPEG/PNG/EXR/HDR) or a depth map (single-channel EXR, 16-bit PNG).
+    /// A panorama (JPEG/PNG/EXR/HDR), a depth map (single-channel EXR, 16-bit PNG) or depth
+    /// network weights (.safetensors).
     pub file: PathBuf,
     /// Input interpretation.
     #[command(flatten)]
     pub input: InputArgs,
 }
 
-/// Prints the file's size, projection, dynamic range and, for depth maps, value statistics.
+/// Prints the file's size, projection, dynamic range and, for depth maps, value statistics; for
+/// weights, the network's shape and its training record.
 pub fn run(args: InfoArgs) -> Result<()> {
     let path = &args.file;
     if !path.exists() {
         anyhow::bail!("{}: no such file", path.display());
+    }
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("safetensors")) {
+        return weights_info(path);
     }
     // A single-channel EXR or a 16-bit gray PNG is a depth map; anything else a panorama.
     if let Ok(depth) = read_depth(path, args.input.budget()) {
@@ -42,5 +48,21 @@ pub fn run(args: InfoArgs) -> Result<()> {
         "  dynamic range: {}",
         if pano.linear.is_some() { "HDR (scene-linear kept, Reinhard tone-mapped for display)" } else { "LDR (sRGB)" }
     );
+    Ok(())
+}
+
+/// `info` of a weights file: its metadata, read from the header alone.
+fn weights_info(path: &Path) -> Result<()> {
+    let info = read_weights_info(path)?;
+    let (w, h) = info.input_size;
+    let params = burn::module::Module::num_params(&info.config.init(&burn::tensor::Device::flex()));
+    println!("{}: depth network weights, written by cylstereo {}", path.display(), info.version);
+    println!(
+        "  width {} ({params} parameters), {} padding",
+        info.config.width,
+        if info.config.wrap { "wrap" } else { "zero" }
+    );
+    println!("  cylinder {w}x{h}, h_max {} (±{:.1}°)", info.h_max, info.h_max.atan().to_degrees());
+    println!("  training: {}", info.training_data);
     Ok(())
 }
