@@ -29,20 +29,15 @@ fn shape(info: &WeightsInfo) -> String {
 /// Runs `average-weights`.
 pub fn run(args: AverageWeightsArgs) -> Result<()> {
     let device = Device::flex();
-    let mut nets = Vec::with_capacity(args.weights.len());
-    let mut first: Option<WeightsInfo> = None;
-    for path in &args.weights {
-        let (net, info) = load_weights(path, &device)?;
-        if let Some(f) = &first
-            && shape(f) != shape(&info)
-        {
-            bail!("{}: {} differs from {}'s {}", path.display(), shape(&info), args.weights[0].display(), shape(f));
+    let (nets, infos): (Vec<_>, Vec<_>) =
+        args.weights.iter().map(|path| load_weights(path, &device)).collect::<Result<Vec<_>, _>>()?.into_iter().unzip();
+    let first = &infos[0];
+    for (path, info) in args.weights.iter().zip(&infos).skip(1) {
+        if shape(info) != shape(first) {
+            bail!("{}: {} differs from {}'s {}", path.display(), shape(info), args.weights[0].display(), shape(first));
         }
-        first.get_or_insert(info);
-        nets.push(net);
     }
     let mean = average(&nets)?;
-    let first = first.expect("two or more files");
     let names: Vec<String> = args.weights.iter().map(|p| p.display().to_string()).collect();
     let mut record = format!(
         "mean of {} weight files (weight averaging): {}; the first's record: {}",
@@ -54,7 +49,7 @@ pub fn run(args: AverageWeightsArgs) -> Result<()> {
         record += "; ";
         record += note;
     }
-    let info = WeightsInfo { training_data: record, version: env!("CARGO_PKG_VERSION").to_string(), ..first };
+    let info = WeightsInfo { training_data: record, version: env!("CARGO_PKG_VERSION").to_string(), ..first.clone() };
     save_weights(&args.to.output, &mean, &info, args.to.out.force)?;
     println!("{}: mean of {} networks ({})", args.to.output.display(), nets.len(), shape(&info));
     Ok(())

@@ -66,7 +66,7 @@ pub fn average(nets: &[DispNet]) -> Result<DispNet, AverageError> {
     let means =
         sums.0.into_iter().map(|(shape, sum)| TensorData::new(sum.iter().map(|s| (s / n) as f32).collect(), shape));
     let device = first.devices().into_iter().next().unwrap_or_else(Device::flex);
-    Ok(first.clone().map(&mut Replace { values: means.collect::<Vec<_>>().into_iter(), device }))
+    Ok(first.clone().map(&mut Replace { values: means, device }))
 }
 
 /// Every float parameter of a network in visiting order: its shape and values (in `f64`).

@@ -111,11 +111,12 @@ pub struct PlaneFit {
 }
 
 /// Fits a near-horizontal plane to the points of `depth` (seen through `camera`, same size: a
-/// depth of another size gives `None`) that `search` selects, by RANSAC: at least 64 candidates, evenly subsampled to at most 4096; 200
-/// deterministic hypotheses; inliers within `search.inlier_rel` of the plane's distance; the best
-/// plane refined by least squares on its inliers. Accepted when it lies on `search.side`, its
-/// normal is within [`MAX_GROUND_TILT_DEG`] of vertical and it holds at least 30% of the
-/// candidates; otherwise `None`. The ground of the scale estimate and of the depth fill beyond
+/// depth of another size gives `None`) that `search` selects, by RANSAC: at least 64
+/// candidates, evenly subsampled to at most 4096; 200 deterministic hypotheses; inliers within
+/// `search.inlier_rel` of the plane's distance; the best plane refined by least squares on its
+/// inliers. Accepted when it lies on `search.side`, its normal is within
+/// [`MAX_GROUND_TILT_DEG`] of vertical and it holds at least 30% of the candidates; otherwise
+/// `None`. The ground of the scale estimate and of the depth fill beyond
 /// the network's band ([`crate::depth::sphere`]) come from here.
 pub fn fit_plane(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) -> Option<PlaneFit> {
     fit_points(&candidates(camera, depth, search), search.side.sign(), search.inlier_rel)
@@ -123,12 +124,13 @@ pub fn fit_plane(camera: &PanoCamera, depth: &DepthMap, search: &PlaneSearch) ->
 
 /// Fits the plane of unit normal `normal` to the points `p` of `depth` (same size as `camera`, or
 /// `None`) that `search` selects. The normal is turned to point from the camera towards
-/// `search.side` (`n ↦ −n` when its Y component points the other way). With `t = normal·p` each point's distance along the normal,
-/// the plane's offset is the `t` whose window `|t′ − t| < r·t` (`r = search.inlier_rel`) holds
-/// the most points, refined to the median of that window's points. Accepted, as [`fit_plane`]'s,
-/// when it holds at least 30% of at least 64 candidates, and when its points' depth falls with
-/// the ray's slant as a plane's does (`d ∝ 1/(n·r)`, the least-squares slope of `ln d` against
-/// `ln(n·r)` within 0.5 of −1), which a surface at one distance all round does not.
+/// `search.side` (`n ↦ −n` when its Y component points the other way). With `t = normal·p`
+/// each point's distance along the normal, the plane's offset is the `t` whose window
+/// `|t′ − t| < r·t` (`r = search.inlier_rel`) holds the most points, refined to the median of
+/// that window's points. Accepted, as [`fit_plane`]'s, when it holds at least 30% of at least
+/// 64 candidates, and when its points' depth falls with the ray's slant as a plane's does
+/// (`d ∝ 1/(n·r)`, the least-squares slope of `ln d` against `ln(n·r)` within 0.5 of −1), which
+/// a surface at one distance all round does not.
 ///
 /// One unknown instead of three: the ceiling of [`crate::depth::sphere`] is the floor's
 /// parallel, and a room's ceiling seen from 20° up to the band's edge, mixed with the tops of
