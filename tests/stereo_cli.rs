@@ -302,20 +302,78 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
     ];
     a.extend(view);
     ok(&a);
-    for (texture, ext) in [(false, "glb"), (true, "glb"), (false, "obj"), (true, "obj")] {
-        let glb = dir.path().join(format!("m{texture}.{ext}"));
+    // Textured meshes are adaptive unless `--uniform-mesh`; vertex colours need every vertex.
+    let mut triangles = std::collections::BTreeMap::new();
+    for (flags, ext) in [
+        (&[][..], "glb"),
+        (&["--texture"][..], "glb"),
+        (&["--texture", "--uniform-mesh"][..], "glb"),
+        (&[][..], "obj"),
+        (&["--texture"][..], "obj"),
+    ] {
+        let name = format!("m{}.{ext}", flags.join(""));
+        let glb = dir.path().join(&name);
         let mut m = vec!["mesh", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&glb)];
-        if texture {
-            m.push("--texture");
-        }
-        ok(&m);
-        let png = dir.path().join(format!("view-{texture}-{ext}.png"));
+        m.extend(flags);
+        let line = ok(&m);
+        let count = line.split(", ").nth(1).and_then(|t| t.strip_suffix(" triangles\n")).unwrap().parse::<u64>();
+        triangles.insert(name.clone(), count.unwrap());
+        let png = dir.path().join(format!("view-{name}.png"));
         let mut a = vec!["render", "--mesh", s(&glb), "-o", s(&png)];
         a.extend(view);
         ok(&a);
         let db = psnr(&load(&png), &load(&direct), None).unwrap();
-        assert!(db >= 30.0, "{ext}, texture={texture}: mesh-file render vs direct render {db:.1} dB");
+        assert!(db >= 30.0, "{name}: mesh-file render vs direct render {db:.1} dB");
     }
+    assert_eq!(triangles["m--texture--uniform-mesh.glb"], triangles["m.glb"], "{triangles:?}");
+    assert!(triangles["m--texture.glb"] <= triangles["m.glb"], "{triangles:?}");
+    let err = fails(&["mesh", "--image", s(&pano), "--depth", s(&depth), "--uniform-mesh", "-o", "u.glb"]);
+    assert!(err.contains("--texture"), "{err}");
+}
+
+/// `mesh --texture` is adaptive: on the analytic sample (every second pixel, a 1024×512 grid) it
+/// writes several times fewer triangles than `--uniform-mesh`, and a view off the centre looks
+/// the same. The tolerances are angles, so a 256-wide grid, whose cells span 1.4°, merges little
+/// (the test above); at the photo's resolution most blocks are flat.
+#[test]
+fn textured_meshes_are_adaptive_and_render_like_the_uniform_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, exr) = (common::sample("objects.png"), common::sample("objects_depth.exr"));
+    let mut views = Vec::new();
+    let mut triangles = Vec::new();
+    for flags in [&[][..], &["--uniform-mesh"][..]] {
+        let glb = dir.path().join(format!("m{}.glb", flags.len()));
+        let mut m = vec!["mesh", "--image", s(&png), "--depth", s(&exr), "--allow-missing", "--texture", "--step", "2"];
+        m.extend(flags);
+        m.extend(["-o", s(&glb)]);
+        let line = ok(&m);
+        let count = line.split(", ").nth(1).and_then(|t| t.strip_suffix(" triangles\n")).map(str::parse::<u64>);
+        triangles.push(count.unwrap().unwrap());
+        let view = dir.path().join(format!("v{}.png", flags.len()));
+        ok(&[
+            "render",
+            "--mesh",
+            s(&glb),
+            "--view",
+            "equirect",
+            "--size",
+            "1024x512",
+            "--pose",
+            "0.2,0,0.1",
+            "--black",
+            "-o",
+            s(&view),
+        ]);
+        views.push(load(&view));
+    }
+    let (adaptive, uniform) = (triangles[0], triangles[1]);
+    assert!(4 * adaptive < uniform, "{adaptive} adaptive against {uniform} uniform triangles");
+    // Rows within 2.8° of the view's poles are left out: the renderer leaves triangles round
+    // the vertical axis to the backdrop (docs/rendering.md), and the adaptive mesh's are larger.
+    let (w, h) = views[0].dimensions();
+    let mask: Vec<bool> = (0..w * h).map(|k| (8..h - 8).contains(&(k / w))).collect();
+    let db = psnr(&views[0], &views[1], Some(&mask)).unwrap();
+    assert!(db >= 40.0, "adaptive vs uniform mesh: {db:.1} dB");
 }
 
 #[test]

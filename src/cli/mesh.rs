@@ -6,7 +6,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use cylstereo::export::{MeshFormat, write_glb, write_obj};
 use cylstereo::io::check_output;
-use cylstereo::mesh::{ColorMode, MeshOptions, build_mesh};
+use cylstereo::mesh::{ColorMode, MeshOptions, Simplify, build_mesh};
 use std::path::PathBuf;
 
 /// Arguments of `mesh`.
@@ -27,9 +27,15 @@ pub struct MeshArgs {
     /// Close the top and bottom of the cylinder with caps.
     #[arg(long)]
     pub caps: bool,
-    /// Embed the panorama as a texture with UVs instead of per-vertex colours.
+    /// Embed the panorama as a texture with UVs instead of per-vertex colours. The mesh is
+    /// then adaptive: large triangles where the surface is flat (within 0.05 % across and 1 %
+    /// along the line of sight), the per-pixel ones where it is not.
     #[arg(long)]
     pub texture: bool,
+    /// With `--texture`: two triangles per grid cell, as with vertex colours (which need every
+    /// vertex), instead of the adaptive mesh.
+    #[arg(long, requires = "texture")]
+    pub uniform_mesh: bool,
     /// Discontinuity cutting.
     #[command(flatten)]
     pub cut: CutArgs,
@@ -58,7 +64,7 @@ pub fn run(args: MeshArgs) -> Result<()> {
         color: if args.texture { ColorMode::Texture } else { ColorMode::Vertex },
         allow_missing: args.cut.allow_missing,
         layers: None,
-        simplify: None,
+        simplify: (args.texture && !args.uniform_mesh).then(Simplify::default),
     };
     let mesh = build_mesh(&pano, &depth, &opts)?;
     bar.inc(1);

@@ -52,19 +52,27 @@ impl Default for Simplify {
     }
 }
 
+/// A vertex of the mesh's grid: position (camera frame), axis distance and whether it has
+/// depth (`p` and `d` are meaningless when it does not).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct GridVertex {
+    /// Position.
+    pub p: Vec3,
+    /// Distance from the vertical axis.
+    pub d: f32,
+    /// Whether the vertex has depth.
+    pub valid: bool,
+}
+
 /// The grid the triangulation covers: `nc × ny` vertices row-major (the last column the seam's
-/// copy of column 0 when `seam`), `positions[k]` valid when `valid[k]`.
+/// copy of column 0 when `seam`), borrowed from the mesh build.
 pub(super) struct Lattice<'a> {
     /// Vertex columns.
     pub nc: usize,
     /// Vertex rows.
     pub ny: usize,
-    /// Positions (camera frame).
-    pub positions: &'a [Vec3],
-    /// Axis distances.
-    pub depths: &'a [f32],
-    /// Whether the vertex has depth.
-    pub valid: &'a [bool],
+    /// The `nc × ny` vertices.
+    pub vertices: &'a [GridVertex],
     /// Vertex index in the compacted vertex buffer (`u32::MAX` for invalid vertices).
     pub remap: &'a [u32],
     /// Column `nc − 1` is column 0's copy.
@@ -90,17 +98,9 @@ pub(super) fn adaptive_indices(grid: &Lattice<'_>, cut: &CutOptions, opts: &Simp
     let fine = |x: usize, y: usize| -> [Option<[u32; 3]>; 2] {
         let (a, b, c, d) = (at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1));
         let tri = |t: [usize; 3]| {
-            let [p, q, r] = t;
-            (grid.valid[p]
-                && grid.valid[q]
-                && grid.valid[r]
-                && cut.keep(
-                    grid.positions[p],
-                    grid.positions[q],
-                    grid.positions[r],
-                    [grid.depths[p], grid.depths[q], grid.depths[r]],
-                ))
-            .then(|| t.map(|k| grid.remap[k]))
+            let [p, q, r] = t.map(|k| grid.vertices[k]);
+            (p.valid && q.valid && r.valid && cut.keep(p.p, q.p, r.p, [p.d, q.d, r.d]))
+                .then(|| t.map(|k| grid.remap[k]))
         };
         [tri([a, c, b]), tri([b, c, d])]
     };
@@ -136,7 +136,7 @@ pub(super) fn adaptive_indices(grid: &Lattice<'_>, cut: &CutOptions, opts: &Simp
         if !all_full(x0, y0, s) {
             return false;
         }
-        let p = |x: usize, y: usize| grid.positions[at(x, y)];
+        let p = |x: usize, y: usize| grid.vertices[at(x, y)].p;
         let (p00, p10, p01, p11) = (p(x0, y0), p(x0 + s, y0), p(x0, y0 + s), p(x0 + s, y0 + s));
         // The split along a diagonal leaves the patch by at most a quarter of its twist.
         let centre = p(x0 + s / 2, y0 + s / 2);
@@ -243,17 +243,14 @@ mod tests {
     struct TestGrid {
         nc: usize,
         ny: usize,
-        positions: Vec<Vec3>,
-        depths: Vec<f32>,
-        valid: Vec<bool>,
+        vertices: Vec<GridVertex>,
         remap: Vec<u32>,
     }
 
     impl TestGrid {
         fn new(nx: usize, ny: usize, depth: impl Fn(Vec3, usize) -> f32) -> Self {
             let nc = nx + 1;
-            let mut positions = Vec::new();
-            let mut depths = Vec::new();
+            let mut vertices = Vec::new();
             for y in 0..ny {
                 for i in 0..nc {
                     let x = i % nx;
@@ -261,25 +258,15 @@ mod tests {
                     let h = 2.0 * (y as f32 + 0.5) / ny as f32 - 1.0;
                     let v = Vec3::new(theta.sin(), h, theta.cos());
                     let d = depth(v, x);
-                    positions.push(v * d);
-                    depths.push(d);
+                    vertices.push(GridVertex { p: v * d, d, valid: true });
                 }
             }
-            let valid = vec![true; positions.len()];
-            let remap = (0..positions.len() as u32).collect();
-            Self { nc, ny, positions, depths, valid, remap }
+            let remap = (0..vertices.len() as u32).collect();
+            Self { nc, ny, vertices, remap }
         }
 
         fn lattice(&self) -> Lattice<'_> {
-            Lattice {
-                nc: self.nc,
-                ny: self.ny,
-                positions: &self.positions,
-                depths: &self.depths,
-                valid: &self.valid,
-                remap: &self.remap,
-                seam: true,
-            }
+            Lattice { nc: self.nc, ny: self.ny, vertices: &self.vertices, remap: &self.remap, seam: true }
         }
     }
 
@@ -335,7 +322,7 @@ mod tests {
         let g = TestGrid::new(64, 16, |v, _| room(v));
         let idx = adaptive_indices(&g.lattice(), &CutOptions::NONE, &Simplify::default());
         for t in idx.chunks_exact(3) {
-            let [a, b, c] = [t[0], t[1], t[2]].map(|k| g.positions[k as usize]);
+            let [a, b, c] = [t[0], t[1], t[2]].map(|k| g.vertices[k as usize].p);
             assert!((b - a).cross(c - a).dot(a + b + c) < 0.0);
         }
     }
@@ -347,9 +334,8 @@ mod tests {
         let cut = CutOptions::default();
         let idx = adaptive_indices(&g.lattice(), &cut, &Simplify::default());
         for t in idx.chunks_exact(3) {
-            let [a, b, c] = [t[0], t[1], t[2]].map(|k| k as usize);
-            let d = [g.depths[a], g.depths[b], g.depths[c]];
-            assert!(cut.keep(g.positions[a], g.positions[b], g.positions[c], d), "a triangle spans the edge");
+            let [a, b, c] = [t[0], t[1], t[2]].map(|k| g.vertices[k as usize]);
+            assert!(cut.keep(a.p, b.p, c.p, [a.d, b.d, c.d]), "a triangle spans the edge");
         }
         // The cells across each silhouette are dropped as in the uniform mesh: the kept area is
         // the grid less one column of cells on each side.
@@ -377,7 +363,7 @@ mod tests {
         // 37×5 cells (no power of two), with one vertex without depth.
         let mut g = TestGrid::new(37, 6, |v, _| room(v));
         let hole = 3 * g.nc + 20;
-        g.valid[hole] = false;
+        g.vertices[hole].valid = false;
         let idx = adaptive_indices(&g.lattice(), &CutOptions::NONE, &Simplify::default());
         assert!(idx.iter().all(|&k| k as usize != hole));
         // The six triangles round the hole are gone, as in the uniform mesh: three cells' area.

@@ -1,6 +1,6 @@
 //! Building the per-pixel mesh.
 
-use super::adaptive::{Lattice, Simplify, adaptive_indices};
+use super::adaptive::{GridVertex, Lattice, Simplify, adaptive_indices};
 use super::layer::{LayerGrid, LayerOptions, far_layer};
 use super::{CutOptions, Mesh};
 use crate::pano::{DepthError, DepthMap, Panorama, srgb_to_linear};
@@ -64,14 +64,6 @@ pub enum MeshError {
     /// `step` must be at least 1.
     #[error("mesh step must be at least 1 (got {0})")]
     Step(u32),
-}
-
-/// Grid vertex: position, axis distance and whether it carries valid depth.
-#[derive(Clone, Copy)]
-struct GridVertex {
-    p: Vec3,
-    d: f32,
-    valid: bool,
 }
 
 /// Builds the mesh of `pano` with per-pixel depth `depth` (same size; NaN = no vertex).
@@ -180,15 +172,7 @@ fn build_geometry(pano: &Panorama, depth: &DepthMap, opts: &MeshOptions) -> Resu
     let cut = opts.cut;
     let mut indices: Vec<u32> = match opts.simplify.filter(|_| textured) {
         Some(simplify) => {
-            let lattice = Lattice {
-                nc,
-                ny: ys.len(),
-                positions: &grid.iter().map(|g| g.p).collect::<Vec<_>>(),
-                depths: &grid.iter().map(|g| g.d).collect::<Vec<_>>(),
-                valid: &grid.iter().map(|g| g.valid).collect::<Vec<_>>(),
-                remap: &remap,
-                seam: true,
-            };
+            let lattice = Lattice { nc, ny: ys.len(), vertices: &grid, remap: &remap, seam: true };
             adaptive_indices(&lattice, &cut, &simplify)
         }
         None => uniform_indices(&grid, &remap, nc, ys.len(), xs.len(), textured, &cut),
