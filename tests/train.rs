@@ -487,6 +487,44 @@ fn gpu_training_without_the_feature_is_a_clear_error() {
     assert!(err.contains("--features gpu"), "{err}");
 }
 
+/// `--device gpu` trains what the CPU trains: a CPU run's checkpoint resumed on the GPU (wgpu;
+/// lavapipe on a machine without one) logs the CPU's losses, every term of `--supervision both`,
+/// and then the same validation, to float rounding. Needs a build with `--features gpu`, which CI
+/// does not make ([testing.md](../docs/testing.md)): `cargo test --release --features gpu --test
+/// it -- gpu_training`.
+#[cfg(feature = "gpu")]
+#[test]
+fn gpu_training_continues_a_cpu_run_with_its_losses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("synth");
+    synth_gt_data(&data);
+    let base = tmp.path().join("base");
+    train(&data, &base, &["--steps", "3", "--supervision", "both", "--val-every", "3", "--checkpoint-every", "3"]);
+    let mut logs = Vec::new();
+    for device in ["cpu", "gpu"] {
+        let r = tmp.path().join(device);
+        std::fs::create_dir(&r).unwrap();
+        for f in ["checkpoint.bin", "log.jsonl"] {
+            std::fs::copy(base.join(f), r.join(f)).unwrap();
+        }
+        resume(&data, &r, &["--steps", "5", "--device", device]);
+        logs.push(read_log(&r.join("log.jsonl")).unwrap());
+    }
+    let (cpu, gpu) = (&logs[0], &logs[1]);
+    assert_eq!(cpu.len(), gpu.len());
+    let terms = ["total", "gt", "photometric", "smooth", "abs_rel", "a1", "rmse"];
+    let mut compared = 0;
+    for (c, g) in cpu.iter().zip(gpu).filter(|(c, _)| c.step > 3) {
+        assert_eq!((c.step, &c.kind), (g.step, &g.kind));
+        for key in terms.iter().filter(|k| c.values.contains_key(**k)) {
+            let (a, b) = (value(c, key), value(g, key));
+            assert!((a - b).abs() <= 1e-4 * a.abs().max(1e-3), "step {} {key}: CPU {a}, GPU {b}", c.step);
+            compared += 1;
+        }
+    }
+    assert!(compared >= 10, "{compared} values compared");
+}
+
 /// A synthetic dataset of two towns with one 8-frame drive each at 128×32 (360° only), whose
 /// held-out town's samples (`test.txt`) serve as the validation split.
 fn synth_gt_data(dir: &Path) {
