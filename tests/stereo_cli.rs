@@ -36,6 +36,12 @@ fn fails(args: &[&str]) -> String {
     err
 }
 
+/// The triangle count of `mesh`'s line `PATH: N vertices, M triangles`.
+fn triangle_count(line: &str) -> u64 {
+    let count = line.trim_end().rsplit(", ").next().and_then(|t| t.strip_suffix(" triangles"));
+    count.and_then(|t| t.parse().ok()).unwrap_or_else(|| panic!("no triangle count in {line:?}"))
+}
+
 fn load(p: &Path) -> RgbImage {
     image::open(p).unwrap().to_rgb8()
 }
@@ -315,9 +321,7 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
         let glb = dir.path().join(&name);
         let mut m = vec!["mesh", "--image", s(&pano), "--depth", s(&depth), "--allow-missing", "-o", s(&glb)];
         m.extend(flags);
-        let line = ok(&m);
-        let count = line.split(", ").nth(1).and_then(|t| t.strip_suffix(" triangles\n")).unwrap().parse::<u64>();
-        triangles.insert(name.clone(), count.unwrap());
+        triangles.insert(name.clone(), triangle_count(&ok(&m)));
         let png = dir.path().join(format!("view-{name}.png"));
         let mut a = vec!["render", "--mesh", s(&glb), "-o", s(&png)];
         a.extend(view);
@@ -327,7 +331,8 @@ fn our_own_textured_and_coloured_glb_and_obj_render_like_the_panorama() {
     }
     assert_eq!(triangles["m--texture--uniform-mesh.glb"], triangles["m.glb"], "{triangles:?}");
     assert!(triangles["m--texture.glb"] <= triangles["m.glb"], "{triangles:?}");
-    let err = fails(&["mesh", "--image", s(&pano), "--depth", s(&depth), "--uniform-mesh", "-o", "u.glb"]);
+    let uniform = dir.path().join("u.glb");
+    let err = fails(&["mesh", "--image", s(&pano), "--depth", s(&depth), "--uniform-mesh", "-o", s(&uniform)]);
     assert!(err.contains("--texture"), "{err}");
 }
 
@@ -346,9 +351,7 @@ fn textured_meshes_are_adaptive_and_render_like_the_uniform_mesh() {
         let mut m = vec!["mesh", "--image", s(&png), "--depth", s(&exr), "--allow-missing", "--texture", "--step", "2"];
         m.extend(flags);
         m.extend(["-o", s(&glb)]);
-        let line = ok(&m);
-        let count = line.split(", ").nth(1).and_then(|t| t.strip_suffix(" triangles\n")).map(str::parse::<u64>);
-        triangles.push(count.unwrap().unwrap());
+        triangles.push(triangle_count(&ok(&m)));
         let view = dir.path().join(format!("v{}.png", flags.len()));
         ok(&[
             "render",
