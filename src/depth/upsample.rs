@@ -39,7 +39,7 @@ fn upsample_axis(x: Tensor<4>, dim: usize, wrap: bool) -> Tensor<4> {
     let mut dims = x.dims();
     let n = dims[dim];
     let (first, last) = (x.clone().narrow(dim, 0, 1), x.clone().narrow(dim, n - 1, 1));
-    let (before, after) = if wrap { (last.clone(), first.clone()) } else { (first.clone(), last.clone()) };
+    let (before, after) = if wrap { (last, first) } else { (first, last) };
     let prev = if n > 1 { Tensor::cat(vec![before, x.clone().narrow(dim, 0, n - 1)], dim) } else { before };
     let next = if n > 1 { Tensor::cat(vec![x.clone().narrow(dim, 1, n - 1), after], dim) } else { after };
     let centre = x * 0.75;
